@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(pgloc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PGLOC_WERROR "Treat warnings as errors" ON)
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(PGLOC_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(glog REQUIRED)
+find_package(gflags REQUIRED)
+find_library(GEOGRAPHICLIB_LIBRARY NAMES GeographicLib Geographic REQUIRED)
+find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/UTMUPS.hpp REQUIRED)
+add_library(GeographicLib::GeographicLib UNKNOWN IMPORTED)
+set_target_properties(GeographicLib::GeographicLib PROPERTIES
+  IMPORTED_LOCATION "${GEOGRAPHICLIB_LIBRARY}"
+  INTERFACE_INCLUDE_DIRECTORIES "${GEOGRAPHICLIB_INCLUDE_DIR}")
+
+# Every module is one library; dependencies point down (see README, Layout).
+add_subdirectory(lib/common)
+add_subdirectory(lib/geo)
+add_subdirectory(lib/io)
+add_subdirectory(lib/odometry)
+add_subdirectory(lib/gnss)
+add_subdirectory(lib/graph)
+add_subdirectory(lib/solve)
+add_subdirectory(lib/eval)
+add_subdirectory(lib/report)
+add_subdirectory(lib/sim)
+add_subdirectory(apps)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,73 @@
+// One recorded drive in memory: what every reader produces and the front end
+// consumes. Times are seconds on the drive's single clock.
+#ifndef PGLOC_IO_DRIVE_H_
+#define PGLOC_IO_DRIVE_H_
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pgloc {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// In-vehicle speed and yaw-rate sensor sample (CAN).
+struct CanSample {
+  double t_s = 0.0;
+  double speed_mps = 0.0;      // longitudinal, >= 0 driving forward
+  double yaw_rate_radps = 0.0; // counter-clockwise positive
+};
+
+// One GNSS receiver fix, fields as in gpsd's TPV report.
+struct GnssFix {
+  double t_s = 0.0;
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+  double alt_m = kNaN;
+  double epx_m = kNaN;  // 95 % expected error east; NaN = not given
+  double epy_m = kNaN;  // 95 % expected error north; NaN = not given
+  double epv_m = kNaN;
+  int mode = 3;         // gpsd mode: 2 = 2D, 3 = 3D (rows < 2 are dropped)
+  int num_satellites = -1;
+};
+
+// Ground truth position (post-processed RTK or INS).
+struct TruthSample {
+  double t_s = 0.0;
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+  double alt_m = kNaN;
+};
+
+// One pseudorange of one satellite (atmosphere and satellite clock removed).
+struct Pseudorange {
+  double range_m = 0.0;
+  double variance_m2 = 0.0;     // as given by the source; 0 = not given
+  double sat_ecef_m[3] = {0.0, 0.0, 0.0};  // at transmission time
+  int sat_id = 0;
+  int system = 1;               // 1 GPS, 2 SBAS, 4 GLONASS, 8 Galileo, 16 QZSS, 32 BeiDou
+  double elevation_deg = kNaN;
+  double cn0_dbhz = kNaN;
+};
+
+struct PseudorangeEpoch {
+  double t_s = 0.0;
+  std::vector<Pseudorange> ranges;
+};
+
+struct Drive {
+  std::string name;
+  std::string source;                 // folder or file it was read from
+  std::optional<std::string> utm_zone;  // forced zone, e.g. "32U"
+  std::vector<CanSample> can;
+  std::vector<GnssFix> gnss;
+  std::vector<TruthSample> truth;
+  // Raw pseudoranges where the source gives them instead of fixes (smartLoc).
+  std::vector<PseudorangeEpoch> pseudoranges;
+  std::vector<std::string> notes;     // things a reader wants the user to know
+};
+
+}  // namespace pgloc
+
+#endif  // PGLOC_IO_DRIVE_H_
