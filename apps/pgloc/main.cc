@@ -1,0 +1,174 @@
+// pgloc: vehicle positioning by pose-graph optimisation.
+// Only flag parsing lives here; the work is in lib/pipeline.
+// Exit codes: 0 ok, 1 usage or invalid option, 2 data or I/O error,
+// 3 the solver did not converge to a usable solution on some drive.
+#include <gflags/gflags.h>
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "pipeline/commands.h"
+#include "sim/simulator.h"
+
+DEFINE_string(data, "", "drive: a pgloc v1 folder, a smartLoc folder or "
+              "*_Input.txt; for eval, further drives may follow as arguments "
+              "or be comma-separated");
+DEFINE_string(out, "", "output folder");
+DEFINE_string(model, "g2", "graph model: g1|g2|g3 (paper section 4)");
+DEFINE_string(mode, "global", "optimisation mode: global");
+DEFINE_string(solver, "gn", "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
+DEFINE_string(init, "odometry", "initial guess: odometry (paper) | gnss_anchored");
+DEFINE_string(gate, "and", "GNSS outlier gate: and (section 5.5 text) | or "
+              "(Algorithm 1) | translation | off");
+DEFINE_double(gate_translation_m, 3.0, "gate translation threshold, m");
+DEFINE_double(gate_heading_deg, 1.5, "gate heading threshold, deg");
+DEFINE_double(gate_max_dt_s, 1.5, "longest spacing to the previous fix, s");
+DEFINE_double(node_distance_m, 1.5, "node distance threshold, m");
+DEFINE_double(node_heading_deg, 5.0, "node heading threshold, deg");
+DEFINE_double(drift_fraction, 0.011, "odometry drift, 1 sigma, fraction of distance");
+DEFINE_double(drift_correlation_m, 0.0, "length over which drift is correlated, m (0 = paper)");
+DEFINE_double(yaw_drift_fraction, 0.011, "heading drift, fraction of heading change");
+DEFINE_double(yaw_rate_sigma_radps, 0.002, "yaw-rate error, 1 sigma, rad/s");
+DEFINE_double(yaw_correlation_s, 0.0, "yaw-rate error correlation time, s (0 = paper)");
+DEFINE_double(standstill_information, 1e5, "information of standstill edges");
+DEFINE_double(identity_information, 1e6, "information of G2 identity edges");
+DEFINE_double(default_epx_m, 5.0, "epx/epy where a source gives none, 95 %, m");
+DEFINE_int32(max_iterations, 100, "solver iteration limit");
+DEFINE_string(smartloc_variant, "", "smartLoc input variant: '' or RTK");
+DEFINE_string(suite, "short", "simulate: paper (8 drives, ~180 km) | short");
+DEFINE_uint64(seed, 1, "simulate: suite seed");
+
+namespace {
+
+std::vector<std::string> SplitCommas(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+int Fail(const pgloc::Status& s) {
+  std::cerr << "pgloc: error: " << s.message() << "\n";
+  return s.code() == pgloc::StatusCode::kInvalidArgument ? 1 : 2;
+}
+
+bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
+                 pgloc::Status* error) {
+  o->data = SplitCommas(FLAGS_data);
+  for (int i = 1; i < argc; ++i) o->data.push_back(argv[i]);
+  o->out_dir = FLAGS_out;
+  o->load.default_epx_m = FLAGS_default_epx_m;
+  o->load.smartloc_variant = FLAGS_smartloc_variant;
+  pgloc::RunOptions& r = o->run;
+  auto model = pgloc::ParseGraphModel(FLAGS_model);
+  auto solver = pgloc::ParseSolverMethod(FLAGS_solver);
+  auto init = pgloc::ParseInitMode(FLAGS_init);
+  auto gate = pgloc::ParseGateMode(FLAGS_gate);
+  for (const pgloc::Status* s : {&model.status(), &solver.status(),
+                                 &init.status(), &gate.status()}) {
+    if (!s->ok()) {
+      *error = *s;
+      return false;
+    }
+  }
+  if (FLAGS_mode != "global") {
+    *error = pgloc::InvalidArgumentError(
+        "--mode " + FLAGS_mode + ": only 'global' is available in this build");
+    return false;
+  }
+  r.graph.model = *model;
+  r.graph.identity_information = FLAGS_identity_information;
+  r.solver.method = *solver;
+  r.solver.max_iterations = FLAGS_max_iterations;
+  r.init = *init;
+  r.gate.mode = *gate;
+  r.gate.translation_threshold_m = FLAGS_gate_translation_m;
+  r.gate.heading_threshold_deg = FLAGS_gate_heading_deg;
+  r.gate.max_dt_s = FLAGS_gate_max_dt_s;
+  r.odometry.node_distance_m = FLAGS_node_distance_m;
+  r.odometry.node_heading_deg = FLAGS_node_heading_deg;
+  r.odometry.drift_fraction = FLAGS_drift_fraction;
+  r.odometry.drift_correlation_m = FLAGS_drift_correlation_m;
+  r.odometry.yaw_drift_fraction = FLAGS_yaw_drift_fraction;
+  r.odometry.yaw_rate_sigma_radps = FLAGS_yaw_rate_sigma_radps;
+  r.odometry.yaw_correlation_s = FLAGS_yaw_correlation_s;
+  r.odometry.standstill_information = FLAGS_standstill_information;
+  r.default_epx_m = FLAGS_default_epx_m;
+  std::string why;
+  if (!r.IsValid(&why)) {
+    *error = pgloc::InvalidArgumentError(why);
+    return false;
+  }
+  return true;
+}
+
+constexpr char kUsage[] =
+    "pgloc <command> [flags]\n"
+    "  run       --data DRIVE --out DIR [--model g1|g2|g3] [--solver gn|lm] ...\n"
+    "  eval      --data D1 [D2 ...] --out DIR\n"
+    "  simulate  --suite paper|short --seed N --out DIR\n"
+    "Run 'pgloc <command> --help' for all flags; --flagfile=configs/paper.flags "
+    "loads a preset.";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage(kUsage);
+  if (argc < 2 || argv[1][0] == '-') {
+    std::cerr << kUsage << "\n";
+    return 1;
+  }
+  const std::string command = argv[1];
+  // Drop the sub-command so gflags sees only flags and operands.
+  std::vector<char*> args(argv, argv + argc);
+  args.erase(args.begin() + 1);
+  int n = static_cast<int>(args.size());
+  char** a = args.data();
+  gflags::ParseCommandLineFlags(&n, &a, true);
+
+  if (command == "simulate") {
+    if (FLAGS_out.empty()) return Fail(pgloc::InvalidArgumentError("simulate needs --out DIR"));
+    std::vector<pgloc::DriveProfile> suite;
+    if (FLAGS_suite == "paper") {
+      suite = pgloc::PaperSuite();
+    } else if (FLAGS_suite == "short") {
+      suite = pgloc::ShortSuite();
+    } else {
+      return Fail(pgloc::InvalidArgumentError("unknown --suite " + FLAGS_suite));
+    }
+    std::vector<std::string> dirs;
+    const pgloc::Status s =
+        pgloc::WriteSuite(suite, pgloc::SimOptions(), FLAGS_seed, FLAGS_out, &dirs);
+    if (!s.ok()) return Fail(s);
+    for (const auto& d : dirs) std::cout << d << "\n";
+    return 0;
+  }
+  pgloc::CommandOptions options;
+  pgloc::Status error;
+  if (!FillOptions(n, a, &options, &error)) return Fail(error);
+  pgloc::CommandResult result;
+  if (command == "run") {
+    result = pgloc::RunCommand(options, std::cout);
+  } else if (command == "eval") {
+    result = pgloc::EvalCommand(options, std::cout, nullptr);
+  } else {
+    std::cerr << "pgloc: unknown command '" << command << "'\n" << kUsage << "\n";
+    return 1;
+  }
+  if (!result.status.ok()) return Fail(result.status);
+  if (!result.all_converged) {
+    std::cerr << "pgloc: warning: the solver did not converge on every drive "
+                 "(see metrics.json)\n";
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,104 @@
+#include "graph/pose_graph.h"
+
+namespace pgloc {
+
+StatusOr<GraphModel> ParseGraphModel(const std::string& text) {
+  if (text == "g1" || text == "G1") return GraphModel::kG1;
+  if (text == "g2" || text == "G2") return GraphModel::kG2;
+  if (text == "g3" || text == "G3") return GraphModel::kG3;
+  return InvalidArgumentError("unknown graph model '" + text +
+                              "' (expected g1|g2|g3)");
+}
+
+std::string GraphModelName(GraphModel model) {
+  switch (model) {
+    case GraphModel::kG1: return "g1";
+    case GraphModel::kG2: return "g2";
+    case GraphModel::kG3: return "g3";
+  }
+  return "?";
+}
+
+bool GraphOptions::IsValid(std::string* error) const {
+  if (!(identity_information > 0)) {
+    if (error) *error = "identity_information must be > 0";
+    return false;
+  }
+  return true;
+}
+
+int PoseGraph::AddNode(const Node& node) {
+  nodes.push_back(node);
+  return static_cast<int>(nodes.size()) - 1;
+}
+
+void PoseGraph::AddEdge(const Edge& edge) { edges.push_back(edge); }
+
+Eigen::Matrix2d GnssInformation(double epx_m, double epy_m) {
+  Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
+  info(0, 0) = 1.0 / ((epx_m / 2.0) * (epx_m / 2.0));
+  info(1, 1) = 1.0 / ((epy_m / 2.0) * (epy_m / 2.0));
+  return info;
+}
+
+PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
+  PoseGraph g;
+  Node origin;
+  origin.kind = NodeKind::kOrigin;
+  origin.fixed = true;
+  g.AddNode(origin);
+  for (size_t i = 0; i < in.vehicle_initial.size(); ++i) {
+    Node n;
+    n.kind = NodeKind::kVehicle;
+    n.world_T_node = in.vehicle_initial[i];
+    n.t_s = in.vehicle_t_s[i];
+    g.vehicle_nodes.push_back(g.AddNode(n));
+  }
+  for (const auto& o : in.odometry) {
+    g.AddEdge({EdgeKind::kOdometry, g.vehicle_nodes[o.from],
+               g.vehicle_nodes[o.to], o.from_T_to, o.information});
+  }
+  for (const auto& f : in.gnss) {
+    // A GNSS reading is a position in the world (UTM) frame; its heading
+    // component carries no information, so the measured heading is 0 and its
+    // information row is zero. With a yaw-0 reference the residual's
+    // translation is then plain east/north, as epx/epy are.
+    Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+    info.topLeftCorner<2, 2>() = f.information;
+    const Pose2 z(f.utm_m.x(), f.utm_m.y(), 0.0);
+    const int vehicle = g.vehicle_nodes[f.vehicle];
+    switch (options.model) {
+      case GraphModel::kG1:
+        // Section 4.1: edge from the fixed origin straight to the vehicle.
+        g.AddEdge({EdgeKind::kGnss, 0, vehicle, z, info});
+        break;
+      case GraphModel::kG2: {
+        // Section 4.2: optimisable GNSS node, strong identity edge.
+        Node n;
+        n.kind = NodeKind::kGnss;
+        n.world_T_node = g.nodes[vehicle].world_T_node;
+        n.t_s = g.nodes[vehicle].t_s;
+        const int gnss = g.AddNode(n);
+        g.AddEdge({EdgeKind::kGnss, 0, gnss, z, info});
+        g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(),
+                   Eigen::Matrix3d::Identity() * options.identity_information});
+        break;
+      }
+      case GraphModel::kG3: {
+        // Section 4.3: GNSS node fixed at the reading; the identity edge
+        // carries the GNSS uncertainty.
+        Node n;
+        n.kind = NodeKind::kGnss;
+        n.world_T_node = z;
+        n.fixed = true;
+        n.t_s = g.nodes[vehicle].t_s;
+        const int gnss = g.AddNode(n);
+        g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(), info});
+        break;
+      }
+    }
+  }
+  return g;
+}
+
+}  // namespace pgloc

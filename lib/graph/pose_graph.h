@@ -1,0 +1,81 @@
+// Solver-agnostic pose graph: SE(2) nodes and relative-pose edges
+// e = log(Z^-1 X_i^-1 X_j) with information Ω (paper eqs. 1-2). The graph
+// models G1/G2/G3 (section 4) differ only in how they assemble these.
+#ifndef PGLOC_GRAPH_POSE_GRAPH_H_
+#define PGLOC_GRAPH_POSE_GRAPH_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "common/pose2.h"
+#include "common/status.h"
+
+namespace pgloc {
+
+enum class GraphModel { kG1, kG2, kG3 };
+StatusOr<GraphModel> ParseGraphModel(const std::string& text);
+std::string GraphModelName(GraphModel model);
+
+enum class NodeKind { kOrigin, kVehicle, kGnss };
+enum class EdgeKind { kOdometry, kGnss, kIdentity };
+
+struct Node {
+  NodeKind kind = NodeKind::kVehicle;
+  Pose2 world_T_node;  // estimate; initial guess before solving
+  bool fixed = false;
+  double t_s = 0.0;
+};
+
+struct Edge {
+  EdgeKind kind = EdgeKind::kOdometry;
+  int from = 0;  // node ids (indices into PoseGraph::nodes)
+  int to = 0;
+  Pose2 from_T_to;               // measurement Z
+  Eigen::Matrix3d information;   // Ω over (x, y, yaw) in the frame of `from`
+};
+
+struct PoseGraph {
+  std::vector<Node> nodes;  // id = index; node 0 is the UTM origin (fixed)
+  std::vector<Edge> edges;
+  std::vector<int> vehicle_nodes;  // ids of vehicle nodes in time order
+  int AddNode(const Node& node);
+  void AddEdge(const Edge& edge);
+};
+
+// The front end's output, in UTM metres: what every model assembles.
+struct GraphInputs {
+  std::vector<double> vehicle_t_s;
+  std::vector<Pose2> vehicle_initial;       // world_T_vehicle initial guess
+  struct Odometry {
+    int from = 0, to = 0;                   // vehicle indices
+    Pose2 from_T_to;
+    Eigen::Matrix3d information;
+  };
+  std::vector<Odometry> odometry;
+  struct Gnss {
+    int vehicle = 0;                        // vehicle index at the fix time
+    Eigen::Vector2d utm_m;
+    Eigen::Matrix2d information;            // (east, north), from epx/epy
+  };
+  std::vector<Gnss> gnss;                   // accepted fixes only
+};
+
+struct GraphOptions {
+  GraphModel model = GraphModel::kG2;  // the paper's best (Table 2)
+  // G2's (virtual) identity edges "act as very strong soft constraints"
+  // (section 4.2): information on x, y (1/m^2) and yaw (1/rad^2).
+  double identity_information = 1e6;
+  bool IsValid(std::string* error) const;
+};
+
+// Assembles the chosen model. Node 0 is the fixed UTM tile origin; vehicle
+// node ids are 1..N in the order of inputs.vehicle_initial.
+PoseGraph BuildPoseGraph(const GraphInputs& inputs, const GraphOptions& options);
+
+// Information for a GNSS fix (section 5.4): diag((epx/2)^-2, (epy/2)^-2).
+Eigen::Matrix2d GnssInformation(double epx_m, double epy_m);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_GRAPH_POSE_GRAPH_H_

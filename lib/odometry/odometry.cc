@@ -1,0 +1,208 @@
+#include "odometry/odometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/angles.h"
+
+namespace pgloc {
+
+bool OdometryOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(node_distance_m > 0)) return fail("node_distance_m must be > 0");
+  if (!(node_heading_deg > 0)) return fail("node_heading_deg must be > 0");
+  if (!(drift_fraction > 0)) return fail("drift_fraction must be > 0");
+  if (!(drift_correlation_m >= 0)) return fail("drift_correlation_m must be >= 0");
+  if (!(yaw_drift_fraction >= 0)) return fail("yaw_drift_fraction must be >= 0");
+  if (!(yaw_rate_sigma_radps >= 0)) return fail("yaw_rate_sigma_radps must be >= 0");
+  if (!(yaw_correlation_s >= 0)) return fail("yaw_correlation_s must be >= 0");
+  if (!(min_sigma_xy_m > 0) || !(min_sigma_yaw_rad > 0))
+    return fail("sigma floors must be > 0");
+  if (!(standstill_information > 0)) return fail("standstill_information must be > 0");
+  if (!(max_can_gap_s > 0)) return fail("max_can_gap_s must be > 0");
+  if (!(gap_information > 0)) return fail("gap_information must be > 0");
+  return true;
+}
+
+Eigen::Matrix3d OdometryInformation(double distance_m, double yaw_change_rad,
+                                    double duration_s,
+                                    const OdometryOptions& o) {
+  const double d = std::abs(distance_m);
+  const double var_xy = o.drift_fraction * o.drift_fraction * d *
+                        std::max(d, o.drift_correlation_m);
+  const double dyaw = std::abs(yaw_change_rad);
+  const double var_rate = o.yaw_rate_sigma_radps * o.yaw_rate_sigma_radps *
+                          duration_s * std::max(duration_s, o.yaw_correlation_s);
+  const double var_yaw =
+      o.yaw_drift_fraction * o.yaw_drift_fraction * dyaw * dyaw + var_rate;
+  const double sxy2 = std::max(var_xy, o.min_sigma_xy_m * o.min_sigma_xy_m);
+  const double syaw2 = std::max(var_yaw, o.min_sigma_yaw_rad * o.min_sigma_yaw_rad);
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  info(0, 0) = 1.0 / sxy2;
+  info(1, 1) = 1.0 / sxy2;
+  info(2, 2) = 1.0 / syaw2;
+  return info;
+}
+
+namespace {
+
+// Integrates constant speed v and yaw rate w over dt, exactly (an arc).
+Pose2 Arc(double v, double w, double dt) {
+  const double dyaw = w * dt;
+  const double d = v * dt;
+  if (std::abs(dyaw) < 1e-9) return Pose2(d, 0.0, dyaw);
+  const double r = d / dyaw;
+  return Pose2(r * std::sin(dyaw), r * (1.0 - std::cos(dyaw)), dyaw);
+}
+
+class ChainBuilder {
+ public:
+  ChainBuilder(const OdometryOptions& o, OdometryChain* chain)
+      : o_(o), chain_(chain) {}
+
+  void Start(double t_s) {
+    chain_->nodes.push_back({t_s, Pose2(), 0.0});
+    last_node_t_ = t_s;
+  }
+
+  // Advances the state by one integration interval.
+  void Advance(double v, double w, double dt, bool gap) {
+    const Pose2 step = Arc(v, w, dt);
+    since_node_ = since_node_ * step;
+    dist_since_node_ += std::abs(v) * dt;
+    yaw_since_node_ += w * dt;
+    if (std::abs(v) > o_.standstill_speed_mps || gap) moving_ = true;
+    if (gap) gap_ = true;
+    pose_ = pose_ * step;
+    distance_ += std::abs(v) * dt;
+  }
+
+  bool ThresholdReached() const {
+    return dist_since_node_ >= o_.node_distance_m ||
+           std::abs(yaw_since_node_) >= DegToRad(o_.node_heading_deg);
+  }
+
+  int EmitNode(double t_s) {
+    OdometryEdge e;
+    e.from = static_cast<int>(chain_->nodes.size()) - 1;
+    e.to = e.from + 1;
+    const double duration = t_s - last_node_t_;
+    if (gap_) {
+      e.from_T_to = since_node_;
+      e.information = Eigen::Matrix3d::Identity() * o_.gap_information;
+      e.across_gap = true;
+      ++chain_->gap_edges;
+    } else if (!moving_) {
+      // Standstill: the car cannot move or rotate, whatever the yaw-rate
+      // sensor's bias integrates to.
+      e.from_T_to = Pose2();
+      e.information = Eigen::Matrix3d::Identity() * o_.standstill_information;
+      e.standstill = true;
+      ++chain_->standstill_edges;
+      pose_ = chain_->nodes.back().world_T_vehicle;
+    } else {
+      e.from_T_to = since_node_;
+      e.information =
+          OdometryInformation(dist_since_node_, yaw_since_node_, duration, o_);
+    }
+    chain_->edges.push_back(e);
+    chain_->nodes.push_back({t_s, pose_, distance_});
+    since_node_ = Pose2();
+    dist_since_node_ = 0.0;
+    yaw_since_node_ = 0.0;
+    moving_ = false;
+    gap_ = false;
+    last_node_t_ = t_s;
+    return static_cast<int>(chain_->nodes.size()) - 1;
+  }
+
+  double last_node_t() const { return last_node_t_; }
+  double distance() const { return distance_; }
+
+ private:
+  const OdometryOptions& o_;
+  OdometryChain* chain_;
+  Pose2 pose_;
+  Pose2 since_node_;
+  double dist_since_node_ = 0.0;
+  double yaw_since_node_ = 0.0;
+  double distance_ = 0.0;
+  double last_node_t_ = 0.0;
+  bool moving_ = false;
+  bool gap_ = false;
+};
+
+}  // namespace
+
+StatusOr<OdometryChain> BuildOdometryChain(
+    const std::vector<CanSample>& can, const std::vector<double>& request_times_s,
+    const OdometryOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgumentError("odometry: " + why);
+  if (can.size() < 2) {
+    return DataError("odometry: need at least 2 CAN samples, have " +
+                     std::to_string(can.size()));
+  }
+  OdometryChain chain;
+  chain.node_of_request.assign(request_times_s.size(), -1);
+  ChainBuilder b(options, &chain);
+  b.Start(can.front().t_s);
+  size_t r = 0;
+  // Requests before the first sample have no odometry.
+  while (r < request_times_s.size() && request_times_s[r] < can.front().t_s) ++r;
+  // A request exactly at the first sample gets the first node.
+  while (r < request_times_s.size() && request_times_s[r] == can.front().t_s) {
+    chain.node_of_request[r++] = 0;
+  }
+  for (size_t k = 0; k + 1 < can.size(); ++k) {
+    const CanSample& a = can[k];
+    const CanSample& c = can[k + 1];
+    const double dt_total = c.t_s - a.t_s;
+    if (dt_total < 0) {
+      return DataError("odometry: CAN time goes backwards at t=" +
+                       std::to_string(c.t_s));
+    }
+    const bool gap = dt_total > options.max_can_gap_s;
+    // Trapezoidal speeds; in a gap, nothing is known, so no motion is
+    // extrapolated (the gap edge carries almost no information).
+    const double v = gap ? 0.0 : 0.5 * (a.speed_mps + c.speed_mps);
+    const double w = gap ? 0.0 : 0.5 * (a.yaw_rate_radps + c.yaw_rate_radps);
+    double t = a.t_s;
+    // Node rule: subdivide the interval at requested times, and at the
+    // moment the distance or heading threshold is crossed (sub-sampled so
+    // nodes do not overshoot by a whole CAN period at highway speed).
+    const int substeps =
+        gap ? 1
+            : std::max(1, static_cast<int>(std::ceil(
+                              std::abs(v) * dt_total /
+                              (0.25 * options.node_distance_m))));
+    const double h = dt_total / substeps;
+    for (int s = 0; s < substeps; ++s) {
+      const double t_end = (s + 1 == substeps) ? c.t_s : a.t_s + (s + 1) * h;
+      while (r < request_times_s.size() && request_times_s[r] <= t_end) {
+        const double tr = request_times_s[r];
+        if (gap) {
+          ++r;  // inside a gap: no node, no pose
+          continue;
+        }
+        if (tr > t) b.Advance(v, w, tr - t, false);
+        t = std::max(t, tr);
+        chain.node_of_request[r] =
+            (tr == b.last_node_t() && chain.nodes.size() > 1)
+                ? static_cast<int>(chain.nodes.size()) - 1
+                : b.EmitNode(tr);
+        ++r;
+      }
+      if (t_end > t) b.Advance(v, w, t_end - t, gap);
+      t = t_end;
+      if (gap || b.ThresholdReached()) b.EmitNode(t);
+    }
+  }
+  chain.distance_m = b.distance();
+  return chain;
+}
+
+}  // namespace pgloc

@@ -1,0 +1,91 @@
+// CAN odometry front end (paper Algorithm 1, lines 2-13; sections 5.3, 5.4):
+// preintegrates speed and yaw rate, creates a vehicle node whenever the
+// vehicle has travelled node_distance_m or turned node_heading_deg since the
+// last node, and at every requested time (GNSS fixes), and attaches the
+// drift-model information to each odometry edge.
+#ifndef PGLOC_ODOMETRY_ODOMETRY_H_
+#define PGLOC_ODOMETRY_ODOMETRY_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "common/pose2.h"
+#include "common/status.h"
+#include "io/drive.h"
+
+namespace pgloc {
+
+struct OdometryOptions {
+  double node_distance_m = 1.5;   // Δd_thr: distance between nodes, m
+  double node_heading_deg = 5.0;  // Δa_thr: heading change between nodes, deg
+  // Odometry drift, 1 sigma, as a fraction of distance travelled (1.1 %).
+  double drift_fraction = 0.011;
+  // Length over which drift errors are correlated, m. 0 = the paper: each
+  // edge's sigma is drift_fraction * length, independently, so the drift of a
+  // long stretch grows only as sqrt(N). With L > 0 each edge gets variance
+  // (drift_fraction)^2 * d * max(d, L): a stretch of length L then has sigma
+  // drift_fraction * L, as the 1.1 % figure means.
+  double drift_correlation_m = 0.0;
+  // Heading drift, 1 sigma, as a fraction of the heading change (rad/rad).
+  double yaw_drift_fraction = 0.011;
+  // Yaw-rate error that is not a heading-change fraction (bias residue and
+  // noise), 1 sigma, rad/s; adds (yaw_rate_sigma_radps * dt)^2 per edge.
+  double yaw_rate_sigma_radps = 0.002;
+  // Same idea as drift_correlation_m for the yaw-rate term, s. 0 = paper.
+  double yaw_correlation_s = 0.0;
+  double min_sigma_xy_m = 0.005;    // floor on translation sigma, m
+  double min_sigma_yaw_rad = 1e-4;  // floor on heading sigma, rad
+  // Section 5.4: at zero speed the vehicle cannot move or rotate; such edges
+  // get this information on every component (1e5) and an identity motion.
+  double standstill_information = 1e5;
+  double standstill_speed_mps = 1e-3;  // |speed| below this is standstill, m/s
+  // CAN gaps longer than this are not bridged by extrapolation, s: the edge
+  // across them carries gap_information only (it says almost nothing).
+  double max_can_gap_s = 1.0;
+  double gap_information = 1e-6;    // information across a CAN gap
+
+  bool IsValid(std::string* error) const;
+};
+
+struct OdometryNode {
+  double t_s = 0.0;
+  Pose2 world_T_vehicle;    // dead reckoning from the first CAN sample (0,0,0)
+  double distance_m = 0.0;  // cumulative distance travelled
+};
+
+struct OdometryEdge {
+  int from = 0;                    // node index
+  int to = 0;
+  Pose2 from_T_to;                 // measured relative motion
+  Eigen::Matrix3d information;     // (x, y, yaw) in the frame of `from`
+  bool standstill = false;
+  bool across_gap = false;
+};
+
+struct OdometryChain {
+  std::vector<OdometryNode> nodes;
+  std::vector<OdometryEdge> edges;  // edges[k] links nodes k and k+1
+  // For each requested time: the index of the node created at that time, or
+  // -1 when the time lies outside the CAN coverage (before the first or after
+  // the last sample, or inside a gap longer than max_can_gap_s).
+  std::vector<int> node_of_request;
+  int standstill_edges = 0;
+  int gap_edges = 0;
+  double distance_m = 0.0;
+};
+
+// `can` must be time ordered (readers guarantee it); `request_times_s` must be
+// non-decreasing. Returns a data error when there are fewer than 2 samples.
+StatusOr<OdometryChain> BuildOdometryChain(
+    const std::vector<CanSample>& can, const std::vector<double>& request_times_s,
+    const OdometryOptions& options);
+
+// The information matrix of one odometry edge under the drift model.
+Eigen::Matrix3d OdometryInformation(double distance_m, double yaw_change_rad,
+                                    double duration_s,
+                                    const OdometryOptions& options);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_ODOMETRY_ODOMETRY_H_

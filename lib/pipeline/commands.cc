@@ -1,0 +1,102 @@
+#include "pipeline/commands.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "pipeline/outputs.h"
+
+namespace pgloc {
+namespace {
+
+std::string Summary(const DriveResult& r) {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "%s: %d vehicle nodes, %.2f km, fixes %d accepted / %d "
+                "rejected; solver %s: %d iterations, cost %.4g -> %.4g, "
+                "%.3f s, %s\n"
+                "  GNSS  Max %6.2f  Acc %5.2f  Prec %5.2f  (n=%d)\n"
+                "  fused Max %6.2f  Acc %5.2f  Prec %5.2f  (n=%d)\n",
+                r.name.c_str(), r.vehicle_nodes, r.distance_m / 1000.0,
+                r.accepted, r.rejected, r.solver.method.c_str(),
+                r.solver.iterations, r.solver.initial_cost,
+                r.solver.final_cost, r.solver.time_s,
+                r.solver.converged ? "converged"
+                                   : ("NOT converged: " + r.solver.message).c_str(),
+                r.gnss.metrics.max_m, r.gnss.metrics.acc_m,
+                r.gnss.metrics.prec_m, r.gnss.metrics.n, r.fused.metrics.max_m,
+                r.fused.metrics.acc_m, r.fused.metrics.prec_m,
+                r.fused.metrics.n);
+  return buf;
+}
+
+StatusOr<DriveResult> RunOne(const std::string& path, const CommandOptions& o,
+                             std::ostream& log) {
+  auto drive = LoadDrive(path, o.load);
+  if (!drive.ok()) return drive.status();
+  auto result = RunDrive(*drive, o.run);
+  if (!result.ok()) return result.status();
+  log << Summary(*result);
+  for (const auto& w : result->warnings) log << "  note: " << w << "\n";
+  return result;
+}
+
+}  // namespace
+
+CommandResult RunCommand(const CommandOptions& o, std::ostream& log) {
+  CommandResult out;
+  if (o.data.size() != 1) {
+    out.status = InvalidArgumentError("run takes exactly one --data drive");
+    return out;
+  }
+  if (o.out_dir.empty()) {
+    out.status = InvalidArgumentError("run needs --out DIR");
+    return out;
+  }
+  auto r = RunOne(o.data[0], o, log);
+  if (!r.ok()) {
+    out.status = r.status();
+    return out;
+  }
+  out.all_converged = r->solver.usable && r->solver.converged;
+  out.status = WriteRunOutputs(*r, o.run, o.out_dir);
+  if (out.status.ok()) {
+    MetricTable t;
+    t.rows.push_back(ToTableRow(*r, GraphModelName(o.run.graph.model)));
+    log << "\n" << TableMarkdown(t, r->name) << "\nwrote " << o.out_dir << "/\n";
+  }
+  return out;
+}
+
+CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
+                          MetricTable* table) {
+  CommandResult out;
+  if (o.data.empty()) {
+    out.status = InvalidArgumentError("eval needs at least one --data drive");
+    return out;
+  }
+  if (o.out_dir.empty()) {
+    out.status = InvalidArgumentError("eval needs --out DIR");
+    return out;
+  }
+  MetricTable t;
+  for (const auto& path : o.data) {
+    auto r = RunOne(path, o, log);
+    if (!r.ok()) {
+      out.status = r.status();
+      return out;
+    }
+    out.all_converged = out.all_converged && r->solver.usable && r->solver.converged;
+    out.status = WriteRunOutputs(*r, o.run, o.out_dir + "/" + r->name);
+    if (!out.status.ok()) return out;
+    t.rows.push_back(ToTableRow(*r, GraphModelName(o.run.graph.model)));
+  }
+  const std::string title = "pgloc " + GraphModelName(o.run.graph.model) +
+                            " global, " + std::to_string(t.rows.size()) +
+                            " drives";
+  out.status = WriteTables(t, title, o.out_dir);
+  if (out.status.ok()) log << "\n" << TableMarkdown(t, title) << "\nwrote " << o.out_dir << "/table.{md,csv,json}\n";
+  if (table) *table = t;
+  return out;
+}
+
+}  // namespace pgloc

@@ -1,0 +1,37 @@
+// The sub-commands behind the pgloc binary, as library calls: the app only
+// turns flags into these option structs and picks the exit code.
+#ifndef PGLOC_PIPELINE_COMMANDS_H_
+#define PGLOC_PIPELINE_COMMANDS_H_
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "pipeline/pipeline.h"
+#include "report/table.h"
+
+namespace pgloc {
+
+struct CommandOptions {
+  std::vector<std::string> data;  // drive folders or files
+  std::string out_dir;            // run folder
+  LoadOptions load;
+  RunOptions run;
+};
+
+// Outcome of a command, for the app's exit code.
+struct CommandResult {
+  Status status;            // data or user error
+  bool all_converged = true;  // every solver run reached a usable solution
+};
+
+// `pgloc run`: one drive, global optimisation, the run folder.
+CommandResult RunCommand(const CommandOptions& options, std::ostream& log);
+// `pgloc eval`: several drives, one table (Markdown, CSV, JSON) in out_dir
+// plus one run folder per drive under out_dir/<drive>.
+CommandResult EvalCommand(const CommandOptions& options, std::ostream& log,
+                          MetricTable* table);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_PIPELINE_COMMANDS_H_

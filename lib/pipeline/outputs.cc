@@ -1,0 +1,156 @@
+#include "pipeline/outputs.h"
+
+#include <cstdio>
+
+#include "common/angles.h"
+#include "io/atomic_file.h"
+#include "report/json.h"
+
+namespace pgloc {
+namespace {
+std::string Num(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+
+void TrackJson(JsonWriter* w, const ScoredTrack& s) {
+  w->BeginObject()
+      .Key("max").Number(s.metrics.max_m)
+      .Key("acc").Number(s.metrics.acc_m)
+      .Key("prec").Number(s.metrics.prec_m)
+      .Key("rmse").Number(s.metrics.rmse_m)
+      .Key("mean_east").Number(s.metrics.mean_east_m)
+      .Key("mean_north").Number(s.metrics.mean_north_m)
+      .Key("n").Int(s.metrics.n)
+      .Key("skipped_no_truth").Int(s.skipped_no_truth)
+      .EndObject();
+}
+}  // namespace
+
+std::string TrajectoryCsv(const DriveResult& r) {
+  const UtmProjector utm(r.zone);
+  std::string s = "# pgloc fused trajectory, UTM zone " + r.zone.ToString() +
+                  " (EPSG:" + std::to_string(r.zone.EpsgCode()) +
+                  "); yaw in rad, counter-clockwise from grid east\n"
+                  "t,lat,lon,utm_x,utm_y,yaw\n";
+  for (size_t i = 0; i < r.t_s.size(); ++i) {
+    const Pose2& p = r.world_T_vehicle[i];
+    double lat, lon;
+    utm.Reverse(p.Translation(), &lat, &lon);
+    s += Num(r.t_s[i], 3) + "," + Num(lat, 9) + "," + Num(lon, 9) + "," +
+         Num(p.x_m, 3) + "," + Num(p.y_m, 3) + "," + Num(p.yaw_rad, 6) + "\n";
+  }
+  return s;
+}
+
+std::string FixesCsv(const DriveResult& r) {
+  std::string s =
+      "t,utm_x,utm_y,epx,epy,accepted,translation_diff_m,heading_diff_deg,reason\n";
+  for (const FixRecord& f : r.fixes) {
+    s += Num(f.t_s, 3) + "," + Num(f.utm_m.x(), 3) + "," + Num(f.utm_m.y(), 3) +
+         "," + Num(f.epx_m, 3) + "," + Num(f.epy_m, 3) + "," +
+         (f.gate.accepted ? "1" : "0") + "," + Num(f.gate.translation_diff_m, 3) +
+         "," + Num(f.gate.heading_diff_deg, 3) + ",\"" + f.gate.reason + "\"\n";
+  }
+  return s;
+}
+
+std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
+  JsonWriter w;
+  w.BeginObject().Key("drive").String(r.name);
+  w.Key("utm_zone").String(r.zone.ToString());
+  w.Key("gnss");
+  TrackJson(&w, r.gnss);
+  w.Key("fused");
+  TrackJson(&w, r.fused);
+  w.Key("improvement_percent").BeginObject()
+      .Key("max").Number(ImprovementPercent(r.gnss.metrics.max_m, r.fused.metrics.max_m))
+      .Key("acc").Number(ImprovementPercent(r.gnss.metrics.acc_m, r.fused.metrics.acc_m))
+      .Key("prec").Number(ImprovementPercent(r.gnss.metrics.prec_m, r.fused.metrics.prec_m))
+      .EndObject();
+  w.Key("fixes").BeginObject()
+      .Key("accepted").Int(r.accepted)
+      .Key("rejected").Int(r.rejected)
+      .Key("gate").String(GateModeName(o.gate.mode))
+      .EndObject();
+  w.Key("solver").BeginObject()
+      .Key("method").String(r.solver.method)
+      .Key("iterations").Int(r.solver.iterations)
+      .Key("initial_cost").Number(r.solver.initial_cost)
+      .Key("final_cost").Number(r.solver.final_cost)
+      .Key("time_s").Number(r.solver.time_s)
+      .Key("converged").Bool(r.solver.converged)
+      .Key("usable").Bool(r.solver.usable)
+      .Key("diverged").Bool(r.solver.diverged)
+      .Key("message").String(r.solver.message)
+      .EndObject();
+  w.Key("graph").BeginObject()
+      .Key("model").String(GraphModelName(o.graph.model))
+      .Key("init").String(InitModeName(o.init))
+      .Key("vehicle_nodes").Int(r.vehicle_nodes)
+      .Key("nodes").Int(r.graph_nodes)
+      .Key("edges").Int(r.graph_edges)
+      .Key("standstill_edges").Int(r.standstill_edges)
+      .Key("can_gap_edges").Int(r.gap_edges)
+      .Key("distance_m").Number(r.distance_m)
+      .EndObject();
+  w.Key("options").BeginObject()
+      .Key("node_distance_m").Number(o.odometry.node_distance_m)
+      .Key("node_heading_deg").Number(o.odometry.node_heading_deg)
+      .Key("drift_fraction").Number(o.odometry.drift_fraction)
+      .Key("drift_correlation_m").Number(o.odometry.drift_correlation_m)
+      .Key("yaw_drift_fraction").Number(o.odometry.yaw_drift_fraction)
+      .Key("yaw_rate_sigma_radps").Number(o.odometry.yaw_rate_sigma_radps)
+      .Key("yaw_correlation_s").Number(o.odometry.yaw_correlation_s)
+      .Key("standstill_information").Number(o.odometry.standstill_information)
+      .Key("gate_translation_m").Number(o.gate.translation_threshold_m)
+      .Key("gate_heading_deg").Number(o.gate.heading_threshold_deg)
+      .Key("identity_information").Number(o.graph.identity_information)
+      .Key("solver").String(SolverMethodName(o.solver.method))
+      .EndObject();
+  w.Key("has_truth").Bool(r.has_truth);
+  w.Key("warnings").BeginArray();
+  for (const auto& m : r.warnings) w.String(m);
+  w.EndArray().EndObject();
+  return w.str();
+}
+
+TableRow ToTableRow(const DriveResult& r, const std::string& method) {
+  TableRow row;
+  row.drive = r.name;
+  row.gnss = r.gnss.metrics;
+  row.fixes_accepted = r.accepted;
+  row.fixes_rejected = r.rejected;
+  MethodResult m;
+  m.method = method;
+  m.metrics = r.fused.metrics;
+  m.converged = r.solver.converged;
+  m.usable = r.solver.usable;
+  m.iterations = r.solver.iterations;
+  m.final_cost = r.solver.final_cost;
+  m.time_s = r.solver.time_s;
+  row.methods.push_back(m);
+  return row;
+}
+
+Status WriteTables(const MetricTable& table, const std::string& title,
+                   const std::string& out_dir) {
+  PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/table.md", TableMarkdown(table, title)));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/table.csv", TableCsv(table)));
+  return WriteFileAtomic(out_dir + "/table.json", TableJson(table));
+}
+
+Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
+                       const std::string& out_dir) {
+  PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/trajectory.csv", TrajectoryCsv(r)));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/fixes.csv", FixesCsv(r)));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o)));
+  MetricTable t;
+  t.rows.push_back(ToTableRow(r, GraphModelName(o.graph.model)));
+  return WriteFileAtomic(out_dir + "/table.md", TableMarkdown(t, r.name));
+}
+
+}  // namespace pgloc

@@ -1,0 +1,318 @@
+#include "pipeline/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "common/angles.h"
+#include "io/pgloc_reader.h"
+#include "io/smartloc_reader.h"
+
+namespace pgloc {
+
+StatusOr<InitMode> ParseInitMode(const std::string& text) {
+  if (text == "odometry") return InitMode::kOdometry;
+  if (text == "gnss_anchored" || text == "gnss-anchored")
+    return InitMode::kGnssAnchored;
+  return InvalidArgumentError("unknown init mode '" + text +
+                              "' (expected odometry|gnss_anchored)");
+}
+
+std::string InitModeName(InitMode mode) {
+  return mode == InitMode::kOdometry ? "odometry" : "gnss_anchored";
+}
+
+bool RunOptions::IsValid(std::string* error) const {
+  if (!odometry.IsValid(error) || !gate.IsValid(error) ||
+      !graph.IsValid(error) || !solver.IsValid(error)) {
+    return false;
+  }
+  if (!(default_epx_m > 0) || !(min_epx_m > 0)) {
+    if (error) *error = "default_epx_m and min_epx_m must be > 0";
+    return false;
+  }
+  if (!(init_heading_distance_m > 0)) {
+    if (error) *error = "init_heading_distance_m must be > 0";
+    return false;
+  }
+  return true;
+}
+
+StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return NotFoundError(path + ": no such file or folder");
+  StatusOr<Drive> drive = Status();
+  if (fs::is_directory(path, ec) && !fs::exists(fs::path(path) / "can.csv", ec)) {
+    drive = ReadSmartLocFolder(path, options.smartloc_variant);
+  } else if (fs::is_regular_file(path, ec)) {
+    std::string gt = path;
+    const std::string suffix = "_Input.txt";
+    if (gt.size() > suffix.size() &&
+        gt.compare(gt.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      gt = gt.substr(0, gt.size() - suffix.size()) + "_GT.txt";
+      if (!fs::exists(gt, ec)) gt.clear();
+    } else {
+      return InvalidArgumentError(path +
+                                  ": not a pgloc drive folder nor a smartLoc "
+                                  "*_Input.txt file");
+    }
+    drive = ReadSmartLoc(path, gt);
+  } else {
+    PglocReadOptions ro;
+    ro.default_epx_m = options.default_epx_m;
+    drive = ReadPglocDrive(path, ro);
+  }
+  if (!drive.ok()) return drive;
+  if (drive->gnss.empty() && !drive->pseudoranges.empty()) {
+    // smartLoc gives pseudoranges: compute the receiver's fixes ourselves.
+    SppStats stats;
+    drive->gnss = ComputeFixes(drive->pseudoranges, options.spp, &stats);
+    drive->notes.push_back("single-point positioning: " +
+                           std::to_string(stats.solved) + " of " +
+                           std::to_string(stats.epochs) + " epochs solved");
+  }
+  return drive;
+}
+
+namespace {
+
+double Heading(const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); }
+
+// Rotation that turns dead-reckoned displacements into GNSS ones, from the
+// first accepted fix `a` to the first later accepted fix at least
+// `distance_m` away (in both GNSS and odometry). False if none.
+bool CourseRotation(const std::vector<FixRecord>& fixes,
+                    const std::vector<int>& accepted, size_t a,
+                    const std::vector<Pose2>& dr, double distance_m,
+                    double* rotation_rad) {
+  const FixRecord& fa = fixes[accepted[a]];
+  for (size_t b = a + 1; b < accepted.size(); ++b) {
+    const FixRecord& fb = fixes[accepted[b]];
+    if (fb.t_s - fa.t_s > 120.0) return false;
+    const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
+    const Eigen::Vector2d dd =
+        dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
+    if (dg.norm() >= distance_m && dd.norm() >= distance_m) {
+      *rotation_rad = WrapAngle(Heading(dg) - Heading(dd));
+      return true;
+    }
+  }
+  return false;
+}
+
+Pose2 Rotated(const Pose2& p, double rotation_rad) {
+  return Pose2(0, 0, rotation_rad) * p;
+}
+
+std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
+                                const std::vector<double>& chain_t,
+                                const std::vector<FixRecord>& fixes,
+                                const RunOptions& o,
+                                std::vector<std::string>* warnings) {
+  std::vector<int> accepted;
+  for (size_t i = 0; i < fixes.size(); ++i)
+    if (fixes[i].gate.accepted) accepted.push_back(static_cast<int>(i));
+  std::vector<int> anchors = accepted;
+  if (anchors.empty()) {
+    // Nothing accepted: anchor the dead reckoning at the first fix anyway so
+    // the odometry-only output is at least in the right place.
+    for (size_t i = 0; i < fixes.size(); ++i)
+      if (fixes[i].vehicle >= 0) {
+        anchors.push_back(static_cast<int>(i));
+        break;
+      }
+  }
+  std::vector<Pose2> out(dr.size());
+  if (anchors.empty()) {
+    warnings->push_back("no GNSS fix overlaps the odometry: poses are in the "
+                        "odometry frame, not UTM");
+    return dr;
+  }
+  double rotation = 0.0;
+  if (!CourseRotation(fixes, anchors, 0, dr, o.init_heading_distance_m,
+                      &rotation)) {
+    warnings->push_back("start heading could not be taken from the GNSS "
+                        "course; initialised with heading 0 (east)");
+    rotation = -dr[fixes[anchors[0]].vehicle].yaw_rad;
+  }
+  auto rigid = [&](const FixRecord& f, double rot) {
+    const Pose2 r = Rotated(dr[f.vehicle], rot);
+    return Pose2(f.utm_m.x() - r.x_m, f.utm_m.y() - r.y_m, rot);
+  };
+  if (o.init == InitMode::kOdometry || anchors.size() < 2) {
+    const Pose2 world_T_dr = rigid(fixes[anchors[0]], rotation);
+    for (size_t n = 0; n < dr.size(); ++n) out[n] = world_T_dr * dr[n];
+    return out;
+  }
+  // GNSS-anchored: each segment between accepted fixes is dead reckoning
+  // rotated by the local GNSS course and stretched so that both ends land
+  // on their fixes.
+  const FixRecord& first = fixes[anchors.front()];
+  const FixRecord& last = fixes[anchors.back()];
+  {
+    const Pose2 t = rigid(first, rotation);
+    for (int n = 0; n <= first.vehicle; ++n) out[n] = t * dr[n];
+  }
+  for (size_t j = 0; j + 1 < anchors.size(); ++j) {
+    const FixRecord& fa = fixes[anchors[j]];
+    const FixRecord& fb = fixes[anchors[j + 1]];
+    double r;
+    if (CourseRotation(fixes, anchors, j, dr, o.init_heading_distance_m, &r))
+      rotation = r;
+    const Pose2 t = rigid(fa, rotation);
+    const Eigen::Vector2d miss = fb.utm_m - (t * dr[fb.vehicle]).Translation();
+    const double span = std::max(1e-9, fb.t_s - fa.t_s);
+    for (int n = fa.vehicle + 1; n <= fb.vehicle; ++n) {
+      // Spread the mismatch along the segment by time (distance may be 0
+      // at standstill).
+      const double f =
+          std::clamp((chain_t[n] - fa.t_s) / span, 0.0, 1.0);
+      Pose2 p = t * dr[n];
+      p.x_m += f * miss.x();
+      p.y_m += f * miss.y();
+      out[n] = p;
+    }
+  }
+  {
+    const Pose2 t = rigid(last, rotation);
+    for (size_t n = last.vehicle + 1; n < dr.size(); ++n) out[n] = t * dr[n];
+  }
+  return out;
+}
+
+}  // namespace
+
+StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) return InvalidArgumentError(why);
+  DriveResult result;
+  result.name = drive.name;
+  for (const auto& n : drive.notes) result.warnings.push_back(n);
+  // One UTM zone for the whole drive: forced, else from the first fix.
+  if (drive.utm_zone) {
+    auto z = ParseUtmZone(*drive.utm_zone);
+    if (!z.ok()) return z.status();
+    result.zone = *z;
+  } else if (!drive.gnss.empty()) {
+    result.zone = StandardZone(drive.gnss.front().lat_deg, drive.gnss.front().lon_deg);
+  } else if (!drive.truth.empty()) {
+    result.zone = StandardZone(drive.truth.front().lat_deg, drive.truth.front().lon_deg);
+  } else {
+    return DataError(drive.source + ": no GNSS fix and no truth: cannot place the drive");
+  }
+  const UtmProjector utm(result.zone);
+
+  // GNSS fixes in UTM, with the receiver's accuracy.
+  std::vector<double> fix_times;
+  bool defaulted = false;
+  for (const GnssFix& g : drive.gnss) {
+    if (g.mode < 2) continue;
+    FixRecord f;
+    f.t_s = g.t_s;
+    f.utm_m = utm.Forward(g.lat_deg, g.lon_deg);
+    f.epx_m = g.epx_m;
+    f.epy_m = g.epy_m;
+    if (!std::isfinite(f.epx_m) || !std::isfinite(f.epy_m)) {
+      f.epx_m = f.epy_m = o.default_epx_m;
+      defaulted = true;
+    }
+    f.epx_m = std::max(f.epx_m, o.min_epx_m);
+    f.epy_m = std::max(f.epy_m, o.min_epx_m);
+    result.fixes.push_back(f);
+    fix_times.push_back(f.t_s);
+  }
+  if (defaulted) {
+    result.warnings.push_back("some fixes have no epx/epy; used " +
+                              std::to_string(o.default_epx_m) + " m");
+  }
+
+  // Odometry front end: nodes by distance/heading and at every fix time.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto chain = BuildOdometryChain(drive.can, fix_times, o.odometry);
+  if (!chain.ok()) return chain.status();
+  result.odometry_build_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.standstill_edges = chain->standstill_edges;
+  result.gap_edges = chain->gap_edges;
+  result.distance_m = chain->distance_m;
+  std::vector<Pose2> dr;
+  dr.reserve(chain->nodes.size());
+  for (const auto& n : chain->nodes) dr.push_back(n.world_T_vehicle);
+
+  // Outlier gate: each second of GNSS motion against odometry.
+  std::vector<GateInput> gate_in(result.fixes.size());
+  for (size_t i = 0; i < result.fixes.size(); ++i) {
+    FixRecord& f = result.fixes[i];
+    f.vehicle = chain->node_of_request[i];
+    gate_in[i].t_s = f.t_s;
+    gate_in[i].utm_m = f.utm_m;
+    if (f.vehicle >= 0) gate_in[i].odometry = dr[f.vehicle];
+  }
+  const auto decisions = GateFixes(gate_in, o.gate);
+  for (size_t i = 0; i < result.fixes.size(); ++i) {
+    result.fixes[i].gate = decisions[i];
+    if (decisions[i].accepted) ++result.accepted; else ++result.rejected;
+  }
+  if (result.accepted == 0) {
+    result.warnings.push_back(
+        "no GNSS fix was accepted: the output is odometry only (dead "
+        "reckoning anchored at the first fix), not a fused solution");
+  }
+
+  // Graph model assembly and global optimisation.
+  GraphInputs in;
+  in.vehicle_t_s.reserve(dr.size());
+  for (const auto& n : chain->nodes) in.vehicle_t_s.push_back(n.t_s);
+  in.vehicle_initial = InitialGuess(dr, in.vehicle_t_s, result.fixes, o, &result.warnings);
+  for (const auto& e : chain->edges)
+    in.odometry.push_back({e.from, e.to, e.from_T_to, e.information});
+  for (const FixRecord& f : result.fixes) {
+    if (!f.gate.accepted) continue;
+    in.gnss.push_back({f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
+  }
+  PoseGraph graph = BuildPoseGraph(in, o.graph);
+  result.vehicle_nodes = static_cast<int>(graph.vehicle_nodes.size());
+  result.graph_nodes = static_cast<int>(graph.nodes.size());
+  result.graph_edges = static_cast<int>(graph.edges.size());
+  if (result.accepted > 0) {
+    result.solver = SolvePoseGraph(o.solver, &graph);
+  } else {
+    result.solver.method = SolverMethodName(o.solver.method);
+    result.solver.message = "not run: no accepted fix";
+    result.solver.usable = true;
+  }
+  result.t_s = in.vehicle_t_s;
+  for (int id : graph.vehicle_nodes)
+    result.world_T_vehicle.push_back(graph.nodes[id].world_T_node);
+
+  // Evaluation at the PPS epochs (section 7.2): the raw fixes and the fused
+  // poses on the same epochs.
+  if (!drive.truth.empty()) {
+    result.has_truth = true;
+    const TruthInterpolator truth(drive.truth, utm);
+    std::vector<double> t;
+    std::vector<Eigen::Vector2d> raw, fused;
+    int no_odometry = 0;
+    for (const FixRecord& f : result.fixes) {
+      if (f.vehicle < 0) {
+        ++no_odometry;
+        continue;
+      }
+      t.push_back(f.t_s);
+      raw.push_back(f.utm_m);
+      fused.push_back(result.world_T_vehicle[f.vehicle].Translation());
+    }
+    result.gnss = ScoreTrack(t, raw, truth);
+    result.fused = ScoreTrack(t, fused, truth);
+    if (no_odometry > 0) {
+      result.warnings.push_back(std::to_string(no_odometry) +
+                                " fixes lie outside the CAN coverage and are "
+                                "not scored");
+    }
+  }
+  return result;
+}
+
+}  // namespace pgloc

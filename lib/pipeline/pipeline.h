@@ -1,0 +1,91 @@
+// One drive end to end: readers -> odometry front end and GNSS gate ->
+// graph model -> global optimisation -> PPS poses scored against truth.
+#ifndef PGLOC_PIPELINE_PIPELINE_H_
+#define PGLOC_PIPELINE_PIPELINE_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "common/pose2.h"
+#include "common/status.h"
+#include "eval/metrics.h"
+#include "geo/utm.h"
+#include "gnss/gate.h"
+#include "gnss/spp.h"
+#include "graph/pose_graph.h"
+#include "io/drive.h"
+#include "odometry/odometry.h"
+#include "solve/solver.h"
+
+namespace pgloc {
+
+// How vehicle nodes are initialised before optimisation.
+enum class InitMode {
+  // The paper: dead reckoning from the first accepted fix, heading from the
+  // GNSS course at the start.
+  kOdometry,
+  // Dead reckoning re-anchored at every accepted fix (rotation from the GNSS
+  // course, position error spread along each segment): robust to yaw-rate
+  // bias, which turns plain dead reckoning hundreds of metres off.
+  kGnssAnchored,
+};
+StatusOr<InitMode> ParseInitMode(const std::string& text);
+std::string InitModeName(InitMode mode);
+
+struct LoadOptions {
+  // Used where a source gives no epx/epy, 95 % metres.
+  double default_epx_m = 5.0;
+  // smartLoc only: "" = *_Input.txt, "RTK" = *_RTK_Input.txt.
+  std::string smartloc_variant;
+  SppOptions spp;
+};
+
+// Reads a drive: a pgloc v1 folder (can.csv ...), a smartLoc folder or
+// *_Input.txt file (fixes computed by single-point positioning).
+StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options);
+
+struct RunOptions {
+  OdometryOptions odometry;
+  GateOptions gate;
+  GraphOptions graph;
+  SolverOptions solver;
+  InitMode init = InitMode::kOdometry;
+  double default_epx_m = 5.0;  // where a fix has no epx/epy, 95 % m
+  double min_epx_m = 0.1;      // floor so information stays finite, m
+  // Distance over which the start heading is taken from GNSS, m.
+  double init_heading_distance_m = 20.0;
+  bool IsValid(std::string* error) const;
+};
+
+struct FixRecord {
+  double t_s = 0.0;
+  Eigen::Vector2d utm_m;
+  double epx_m = 0.0, epy_m = 0.0;
+  int vehicle = -1;  // vehicle index, -1 = no odometry at that time
+  GateDecision gate;
+};
+
+struct DriveResult {
+  std::string name;
+  UtmZone zone;
+  std::vector<double> t_s;             // vehicle node times
+  std::vector<Pose2> world_T_vehicle;  // optimised, UTM
+  std::vector<FixRecord> fixes;
+  int accepted = 0, rejected = 0;
+  ScoredTrack gnss;   // raw fixes at the PPS epochs
+  ScoredTrack fused;  // PPS poses
+  bool has_truth = false;
+  SolverReport solver;
+  int vehicle_nodes = 0, graph_nodes = 0, graph_edges = 0;
+  int standstill_edges = 0, gap_edges = 0;
+  double distance_m = 0.0;
+  double odometry_build_s = 0.0;
+  std::vector<std::string> warnings;
+};
+
+StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& options);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_PIPELINE_PIPELINE_H_

@@ -1,0 +1,120 @@
+// The one residual every graph model uses (paper eq. 1): for nodes
+// X_i = (t_i, θ_i), X_j = (t_j, θ_j) and measurement Z = (t_z, θ_z),
+//
+//   e = [ R(θ_z)^T ( R(θ_i)^T (t_j - t_i) - t_z ) ]
+//       [ wrap(θ_j - θ_i - θ_z)                  ]
+//
+// and the weighted residual r = S e with S^T S = Ω.
+//
+// This is log(Z^-1 X_i^-1 X_j) in the chart g2o uses for SE(2) (the paper's
+// solver, section 3): the translation of the relative pose, not V(θ)^-1 times
+// it. The two agree to first order at e = 0; the chart matters for GNSS edges,
+// whose heading carries no information: with the exact log, a GNSS node's
+// free heading would rotate and scale its position error by V(θ)^-1.
+// The angle stays on its manifold through wrap() here and Pose2Manifold.
+#ifndef PGLOC_SOLVE_RELATIVE_POSE_ERROR_H_
+#define PGLOC_SOLVE_RELATIVE_POSE_ERROR_H_
+
+#include <ceres/autodiff_cost_function.h>
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "common/angles.h"
+#include "common/pose2.h"
+
+namespace pgloc {
+
+// Shared residual math; `pose_i`, `pose_j` are (x_m, y_m, yaw_rad).
+template <typename T>
+void RelativePoseError(const T* pose_i, const T* pose_j, const Pose2& z,
+                       T* error) {
+  using std::cos;
+  using std::sin;
+  const T dx = pose_j[0] - pose_i[0];
+  const T dy = pose_j[1] - pose_i[1];
+  const T ci = cos(pose_i[2]), si = sin(pose_i[2]);
+  // R(θ_i)^T (t_j - t_i) - t_z
+  const T lx = ci * dx + si * dy - T(z.x_m);
+  const T ly = -si * dx + ci * dy - T(z.y_m);
+  const double cz = std::cos(z.yaw_rad), sz = std::sin(z.yaw_rad);
+  error[0] = T(cz) * lx + T(sz) * ly;
+  error[1] = T(-sz) * lx + T(cz) * ly;
+  error[2] = WrapAngle(pose_j[2] - pose_i[2] - T(z.yaw_rad));
+}
+
+// S with S^T S = Ω for a symmetric positive semi-definite Ω (rows of a
+// zero-information direction are zero, e.g. a GNSS edge's heading).
+Eigen::Matrix3d SqrtInformation(const Eigen::Matrix3d& information);
+
+// Edge between two optimised (or constant) nodes.
+class RelativePoseCost {
+ public:
+  RelativePoseCost(const Pose2& i_T_j_measured,
+                   const Eigen::Matrix3d& sqrt_information)
+      : i_T_j_measured_(i_T_j_measured), sqrt_information_(sqrt_information) {}
+
+  template <typename T>
+  bool operator()(const T* pose_i, const T* pose_j, T* residual) const {
+    T e[3];
+    RelativePoseError(pose_i, pose_j, i_T_j_measured_, e);
+    for (int r = 0; r < 3; ++r) {
+      residual[r] = T(sqrt_information_(r, 0)) * e[0] +
+                    T(sqrt_information_(r, 1)) * e[1] +
+                    T(sqrt_information_(r, 2)) * e[2];
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Pose2& i_T_j_measured,
+                                     const Eigen::Matrix3d& information) {
+    return new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(
+        new RelativePoseCost(i_T_j_measured, SqrtInformation(information)));
+  }
+
+ private:
+  const Pose2 i_T_j_measured_;
+  const Eigen::Matrix3d sqrt_information_;
+};
+
+// Edge from a fixed pose (the UTM origin, a fixed GNSS node, a window's first
+// node) to an optimised node: the same residual with X_i a constant.
+class RelativePoseFromFixedCost {
+ public:
+  RelativePoseFromFixedCost(const Pose2& world_T_i, const Pose2& i_T_j_measured,
+                            const Eigen::Matrix3d& sqrt_information)
+      : world_T_i_(world_T_i),
+        i_T_j_measured_(i_T_j_measured),
+        sqrt_information_(sqrt_information) {}
+
+  template <typename T>
+  bool operator()(const T* pose_j, T* residual) const {
+    const T pose_i[3] = {T(world_T_i_.x_m), T(world_T_i_.y_m),
+                         T(world_T_i_.yaw_rad)};
+    T e[3];
+    RelativePoseError(pose_i, pose_j, i_T_j_measured_, e);
+    for (int r = 0; r < 3; ++r) {
+      residual[r] = T(sqrt_information_(r, 0)) * e[0] +
+                    T(sqrt_information_(r, 1)) * e[1] +
+                    T(sqrt_information_(r, 2)) * e[2];
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Pose2& world_T_i,
+                                     const Pose2& i_T_j_measured,
+                                     const Eigen::Matrix3d& information) {
+    return new ceres::AutoDiffCostFunction<RelativePoseFromFixedCost, 3, 3>(
+        new RelativePoseFromFixedCost(world_T_i, i_T_j_measured,
+                                      SqrtInformation(information)));
+  }
+
+ private:
+  const Pose2 world_T_i_;
+  const Pose2 i_T_j_measured_;
+  const Eigen::Matrix3d sqrt_information_;
+};
+
+}  // namespace pgloc
+
+#endif  // PGLOC_SOLVE_RELATIVE_POSE_ERROR_H_

@@ -1,0 +1,58 @@
+// Global optimisation of a PoseGraph with Ceres (section 6: "optimise the
+// entire pose graph offline"). Solver state is copied out of the graph into
+// parameter blocks and back.
+#ifndef PGLOC_SOLVE_SOLVER_H_
+#define PGLOC_SOLVE_SOLVER_H_
+
+#include <string>
+
+#include "common/status.h"
+#include "graph/pose_graph.h"
+
+namespace pgloc {
+
+enum class SolverMethod {
+  // Undamped Gauss-Newton as in g2o (the paper's solver): every step is
+  // taken; normal equations by sparse Cholesky (SuiteSparse CHOLMOD).
+  kGaussNewton,
+  // Ceres' Levenberg-Marquardt trust region, sparse normal Cholesky
+  // (SuiteSparse): rejects steps that raise the cost, so it converges from
+  // initial guesses where plain Gauss-Newton diverges.
+  kLevenbergMarquardt,
+};
+StatusOr<SolverMethod> ParseSolverMethod(const std::string& text);
+std::string SolverMethodName(SolverMethod method);
+
+struct SolverOptions {
+  SolverMethod method = SolverMethod::kGaussNewton;  // the paper's
+  int max_iterations = 100;          // iterations
+  // Converged when the relative cost decrease of an iteration is below this.
+  double function_tolerance = 1e-9;  // relative, unitless
+  // ... or the largest step component is below this (m or rad).
+  double step_tolerance = 1e-7;
+  // Diverged when the cost exceeds this multiple of the initial cost.
+  double divergence_factor = 1e6;
+  int num_threads = 1;  // fixed for reproducible results
+  bool IsValid(std::string* error) const;
+};
+
+struct SolverReport {
+  std::string method;
+  int iterations = 0;
+  double initial_cost = 0.0;  // 1/2 sum r^T r, as Ceres reports it
+  double final_cost = 0.0;
+  double time_s = 0.0;
+  bool converged = false;  // met a tolerance within max_iterations
+  bool usable = false;     // finite solution (Ceres IsSolutionUsable)
+  bool diverged = false;
+  std::string message;
+  int num_parameters = 0;
+  int num_residuals = 0;
+};
+
+// Optimises every non-fixed node of `graph` in place.
+SolverReport SolvePoseGraph(const SolverOptions& options, PoseGraph* graph);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_SOLVE_SOLVER_H_
