@@ -80,11 +80,6 @@ class ChainBuilder {
     distance_ += std::abs(v) * dt;
   }
 
-  bool ThresholdReached() const {
-    return dist_since_node_ >= o_.node_distance_m ||
-           std::abs(yaw_since_node_) >= DegToRad(o_.node_heading_deg);
-  }
-
   int EmitNode(double t_s) {
     OdometryEdge e;
     e.from = static_cast<int>(chain_->nodes.size()) - 1;
@@ -120,6 +115,8 @@ class ChainBuilder {
   }
 
   double last_node_t() const { return last_node_t_; }
+  double dist_since_node() const { return dist_since_node_; }
+  double yaw_since_node() const { return yaw_since_node_; }
   double distance() const { return distance_; }
 
  private:
@@ -171,36 +168,45 @@ StatusOr<OdometryChain> BuildOdometryChain(
     const double v = gap ? 0.0 : 0.5 * (a.speed_mps + c.speed_mps);
     const double w = gap ? 0.0 : 0.5 * (a.yaw_rate_radps + c.yaw_rate_radps);
     double t = a.t_s;
-    // Node rule: subdivide the interval at requested times, and at the
-    // moment the distance or heading threshold is crossed (sub-sampled so
-    // nodes do not overshoot by a whole CAN period at highway speed).
-    const int substeps =
-        gap ? 1
-            : std::max(1, static_cast<int>(std::ceil(
-                              std::abs(v) * dt_total /
-                              (0.25 * options.node_distance_m))));
-    const double h = dt_total / substeps;
-    for (int s = 0; s < substeps; ++s) {
-      const double t_end = (s + 1 == substeps) ? c.t_s : a.t_s + (s + 1) * h;
-      while (r < request_times_s.size() && request_times_s[r] <= t_end) {
-        const double tr = request_times_s[r];
-        if (gap) {
-          ++r;  // inside a gap: no node, no pose
-          continue;
+    // Node rule, exactly: advance to the next event in this interval (a
+    // requested time, the distance or heading threshold, the interval end).
+    while (true) {
+      double t_next = c.t_s;
+      bool threshold = false;
+      if (!gap) {
+        if (std::abs(v) > 0.0) {
+          const double t_d = t + (options.node_distance_m - b.dist_since_node()) / std::abs(v);
+          if (t_d < t_next) { t_next = std::max(t_d, t); threshold = true; }
         }
+        if (std::abs(w) > 0.0) {
+          const double t_a = t + (DegToRad(options.node_heading_deg) -
+                                  std::abs(b.yaw_since_node())) / std::abs(w);
+          if (t_a < t_next) { t_next = std::max(t_a, t); threshold = true; }
+        }
+      }
+      if (r < request_times_s.size() && request_times_s[r] <= t_next) {
+        const double tr = request_times_s[r++];
+        if (gap) continue;  // inside a gap: no node, no pose
         if (tr > t) b.Advance(v, w, tr - t, false);
         t = std::max(t, tr);
-        chain.node_of_request[r] =
+        chain.node_of_request[r - 1] =
             (tr == b.last_node_t() && chain.nodes.size() > 1)
                 ? static_cast<int>(chain.nodes.size()) - 1
                 : b.EmitNode(tr);
-        ++r;
+        continue;
       }
-      if (t_end > t) b.Advance(v, w, t_end - t, gap);
-      t = t_end;
-      if (gap || b.ThresholdReached()) b.EmitNode(t);
+      if (t_next > t) b.Advance(v, w, t_next - t, gap);
+      t = t_next;
+      if (threshold) {
+        b.EmitNode(t);
+        continue;
+      }
+      if (gap) b.EmitNode(t);
+      break;
     }
   }
+  // Close the chain at the last sample so no travelled distance is lost.
+  if (can.back().t_s > b.last_node_t()) b.EmitNode(can.back().t_s);
   chain.distance_m = b.distance();
   return chain;
 }

@@ -1,0 +1,400 @@
+#include "io/smartloc_reader.h"
+
+#include <Eigen/Core>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string_view>
+#include <vector>
+
+#include "geo/ecef.h"
+
+namespace pgloc {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Column names as in the publishers' readme.txt (index = column - 1).
+constexpr const char* kOdomColumns[] = {
+    "odom3",
+    "time stamp",
+    "velocity X-Axis",
+    "velocity Y-Axis",
+    "velocity Z-Axis",
+    "turn rate X-Axis",
+    "turn rate Y-Axis",
+    "turn rate Z-Axis",
+    "covariance velocity X-Axis",
+    "covariance velocity Y-Axis",
+    "covariance velocity Z-Axis",
+    "covariance turn rate X-Axis",
+    "covariance turn rate Y-Axis",
+    "covariance turn rate Z-Axis",
+};
+constexpr const char* kPseudorangeColumns[] = {
+    "pseudorange3",
+    "time stamp",
+    "pseudorange mean",
+    "pseudorange covariance",
+    "satellite position ECEF-X",
+    "satellite position ECEF-Y",
+    "satellite position ECEF-Z",
+    "satellite ID",
+    "satellite System",
+    "satellite elevation angle",
+    "carrier-to-noise density ratio",
+};
+constexpr const char* kPointColumns[] = {
+    "point3",
+    "time stamp",
+    "ego position ECEF-X",
+    "ego position ECEF-Y",
+    "ego position ECEF-Z",
+    "covariance matrix 3x3 element 1",
+    "covariance matrix 3x3 element 2",
+    "covariance matrix 3x3 element 3",
+    "covariance matrix 3x3 element 4",
+    "covariance matrix 3x3 element 5",
+    "covariance matrix 3x3 element 6",
+    "covariance matrix 3x3 element 7",
+    "covariance matrix 3x3 element 8",
+    "covariance matrix 3x3 element 9",
+};
+constexpr int kOdomFields = sizeof(kOdomColumns) / sizeof(kOdomColumns[0]);
+constexpr int kPseudorangeFields =
+    sizeof(kPseudorangeColumns) / sizeof(kPseudorangeColumns[0]);
+constexpr int kPointFields = sizeof(kPointColumns) / sizeof(kPointColumns[0]);
+
+// Known variant folders' infixes, excluded when the plain variant is asked.
+constexpr const char* kKnownVariants[] = {"RTK"};
+
+bool IsSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' ||
+         c == '\f';
+}
+
+void SplitFields(const std::string& line, std::vector<std::string_view>* out) {
+  out->clear();
+  const std::size_t n = line.size();
+  std::size_t i = 0;
+  while (i < n) {
+    while (i < n && IsSpace(line[i])) ++i;
+    if (i >= n) break;
+    const std::size_t start = i;
+    while (i < n && !IsSpace(line[i])) ++i;
+    out->emplace_back(line.data() + start, i - start);
+  }
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Parses the records of one file, line by line, keeping the location for
+// error messages.
+class LineParser {
+ public:
+  explicit LineParser(std::string file) : file_(std::move(file)) {}
+
+  void set_line(int line, const char* const* columns) {
+    line_ = line;
+    columns_ = columns;
+  }
+
+  Status Error(int field, const std::string& reason) const {
+    return DataError(
+        FormatLocation(file_, line_, field < 0 ? "" : columns_[field], reason));
+  }
+
+  // Finite double from fields[field].
+  Status Number(const std::vector<std::string_view>& fields, int field,
+                double* value) const {
+    const std::string_view tok = fields[field];
+    const char* end = tok.data() + tok.size();
+    const auto res = std::from_chars(tok.data(), end, *value);
+    if (res.ec == std::errc::result_out_of_range) {
+      return Error(field, "number out of range: '" + std::string(tok) + "'");
+    }
+    if (res.ec != std::errc() || res.ptr != end) {
+      return Error(field, "not a number: '" + std::string(tok) + "'");
+    }
+    if (!std::isfinite(*value)) {
+      return Error(field, "not finite: '" + std::string(tok) + "'");
+    }
+    return Status::Ok();
+  }
+
+  // Integer-valued number (written as a decimal, e.g. "12").
+  Status Integer(const std::vector<std::string_view>& fields, int field,
+                 int* value) const {
+    double v = 0.0;
+    PGLOC_RETURN_IF_ERROR(Number(fields, field, &v));
+    if (v != std::floor(v) || std::fabs(v) > 1e9) {
+      return Error(field,
+                   "not an integer: '" + std::string(fields[field]) + "'");
+    }
+    *value = static_cast<int>(v);
+    return Status::Ok();
+  }
+
+  Status NonNegative(const std::vector<std::string_view>& fields, int field,
+                     double* value) const {
+    PGLOC_RETURN_IF_ERROR(Number(fields, field, value));
+    if (*value < 0.0) {
+      return Error(field,
+                   "negative variance: '" + std::string(fields[field]) + "'");
+    }
+    return Status::Ok();
+  }
+
+  Status FieldCount(const std::vector<std::string_view>& fields,
+                    int expected) const {
+    const int n = static_cast<int>(fields.size());
+    if (n < expected) {
+      return Error(n, "missing: " + std::string(columns_[0]) + " needs " +
+                          std::to_string(expected) + " fields, line has " +
+                          std::to_string(n));
+    }
+    if (n > expected) {
+      return Error(-1, std::string(columns_[0]) + " has " +
+                           std::to_string(expected) + " fields, line has " +
+                           std::to_string(n));
+    }
+    return Status::Ok();
+  }
+
+  // Time stamp in field 1, not before the previous one of the same kind.
+  Status Time(const std::vector<std::string_view>& fields, double* last_t,
+              int* last_line, double* t) const {
+    PGLOC_RETURN_IF_ERROR(Number(fields, 1, t));
+    if (*last_line > 0 && *t < *last_t) {
+      char buf[160];
+      std::snprintf(buf, sizeof(buf),
+                    "time goes backwards: %.17g after %.17g (previous %s at "
+                    "line %d)",
+                    *t, *last_t, columns_[0], *last_line);
+      return Error(1, buf);
+    }
+    *last_t = *t;
+    *last_line = line_;
+    return Status::Ok();
+  }
+
+ private:
+  std::string file_;
+  int line_ = 0;
+  const char* const* columns_ = kOdomColumns;
+};
+
+Status OpenForReading(const std::string& path, std::ifstream* in) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    return NotFoundError(FormatLocation(path, 0, "", "no such file"));
+  }
+  if (fs::is_directory(path, ec)) {
+    return IoError(FormatLocation(path, 0, "", "is a directory"));
+  }
+  in->open(path);
+  if (!*in) return IoError(FormatLocation(path, 0, "", "cannot open"));
+  return Status::Ok();
+}
+
+Status ReadInput(const std::string& path, Drive* drive) {
+  std::ifstream in;
+  PGLOC_RETURN_IF_ERROR(OpenForReading(path, &in));
+  LineParser p(path);
+  std::string line;
+  std::vector<std::string_view> f;
+  f.reserve(16);
+  int line_no = 0;
+  int records = 0;
+  double last_odom_t = 0.0, last_pr_t = 0.0;
+  int last_odom_line = 0, last_pr_line = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    SplitFields(line, &f);
+    if (f.empty()) continue;
+    ++records;
+    if (f[0] == "odom3") {
+      p.set_line(line_no, kOdomColumns);
+      PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kOdomFields));
+      double v[kOdomFields];
+      PGLOC_RETURN_IF_ERROR(p.Time(f, &last_odom_t, &last_odom_line, &v[1]));
+      for (int i = 2; i < 8; ++i) PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
+      for (int i = 8; i < kOdomFields; ++i) {
+        PGLOC_RETURN_IF_ERROR(p.NonNegative(f, i, &v[i]));
+      }
+      CanSample s;
+      s.t_s = v[1];
+      s.speed_mps = v[2];
+      s.yaw_rate_radps = v[7];
+      drive->can.push_back(s);
+    } else if (f[0] == "pseudorange3" || f[0] == "range3") {
+      p.set_line(line_no, kPseudorangeColumns);
+      PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kPseudorangeFields));
+      double t = 0.0;
+      PGLOC_RETURN_IF_ERROR(p.Time(f, &last_pr_t, &last_pr_line, &t));
+      Pseudorange pr;
+      PGLOC_RETURN_IF_ERROR(p.Number(f, 2, &pr.range_m));
+      if (pr.range_m <= 0.0) {
+        return p.Error(2, "not positive: '" + std::string(f[2]) + "'");
+      }
+      PGLOC_RETURN_IF_ERROR(p.NonNegative(f, 3, &pr.variance_m2));
+      for (int i = 0; i < 3; ++i) {
+        PGLOC_RETURN_IF_ERROR(p.Number(f, 4 + i, &pr.sat_ecef_m[i]));
+      }
+      PGLOC_RETURN_IF_ERROR(p.Integer(f, 7, &pr.sat_id));
+      PGLOC_RETURN_IF_ERROR(p.Integer(f, 8, &pr.system));
+      switch (pr.system) {
+        case 1:
+        case 2:
+        case 4:
+        case 8:
+        case 16:
+        case 32:
+          break;
+        default:
+          return p.Error(8, "unknown system " + std::string(f[8]) +
+                                " (1, 2, 4, 8, 16 or 32)");
+      }
+      PGLOC_RETURN_IF_ERROR(p.Number(f, 9, &pr.elevation_deg));
+      PGLOC_RETURN_IF_ERROR(p.Number(f, 10, &pr.cn0_dbhz));
+      // Time never decreases, so equal stamps are consecutive lines.
+      if (drive->pseudoranges.empty() || drive->pseudoranges.back().t_s != t) {
+        PseudorangeEpoch epoch;
+        epoch.t_s = t;
+        drive->pseudoranges.push_back(std::move(epoch));
+      }
+      drive->pseudoranges.back().ranges.push_back(pr);
+    } else {
+      return DataError(
+          FormatLocation(path, line_no, "record type",
+                         "unknown record type '" + std::string(f[0]) +
+                             "' (input files hold odom3 and pseudorange3)"));
+    }
+  }
+  if (in.bad()) return IoError(FormatLocation(path, line_no, "", "read error"));
+  if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
+  return Status::Ok();
+}
+
+Status ReadTruth(const std::string& path, Drive* drive) {
+  std::ifstream in;
+  PGLOC_RETURN_IF_ERROR(OpenForReading(path, &in));
+  LineParser p(path);
+  std::string line;
+  std::vector<std::string_view> f;
+  f.reserve(16);
+  int line_no = 0;
+  int records = 0;
+  double last_t = 0.0;
+  int last_line = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    SplitFields(line, &f);
+    if (f.empty()) continue;
+    ++records;
+    if (f[0] != "point3") {
+      return DataError(
+          FormatLocation(path, line_no, "record type",
+                         "unknown record type '" + std::string(f[0]) +
+                             "' (ground truth files hold point3)"));
+    }
+    p.set_line(line_no, kPointColumns);
+    PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kPointFields));
+    double v[kPointFields];
+    PGLOC_RETURN_IF_ERROR(p.Time(f, &last_t, &last_line, &v[1]));
+    for (int i = 2; i < kPointFields; ++i) {
+      PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
+    }
+    const Eigen::Vector3d ecef(v[2], v[3], v[4]);
+    if (ecef.norm() < 1e6) {
+      return p.Error(2, "position is not on the Earth (|ECEF| < 1000 km)");
+    }
+    TruthSample s;
+    s.t_s = v[1];
+    EcefToGeodetic(ecef, &s.lat_deg, &s.lon_deg, &s.alt_m);
+    drive->truth.push_back(s);
+  }
+  if (in.bad()) return IoError(FormatLocation(path, line_no, "", "read error"));
+  if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<Drive> ReadSmartLoc(const std::string& input_path,
+                             const std::string& gt_path) {
+  Drive drive;
+  drive.name = "smartloc-" + fs::path(input_path).stem().string();
+  drive.source = input_path;
+  PGLOC_RETURN_IF_ERROR(ReadInput(input_path, &drive));
+  if (!gt_path.empty()) PGLOC_RETURN_IF_ERROR(ReadTruth(gt_path, &drive));
+  std::size_t num_ranges = 0;
+  for (const auto& e : drive.pseudoranges) num_ranges += e.ranges.size();
+  drive.notes.push_back("smartLoc: no receiver fixes; " +
+                        std::to_string(drive.pseudoranges.size()) +
+                        " pseudorange epochs (" + std::to_string(num_ranges) +
+                        " pseudoranges) for single-point "
+                        "positioning");
+  return drive;
+}
+
+StatusOr<Drive> ReadSmartLocFolder(const std::string& folder,
+                                   const std::string& variant) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    return NotFoundError(FormatLocation(folder, 0, "", "no such folder"));
+  }
+  const std::string suffix =
+      variant.empty() ? "_Input.txt" : "_" + variant + "_Input.txt";
+  std::vector<fs::path> matches;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    const std::string name = entry.path().filename().string();
+    if (!EndsWith(name, suffix) || name.size() == suffix.size()) continue;
+    bool other_variant = false;
+    if (variant.empty()) {
+      for (const char* v : kKnownVariants) {
+        if (EndsWith(name, "_" + std::string(v) + "_Input.txt")) {
+          other_variant = true;
+        }
+      }
+    }
+    if (!other_variant) matches.push_back(entry.path());
+  }
+  if (ec) {
+    return IoError(
+        FormatLocation(folder, 0, "", "cannot list: " + ec.message()));
+  }
+  if (matches.empty()) {
+    return NotFoundError(
+        FormatLocation(folder, 0, "",
+                       "no file ending in '" + suffix + "'" +
+                           (variant.empty() ? " (plain variant)" : "")));
+  }
+  if (matches.size() > 1) {
+    std::string names;
+    for (const auto& m : matches) {
+      names += (names.empty() ? "" : ", ") + m.filename().string();
+    }
+    return InvalidArgumentError(FormatLocation(
+        folder, 0, "",
+        "more than one file ending in '" + suffix + "': " + names));
+  }
+  const std::string input = matches.front().string();
+  const std::string gt =
+      input.substr(0, input.size() - std::string("_Input.txt").size()) +
+      "_GT.txt";
+  const bool have_gt = fs::is_regular_file(gt, ec);
+  StatusOr<Drive> drive = ReadSmartLoc(input, have_gt ? gt : "");
+  if (!drive.ok()) return drive;
+  drive->source = folder;
+  if (!have_gt) drive->notes.push_back("no ground truth: " + gt + " missing");
+  return drive;
+}
+
+}  // namespace pgloc

@@ -1,0 +1,49 @@
+// Reader for the TU Chemnitz smartLoc text format (libRSF datasets/smartLoc
+// and datasets/smartLoc-RTKLIB). One measurement per line, whitespace
+// separated, the first token naming the record type (columns in the
+// publishers' readme.txt):
+//
+//   odom3        t vx vy vz wx wy wz var(vx) var(vy) var(vz) var(wx)...
+//   pseudorange3 t range var sat_x sat_y sat_z sat_id system elev cn0
+//   point3       t X Y Z c11..c33                       (ground truth file)
+//
+// odom3 becomes CanSample{t, speed = vx, yaw_rate = wz}; pseudorange3 lines
+// with identical time stamps become one PseudorangeEpoch; point3 (ECEF) is
+// converted to geodetic TruthSample. There are no receiver fixes in this
+// format: Drive::gnss stays empty, run gnss/spp.h on Drive::pseudoranges.
+// "range3" (the identifier named in the RTKLIB variant's readme) is accepted
+// as an alias of pseudorange3.
+//
+// Errors are DataError with FormatLocation(file, line, column, reason),
+// column named as in readme.txt, e.g.
+//   ".../x_Input.txt:12: column 'pseudorange mean': not a number: '1.2.3'".
+#ifndef PGLOC_IO_SMARTLOC_READER_H_
+#define PGLOC_IO_SMARTLOC_READER_H_
+
+#include <string>
+
+#include "common/status.h"
+#include "io/drive.h"
+
+namespace pgloc {
+
+// Reads an *_Input.txt and, if gt_path is not empty, its *_GT.txt.
+// Drive::name is "smartloc-" + the input file's stem; Drive::source is
+// input_path. Time must not decrease within one record type (the files list
+// all odom3 first, then all pseudorange3). Blank lines are skipped; a file
+// without any record is an error.
+StatusOr<Drive> ReadSmartLoc(const std::string& input_path,
+                             const std::string& gt_path);
+
+// Finds <prefix>_Input.txt (variant "") or <prefix>_<variant>_Input.txt
+// (e.g. variant "RTK") in `folder` and the matching *_GT.txt beside it.
+// With variant "", files of the known variants ("RTK") are not candidates.
+// Exactly one input file must match (NotFound / InvalidArgument otherwise);
+// a missing GT file is not an error, it is recorded in Drive::notes.
+// Drive::source is the folder.
+StatusOr<Drive> ReadSmartLocFolder(const std::string& folder,
+                                   const std::string& variant);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_IO_SMARTLOC_READER_H_
