@@ -4,6 +4,7 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -44,6 +45,11 @@ using Clock = std::chrono::steady_clock;
 
 // Parameter blocks copied out of the graph: one (x, y, yaw) per node.
 struct ProblemState {
+  // Every node's translation is stored relative to `shift` (UTM metres are
+  // ~1e6: Ceres' relative parameter tolerance would otherwise stop after a
+  // step of metres). Relative poses, and so every residual, are unchanged
+  // by a common shift, including edges from the fixed origin.
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
   std::vector<std::array<double, 3>> blocks;
   std::vector<double*> free_blocks;
   std::vector<int> free_nodes;
@@ -52,9 +58,16 @@ struct ProblemState {
 void BuildProblem(const PoseGraph& graph, ProblemState* state,
                   ceres::Problem* problem) {
   state->blocks.resize(graph.nodes.size());
+  for (const Node& n : graph.nodes) {
+    if (!n.fixed) {
+      state->shift = n.world_T_node.Translation();
+      break;
+    }
+  }
   for (size_t i = 0; i < graph.nodes.size(); ++i) {
     const Pose2& p = graph.nodes[i].world_T_node;
-    state->blocks[i] = {p.x_m, p.y_m, p.yaw_rad};
+    state->blocks[i] = {p.x_m - state->shift.x(), p.y_m - state->shift.y(),
+                        p.yaw_rad};
   }
   for (const Edge& e : graph.edges) {
     const bool from_fixed = graph.nodes[e.from].fixed;
@@ -62,8 +75,10 @@ void BuildProblem(const PoseGraph& graph, ProblemState* state,
     if (to_fixed && from_fixed) continue;  // nothing to optimise
     if (from_fixed) {
       problem->AddResidualBlock(
-          RelativePoseFromFixedCost::Create(graph.nodes[e.from].world_T_node,
-                                            e.from_T_to, e.information),
+          RelativePoseFromFixedCost::Create(
+              Pose2(state->blocks[e.from][0], state->blocks[e.from][1],
+                    state->blocks[e.from][2]),
+              e.from_T_to, e.information),
           nullptr, state->blocks[e.to].data());
     } else {
       problem->AddResidualBlock(
@@ -217,7 +232,8 @@ SolverReport SolvePoseGraph(const SolverOptions& options, PoseGraph* graph) {
   if (report.usable) {
     for (size_t k = 0; k < state.free_nodes.size(); ++k) {
       const double* b = state.free_blocks[k];
-      graph->nodes[state.free_nodes[k]].world_T_node = Pose2(b[0], b[1], b[2]);
+      graph->nodes[state.free_nodes[k]].world_T_node =
+          Pose2(b[0] + state.shift.x(), b[1] + state.shift.y(), b[2]);
     }
   }
   report.time_s =
