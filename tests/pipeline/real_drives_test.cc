@@ -1,0 +1,53 @@
+// End to end on the real drives in ../shared (skipped without it). The raw
+// GNSS figures are checked against the dataset README's independent script,
+// which validates readers, UTM and metrics together.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "pipeline/pipeline.h"
+
+namespace pgloc {
+namespace {
+
+std::string Shared(const std::string& rel) {
+  return std::string(PGLOC_SHARED_DIR) + "/datasets/" + rel;
+}
+
+TEST(RealDrivesTest, NagoyaGnssMatchesIndependentScriptAndFusionImproves) {
+  const std::string path = Shared("ppc-nagoya/pgloc");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
+  auto drive = LoadDrive(path, LoadOptions());
+  ASSERT_TRUE(drive.ok()) << drive.status().message();
+  auto r = RunDrive(*drive, RunOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  // README: n=1107, Max 184.29, Acc 1.29, Prec 9.76, RMSE 9.84.
+  EXPECT_EQ(r->gnss.metrics.n, 1107);
+  EXPECT_NEAR(r->gnss.metrics.max_m, 184.29, 0.02);
+  EXPECT_NEAR(r->gnss.metrics.acc_m, 1.29, 0.01);
+  EXPECT_NEAR(r->gnss.metrics.prec_m, 9.76, 0.01);
+  EXPECT_NEAR(r->gnss.metrics.rmse_m, 9.84, 0.01);
+  EXPECT_TRUE(r->solver.converged) << r->solver.message;
+  EXPECT_LT(r->fused.metrics.max_m, 0.5 * r->gnss.metrics.max_m);
+  EXPECT_LT(r->fused.metrics.prec_m, r->gnss.metrics.prec_m);
+}
+
+TEST(RealDrivesTest, SmartLocSppMatchesReferenceAndFusionImproves) {
+  const std::string path = Shared("smartloc-berlin-potsdamer-platz");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
+  auto drive = LoadDrive(path, LoadOptions());
+  ASSERT_TRUE(drive.ok()) << drive.status().message();
+  auto r = RunDrive(*drive, RunOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  // README's naive WLS SPP: n=1372, Max 79.40, Acc 10.87, Prec 32.83.
+  EXPECT_EQ(r->gnss.metrics.n, 1372);
+  EXPECT_NEAR(r->gnss.metrics.max_m, 79.40, 0.1);
+  EXPECT_NEAR(r->gnss.metrics.acc_m, 10.87, 0.05);
+  EXPECT_NEAR(r->gnss.metrics.prec_m, 32.83, 0.05);
+  EXPECT_TRUE(r->solver.converged) << r->solver.message;
+  EXPECT_LT(r->fused.metrics.max_m, 0.7 * r->gnss.metrics.max_m);
+  EXPECT_LT(r->fused.metrics.prec_m, 0.8 * r->gnss.metrics.prec_m);
+}
+
+}  // namespace
+}  // namespace pgloc
