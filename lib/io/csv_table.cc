@@ -1,0 +1,354 @@
+#include "io/csv_table.h"
+
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+
+namespace pgloc {
+namespace {
+
+constexpr size_t kBufferBytes = 64 * 1024;
+constexpr size_t kMaxQuotedChars = 40;
+
+bool IsSpace(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && IsSpace(s.front())) s.remove_prefix(1);
+  while (!s.empty() && IsSpace(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+bool LooksLikeNanOrInf(std::string_view s) {
+  std::string lower;
+  for (char c : s) {
+    lower += static_cast<char>((c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c);
+  }
+  return lower.find("nan") != std::string::npos ||
+         lower.find("inf") != std::string::npos;
+}
+
+}  // namespace
+
+std::string QuoteForMessage(std::string_view text) {
+  std::string out = "'";
+  size_t shown = 0;
+  for (char ch : text) {
+    if (shown == kMaxQuotedChars) {
+      out += "...";
+      break;
+    }
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7f) {
+      out += ch;
+    } else {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    }
+    ++shown;
+  }
+  out += "'";
+  return out;
+}
+
+bool ParseFiniteDouble(std::string_view text, double* value,
+                       std::string* reason) {
+  const std::string_view s = Trim(text);
+  if (s.empty()) {
+    *reason = "empty field";
+    return false;
+  }
+  for (char c : s) {
+    const bool ok = (c >= '0' && c <= '9') || c == '+' || c == '-' ||
+                    c == '.' || c == 'e' || c == 'E';
+    if (!ok) {
+      *reason =
+          (LooksLikeNanOrInf(s) ? "not a finite number: " : "not a number: ") +
+          QuoteForMessage(s);
+      return false;
+    }
+  }
+  // Only [0-9+-.eE] remain, so strtod cannot read hex, NaN or Inf here.
+  const std::string copy(s);
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(copy.c_str(), &end);
+  if (end != copy.c_str() + copy.size()) {
+    *reason = "not a number: " + QuoteForMessage(s);
+    return false;
+  }
+  if (!std::isfinite(v)) {
+    *reason = "not a finite number (out of range): " + QuoteForMessage(s);
+    return false;
+  }
+  *value = v;
+  return true;
+}
+
+bool ParseInt(std::string_view text, int* value, std::string* reason) {
+  const std::string_view s = Trim(text);
+  if (s.empty()) {
+    *reason = "empty field";
+    return false;
+  }
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const bool sign = i == 0 && (c == '+' || c == '-') && s.size() > 1;
+    if (!sign && !(c >= '0' && c <= '9')) {
+      *reason = "not an integer: " + QuoteForMessage(s);
+      return false;
+    }
+  }
+  const std::string copy(s);
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(copy.c_str(), &end, 10);
+  if (end != copy.c_str() + copy.size() || errno == ERANGE || v < INT_MIN ||
+      v > INT_MAX) {
+    *reason = "integer out of range: " + QuoteForMessage(s);
+    return false;
+  }
+  *value = static_cast<int>(v);
+  return true;
+}
+
+// ---------------------------------------------------------------------------
+// LineReader
+
+LineReader::LineReader(std::string path, std::unique_ptr<std::ifstream> in,
+                       size_t max_line_bytes)
+    : path_(std::move(path)),
+      in_(std::move(in)),
+      max_line_bytes_(max_line_bytes),
+      buffer_(kBufferBytes) {}
+
+StatusOr<LineReader> LineReader::Open(const std::string& path,
+                                      size_t max_line_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    return NotFoundError(path + ": file not found");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    return IoError(path + ": is a directory, expected a file");
+  }
+  auto in = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!in->is_open()) {
+    return IoError(path + ": cannot open: " + std::strerror(errno));
+  }
+  return LineReader(path, std::move(in), max_line_bytes);
+}
+
+bool LineReader::Refill() {
+  if (eof_) return false;
+  in_->read(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  const std::streamsize n = in_->gcount();
+  pos_ = 0;
+  end_ = static_cast<size_t>(n);
+  if (n <= 0) {
+    eof_ = true;
+    return false;
+  }
+  return true;
+}
+
+bool LineReader::Next(std::string* line, Status* status) {
+  line->clear();
+  bool got_any = false;
+  while (true) {
+    if (pos_ == end_ && !Refill()) {
+      if (in_->bad()) {
+        *status =
+            IoError(FormatLocation(path_, line_number_ + 1, "", "read error"));
+        return false;
+      }
+      if (!got_any) return false;
+      break;  // last line without '\n'
+    }
+    got_any = true;
+    const char* begin = buffer_.data() + pos_;
+    const void* nl = std::memchr(begin, '\n', end_ - pos_);
+    const size_t take =
+        nl ? static_cast<size_t>(static_cast<const char*>(nl) - begin)
+           : end_ - pos_;
+    if (line->size() + take > max_line_bytes_) {
+      *status = DataError(
+          FormatLocation(path_, line_number_ + 1, "",
+                         "line longer than " + std::to_string(max_line_bytes_) +
+                             " bytes (binary or corrupt file?)"));
+      return false;
+    }
+    line->append(begin, take);
+    pos_ += take;
+    if (nl) {
+      ++pos_;  // consume '\n'
+      break;
+    }
+  }
+  ++line_number_;
+  if (!line->empty() && line->back() == '\r') line->pop_back();
+  if (line_number_ == 1 && line->compare(0, 3, "\xEF\xBB\xBF") == 0) {
+    line->erase(0, 3);
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------
+// CsvReader
+
+namespace {
+
+bool IsBlankOrComment(const std::string& line) {
+  const std::string_view s = Trim(line);
+  return s.empty() || s.front() == '#';
+}
+
+void Split(const std::string& line,
+           std::vector<std::pair<size_t, size_t>>* fields) {
+  fields->clear();
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    const size_t stop = comma == std::string::npos ? line.size() : comma;
+    size_t b = start;
+    size_t e = stop;
+    while (b < e && IsSpace(line[b])) ++b;
+    while (e > b && IsSpace(line[e - 1])) --e;
+    fields->emplace_back(b, e - b);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+}
+
+}  // namespace
+
+StatusOr<CsvReader> CsvReader::Open(const std::string& path) {
+  StatusOr<LineReader> lines = LineReader::Open(path);
+  if (!lines.ok()) return lines.status();
+  CsvReader reader(std::move(*lines));
+  Status status;
+  std::string line;
+  while (true) {
+    if (!reader.lines_.Next(&line, &status)) {
+      if (!status.ok()) return status;
+      return DataError(FormatLocation(
+          path, 0, "", "file has no data rows (no header line found)"));
+    }
+    if (!IsBlankOrComment(line)) break;
+  }
+  reader.header_line_ = reader.lines_.line_number();
+  std::vector<std::pair<size_t, size_t>> fields;
+  Split(line, &fields);
+  for (const auto& [offset, length] : fields) {
+    std::string name = line.substr(offset, length);
+    if (!name.empty() && reader.ColumnIndex(name) >= 0) {
+      return DataError(FormatLocation(path, reader.header_line_, name,
+                                      "duplicated column in header"));
+    }
+    reader.header_.push_back(std::move(name));
+  }
+  return reader;
+}
+
+int CsvReader::ColumnIndex(const std::string& name) const {
+  for (size_t i = 0; i < header_.size(); ++i) {
+    if (header_[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+StatusOr<int> CsvReader::RequireColumn(const std::string& name) const {
+  const int col = ColumnIndex(name);
+  if (col < 0) {
+    return DataError(FormatLocation(path(), header_line_, name,
+                                    "required column missing from header"));
+  }
+  return col;
+}
+
+bool CsvReader::Next(Status* status) {
+  fields_.clear();
+  while (true) {
+    if (!lines_.Next(&line_, status)) return false;
+    if (!IsBlankOrComment(line_)) break;
+  }
+  Split(line_, &fields_);
+  const size_t n = fields_.size();
+  if (n < header_.size()) {
+    *status = DataError(FormatLocation(
+        path(), line(), header_[n],
+        "missing field (row has " + std::to_string(n) + " fields, header has " +
+            std::to_string(header_.size()) + ")"));
+    fields_.clear();
+    return false;
+  }
+  if (n > header_.size()) {
+    *status = DataError(FormatLocation(
+        path(), line(), "",
+        "too many fields (row has " + std::to_string(n) +
+            " fields, header has " + std::to_string(header_.size()) + ")"));
+    fields_.clear();
+    return false;
+  }
+  ++rows_read_;
+  return true;
+}
+
+const std::string& CsvReader::ColumnName(int col) const {
+  static const std::string kEmpty;
+  if (col < 0 || static_cast<size_t>(col) >= header_.size()) return kEmpty;
+  return header_[static_cast<size_t>(col)];
+}
+
+std::string_view CsvReader::Field(int col) const {
+  if (col < 0 || static_cast<size_t>(col) >= fields_.size()) return {};
+  const auto& [offset, length] = fields_[static_cast<size_t>(col)];
+  return std::string_view(line_).substr(offset, length);
+}
+
+std::string CsvReader::LocationMessage(int col,
+                                       const std::string& reason) const {
+  return FormatLocation(path(), line(), ColumnName(col), reason);
+}
+
+Status CsvReader::ErrorAt(int col, const std::string& reason) const {
+  return DataError(LocationMessage(col, reason));
+}
+
+StatusOr<double> CsvReader::Double(int col) const {
+  const std::string_view field = Field(col);
+  if (field.empty()) return ErrorAt(col, "required value is empty");
+  double v = 0.0;
+  std::string reason;
+  if (!ParseFiniteDouble(field, &v, &reason)) return ErrorAt(col, reason);
+  return v;
+}
+
+StatusOr<std::optional<double>> CsvReader::OptionalDouble(int col) const {
+  if (IsEmpty(col)) return std::optional<double>();
+  StatusOr<double> v = Double(col);
+  if (!v.ok()) return v.status();
+  return std::optional<double>(*v);
+}
+
+StatusOr<int> CsvReader::Int(int col) const {
+  const std::string_view field = Field(col);
+  if (field.empty()) return ErrorAt(col, "required value is empty");
+  int v = 0;
+  std::string reason;
+  if (!ParseInt(field, &v, &reason)) return ErrorAt(col, reason);
+  return v;
+}
+
+StatusOr<std::optional<int>> CsvReader::OptionalInt(int col) const {
+  if (IsEmpty(col)) return std::optional<int>();
+  StatusOr<int> v = Int(col);
+  if (!v.ok()) return v.status();
+  return std::optional<int>(*v);
+}
+
+}  // namespace pgloc

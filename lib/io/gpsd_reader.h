@@ -1,0 +1,54 @@
+// Reader for gpsd JSON logs as written by `gpspipe -w` (one JSON object per
+// line). Only "class":"TPV" reports are used; VERSION, DEVICES, WATCH, SKY,
+// GST and any other class are ignored.
+//
+// What the reader does, and why:
+// - Lines starting with '$' or '!' are NMEA/AIS sentences echoed into the log
+//   (`gpspipe -w -r`, and gpsd's own regression .chk files, which interleave
+//   each input sentence with the JSON it produced); they are skipped and
+//   counted in a note. Blank lines are skipped. Any other line must be one
+//   complete JSON object, else an error "file:line: malformed JSON ...".
+// - TPV fields used: time (ISO 8601 UTC "2005-06-08T10:34:48.283Z", or a
+//   number of UNIX seconds as in gpsd protocol < 3.10), lat, lon, alt (if
+//   absent: altMSL, which is what gpsd's deprecated "alt" means, else
+//   altHAE), epx, epy, epv, mode.
+// - A TPV with mode < 2, without mode, or without lat/lon is not a fix and is
+//   skipped. A TPV without "time" cannot be placed on the drive's clock (gpsd
+//   sends such TPVs before it has seen a date, e.g. GGA before the first RMC)
+//   and is skipped; both are counted in a note.
+// - gpsd reports one epoch incrementally: every NMEA sentence of the epoch
+//   yields a TPV with the same time, each with more fields filled in (the
+//   u-blox logs give mode 2 from RMC, then mode 3 and alt from GGA, epv from
+//   GSA and finally epx/epy from GST). Consecutive TPVs with the same time are
+//   therefore merged into one fix, later reports overriding earlier ones
+//   field by field. Time must otherwise be increasing, else an error.
+// - Values are checked: |lat| <= 90, |lon| <= 180, epx/epy/epv > 0, all
+//   finite; a violation is an error naming the file, line and key.
+// - A log that yields no fix at all is an error.
+#ifndef PGLOC_IO_GPSD_READER_H_
+#define PGLOC_IO_GPSD_READER_H_
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "io/drive.h"
+
+namespace pgloc {
+
+// Reads the TPV fixes of a gpsd JSON log into *fixes (replacing its
+// contents), in time order, times in UNIX seconds. Fields a TPV does not give
+// are NaN (alt, epx, epy, epv). Appends human-readable notes (skipped lines,
+// merged reports) to *notes if notes is not null.
+Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
+                    std::vector<std::string>* notes);
+
+// Parses an ISO 8601 UTC time "YYYY-MM-DDTHH:MM:SS[.fraction]Z" into UNIX
+// seconds (proleptic Gregorian calendar, no leap seconds). Returns false with
+// a reason for anything else, including a time without a date.
+bool ParseIso8601Utc(const std::string& text, double* unix_s,
+                     std::string* reason);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_IO_GPSD_READER_H_

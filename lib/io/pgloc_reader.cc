@@ -1,0 +1,426 @@
+#include "io/pgloc_reader.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "geo/utm.h"
+#include "io/csv_table.h"
+#include "io/gpsd_reader.h"
+
+namespace pgloc {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kMaxSpeedMps = 100.0;
+// Reversing is logged as negative speed (the spec: >= 0 driving forward);
+// faster than this backwards is not a car.
+constexpr double kMinSpeedMps = -20.0;
+constexpr double kMaxYawRateRadps = 5.0;
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+bool FileExists(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+std::string JoinPath(const std::string& folder, const char* file) {
+  if (folder.empty() || folder.back() == '/') return folder + file;
+  return folder + "/" + file;
+}
+
+std::string FolderBaseName(const std::string& folder) {
+  std::error_code ec;
+  fs::path p = fs::absolute(fs::path(folder), ec).lexically_normal();
+  if (ec) p = fs::path(folder).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+
+std::string_view TrimSpaces(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) {
+    s.remove_prefix(1);
+  }
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
+// Value of a simple YAML scalar: quoted ('...' or "...") or plain with an
+// optional " # comment". Returns false for an unterminated quote.
+bool YamlScalar(std::string_view raw, std::string* value) {
+  raw = TrimSpaces(raw);
+  if (!raw.empty() && (raw.front() == '"' || raw.front() == '\'')) {
+    const size_t close = raw.find(raw.front(), 1);
+    if (close == std::string_view::npos) return false;
+    *value = std::string(raw.substr(1, close - 1));
+    return true;
+  }
+  const size_t comment = raw.find(" #");
+  if (comment != std::string_view::npos) raw = raw.substr(0, comment);
+  *value = std::string(TrimSpaces(raw));
+  return true;
+}
+
+// Reads `name` and `utm_zone` from dataset.yaml; other keys are ignored.
+Status ReadDatasetYaml(const std::string& path, Drive* drive) {
+  StatusOr<LineReader> reader = LineReader::Open(path);
+  if (!reader.ok()) return reader.status();
+  // True if the value after the colon is not quoted.
+  auto raw_is_plain = [](const std::string& text, size_t colon) {
+    const std::string_view v =
+        TrimSpaces(std::string_view(text).substr(colon + 1));
+    return v.empty() || (v.front() != '"' && v.front() != '\'');
+  };
+  std::string line;
+  Status status;
+  while (reader->Next(&line, &status)) {
+    const int n = reader->line_number();
+    if (line.find('\0') != std::string::npos) {
+      return DataError(
+          FormatLocation(path, n, "", "NUL byte: not a text file"));
+    }
+    // Only top-level "key: value" lines matter; indented lines belong to a
+    // nested value or block scalar, '-' starts a list item.
+    if (line.empty() || line[0] == ' ' || line[0] == '\t' || line[0] == '#' ||
+        line[0] == '-') {
+      continue;
+    }
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    const std::string key(TrimSpaces(std::string_view(line).substr(0, colon)));
+    if (key != "name" && key != "utm_zone") continue;
+    std::string value;
+    if (!YamlScalar(std::string_view(line).substr(colon + 1), &value)) {
+      return DataError(FormatLocation(path, n, key, "unterminated quote"));
+    }
+    if (!value.empty() && (value[0] == '|' || value[0] == '>') &&
+        raw_is_plain(line, colon)) {
+      return DataError(FormatLocation(
+          path, n, key, "block scalars ('|', '>') are not supported here"));
+    }
+    if (key == "name") {
+      if (!value.empty()) drive->name = value;
+    } else if (!value.empty()) {
+      StatusOr<UtmZone> zone = ParseUtmZone(value);
+      if (!zone.ok()) {
+        return DataError(FormatLocation(path, n, key, zone.status().message()));
+      }
+      drive->utm_zone = value;
+    }
+  }
+  return status;
+}
+
+Status NoRowsError(const CsvReader& csv) {
+  return DataError(FormatLocation(csv.path(), 0, "",
+                                  "file has no data rows (header at line " +
+                                      std::to_string(csv.header_line()) +
+                                      " only)"));
+}
+
+// Checks time order against the previous row. Equal times are allowed unless
+// `strict`.
+Status CheckTime(const CsvReader& csv, int t_col, double t,
+                 std::optional<double>* previous, int* previous_line,
+                 bool strict) {
+  if (previous->has_value()) {
+    if (t < **previous) {
+      return csv.ErrorAt(
+          t_col, "time goes backwards: " + QuoteForMessage(csv.Field(t_col)) +
+                     " is before " + FormatNumber(**previous) + " at line " +
+                     std::to_string(*previous_line));
+    }
+    if (strict && t == **previous) {
+      return csv.ErrorAt(
+          t_col, "duplicated timestamp " + QuoteForMessage(csv.Field(t_col)) +
+                     " (also at line " + std::to_string(*previous_line) + ")");
+    }
+  }
+  *previous = t;
+  *previous_line = csv.line();
+  return Status::Ok();
+}
+
+Status CheckLatLon(const CsvReader& csv, int lat_col, double lat, int lon_col,
+                   double lon) {
+  if (std::fabs(lat) > 90.0) {
+    return csv.ErrorAt(lat_col, "latitude outside [-90, 90]: " +
+                                    QuoteForMessage(csv.Field(lat_col)));
+  }
+  if (std::fabs(lon) > 180.0) {
+    return csv.ErrorAt(lon_col, "longitude outside [-180, 180]: " +
+                                    QuoteForMessage(csv.Field(lon_col)));
+  }
+  return Status::Ok();
+}
+
+// Optional expected error: must be > 0 when given.
+Status OptionalPositive(const CsvReader& csv, int col, double* out) {
+  StatusOr<std::optional<double>> v = csv.OptionalDouble(col);
+  if (!v.ok()) return v.status();
+  if (!v->has_value()) return Status::Ok();
+  if (!(**v > 0.0)) {
+    return csv.ErrorAt(col, "expected error must be > 0, got " +
+                                QuoteForMessage(csv.Field(col)));
+  }
+  *out = **v;
+  return Status::Ok();
+}
+
+Status ReadCan(const std::string& path, std::vector<CanSample>* out) {
+  StatusOr<CsvReader> csv = CsvReader::Open(path);
+  if (!csv.ok()) return csv.status();
+  StatusOr<int> t_col = csv->RequireColumn("t");
+  if (!t_col.ok()) return t_col.status();
+  StatusOr<int> speed_col = csv->RequireColumn("speed");
+  if (!speed_col.ok()) return speed_col.status();
+  StatusOr<int> yaw_col = csv->RequireColumn("yaw_rate");
+  if (!yaw_col.ok()) return yaw_col.status();
+
+  std::optional<double> previous_t;
+  int previous_line = 0;
+  Status status;
+  while (csv->Next(&status)) {
+    CanSample s;
+    StatusOr<double> t = csv->Double(*t_col);
+    if (!t.ok()) return t.status();
+    PGLOC_RETURN_IF_ERROR(
+        CheckTime(*csv, *t_col, *t, &previous_t, &previous_line, false));
+    StatusOr<double> speed = csv->Double(*speed_col);
+    if (!speed.ok()) return speed.status();
+    if (*speed < kMinSpeedMps || *speed > kMaxSpeedMps) {
+      return csv->ErrorAt(*speed_col,
+                          "speed outside [-20, 100] m/s: " +
+                              QuoteForMessage(csv->Field(*speed_col)));
+    }
+    StatusOr<double> yaw = csv->Double(*yaw_col);
+    if (!yaw.ok()) return yaw.status();
+    if (std::fabs(*yaw) > kMaxYawRateRadps) {
+      return csv->ErrorAt(*yaw_col, "yaw rate outside [-5, 5] rad/s: " +
+                                        QuoteForMessage(csv->Field(*yaw_col)));
+    }
+    s.t_s = *t;
+    s.speed_mps = *speed;
+    s.yaw_rate_radps = *yaw;
+    out->push_back(s);
+  }
+  if (!status.ok()) return status;
+  if (csv->rows_read() == 0) return NoRowsError(*csv);
+  return Status::Ok();
+}
+
+Status ReadGnssCsv(const std::string& path, std::vector<GnssFix>* out,
+                   std::vector<std::string>* notes) {
+  StatusOr<CsvReader> csv = CsvReader::Open(path);
+  if (!csv.ok()) return csv.status();
+  StatusOr<int> t_col = csv->RequireColumn("t");
+  if (!t_col.ok()) return t_col.status();
+  StatusOr<int> lat_col = csv->RequireColumn("lat");
+  if (!lat_col.ok()) return lat_col.status();
+  StatusOr<int> lon_col = csv->RequireColumn("lon");
+  if (!lon_col.ok()) return lon_col.status();
+  const int alt_col = csv->ColumnIndex("alt");
+  const int epx_col = csv->ColumnIndex("epx");
+  const int epy_col = csv->ColumnIndex("epy");
+  const int epv_col = csv->ColumnIndex("epv");
+  const int mode_col = csv->ColumnIndex("mode");
+  const int ns_col = csv->ColumnIndex("ns");
+
+  std::optional<double> previous_t;
+  int previous_line = 0;
+  int no_fix_rows = 0;
+  Status status;
+  while (csv->Next(&status)) {
+    GnssFix fix;
+    StatusOr<double> t = csv->Double(*t_col);
+    if (!t.ok()) return t.status();
+    PGLOC_RETURN_IF_ERROR(
+        CheckTime(*csv, *t_col, *t, &previous_t, &previous_line, true));
+    fix.t_s = *t;
+    StatusOr<std::optional<int>> mode = csv->OptionalInt(mode_col);
+    if (!mode.ok()) return mode.status();
+    if (mode->has_value()) {
+      if (**mode < 0 || **mode > 3) {
+        return csv->ErrorAt(mode_col,
+                            "gpsd mode must be 0, 1, 2 or 3, got " +
+                                QuoteForMessage(csv->Field(mode_col)));
+      }
+      fix.mode = **mode;
+      if (fix.mode < 2) {  // not a fix; lat/lon may be empty
+        ++no_fix_rows;
+        continue;
+      }
+    }
+    StatusOr<double> lat = csv->Double(*lat_col);
+    if (!lat.ok()) return lat.status();
+    StatusOr<double> lon = csv->Double(*lon_col);
+    if (!lon.ok()) return lon.status();
+    PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
+    fix.lat_deg = *lat;
+    fix.lon_deg = *lon;
+    StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
+    if (!alt.ok()) return alt.status();
+    if (alt->has_value()) fix.alt_m = **alt;
+    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epx_col, &fix.epx_m));
+    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epy_col, &fix.epy_m));
+    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epv_col, &fix.epv_m));
+    StatusOr<std::optional<int>> ns = csv->OptionalInt(ns_col);
+    if (!ns.ok()) return ns.status();
+    if (ns->has_value()) {
+      if (**ns < 0) {
+        return csv->ErrorAt(ns_col, "number of satellites must be >= 0, got " +
+                                        QuoteForMessage(csv->Field(ns_col)));
+      }
+      fix.num_satellites = **ns;
+    }
+    out->push_back(fix);
+  }
+  if (!status.ok()) return status;
+  if (csv->rows_read() == 0) return NoRowsError(*csv);
+  if (out->empty()) {
+    return DataError(FormatLocation(path, 0, "mode",
+                                    "file has no fixes: all " +
+                                        std::to_string(no_fix_rows) +
+                                        " rows have mode < 2"));
+  }
+  if (no_fix_rows > 0) {
+    notes->push_back(path + ": skipped " + std::to_string(no_fix_rows) +
+                     " rows with mode < 2 (no fix)");
+  }
+  return Status::Ok();
+}
+
+Status ReadRtk(const std::string& path, std::vector<TruthSample>* out) {
+  StatusOr<CsvReader> csv = CsvReader::Open(path);
+  if (!csv.ok()) return csv.status();
+  StatusOr<int> t_col = csv->RequireColumn("t");
+  if (!t_col.ok()) return t_col.status();
+  StatusOr<int> lat_col = csv->RequireColumn("lat");
+  if (!lat_col.ok()) return lat_col.status();
+  StatusOr<int> lon_col = csv->RequireColumn("lon");
+  if (!lon_col.ok()) return lon_col.status();
+  const int alt_col = csv->ColumnIndex("alt");
+
+  std::optional<double> previous_t;
+  int previous_line = 0;
+  Status status;
+  while (csv->Next(&status)) {
+    TruthSample s;
+    StatusOr<double> t = csv->Double(*t_col);
+    if (!t.ok()) return t.status();
+    PGLOC_RETURN_IF_ERROR(
+        CheckTime(*csv, *t_col, *t, &previous_t, &previous_line, false));
+    StatusOr<double> lat = csv->Double(*lat_col);
+    if (!lat.ok()) return lat.status();
+    StatusOr<double> lon = csv->Double(*lon_col);
+    if (!lon.ok()) return lon.status();
+    PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
+    StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
+    if (!alt.ok()) return alt.status();
+    s.t_s = *t;
+    s.lat_deg = *lat;
+    s.lon_deg = *lon;
+    if (alt->has_value()) s.alt_m = **alt;
+    out->push_back(s);
+  }
+  if (!status.ok()) return status;
+  if (csv->rows_read() == 0) return NoRowsError(*csv);
+  return Status::Ok();
+}
+
+}  // namespace
+
+bool PglocReadOptions::IsValid(std::string* error) const {
+  auto bad = [error](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (!std::isfinite(default_epx_m) || default_epx_m <= 0.0) {
+    return bad("default_epx_m must be finite and > 0, got " +
+               FormatNumber(default_epx_m));
+  }
+  if (!std::isfinite(default_epy_m) || default_epy_m <= 0.0) {
+    return bad("default_epy_m must be finite and > 0, got " +
+               FormatNumber(default_epy_m));
+  }
+  return true;
+}
+
+StatusOr<Drive> ReadPglocDrive(const std::string& folder,
+                               const PglocReadOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgumentError(why);
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    return NotFoundError(folder + ": drive folder not found");
+  }
+
+  Drive drive;
+  drive.source = folder;
+  const std::string yaml = JoinPath(folder, "dataset.yaml");
+  if (FileExists(yaml)) PGLOC_RETURN_IF_ERROR(ReadDatasetYaml(yaml, &drive));
+  if (drive.name.empty()) drive.name = FolderBaseName(folder);
+
+  const std::string can = JoinPath(folder, "can.csv");
+  if (!FileExists(can)) {
+    return NotFoundError(can + ": required file can.csv not found");
+  }
+  PGLOC_RETURN_IF_ERROR(ReadCan(can, &drive.can));
+
+  const std::string gnss_csv = JoinPath(folder, "gnss.csv");
+  const std::string gnss_json = JoinPath(folder, "gnss.json");
+  std::string gnss_file;
+  if (FileExists(gnss_csv)) {
+    gnss_file = gnss_csv;
+    PGLOC_RETURN_IF_ERROR(ReadGnssCsv(gnss_csv, &drive.gnss, &drive.notes));
+    if (FileExists(gnss_json)) {
+      drive.notes.push_back(gnss_json + ": ignored, gnss.csv is used");
+    }
+  } else if (FileExists(gnss_json)) {
+    gnss_file = gnss_json;
+    PGLOC_RETURN_IF_ERROR(ReadGpsdJson(gnss_json, &drive.gnss, &drive.notes));
+  } else {
+    return NotFoundError(gnss_csv +
+                         ": required file gnss.csv (or gnss.json) not found");
+  }
+
+  int defaulted = 0;
+  for (GnssFix& fix : drive.gnss) {
+    bool used_default = false;
+    if (std::isnan(fix.epx_m)) {
+      fix.epx_m = options.default_epx_m;
+      used_default = true;
+    }
+    if (std::isnan(fix.epy_m)) {
+      fix.epy_m = options.default_epy_m;
+      used_default = true;
+    }
+    if (used_default) ++defaulted;
+  }
+  if (defaulted > 0) {
+    drive.notes.push_back(
+        gnss_file + ": epx/epy not given for " + std::to_string(defaulted) +
+        " of " + std::to_string(drive.gnss.size()) +
+        " fixes; using the default " + FormatNumber(options.default_epx_m) +
+        " m east / " + FormatNumber(options.default_epy_m) + " m north (95 %)");
+  }
+
+  const std::string rtk = JoinPath(folder, "rtk.csv");
+  if (FileExists(rtk)) PGLOC_RETURN_IF_ERROR(ReadRtk(rtk, &drive.truth));
+  return drive;
+}
+
+}  // namespace pgloc

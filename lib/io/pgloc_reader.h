@@ -1,0 +1,46 @@
+// Reader for one drive in the pgloc dataset format v1
+// (spec/dataset-format.md): dataset.yaml, can.csv, gnss.csv (or gnss.json, a
+// gpsd log) and rtk.csv. vo.csv and stereo/ are not read here.
+#ifndef PGLOC_IO_PGLOC_READER_H_
+#define PGLOC_IO_PGLOC_READER_H_
+
+#include <string>
+
+#include "common/status.h"
+#include "io/drive.h"
+
+namespace pgloc {
+
+struct PglocReadOptions {
+  // Expected error (95 %, metres) used for a GNSS fix whose epx / epy is not
+  // given (column absent or field empty); the reader then adds one note.
+  double default_epx_m = 5.0;
+  double default_epy_m = 5.0;
+
+  // False (with a reason in *error if not null) unless both defaults are
+  // finite and > 0.
+  bool IsValid(std::string* error) const;
+};
+
+// Reads the drive in `folder`:
+// - dataset.yaml (optional): top-level `key: value` lines; `name` (else the
+//   folder's base name) and `utm_zone` (quotes stripped, checked with
+//   ParseUtmZone) are used, other keys ignored.
+// - can.csv (required): t, speed, yaw_rate.
+// - gnss.csv: t, lat, lon required; alt, epx, epy, epv, mode, ns optional;
+//   rows with mode < 2 are not fixes and are skipped (their lat/lon may be
+//   empty). If gnss.csv is absent, gnss.json (a `gpspipe -w` log, see
+//   gpsd_reader.h) is read instead; one of the two is required.
+// - rtk.csv (optional): t, lat, lon required, alt optional.
+// Every file is checked; the first problem is returned as an error naming
+// file, line and column: a missing required file (NotFoundError), a missing
+// required column, a non-numeric / NaN / Inf value, time going backwards, a
+// duplicated gnss.csv timestamp, |lat| > 90, |lon| > 180, epx/epy/epv <= 0,
+// mode outside 0..3, ns < 0, speed < 0 or > 100 m/s, |yaw_rate| > 5 rad/s, a
+// file without data rows (or without a single fix for gnss.csv).
+StatusOr<Drive> ReadPglocDrive(const std::string& folder,
+                               const PglocReadOptions& options);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_IO_PGLOC_READER_H_
