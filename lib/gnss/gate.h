@@ -32,7 +32,12 @@ StatusOr<GateMode> ParseGateMode(const std::string& text);
 std::string GateModeName(GateMode mode);
 
 struct GateOptions {
-  GateMode mode = GateMode::kAnd;        // paper text
+  // Measured default: translation only. The paper's text (kAnd, in
+  // configs/paper.flags) rejects most good 1 Hz fixes on its heading half:
+  // course jitter of single-point fixes is far above 1.5 deg (ppc-nagoya:
+  // 540 of 1107 fixes rejected, fused Prec 9.09 m vs 5.51 m with the
+  // translation half alone; README, "Measured defaults").
+  GateMode mode = GateMode::kTranslation;
   double translation_threshold_m = 3.0;  // Δgt_thr, m
   double heading_threshold_deg = 1.5;    // Δgh_thr, deg
   // Longest spacing to the previous fix that still counts as "the previous

@@ -26,14 +26,17 @@ struct OdometryOptions {
   // long stretch grows only as sqrt(N). With L > 0 each edge gets variance
   // (drift_fraction)^2 * d * max(d, L): a stretch of length L then has sigma
   // drift_fraction * L, as the 1.1 % figure means.
-  double drift_correlation_m = 0.0;
+  // Measured default 100 m (paper: 0, configs/paper.flags); see README,
+  // "Measured defaults".
+  double drift_correlation_m = 100.0;
   // Heading drift, 1 sigma, as a fraction of the heading change (rad/rad).
   double yaw_drift_fraction = 0.011;
   // Yaw-rate error that is not a heading-change fraction (bias residue and
   // noise), 1 sigma, rad/s; adds (yaw_rate_sigma_radps * dt)^2 per edge.
   double yaw_rate_sigma_radps = 0.002;
-  // Same idea as drift_correlation_m for the yaw-rate term, s. 0 = paper.
-  double yaw_correlation_s = 0.0;
+  // Same idea as drift_correlation_m for the yaw-rate term, s: a yaw-rate
+  // bias is correlated over minutes. Measured default 10 s (paper: 0).
+  double yaw_correlation_s = 10.0;
   double min_sigma_xy_m = 0.005;    // floor on translation sigma, m
   double min_sigma_yaw_rad = 1e-4;  // floor on heading sigma, rad
   // Section 5.4: at zero speed the vehicle cannot move or rotate; such edges

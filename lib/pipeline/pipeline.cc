@@ -306,6 +306,16 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     }
     result.gnss = ScoreTrack(t, raw, truth);
     result.fused = ScoreTrack(t, fused, truth);
+    // Fusion must never degrade a drive silently.
+    if (result.fused.metrics.prec_m > result.gnss.metrics.prec_m ||
+        result.fused.metrics.max_m > result.gnss.metrics.max_m) {
+      result.warnings.push_back(
+          "fusion is WORSE than the raw GNSS on this drive (Max " +
+          std::to_string(result.fused.metrics.max_m) + " vs " +
+          std::to_string(result.gnss.metrics.max_m) + " m, Prec " +
+          std::to_string(result.fused.metrics.prec_m) + " vs " +
+          std::to_string(result.gnss.metrics.prec_m) + " m)");
+    }
     if (no_odometry > 0) {
       result.warnings.push_back(std::to_string(no_odometry) +
                                 " fixes lie outside the CAN coverage and are "

@@ -22,7 +22,8 @@ std::vector<GateInput> CraftedSequence() {
 }
 
 TEST(GateTest, AndGateRejectsOutlierAndItsNeighbours) {
-  GateOptions o;  // and, 3 m, 1.5 deg
+  GateOptions o;  // 3 m, 1.5 deg
+  o.mode = GateMode::kAnd;
   const auto d = GateFixes(CraftedSequence(), o);
   EXPECT_FALSE(d[0].accepted);  // nothing to compare with
   EXPECT_EQ(d[0].reason, "no previous fix to check against");
@@ -51,6 +52,7 @@ TEST(GateTest, TranslationGateKeepsSmallWobbles) {
 
 TEST(GateTest, OrGateIsWeakerThanAnd) {
   GateOptions o_and, o_or;
+  o_and.mode = GateMode::kAnd;
   o_or.mode = GateMode::kOr;
   const auto a = GateFixes(CraftedSequence(), o_and);
   const auto b = GateFixes(CraftedSequence(), o_or);

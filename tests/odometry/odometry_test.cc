@@ -19,6 +19,7 @@ std::vector<CanSample> Constant(double speed, double yaw_rate, double seconds,
 
 TEST(OdometryTest, StraightLineMakesNodesEveryNodeDistance) {
   OdometryOptions o;
+  o.drift_correlation_m = 0.0;  // the paper's independent-edge model
   auto chain = BuildOdometryChain(Constant(10.0, 0.0, 10.0), {}, o);
   ASSERT_TRUE(chain.ok()) << chain.status().message();
   EXPECT_NEAR(chain->distance_m, 100.0, 1e-9);
