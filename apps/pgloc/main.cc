@@ -16,6 +16,12 @@ DEFINE_string(data, "", "drive: a pgloc v1 folder, a smartLoc folder or "
               "or be comma-separated");
 DEFINE_string(out, "", "output folder");
 DEFINE_string(model, "g2", "graph model: g1|g2|g3 (paper section 4)");
+DEFINE_string(models, "", "eval: comma-separated models to compare, e.g. g1,g2,g3");
+DEFINE_string(gnss_loss, "none", "robust loss on GNSS edges: none|huber|cauchy");
+DEFINE_double(gnss_loss_scale, pgloc::GraphOptions().gnss_loss_scale,
+              "robust loss scale, sigmas of the whitened residual");
+DEFINE_string(init_heading, "gnss_course", "start heading: gnss_course | odometry "
+              "(the odometry frame's, i.e. east: a poor guess)");
 DEFINE_string(mode, "global", "optimisation mode: global");
 DEFINE_string(solver, "gn", "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(init, "odometry", "initial guess: odometry (paper) | gnss_anchored");
@@ -87,6 +93,26 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
     return false;
   }
   r.graph.model = *model;
+  for (const std::string& m : SplitCommas(FLAGS_models)) {
+    auto parsed = pgloc::ParseGraphModel(m);
+    if (!parsed.ok()) {
+      *error = parsed.status();
+      return false;
+    }
+    o->models.push_back(*parsed);
+  }
+  auto loss = pgloc::ParseLossKind(FLAGS_gnss_loss);
+  if (!loss.ok()) {
+    *error = loss.status();
+    return false;
+  }
+  r.graph.gnss_loss = *loss;
+  r.graph.gnss_loss_scale = FLAGS_gnss_loss_scale;
+  if (FLAGS_init_heading != "gnss_course" && FLAGS_init_heading != "odometry") {
+    *error = pgloc::InvalidArgumentError("--init_heading must be gnss_course or odometry");
+    return false;
+  }
+  r.init_heading_from_gnss = FLAGS_init_heading == "gnss_course";
   r.graph.identity_information = FLAGS_identity_information;
   r.solver.method = *solver;
   r.solver.max_iterations = FLAGS_max_iterations;

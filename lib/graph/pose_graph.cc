@@ -19,9 +19,30 @@ std::string GraphModelName(GraphModel model) {
   return "?";
 }
 
+StatusOr<LossKind> ParseLossKind(const std::string& text) {
+  if (text == "none") return LossKind::kNone;
+  if (text == "huber") return LossKind::kHuber;
+  if (text == "cauchy") return LossKind::kCauchy;
+  return InvalidArgumentError("unknown loss '" + text +
+                              "' (expected none|huber|cauchy)");
+}
+
+std::string LossKindName(LossKind kind) {
+  switch (kind) {
+    case LossKind::kNone: return "none";
+    case LossKind::kHuber: return "huber";
+    case LossKind::kCauchy: return "cauchy";
+  }
+  return "?";
+}
+
 bool GraphOptions::IsValid(std::string* error) const {
   if (!(identity_information > 0)) {
     if (error) *error = "identity_information must be > 0";
+    return false;
+  }
+  if (!(gnss_loss_scale > 0)) {
+    if (error) *error = "gnss_loss_scale must be > 0";
     return false;
   }
   return true;
@@ -70,7 +91,8 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
     switch (options.model) {
       case GraphModel::kG1:
         // Section 4.1: edge from the fixed origin straight to the vehicle.
-        g.AddEdge({EdgeKind::kGnss, 0, vehicle, z, info});
+        g.AddEdge({EdgeKind::kGnss, 0, vehicle, z, info, options.gnss_loss,
+                   options.gnss_loss_scale});
         break;
       case GraphModel::kG2: {
         // Section 4.2: optimisable GNSS node, strong identity edge.
@@ -79,7 +101,8 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
         n.world_T_node = g.nodes[vehicle].world_T_node;
         n.t_s = g.nodes[vehicle].t_s;
         const int gnss = g.AddNode(n);
-        g.AddEdge({EdgeKind::kGnss, 0, gnss, z, info});
+        g.AddEdge({EdgeKind::kGnss, 0, gnss, z, info, options.gnss_loss,
+                   options.gnss_loss_scale});
         g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(),
                    Eigen::Matrix3d::Identity() * options.identity_information});
         break;
@@ -93,7 +116,8 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
         n.fixed = true;
         n.t_s = g.nodes[vehicle].t_s;
         const int gnss = g.AddNode(n);
-        g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(), info});
+        g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(), info,
+                   options.gnss_loss, options.gnss_loss_scale});
         break;
       }
     }

@@ -18,6 +18,11 @@ StatusOr<GraphModel> ParseGraphModel(const std::string& text);
 std::string GraphModelName(GraphModel model);
 
 enum class NodeKind { kOrigin, kVehicle, kGnss };
+
+// Robust kernel on the edges that carry GNSS information (beyond the paper).
+enum class LossKind { kNone, kHuber, kCauchy };
+StatusOr<LossKind> ParseLossKind(const std::string& text);
+std::string LossKindName(LossKind kind);
 enum class EdgeKind { kOdometry, kGnss, kIdentity };
 
 struct Node {
@@ -33,6 +38,8 @@ struct Edge {
   int to = 0;
   Pose2 from_T_to;               // measurement Z
   Eigen::Matrix3d information;   // Ω over (x, y, yaw) in the frame of `from`
+  LossKind loss = LossKind::kNone;
+  double loss_scale = 1.0;       // in units of the whitened residual (sigmas)
 };
 
 struct PoseGraph {
@@ -66,6 +73,10 @@ struct GraphOptions {
   // G2's (virtual) identity edges "act as very strong soft constraints"
   // (section 4.2): information on x, y (1/m^2) and yaw (1/rad^2).
   double identity_information = 1e6;
+  // Robust loss on GNSS-carrying edges (G1/G2: GNSS edges, G3: identity
+  // edges) with its scale in sigmas of the whitened residual.
+  LossKind gnss_loss = LossKind::kNone;
+  double gnss_loss_scale = 3.0;
   bool IsValid(std::string* error) const;
 };
 

@@ -63,6 +63,15 @@ std::string YamlScalar(const std::string& value) {
     if (c == '\n' || c == '\t' || c == '\r') quote = true;
   }
   if (!quote) return value;
+  // Prefer the forms a minimal reader takes literally: '...' (no escapes in
+  // YAML) when there is no ' in the value, "..." when nothing needs escaping.
+  const bool control = value.find_first_of("\n\t\r") != std::string::npos;
+  if (!control && value.find('\'') == std::string::npos) {
+    return "'" + value + "'";
+  }
+  if (!control && value.find_first_of("\"\\") == std::string::npos) {
+    return "\"" + value + "\"";
+  }
   std::string out = "\"";
   for (char c : value) {
     if (c == '"' || c == '\\') {

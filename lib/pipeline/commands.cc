@@ -78,21 +78,42 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
     out.status = InvalidArgumentError("eval needs --out DIR");
     return out;
   }
+  std::vector<GraphModel> models = o.models;
+  if (models.empty()) models.push_back(o.run.graph.model);
   MetricTable t;
   for (const auto& path : o.data) {
-    auto r = RunOne(path, o, log);
-    if (!r.ok()) {
-      out.status = r.status();
+    auto drive = LoadDrive(path, o.load);
+    if (!drive.ok()) {
+      out.status = drive.status();
       return out;
     }
-    out.all_converged = out.all_converged && r->solver.usable && r->solver.converged;
-    out.status = WriteRunOutputs(*r, o.run, o.out_dir + "/" + r->name);
-    if (!out.status.ok()) return out;
-    t.rows.push_back(ToTableRow(*r, GraphModelName(o.run.graph.model)));
+    TableRow row;
+    for (GraphModel model : models) {
+      RunOptions ro = o.run;
+      ro.graph.model = model;
+      auto r = RunDrive(*drive, ro);
+      if (!r.ok()) {
+        out.status = r.status();
+        return out;
+      }
+      log << "[" << GraphModelName(model) << "] " << Summary(*r);
+      for (const auto& w : r->warnings) log << "  note: " << w << "\n";
+      out.all_converged =
+          out.all_converged && r->solver.usable && r->solver.converged;
+      const std::string dir = o.out_dir + "/" + r->name +
+                              (models.size() > 1 ? "/" + GraphModelName(model) : "");
+      out.status = WriteRunOutputs(*r, ro, dir);
+      if (!out.status.ok()) return out;
+      const TableRow one = ToTableRow(*r, GraphModelName(model));
+      if (row.methods.empty()) row = one;
+      else row.methods.push_back(one.methods.front());
+    }
+    t.rows.push_back(row);
   }
-  const std::string title = "pgloc " + GraphModelName(o.run.graph.model) +
-                            " global, " + std::to_string(t.rows.size()) +
-                            " drives";
+  std::string names;
+  for (GraphModel m : models) names += (names.empty() ? "" : ", ") + GraphModelName(m);
+  const std::string title = "pgloc " + names + " global, " +
+                            std::to_string(t.rows.size()) + " drives";
   out.status = WriteTables(t, title, o.out_dir);
   if (out.status.ok()) log << "\n" << TableMarkdown(t, title) << "\nwrote " << o.out_dir << "/table.{md,csv,json}\n";
   if (table) *table = t;

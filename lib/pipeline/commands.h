@@ -17,6 +17,9 @@ struct CommandOptions {
   std::string out_dir;            // run folder
   LoadOptions load;
   RunOptions run;
+  // eval: graph models to compare on identical data (Table 2); empty = only
+  // run.graph.model.
+  std::vector<GraphModel> models;
 };
 
 // Outcome of a command, for the app's exit code.

@@ -107,6 +107,9 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
       .Key("gate_translation_m").Number(o.gate.translation_threshold_m)
       .Key("gate_heading_deg").Number(o.gate.heading_threshold_deg)
       .Key("identity_information").Number(o.graph.identity_information)
+      .Key("gnss_loss").String(LossKindName(o.graph.gnss_loss))
+      .Key("gnss_loss_scale").Number(o.graph.gnss_loss_scale)
+      .Key("init_heading").String(o.init_heading_from_gnss ? "gnss_course" : "odometry")
       .Key("solver").String(SolverMethodName(o.solver.method))
       .EndObject();
   w.Key("has_truth").Bool(r.has_truth);

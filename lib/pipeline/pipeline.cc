@@ -131,8 +131,10 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
     return dr;
   }
   double rotation = 0.0;
-  if (!CourseRotation(fixes, anchors, 0, dr, o.init_heading_distance_m,
-                      &rotation)) {
+  if (!o.init_heading_from_gnss) {
+    rotation = 0.0;
+  } else if (!CourseRotation(fixes, anchors, 0, dr, o.init_heading_distance_m,
+                             &rotation)) {
     warnings->push_back("start heading could not be taken from the GNSS "
                         "course; initialised with heading 0 (east)");
     rotation = -dr[fixes[anchors[0]].vehicle].yaw_rad;

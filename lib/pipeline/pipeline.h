@@ -53,6 +53,10 @@ struct RunOptions {
   InitMode init = InitMode::kOdometry;
   double default_epx_m = 5.0;  // where a fix has no epx/epy, 95 % m
   double min_epx_m = 0.1;      // floor so information stays finite, m
+  // Start heading from the GNSS course (true), or the odometry frame's own
+  // heading, i.e. east (false: a poor initial heading, for convergence
+  // studies).
+  bool init_heading_from_gnss = true;
   // Distance over which the start heading is taken from GNSS, m.
   double init_heading_distance_m = 20.0;
   bool IsValid(std::string* error) const;

@@ -361,12 +361,13 @@ StatusOr<Trajectory> GenerateTrajectory(const DriveProfile& profile,
     const bool highway = leg.environment == Environment::kHighway;
     if (k > 0 &&
         highway != (profile.legs[k - 1].environment == Environment::kHighway)) {
-      // On- or off-ramp between the highway and the rest of the network.
+      // On- or off-ramp between the highway and the rest of the network
+      // (part of the highway for the GNSS model and the statistics).
       const int sign = b.TurnSign(options.For(leg.environment).home_radius_m);
       b.Turn(sign, b.Draw(options.ramp_radius_min_m, options.ramp_radius_max_m),
              DegToRad(b.Draw(options.ramp_angle_min_deg,
                              options.ramp_angle_max_deg)),
-             40.0, options.ramp_speed_mps, leg.environment);
+             40.0, options.ramp_speed_mps, Environment::kHighway);
     }
     GenerateLeg(leg, options, &b);
     leg_ranges.emplace_back(s0, traj.end_s());

@@ -55,6 +55,18 @@ struct ProblemState {
   std::vector<int> free_nodes;
 };
 
+// Ceres owns the returned loss (Problem default ownership).
+ceres::LossFunction* MakeLoss(const Edge& e) {
+  // Ceres' scale a acts on the squared norm s: Huber is quadratic up to
+  // s = a^2, so a is in sigmas of the whitened residual.
+  switch (e.loss) {
+    case LossKind::kNone: return nullptr;
+    case LossKind::kHuber: return new ceres::HuberLoss(e.loss_scale);
+    case LossKind::kCauchy: return new ceres::CauchyLoss(e.loss_scale);
+  }
+  return nullptr;
+}
+
 void BuildProblem(const PoseGraph& graph, ProblemState* state,
                   ceres::Problem* problem) {
   state->blocks.resize(graph.nodes.size());
@@ -79,10 +91,10 @@ void BuildProblem(const PoseGraph& graph, ProblemState* state,
               Pose2(state->blocks[e.from][0], state->blocks[e.from][1],
                     state->blocks[e.from][2]),
               e.from_T_to, e.information),
-          nullptr, state->blocks[e.to].data());
+          MakeLoss(e), state->blocks[e.to].data());
     } else {
       problem->AddResidualBlock(
-          RelativePoseCost::Create(e.from_T_to, e.information), nullptr,
+          RelativePoseCost::Create(e.from_T_to, e.information), MakeLoss(e),
           state->blocks[e.from].data(), state->blocks[e.to].data());
       if (to_fixed) problem->SetParameterBlockConstant(state->blocks[e.to].data());
     }
