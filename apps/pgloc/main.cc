@@ -1,7 +1,8 @@
 // pgloc: vehicle positioning by pose-graph optimisation.
 // Only flag parsing lives here; the work is in lib/pipeline.
 // Exit codes: 0 ok, 1 usage or invalid option, 2 data or I/O error,
-// 3 the solver did not converge to a usable solution on some drive.
+// 3 the solver did not converge to a usable solution on some drive,
+// 4 regress found metrics worse than the reference.
 #include <gflags/gflags.h>
 
 #include <iostream>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "pipeline/commands.h"
+#include "pipeline/regress_command.h"
 #include "sim/simulator.h"
 
 DEFINE_string(data, "", "drive: a pgloc v1 folder, a smartLoc folder or "
@@ -44,7 +46,12 @@ DEFINE_double(default_epx_m, pgloc::RunOptions().default_epx_m, "epx/epy where a
 DEFINE_int32(max_iterations, pgloc::SolverOptions().max_iterations, "solver iteration limit");
 DEFINE_string(smartloc_variant, "", "smartLoc input variant: '' or RTK");
 DEFINE_string(suite, "short", "simulate: paper (8 drives, ~180 km) | short");
-DEFINE_uint64(seed, 1, "simulate: suite seed");
+DEFINE_uint64(seed, 1, "simulate, regress: suite seed");
+DEFINE_string(reference, "results/reference", "regress: reference folder");
+DEFINE_string(datasets, "../shared/datasets", "regress: folder of the real drives");
+DEFINE_bool(update, false, "regress: rewrite the reference and print the diff");
+DEFINE_double(tolerance_rel, 0.01, "regress: relative tolerance on metres metrics");
+DEFINE_double(tolerance_abs_m, 0.02, "regress: absolute tolerance on metres metrics, m");
 
 namespace {
 
@@ -143,6 +150,7 @@ constexpr char kUsage[] =
     "  run       --data DRIVE --out DIR [--model g1|g2|g3] [--solver gn|lm] ...\n"
     "  eval      --data D1 [D2 ...] --out DIR\n"
     "  simulate  --suite paper|short --seed N --out DIR\n"
+    "  regress   [--reference results/reference] [--update]\n"
     "Run 'pgloc <command> --help' for all flags; --flagfile=configs/paper.flags "
     "loads a preset.";
 
@@ -185,6 +193,25 @@ int main(int argc, char** argv) {
   pgloc::CommandResult result;
   if (command == "run") {
     result = pgloc::RunCommand(options, std::cout);
+  } else if (command == "regress") {
+    pgloc::RegressOptions ro;
+    ro.reference_dir = FLAGS_reference;
+    ro.datasets_dir = FLAGS_datasets;
+    ro.update = FLAGS_update;
+    ro.seed = FLAGS_seed;
+    ro.run = options.run;
+    ro.load = options.load;
+    ro.tolerance.relative = FLAGS_tolerance_rel;
+    ro.tolerance.absolute_m = FLAGS_tolerance_abs_m;
+    bool passed = false;
+    result = pgloc::RegressCommand(ro, std::cout, &passed);
+    if (!result.status.ok()) return Fail(result.status);
+    if (!passed && !ro.update) {
+      std::cerr << "pgloc: regress FAILED: positioning got worse or changed "
+                   "(table above)\n";
+      return 4;
+    }
+    return 0;
   } else if (command == "eval") {
     result = pgloc::EvalCommand(options, std::cout, nullptr);
   } else {

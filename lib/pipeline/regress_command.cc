@@ -1,0 +1,177 @@
+#include "pipeline/regress_command.h"
+
+#include <filesystem>
+
+#include "io/atomic_file.h"
+#include "sim/simulator.h"
+
+namespace pgloc {
+
+RunOptions PaperRunOptions() {
+  RunOptions o;
+  o.gate.mode = GateMode::kAnd;
+  o.odometry.drift_correlation_m = 0.0;
+  o.odometry.yaw_correlation_s = 0.0;
+  o.solver.method = SolverMethod::kGaussNewton;
+  o.init = InitMode::kOdometry;
+  o.graph.model = GraphModel::kG2;
+  return o;
+}
+
+namespace {
+
+void Add(std::vector<MetricRecord>* out, const std::string& suite,
+         const std::string& drive, const std::string& method,
+         const std::string& metric, double value) {
+  out->push_back({suite, drive, method, metric, value});
+}
+
+void AddMetrics(std::vector<MetricRecord>* out, const std::string& suite,
+                const std::string& drive, const std::string& method,
+                const Metrics& m) {
+  Add(out, suite, drive, method, "max_m", m.max_m);
+  Add(out, suite, drive, method, "acc_m", m.acc_m);
+  Add(out, suite, drive, method, "prec_m", m.prec_m);
+  Add(out, suite, drive, method, "rmse_m", m.rmse_m);
+  Add(out, suite, drive, method, "n", m.n);
+}
+
+}  // namespace
+
+std::vector<MetricRecord> DriveRecords(const std::string& suite,
+                                       const Drive& drive,
+                                       const RunOptions& run, Status* status) {
+  std::vector<MetricRecord> out;
+  const std::pair<std::string, RunOptions> configs[] = {
+      {"g2", run}, {"g2-paper", PaperRunOptions()}};
+  bool first = true;
+  for (const auto& [method, options] : configs) {
+    auto r = RunDrive(drive, options);
+    if (!r.ok()) {
+      *status = r.status();
+      return {};
+    }
+    if (first) AddMetrics(&out, suite, drive.name, "gnss", r->gnss.metrics);
+    first = false;
+    AddMetrics(&out, suite, drive.name, method, r->fused.metrics);
+    Add(&out, suite, drive.name, method, "fixes_accepted", r->accepted);
+    Add(&out, suite, drive.name, method, "fixes_rejected", r->rejected);
+    Add(&out, suite, drive.name, method, "converged",
+        r->solver.converged && r->solver.usable ? 1 : 0);
+    Add(&out, suite, drive.name, method, "iterations", r->solver.iterations);
+  }
+  return out;
+}
+
+std::vector<SuiteRecords> ComputeRegressSuites(const RegressOptions& o,
+                                               Status* status) {
+  std::vector<SuiteRecords> suites;
+  {
+    SuiteRecords s;
+    s.suite = "sim-short";
+    const auto profiles = ShortSuite();
+    for (size_t i = 0; i < profiles.size() &&
+                       static_cast<int>(i) < o.max_sim_drives; ++i) {
+      auto drive = SimulateDrive(profiles[i], SimOptions(), SuiteDriveSeed(o.seed, i));
+      if (!drive.ok()) {
+        *status = drive.status();
+        return {};
+      }
+      auto rec = DriveRecords(s.suite, *drive, o.run, status);
+      if (!status->ok()) return {};
+      s.records.insert(s.records.end(), rec.begin(), rec.end());
+    }
+    suites.push_back(std::move(s));
+  }
+  {
+    SuiteRecords s;
+    s.suite = "real";
+    const std::vector<std::string> drives = {
+        o.datasets_dir + "/ppc-nagoya/pgloc",
+        o.datasets_dir + "/smartloc-berlin-potsdamer-platz"};
+    for (const auto& path : drives) {
+      std::error_code ec;
+      if (!std::filesystem::exists(path, ec)) {
+        s.skipped = "real drives not found (" + path + "); skipped";
+        s.records.clear();
+        break;
+      }
+      auto drive = LoadDrive(path, o.load);
+      if (!drive.ok()) {
+        *status = drive.status();
+        return {};
+      }
+      auto rec = DriveRecords(s.suite, *drive, o.run, status);
+      if (!status->ok()) return {};
+      s.records.insert(s.records.end(), rec.begin(), rec.end());
+    }
+    suites.push_back(std::move(s));
+  }
+  return suites;
+}
+
+CommandResult RegressCommand(const RegressOptions& o, std::ostream& log,
+                             bool* passed) {
+  CommandResult out;
+  *passed = false;
+  std::string why;
+  if (!o.tolerance.IsValid(&why) || !o.run.IsValid(&why)) {
+    out.status = InvalidArgumentError(why);
+    return out;
+  }
+  auto suites = ComputeRegressSuites(o, &out.status);
+  if (!out.status.ok()) return out;
+  bool all_ok = true;
+  int compared_suites = 0;
+  for (const SuiteRecords& s : suites) {
+    const std::string path = o.reference_dir + "/" + s.suite + ".csv";
+    if (!s.skipped.empty()) {
+      log << "regress: suite " << s.suite << ": " << s.skipped << "\n";
+      continue;
+    }
+    out.status = ValidateRecords(s.records);
+    if (!out.status.ok()) return out;
+    std::error_code ec;
+    const bool exists = std::filesystem::exists(path, ec);
+    if (o.update) {
+      std::vector<MetricRecord> old;
+      if (exists) {
+        auto r = ReadReferenceCsv(path);
+        if (r.ok()) old = *r;
+      }
+      out.status = MakeDirectories(o.reference_dir);
+      if (!out.status.ok()) return out;
+      out.status = WriteReferenceCsv(path, s.records);
+      if (!out.status.ok()) return out;
+      log << "regress: updated " << path << "\n" << FormatReferenceDiff(old, s.records);
+      ++compared_suites;
+      continue;
+    }
+    if (!exists) {
+      out.status = NotFoundError(path + ": no reference for suite '" + s.suite +
+                                 "'; create it with pgloc regress --update");
+      return out;
+    }
+    auto ref = ReadReferenceCsv(path);
+    if (!ref.ok()) {
+      out.status = ref.status();
+      return out;
+    }
+    if (ref->empty()) {
+      out.status = DataError(path + ": the reference holds no metric");
+      return out;
+    }
+    const RegressReport report = CompareToReference(*ref, s.records, o.tolerance);
+    log << "== suite " << s.suite << " (" << path << ")\n" << FormatReport(report);
+    all_ok = all_ok && report.passed();
+    ++compared_suites;
+  }
+  if (compared_suites == 0) {
+    out.status = DataError("regress: no suite could be computed");
+    return out;
+  }
+  *passed = all_ok;
+  return out;
+}
+
+}  // namespace pgloc

@@ -1,0 +1,56 @@
+// `pgloc regress`: recompute the reference metrics and compare (issue 8).
+// Suites: "sim-short" (the short simulated suite, in memory, seed 1) and
+// "real" (the real drives in ../shared/datasets, skipped when absent). Each
+// drive runs twice: "g2" with the options given (the defaults unless flags
+// change them) and "g2-paper" with the paper preset, so a change to either
+// configuration is caught.
+#ifndef PGLOC_PIPELINE_REGRESS_COMMAND_H_
+#define PGLOC_PIPELINE_REGRESS_COMMAND_H_
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "pipeline/commands.h"
+#include "pipeline/pipeline.h"
+#include "report/regress.h"
+
+namespace pgloc {
+
+// The paper's settings exactly (configs/paper.flags says the same).
+RunOptions PaperRunOptions();
+
+struct RegressOptions {
+  std::string reference_dir = "results/reference";
+  std::string datasets_dir = "../shared/datasets";  // real drives; may be absent
+  bool update = false;          // rewrite the reference files, print the diff
+  uint64_t seed = 1;            // simulated suite seed
+  int max_sim_drives = 8;       // drives of the short suite used (CI budget)
+  RunOptions run;               // the "g2" configuration under test
+  LoadOptions load;
+  ToleranceOptions tolerance;
+};
+
+// Records of one drive: GNSS and both configurations.
+std::vector<MetricRecord> DriveRecords(const std::string& suite,
+                                       const Drive& drive,
+                                       const RunOptions& run,
+                                       Status* status);
+
+struct SuiteRecords {
+  std::string suite;
+  std::vector<MetricRecord> records;
+  std::string skipped;  // non-empty: why this suite was not computed
+};
+
+std::vector<SuiteRecords> ComputeRegressSuites(const RegressOptions& options,
+                                               Status* status);
+
+// passed: every computed suite within tolerance (or updated).
+CommandResult RegressCommand(const RegressOptions& options, std::ostream& log,
+                             bool* passed);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_PIPELINE_REGRESS_COMMAND_H_

@@ -1,0 +1,75 @@
+// The regression gate: deterministic records, and a deliberately degraded
+// parameter (the outlier gate disabled) fails with a readable message.
+#include "pipeline/regress_command.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+namespace pgloc {
+namespace {
+
+RegressOptions SmallOptions(const std::string& ref_dir) {
+  RegressOptions o;
+  o.reference_dir = ref_dir;
+  o.datasets_dir = "/nonexistent-pgloc-datasets";  // real suite skipped
+  o.max_sim_drives = 2;
+  return o;
+}
+
+TEST(RegressTest, TwoRunsGiveIdenticalRecords) {
+  Status s1, s2;
+  const auto a = ComputeRegressSuites(SmallOptions("unused"), &s1);
+  const auto b = ComputeRegressSuites(SmallOptions("unused"), &s2);
+  ASSERT_TRUE(s1.ok()) << s1.message();
+  ASSERT_TRUE(s2.ok());
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a[0].records.empty());
+  EXPECT_FALSE(a[1].skipped.empty());  // the real suite says why it is absent
+  for (size_t i = 0; i < a[0].records.size(); ++i) {
+    EXPECT_EQ(a[0].records[i].value, b[0].records[i].value)  // bit-identical
+        << RecordName(a[0].records[i]) << " " << a[0].records[i].metric;
+  }
+}
+
+TEST(RegressTest, DisablingTheOutlierGateFailsWithReadableMessage) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "pgloc_regress_test").string();
+  std::filesystem::remove_all(dir);
+  RegressOptions o = SmallOptions(dir);
+  std::ostringstream log;
+  bool passed = false;
+  o.update = true;
+  ASSERT_TRUE(RegressCommand(o, log, &passed).status.ok()) << log.str();
+  o.update = false;
+  log.str("");
+  ASSERT_TRUE(RegressCommand(o, log, &passed).status.ok());
+  EXPECT_TRUE(passed) << log.str();
+
+  o.run.gate.mode = GateMode::kOff;  // the deliberate degradation
+  log.str("");
+  ASSERT_TRUE(RegressCommand(o, log, &passed).status.ok());
+  EXPECT_FALSE(passed);
+  const std::string text = log.str();
+  // Names the drive, the configuration, the metric, and says FAIL.
+  EXPECT_NE(text.find("FAIL"), std::string::npos) << text;
+  EXPECT_NE(text.find("sim-short/short-01-highway-underpass/g2 "), std::string::npos) << text;
+  EXPECT_NE(text.find("max_m"), std::string::npos);
+  EXPECT_NE(text.find("FAILED"), std::string::npos);
+  // The paper configuration did not change, so it is not blamed.
+  EXPECT_EQ(text.find("/g2-paper  max_m"), std::string::npos) << text;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RegressTest, MissingReferenceIsAnError) {
+  std::ostringstream log;
+  bool passed = true;
+  const auto r = RegressCommand(SmallOptions("/nonexistent-pgloc-ref"), log, &passed);
+  EXPECT_FALSE(r.status.ok());
+  EXPECT_NE(r.status.message().find("--update"), std::string::npos);
+  EXPECT_FALSE(passed);
+}
+
+}  // namespace
+}  // namespace pgloc
