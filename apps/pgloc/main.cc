@@ -24,7 +24,10 @@ DEFINE_double(gnss_loss_scale, pgloc::GraphOptions().gnss_loss_scale,
               "robust loss scale, sigmas of the whitened residual");
 DEFINE_string(init_heading, "gnss_course", "start heading: gnss_course | odometry "
               "(the odometry frame's, i.e. east: a poor guess)");
-DEFINE_string(mode, "global", "optimisation mode: global");
+DEFINE_string(mode, "global", "back end: global (offline) | hopping (online, Algorithm 2)");
+DEFINE_double(window_m, pgloc::HoppingOptions().window_m, "hopping: window w, m");
+DEFINE_double(batch_m, pgloc::HoppingOptions().batch_m, "hopping: batch b, m");
+DEFINE_double(kept_m, pgloc::HoppingOptions().kept_m, "hopping: kept length l, m");
 DEFINE_string(solver, "gn", "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(init, "odometry", "initial guess: odometry (paper) | gnss_anchored");
 DEFINE_string(gate, pgloc::GateModeName(pgloc::GateOptions().mode),
@@ -94,11 +97,15 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
       return false;
     }
   }
-  if (FLAGS_mode != "global") {
-    *error = pgloc::InvalidArgumentError(
-        "--mode " + FLAGS_mode + ": only 'global' is available in this build");
+  auto mode = pgloc::ParseBackEnd(FLAGS_mode);
+  if (!mode.ok()) {
+    *error = mode.status();
     return false;
   }
+  r.mode = *mode;
+  r.hopping.window_m = FLAGS_window_m;
+  r.hopping.batch_m = FLAGS_batch_m;
+  r.hopping.kept_m = FLAGS_kept_m;
   r.graph.model = *model;
   for (const std::string& m : SplitCommas(FLAGS_models)) {
     auto parsed = pgloc::ParseGraphModel(m);

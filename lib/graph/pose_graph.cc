@@ -73,6 +73,8 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
     n.kind = NodeKind::kVehicle;
     n.world_T_node = in.vehicle_initial[i];
     n.t_s = in.vehicle_t_s[i];
+    n.vehicle = static_cast<int>(i);
+    if (i < in.vehicle_distance_m.size()) n.distance_m = in.vehicle_distance_m[i];
     g.vehicle_nodes.push_back(g.AddNode(n));
   }
   for (const auto& o : in.odometry) {
@@ -100,6 +102,8 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
         n.kind = NodeKind::kGnss;
         n.world_T_node = g.nodes[vehicle].world_T_node;
         n.t_s = g.nodes[vehicle].t_s;
+        n.vehicle = f.vehicle;
+        n.distance_m = g.nodes[vehicle].distance_m;
         const int gnss = g.AddNode(n);
         g.AddEdge({EdgeKind::kGnss, 0, gnss, z, info, options.gnss_loss,
                    options.gnss_loss_scale});
@@ -115,6 +119,8 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
         n.world_T_node = z;
         n.fixed = true;
         n.t_s = g.nodes[vehicle].t_s;
+        n.vehicle = f.vehicle;
+        n.distance_m = g.nodes[vehicle].distance_m;
         const int gnss = g.AddNode(n);
         g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(), info,
                    options.gnss_loss, options.gnss_loss_scale});

@@ -30,6 +30,9 @@ struct Node {
   Pose2 world_T_node;  // estimate; initial guess before solving
   bool fixed = false;
   double t_s = 0.0;
+  double distance_m = 0.0;  // odometry distance travelled at this node
+  int vehicle = -1;         // vehicle index this node belongs to (GNSS nodes:
+                            // the vehicle node of their fix), -1 = origin
 };
 
 struct Edge {
@@ -53,6 +56,7 @@ struct PoseGraph {
 // The front end's output, in UTM metres: what every model assembles.
 struct GraphInputs {
   std::vector<double> vehicle_t_s;
+  std::vector<double> vehicle_distance_m;   // odometry distance at each node
   std::vector<Pose2> vehicle_initial;       // world_T_vehicle initial guess
   struct Odometry {
     int from = 0, to = 0;                   // vehicle indices

@@ -2,8 +2,8 @@
 
 #include <charconv>
 #include <cmath>
-#include <string>
 #include <filesystem>
+#include <string>
 #include <system_error>
 
 #include "io/atomic_file.h"
@@ -233,8 +233,8 @@ Status WritePglocDrive(const Drive& drive, const std::string& folder,
     std::error_code ec;
     std::filesystem::remove(folder + "/rtk.csv", ec);
     if (ec) {
-      return IoError("cannot remove stale " + folder + "/rtk.csv: " +
-                     ec.message());
+      return IoError("cannot remove stale " + folder +
+                     "/rtk.csv: " + ec.message());
     }
   }
   return Status::Ok();

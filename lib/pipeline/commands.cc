@@ -61,7 +61,7 @@ CommandResult RunCommand(const CommandOptions& o, std::ostream& log) {
   out.status = WriteRunOutputs(*r, o.run, o.out_dir);
   if (out.status.ok()) {
     MetricTable t;
-    t.rows.push_back(ToTableRow(*r, GraphModelName(o.run.graph.model)));
+    t.rows.push_back(ToTableRow(*r, MethodLabel(*r, o.run)));
     log << "\n" << TableMarkdown(t, r->name) << "\nwrote " << o.out_dir << "/\n";
   }
   return out;
@@ -104,15 +104,25 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
                               (models.size() > 1 ? "/" + GraphModelName(model) : "");
       out.status = WriteRunOutputs(*r, ro, dir);
       if (!out.status.ok()) return out;
-      const TableRow one = ToTableRow(*r, GraphModelName(model));
-      if (row.methods.empty()) row = one;
-      else row.methods.push_back(one.methods.front());
+      const TableRow one = ToTableRow(*r, MethodLabel(*r, ro));
+      if (row.methods.empty()) {
+        row = one;
+      } else {
+        row.methods.insert(row.methods.end(), one.methods.begin(), one.methods.end());
+      }
     }
     t.rows.push_back(row);
   }
   std::string names;
   for (GraphModel m : models) names += (names.empty() ? "" : ", ") + GraphModelName(m);
-  const std::string title = "pgloc " + names + " global, " +
+  std::string mode = BackEndName(o.run.mode);
+  if (o.run.mode == BackEnd::kHopping) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), " (w %g m, b %g m, l %g m)", o.run.hopping.window_m,
+                  o.run.hopping.batch_m, o.run.hopping.kept_m);
+    mode += buf;
+  }
+  const std::string title = "pgloc " + names + " " + mode + ", " +
                             std::to_string(t.rows.size()) + " drives";
   out.status = WriteTables(t, title, o.out_dir);
   if (out.status.ok()) log << "\n" << TableMarkdown(t, title) << "\nwrote " << o.out_dir << "/table.{md,csv,json}\n";

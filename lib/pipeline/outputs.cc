@@ -28,20 +28,32 @@ void TrackJson(JsonWriter* w, const ScoredTrack& s) {
 }
 }  // namespace
 
-std::string TrajectoryCsv(const DriveResult& r) {
+namespace {
+std::string PosesCsv(const DriveResult& r, const std::vector<Pose2>& poses,
+                     const std::string& what) {
   const UtmProjector utm(r.zone);
-  std::string s = "# pgloc fused trajectory, UTM zone " + r.zone.ToString() +
+  std::string s = "# pgloc " + what + ", UTM zone " + r.zone.ToString() +
                   " (EPSG:" + std::to_string(r.zone.EpsgCode()) +
                   "); yaw in rad, counter-clockwise from grid east\n"
                   "t,lat,lon,utm_x,utm_y,yaw\n";
-  for (size_t i = 0; i < r.t_s.size(); ++i) {
-    const Pose2& p = r.world_T_vehicle[i];
+  for (size_t i = 0; i < r.t_s.size() && i < poses.size(); ++i) {
+    if (i < r.pose_valid.size() && !r.pose_valid[i]) continue;
+    const Pose2& p = poses[i];
     double lat, lon;
     utm.Reverse(p.Translation(), &lat, &lon);
     s += Num(r.t_s[i], 3) + "," + Num(lat, 9) + "," + Num(lon, 9) + "," +
          Num(p.x_m, 3) + "," + Num(p.y_m, 3) + "," + Num(p.yaw_rad, 6) + "\n";
   }
   return s;
+}
+
+}  // namespace
+
+std::string TrajectoryCsv(const DriveResult& r) {
+  return PosesCsv(r, r.world_T_vehicle,
+                  r.mode == BackEnd::kHopping
+                      ? "online trajectory (pose known at each node's time)"
+                      : "fused trajectory (global optimisation)");
 }
 
 std::string FixesCsv(const DriveResult& r) {
@@ -62,8 +74,37 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
   w.Key("utm_zone").String(r.zone.ToString());
   w.Key("gnss");
   TrackJson(&w, r.gnss);
+  w.Key("mode").String(BackEndName(r.mode));
   w.Key("fused");
   TrackJson(&w, r.fused);
+  if (r.mode == BackEnd::kHopping) {
+    // "fused" is the online trajectory: what the car gets.
+    w.Key("fused_is").String("online");
+    w.Key("window_final");
+    TrackJson(&w, r.window_final);
+    w.Key("uninitialised_epochs").Int(r.uninitialised_epochs);
+    const TimingStats it = Summarise(r.hopping.iteration_s);
+    const TimingStats re = Summarise(r.hopping.recreation_s);
+    w.Key("hopping").BeginObject()
+        .Key("window_m").Number(o.hopping.window_m)
+        .Key("batch_m").Number(o.hopping.batch_m)
+        .Key("kept_m").Number(o.hopping.kept_m)
+        .Key("windows").Int(r.hopping.windows)
+        .Key("iterations").Int(r.hopping.iterations)
+        .Key("total_s").Number(r.hopping.total_s);
+    for (const auto& [name, t] : {std::pair<const char*, TimingStats>{"iteration", it},
+                                  {"recreation", re}}) {
+      w.Key(name).BeginObject()
+          .Key("count").Int(t.count)
+          .Key("mean_ms").Number(1e3 * t.mean_s)
+          .Key("p50_ms").Number(1e3 * t.p50_s)
+          .Key("p99_ms").Number(1e3 * t.p99_s)
+          .Key("max_ms").Number(1e3 * t.max_s)
+          .EndObject();
+    }
+    w.Key("update_rate_hz").Number(it.mean_s > 0 ? 1.0 / it.mean_s : 0.0);
+    w.EndObject();
+  }
   w.Key("improvement_percent").BeginObject()
       .Key("max").Number(ImprovementPercent(r.gnss.metrics.max_m, r.fused.metrics.max_m))
       .Key("acc").Number(ImprovementPercent(r.gnss.metrics.acc_m, r.fused.metrics.acc_m))
@@ -119,6 +160,11 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
   return w.str();
 }
 
+std::string MethodLabel(const DriveResult& r, const RunOptions& o) {
+  return GraphModelName(o.graph.model) +
+         (r.mode == BackEnd::kHopping ? "-online" : "");
+}
+
 TableRow ToTableRow(const DriveResult& r, const std::string& method) {
   TableRow row;
   row.drive = r.name;
@@ -134,6 +180,12 @@ TableRow ToTableRow(const DriveResult& r, const std::string& method) {
   m.final_cost = r.solver.final_cost;
   m.time_s = r.solver.time_s;
   row.methods.push_back(m);
+  if (r.mode == BackEnd::kHopping) {
+    MethodResult f = m;
+    f.method = method.substr(0, method.find("-online")) + "-final";
+    f.metrics = r.window_final.metrics;
+    row.methods.push_back(f);
+  }
   return row;
 }
 
@@ -150,9 +202,15 @@ Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
   PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/trajectory.csv", TrajectoryCsv(r)));
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/fixes.csv", FixesCsv(r)));
+  if (r.mode == BackEnd::kHopping) {
+    PGLOC_RETURN_IF_ERROR(WriteFileAtomic(
+        out_dir + "/trajectory_window_final.csv",
+        PosesCsv(r, r.window_final_T_vehicle,
+                 "window-final trajectory (each node's last window estimate)")));
+  }
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o)));
   MetricTable t;
-  t.rows.push_back(ToTableRow(r, GraphModelName(o.graph.model)));
+  t.rows.push_back(ToTableRow(r, MethodLabel(r, o)));
   return WriteFileAtomic(out_dir + "/table.md", TableMarkdown(t, r.name));
 }
 

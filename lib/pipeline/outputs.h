@@ -13,6 +13,8 @@ namespace pgloc {
 std::string TrajectoryCsv(const DriveResult& result);
 std::string FixesCsv(const DriveResult& result);
 std::string MetricsJson(const DriveResult& result, const RunOptions& options);
+// Table column label: "g2", or "g2-online(w1500,b40,l500)" for hopping.
+std::string MethodLabel(const DriveResult& result, const RunOptions& options);
 TableRow ToTableRow(const DriveResult& result, const std::string& method);
 
 Status WriteRunOutputs(const DriveResult& result, const RunOptions& options,

@@ -32,11 +32,22 @@ bool RunOptions::IsValid(std::string* error) const {
     if (error) *error = "default_epx_m and min_epx_m must be > 0";
     return false;
   }
+  if (!hopping.IsValid(error)) return false;
   if (!(init_heading_distance_m > 0)) {
     if (error) *error = "init_heading_distance_m must be > 0";
     return false;
   }
   return true;
+}
+
+StatusOr<BackEnd> ParseBackEnd(const std::string& text) {
+  if (text == "global") return BackEnd::kGlobal;
+  if (text == "hopping") return BackEnd::kHopping;
+  return InvalidArgumentError("unknown mode '" + text + "' (expected global|hopping)");
+}
+
+std::string BackEndName(BackEnd mode) {
+  return mode == BackEnd::kGlobal ? "global" : "hopping";
 }
 
 StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
@@ -184,6 +195,72 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
   return out;
 }
 
+// Online start: the first accepted fix b that lies init_heading_distance_m
+// from an earlier accepted fix a (both in GNSS and odometry), so the start
+// heading is known from data up to b only. The start node is fixed at the
+// fix with that heading.
+bool OnlineStart(const std::vector<FixRecord>& fixes, const std::vector<Pose2>& dr,
+                 const RunOptions& o, int* vehicle, Pose2* pose) {
+  std::vector<int> acc;
+  for (size_t i = 0; i < fixes.size(); ++i)
+    if (fixes[i].gate.accepted) acc.push_back(static_cast<int>(i));
+  for (size_t b = 0; b < acc.size(); ++b) {
+    const FixRecord& fb = fixes[acc[b]];
+    for (size_t a = 0; a < b; ++a) {
+      const FixRecord& fa = fixes[acc[a]];
+      if (fb.t_s - fa.t_s > 120.0) continue;
+      const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
+      const Eigen::Vector2d dd =
+          dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
+      if (dg.norm() < o.init_heading_distance_m ||
+          dd.norm() < o.init_heading_distance_m) {
+        continue;
+      }
+      const double rotation = o.init_heading_from_gnss
+                                  ? WrapAngle(Heading(dg) - Heading(dd))
+                                  : 0.0;
+      *vehicle = fb.vehicle;
+      *pose = Pose2(fb.utm_m.x(), fb.utm_m.y(),
+                    WrapAngle(dr[fb.vehicle].yaw_rad + rotation));
+      return true;
+    }
+  }
+  return false;
+}
+
+void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
+                const RunOptions& o, DriveResult* result) {
+  const size_t n = graph.vehicle_nodes.size();
+  result->world_T_vehicle.assign(n, Pose2());
+  result->window_final_T_vehicle.assign(n, Pose2());
+  result->solver.method = SolverMethodName(o.solver.method) + "-hopping";
+  int start = -1;
+  Pose2 start_pose;
+  if (!OnlineStart(result->fixes, dr, o, &start, &start_pose)) {
+    result->pose_valid.assign(n, false);
+    result->solver.message = "not started: no two accepted fixes far enough apart";
+    result->solver.usable = true;
+    result->warnings.push_back("hopping window never started: " + result->solver.message);
+    return;
+  }
+  result->hopping = RunHoppingWindow(graph, start, start_pose, o.hopping, o.solver);
+  const HoppingResult& h = result->hopping;
+  for (size_t v = 0; v < n; ++v) {
+    result->pose_valid[v] = h.in_graph[v];
+    result->world_T_vehicle[v] = h.online[v];
+    result->window_final_T_vehicle[v] = h.window_final[v];
+  }
+  result->solver.iterations = h.iterations;
+  result->solver.time_s = h.total_s;
+  result->solver.usable = h.unusable_iterations == 0;
+  // One iteration per batch never "converges"; it is complete when every
+  // iteration produced a usable step.
+  result->solver.converged = result->solver.usable;
+  result->solver.message = std::to_string(h.windows) + " windows, " +
+                           std::to_string(h.iterations) + " iterations, " +
+                           std::to_string(h.unusable_iterations) + " unusable";
+}
+
 }  // namespace
 
 StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
@@ -266,7 +343,10 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   // Graph model assembly and global optimisation.
   GraphInputs in;
   in.vehicle_t_s.reserve(dr.size());
-  for (const auto& n : chain->nodes) in.vehicle_t_s.push_back(n.t_s);
+  for (const auto& n : chain->nodes) {
+    in.vehicle_t_s.push_back(n.t_s);
+    in.vehicle_distance_m.push_back(n.distance_m);
+  }
   in.vehicle_initial = InitialGuess(dr, in.vehicle_t_s, result.fixes, o, &result.warnings);
   for (const auto& e : chain->edges)
     in.odometry.push_back({e.from, e.to, e.from_T_to, e.information});
@@ -278,17 +358,22 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   result.vehicle_nodes = static_cast<int>(graph.vehicle_nodes.size());
   result.graph_nodes = static_cast<int>(graph.nodes.size());
   result.graph_edges = static_cast<int>(graph.edges.size());
-  if (result.accepted > 0) {
-    result.solver = SolvePoseGraph(o.solver, &graph);
-  } else {
-    result.solver.method = SolverMethodName(o.solver.method);
-    result.solver.message = "not run: no accepted fix";
-    result.solver.usable = true;
-  }
+  result.mode = o.mode;
   result.t_s = in.vehicle_t_s;
-  for (int id : graph.vehicle_nodes)
-    result.world_T_vehicle.push_back(graph.nodes[id].world_T_node);
-
+  result.pose_valid.assign(graph.vehicle_nodes.size(), true);
+  if (o.mode == BackEnd::kGlobal) {
+    if (result.accepted > 0) {
+      result.solver = SolvePoseGraph(o.solver, &graph);
+    } else {
+      result.solver.method = SolverMethodName(o.solver.method);
+      result.solver.message = "not run: no accepted fix";
+      result.solver.usable = true;
+    }
+    for (int id : graph.vehicle_nodes)
+      result.world_T_vehicle.push_back(graph.nodes[id].world_T_node);
+  } else {
+    RunHopping(graph, dr, o, &result);
+  }
   // Evaluation at the PPS epochs (section 7.2): the raw fixes and the fused
   // poses on the same epochs.
   if (!drive.truth.empty()) {
@@ -297,6 +382,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     std::vector<double> t;
     std::vector<Eigen::Vector2d> raw, fused;
     int no_odometry = 0;
+    std::vector<Eigen::Vector2d> final_poses;
     for (const FixRecord& f : result.fixes) {
       if (f.vehicle < 0) {
         ++no_odometry;
@@ -304,7 +390,19 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
       }
       t.push_back(f.t_s);
       raw.push_back(f.utm_m);
-      fused.push_back(result.world_T_vehicle[f.vehicle].Translation());
+      // Before the online estimator starts, the car has only the fix.
+      const bool valid = result.pose_valid[f.vehicle];
+      if (!valid) ++result.uninitialised_epochs;
+      fused.push_back(valid ? result.world_T_vehicle[f.vehicle].Translation()
+                            : f.utm_m);
+      if (o.mode == BackEnd::kHopping) {
+        final_poses.push_back(
+            valid ? result.window_final_T_vehicle[f.vehicle].Translation()
+                  : f.utm_m);
+      }
+    }
+    if (o.mode == BackEnd::kHopping) {
+      result.window_final = ScoreTrack(t, final_poses, truth);
     }
     result.gnss = ScoreTrack(t, raw, truth);
     result.fused = ScoreTrack(t, fused, truth);

@@ -16,6 +16,7 @@
 #include "graph/pose_graph.h"
 #include "io/drive.h"
 #include "odometry/odometry.h"
+#include "solve/hopping_window.h"
 #include "solve/solver.h"
 
 namespace pgloc {
@@ -45,7 +46,16 @@ struct LoadOptions {
 // *_Input.txt file (fixes computed by single-point positioning).
 StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options);
 
+enum class BackEnd {
+  kGlobal,   // all measurements, Gauss-Newton to convergence (offline)
+  kHopping,  // Algorithm 2, online: window w, batch b, kept length l
+};
+StatusOr<BackEnd> ParseBackEnd(const std::string& text);
+std::string BackEndName(BackEnd mode);
+
 struct RunOptions {
+  BackEnd mode = BackEnd::kGlobal;
+  HoppingOptions hopping;
   OdometryOptions odometry;
   GateOptions gate;
   GraphOptions graph;
@@ -78,7 +88,14 @@ struct DriveResult {
   std::vector<FixRecord> fixes;
   int accepted = 0, rejected = 0;
   ScoredTrack gnss;   // raw fixes at the PPS epochs
-  ScoredTrack fused;  // PPS poses
+  ScoredTrack fused;  // PPS poses (hopping: the online poses, the headline)
+  BackEnd mode = BackEnd::kGlobal;
+  // Hopping only: PPS poses of each node's window-final state.
+  ScoredTrack window_final;
+  std::vector<Pose2> window_final_T_vehicle;
+  std::vector<bool> pose_valid;  // false: node before the online start
+  int uninitialised_epochs = 0;  // PPS epochs scored with the raw fix
+  HoppingResult hopping;
   bool has_truth = false;
   SolverReport solver;
   int vehicle_nodes = 0, graph_nodes = 0, graph_edges = 0;

@@ -2,6 +2,15 @@
 
 #include <cmath>
 
+// Bit-reproducibility: no fused multiply-add contraction in this file (it
+// changes results on FMA-capable targets, e.g. -march=native or ARM64). After
+// the includes, so that system headers keep their own settings.
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#endif
+
 namespace pgloc {
 namespace {
 

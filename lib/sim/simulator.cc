@@ -5,12 +5,22 @@
 #include <cmath>
 #include <set>
 #include <utility>
+#include <vector>
 
 #include "common/angles.h"
 #include "io/atomic_file.h"
 #include "io/pgloc_writer.h"
 #include "sim/random.h"
 #include "sim/trajectory.h"
+
+// Bit-reproducibility: no fused multiply-add contraction in this file (it
+// changes results on FMA-capable targets, e.g. -march=native or ARM64). After
+// the includes, so that system headers keep their own settings.
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#endif
 
 namespace pgloc {
 namespace {
@@ -84,9 +94,18 @@ class GaussMarkov {
   double x_;
 };
 
+// Rounds to a multiple of `resolution`. For decimal resolutions (1/r an
+// integer, e.g. 0.01) the result is k / (1/r) correctly rounded, i.e. the
+// double nearest to the decimal k * r, so the written text reads back to the
+// same bits.
 double Quantise(double value, double resolution) {
   if (!(resolution > 0.0)) return value;
-  return std::round(value / resolution) * resolution + 0.0;  // no -0
+  const double k = std::round(value / resolution);
+  const double inverse = std::round(1.0 / resolution);
+  if (inverse >= 1.0 && std::abs(inverse * resolution - 1.0) < 1e-12) {
+    return k / inverse + 0.0;  // + 0.0: no -0
+  }
+  return k * resolution + 0.0;
 }
 
 // A slowly varying multipath offset: sin^2 bump or exponential decay, with a
@@ -275,8 +294,8 @@ bool SimDrivingEnvironment::IsValid(std::string* error) const {
          CheckRange(curve_radius_min_m, curve_radius_max_m, "curve_radius_m",
                     error) &&
          CheckPositive(curve_angle_min_deg, "curve_angle_min_deg", error) &&
-         CheckRange(curve_angle_min_deg, curve_angle_max_deg,
-                    "curve_angle_deg", error) &&
+         CheckRange(curve_angle_min_deg, curve_angle_max_deg, "curve_angle_deg",
+                    error) &&
          (curve_angle_max_deg <= 180.0 ||
           Fail(error, "curve_angle_max_deg must be <= 180")) &&
          CheckNonNegative(clothoid_length_m, "clothoid_length_m", error) &&
@@ -321,8 +340,7 @@ bool SimTrajectoryOptions::IsValid(std::string* error) const {
                          error) &&
         CheckRange(start_standstill_min_s, start_standstill_max_s,
                    "start_standstill_s", error) &&
-        CheckNonNegative(end_standstill_min_s, "end_standstill_min_s",
-                         error) &&
+        CheckNonNegative(end_standstill_min_s, "end_standstill_min_s", error) &&
         CheckRange(end_standstill_min_s, end_standstill_max_s,
                    "end_standstill_s", error) &&
         CheckPositive(ramp_radius_min_m, "ramp_radius_min_m", error) &&
@@ -483,15 +501,16 @@ bool DriveProfile::IsValid(std::string* error) const {
   if (name == "." || name == "..") {
     return Fail(error, "drive profile name '" + name + "' is reserved");
   }
-  if (legs.empty()) return Fail(error, "drive profile " + name + " has no legs");
+  if (legs.empty())
+    return Fail(error, "drive profile " + name + " has no legs");
   for (const auto& leg : legs) {
     if (!(leg.duration_s > 0.0) || !std::isfinite(leg.duration_s)) {
-      return Fail(error, "drive profile " + name +
-                             ": leg duration_s must be > 0");
+      return Fail(error,
+                  "drive profile " + name + ": leg duration_s must be > 0");
     }
     if (leg.underpasses < 0) {
-      return Fail(error, "drive profile " + name +
-                             ": leg underpasses must be >= 0");
+      return Fail(error,
+                  "drive profile " + name + ": leg underpasses must be >= 0");
     }
     const int e = static_cast<int>(leg.environment);
     if (e < 0 || e >= kNumEnvironments) {
@@ -532,13 +551,13 @@ std::vector<DriveProfile> PaperSuite() {
   // large outliers, the urban-canyon drives the 15-25 m ones.
   return {
       make("sim-01-highway-underpass", "Highway, Underpass",
-           {leg(E::kUrban, 8), leg(E::kHighway, 10, 6), leg(E::kRural, 8),
+           {leg(E::kUrban, 8, 1), leg(E::kHighway, 10, 6), leg(E::kRural, 8),
             leg(E::kUrban, 14)}),
       make("sim-02-urban-canyon-rural", "Urban canyon, Rural",
            {leg(E::kUrban, 7), leg(E::kUrbanCanyon, 14), leg(E::kRural, 8),
             leg(E::kUrban, 11)}),
       make("sim-03-highway-underpass", "Highway, Underpass",
-           {leg(E::kUrban, 11), leg(E::kHighway, 8, 5), leg(E::kUrban, 16)}),
+           {leg(E::kUrban, 11), leg(E::kHighway, 8, 5), leg(E::kUrban, 16, 1)}),
       make("sim-04-rural-urban", "Rural, Urban",
            {leg(E::kUrban, 15), leg(E::kRural, 9), leg(E::kUrban, 16)}),
       make("sim-05-urban-canyon-rural", "Urban canyon, Rural",
@@ -560,7 +579,11 @@ std::vector<DriveProfile> ShortSuite() {
     const double f = kTargetS / p.DurationS();
     for (auto& l : p.legs) {
       l.duration_s *= f;
-      if (l.underpasses > 0) l.underpasses = std::min(l.underpasses, 2);
+      // Two highway underpasses at most: the outliers, without outages
+      // eating much of a 4-minute drive.
+      l.underpasses = l.environment == Environment::kHighway
+                          ? std::min(l.underpasses, 2)
+                          : 0;
     }
     p.name = "short" + p.name.substr(3);  // "sim-01-..." -> "short-01-..."
   }
@@ -608,15 +631,16 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
 
   // --- CAN ---------------------------------------------------------------
   const SimCanOptions& co = options.can;
-  out.speed_scale =
-      1.0 + can_rng.Uniform(-co.speed_scale_error_max, co.speed_scale_error_max);
+  out.speed_scale = 1.0 + can_rng.Uniform(-co.speed_scale_error_max,
+                                          co.speed_scale_error_max);
   double bias = can_rng.Gaussian(co.yaw_rate_bias_sigma_radps);
   const double can_dt = 1.0 / co.rate_hz;
   const double bias_step =
       co.yaw_rate_bias_walk_radps_per_sqrts * std::sqrt(can_dt);
   const double bias0 = bias;
   for (uint64_t k = 0;; ++k) {
-    const double t = t0 + co.time_offset_s + static_cast<double>(k) / co.rate_hz;
+    const double t =
+        t0 + co.time_offset_s + static_cast<double>(k) / co.rate_hz;
     if (t > t1) break;
     const TrueState st = traj.At(t);
     const double n_speed = can_rng.Gaussian(co.speed_noise_mps);
@@ -625,14 +649,14 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
     CanSample c;
     c.t_s = t;
     if (st.speed_mps >= co.speed_zero_below_mps) {
-      c.speed_mps = std::max(
-          0.0, Quantise(out.speed_scale * st.speed_mps + n_speed,
-                        co.speed_resolution_mps));
+      c.speed_mps =
+          std::max(0.0, Quantise(out.speed_scale * st.speed_mps + n_speed,
+                                 co.speed_resolution_mps));
     } else {
       c.speed_mps = 0.0;
     }
-    c.yaw_rate_radps =
-        Quantise(st.yaw_rate_radps + bias + n_yaw, co.yaw_rate_resolution_radps);
+    c.yaw_rate_radps = Quantise(st.yaw_rate_radps + bias + n_yaw,
+                                co.yaw_rate_resolution_radps);
     drive.can.push_back(c);
     out.can_truth.push_back(st);
     out.yaw_rate_bias_radps.push_back(bias);
@@ -640,7 +664,8 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
     out.environment_time_s[static_cast<int>(st.environment)] += can_dt;
     bias += n_bias;
   }
-  if (drive.can.empty()) return InvalidArgumentError("simulated drive is empty");
+  if (drive.can.empty())
+    return InvalidArgumentError("simulated drive is empty");
   out.duration_s = drive.can.back().t_s - drive.can.front().t_s;
   out.distance_m = traj.length_m();
 
@@ -652,21 +677,23 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
     double t_in = 0.0;
     for (const TrueState& st : out.can_truth) {
       if (st.under_structure && !under) t_in = st.t_s;
-      if (!st.under_structure && under) out.underpasses_s.emplace_back(t_in, st.t_s);
+      if (!st.under_structure && under)
+        out.underpasses_s.emplace_back(t_in, st.t_s);
       under = st.under_structure;
     }
     if (under) out.underpasses_s.emplace_back(t_in, out.can_truth.back().t_s);
   }
-  GaussMarkov slow[3] = {
-      GaussMarkov(go.slow_bias_sigma_m, go.slow_bias_tau_s, &gnss_rng),
-      GaussMarkov(go.slow_bias_sigma_m, go.slow_bias_tau_s, &gnss_rng),
-      GaussMarkov(go.slow_bias_sigma_m * go.vertical_factor, go.slow_bias_tau_s,
-                  &gnss_rng)};
-  GaussMarkov fast[3] = {
-      GaussMarkov(go.fast_bias_sigma_m, go.fast_bias_tau_s, &gnss_rng),
-      GaussMarkov(go.fast_bias_sigma_m, go.fast_bias_tau_s, &gnss_rng),
-      GaussMarkov(go.fast_bias_sigma_m * go.vertical_factor, go.fast_bias_tau_s,
-                  &gnss_rng)};
+  // Every draw below is its own statement (or a loop), so the draw order is
+  // fixed by the language, not by a compiler's argument evaluation order.
+  std::vector<GaussMarkov> slow, fast;  // east, north, up
+  for (int axis = 0; axis < 3; ++axis) {
+    const double f = axis == 2 ? go.vertical_factor : 1.0;
+    slow.emplace_back(go.slow_bias_sigma_m * f, go.slow_bias_tau_s, &gnss_rng);
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    const double f = axis == 2 ? go.vertical_factor : 1.0;
+    fast.emplace_back(go.fast_bias_sigma_m * f, go.fast_bias_tau_s, &gnss_rng);
+  }
   GaussMarkov dop_z(1.0, go.dop_tau_s, &gnss_rng);
   Episode multipath, exit_offset;
   bool was_under = false;
@@ -680,11 +707,10 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
       for (auto& g : fast) g.Step(go.period_s, &gnss_rng);
       dop_z.Step(go.period_s, &gnss_rng);
     }
-    const double w[3] = {gnss_rng.Gaussian(), gnss_rng.Gaussian(),
-                         gnss_rng.Gaussian()};
-    const double w2[2] = {gnss_rng.Gaussian(), gnss_rng.Gaussian()};
-    const double jitter[3] = {gnss_rng.Gaussian(), gnss_rng.Gaussian(),
-                              gnss_rng.Gaussian()};
+    double w[3], w2[2], jitter[3];
+    for (double& v : w) v = gnss_rng.Gaussian();
+    for (double& v : w2) v = gnss_rng.Gaussian();
+    for (double& v : jitter) v = gnss_rng.Gaussian();
     const double u_missing = gnss_rng.Uniform();
     const double u_mode2 = gnss_rng.Uniform();
     const double u_multipath = gnss_rng.Uniform();
@@ -702,8 +728,8 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
     }
     if (was_under) {
       was_under = false;
-      reacquired_at = t + gnss_rng.Uniform(go.reacquisition_min_s,
-                                           go.reacquisition_max_s);
+      reacquired_at =
+          t + gnss_rng.Uniform(go.reacquisition_min_s, go.reacquisition_max_s);
       exit_pending = true;
     }
     if (t < reacquired_at) {
@@ -744,8 +770,8 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
     const double white = ge.white_sigma_m * dop;
     double ex = slow[0].value() + fast[0].value() + white * w[0];
     double ey = slow[1].value() + fast[1].value() + white * w[1];
-    const double ez = slow[2].value() + fast[2].value() +
-                      go.vertical_factor * white * w[2];
+    const double ez =
+        slow[2].value() + fast[2].value() + go.vertical_factor * white * w[2];
     if (mode2) {
       ex += go.mode2_extra_sigma_m * w2[0];
       ey += go.mode2_extra_sigma_m * w2[1];
@@ -765,15 +791,19 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
     fix.t_s = t;
     const Eigen::Vector2d utm(st.x_m + ex, st.y_m + ey);
     projector.Reverse(utm, &fix.lat_deg, &fix.lon_deg);
-    fix.epx_m = 2.0 * sigma_h * inflate * (1.0 + go.ep_jitter * jitter[0]);
-    fix.epy_m = 2.0 * sigma_h * inflate * (1.0 + go.ep_jitter * jitter[1]);
+    // Receiver-reported scatter of the bounds (never below half).
+    auto jittered = [&](double z) {
+      return std::max(0.5, 1.0 + go.ep_jitter * z);
+    };
+    fix.epx_m = 2.0 * sigma_h * inflate * jittered(jitter[0]);
+    fix.epy_m = 2.0 * sigma_h * inflate * jittered(jitter[1]);
     if (mode2) {
       fix.mode = 2;  // no height solution
     } else {
       fix.mode = 3;
       fix.alt_m = st.alt_m + ez;
-      fix.epv_m = 2.0 * go.vertical_factor * sigma_h * inflate *
-                  (1.0 + go.ep_jitter * jitter[2]);
+      fix.epv_m =
+          2.0 * go.vertical_factor * sigma_h * inflate * jittered(jitter[2]);
     }
     // Fewer satellites when the geometry (DOP) is poor.
     const double mid = 0.5 * (ge.satellites_min + ge.satellites_max);
@@ -823,8 +853,8 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
       "e-6 rad/s/sqrt(s), present at standstill) + N(0, " +
       Fmt(co.yaw_rate_noise_radps, 4) + "^2) rad/s.");
   drive.notes.push_back(
-      "gnss.csv: 1/" + Fmt(go.period_s, 1) +
-      " s PPS fixes; error = Gauss-Markov bias per axis (" +
+      "gnss.csv: fixes every " + Fmt(go.period_s, 1) +
+      " s at the PPS epochs; error = Gauss-Markov bias per axis (" +
       Fmt(go.slow_bias_sigma_m, 2) + " m / " + Fmt(go.slow_bias_tau_s, 0) +
       " s and " + Fmt(go.fast_bias_sigma_m, 2) + " m / " +
       Fmt(go.fast_bias_tau_s, 0) +
@@ -873,9 +903,10 @@ Status WriteSuite(const std::vector<DriveProfile>& profiles,
     info.licence = "generated by pgloc sim; no third-party data";
     const std::string header =
         "SIMULATED by pgloc sim (deterministic), not a real recording.\n"
-        "profile " + profiles[i].name + ", drive " + std::to_string(i) +
-        " of suite seed " + std::to_string(seed) + " (drive seed " +
-        std::to_string(drive_seed) + "); error model in dataset.yaml notes.";
+        "profile " +
+        profiles[i].name + ", drive " + std::to_string(i) + " of suite seed " +
+        std::to_string(seed) + " (drive seed " + std::to_string(drive_seed) +
+        "); error model in dataset.yaml notes.";
     PGLOC_RETURN_IF_ERROR(WritePglocDrive(*drive, dir, header, info));
     if (drive_dirs != nullptr) drive_dirs->push_back(dir);
   }

@@ -67,29 +67,30 @@ struct SimDrivingEnvironment {
 struct SimTrajectoryOptions {
   double path_step_m = 0.5;  // m, arc-length resolution of the true path
                              // (positions inside a step are exact to ~1e-9 m)
-  double max_accel_mps2 = 1.2;   // m/s^2, longitudinal acceleration (normal
-                                 // driving, not the car's limit)
-  double max_decel_mps2 = 1.8;   // m/s^2, comfortable braking
+  double max_accel_mps2 = 1.2;  // m/s^2, longitudinal acceleration (normal
+                                // driving, not the car's limit)
+  double max_decel_mps2 = 1.8;  // m/s^2, comfortable braking
   double max_lateral_accel_mps2 = 2.0;  // m/s^2, limits speed in curves
                                         // (v <= sqrt(a_lat * radius))
-  double red_light_probability = 0.6;  // -, a traffic light is red on arrival
-  double red_wait_min_s = 20.0;        // s, standstill at a red light
-  double red_wait_max_s = 60.0;        // s
+  double red_light_probability = 0.6;   // -, a traffic light is red on arrival
+  double red_wait_min_s = 20.0;         // s, standstill at a red light
+  double red_wait_max_s = 60.0;         // s
   double roundabout_yield_probability = 0.2;  // -, stop before a roundabout
-  double roundabout_wait_max_s = 8.0;  // s, longest yield at a roundabout
-  double start_standstill_min_s = 15.0;  // s, parked before driving off
-  double start_standstill_max_s = 30.0;  // s  (GNSS initialisation)
-  double end_standstill_min_s = 10.0;    // s, parked at the end
-  double end_standstill_max_s = 20.0;    // s
-  double ramp_radius_min_m = 120.0;  // m, highway on/off ramp radius
-  double ramp_radius_max_m = 250.0;  // m
-  double ramp_angle_min_deg = 60.0;  // deg, heading change of a ramp
-  double ramp_angle_max_deg = 120.0; // deg
-  double ramp_speed_mps = 16.0;      // m/s, speed limit on a ramp
+  double roundabout_wait_max_s = 8.0;     // s, longest yield at a roundabout
+  double start_standstill_min_s = 15.0;   // s, parked before driving off
+  double start_standstill_max_s = 30.0;   // s  (GNSS initialisation)
+  double end_standstill_min_s = 10.0;     // s, parked at the end
+  double end_standstill_max_s = 20.0;     // s
+  double ramp_radius_min_m = 120.0;       // m, highway on/off ramp radius
+  double ramp_radius_max_m = 250.0;       // m
+  double ramp_angle_min_deg = 60.0;       // deg, heading change of a ramp
+  double ramp_angle_max_deg = 120.0;      // deg
+  double ramp_speed_mps = 16.0;           // m/s, speed limit on a ramp
   double underpass_length_min_m = 30.0;   // m, length of one underpass or
-  double underpass_length_max_m = 700.0;  // m  tunnel (lengths skewed short)
-  double hill_amplitude_m = 3.0;   // m, smooth terrain height variation
-  double underpass_depth_m = 6.0;  // m, road dips under a bridge
+  double underpass_length_max_m = 900.0;  // m  tunnel (lengths skewed short;
+                                          // GNSS outages of ~3-60 s)
+  double hill_amplitude_m = 3.0;          // m, smooth terrain height variation
+  double underpass_depth_m = 6.0;         // m, road dips under a bridge
   SimDrivingEnvironment highway =
       SimDrivingEnvironment::Defaults(Environment::kHighway);
   SimDrivingEnvironment rural =
@@ -105,9 +106,9 @@ struct SimTrajectoryOptions {
 
 // In-vehicle speed and yaw-rate sensor errors (typical automotive ECU values).
 struct SimCanOptions {
-  double rate_hz = 25.0;        // Hz, CAN sample rate (paper section 7.1)
-  double time_offset_s = 0.012; // s, phase of the CAN samples after the PPS
-                                // second (the buses are not synchronised)
+  double rate_hz = 25.0;         // Hz, CAN sample rate (paper section 7.1)
+  double time_offset_s = 0.012;  // s, phase of the CAN samples after the PPS
+                                 // second (the buses are not synchronised)
   double speed_scale_error_max = 0.01;  // -, per-drive speed scale error drawn
                                         // uniformly in +-this (tyre radius,
                                         // wear, pressure: typically ~1 %)
@@ -120,8 +121,8 @@ struct SimCanOptions {
   double yaw_rate_bias_walk_radps_per_sqrts = 1e-5;  // rad/s/sqrt(s), random
                                                      // walk of the bias
                                                      // (temperature drift)
-  double yaw_rate_noise_radps = 0.003;       // rad/s, white noise per sample
-  double yaw_rate_resolution_radps = 1e-4;   // rad/s, CAN quantisation
+  double yaw_rate_noise_radps = 0.003;      // rad/s, white noise per sample
+  double yaw_rate_resolution_radps = 1e-4;  // rad/s, CAN quantisation
 
   bool IsValid(std::string* error) const;
 };
@@ -130,15 +131,15 @@ struct SimCanOptions {
 struct SimGnssEnvironment {
   double white_sigma_m = 0.5;  // m, per-axis white noise (1 sigma) in open sky
                                // geometry (scaled by the DOP factor)
-  double multipath_rate_per_min = 0.0;  // 1/min, start rate of multipath
-                                        // episodes (slowly varying offsets)
-  double multipath_min_m = 0.0;  // m, peak offset of an episode, drawn
-  double multipath_max_m = 0.0;  // m  between these (skewed to small)
-  double multipath_min_duration_s = 3.0;   // s, length of an episode
+  double multipath_rate_per_min = 0.0;    // 1/min, start rate of multipath
+                                          // episodes (slowly varying offsets)
+  double multipath_min_m = 0.0;           // m, peak offset of an episode, drawn
+  double multipath_max_m = 0.0;           // m  between these (skewed to small)
+  double multipath_min_duration_s = 3.0;  // s, length of an episode
   double multipath_max_duration_s = 10.0;  // s
-  double mode2_probability = 0.002;  // -, a fix is 2D only (mode 2)
-  int satellites_min = 14;           // -, reported satellites in use
-  int satellites_max = 20;           // -
+  double mode2_probability = 0.002;        // -, a fix is 2D only (mode 2)
+  int satellites_min = 14;                 // -, reported satellites in use
+  int satellites_max = 20;                 // -
 
   static SimGnssEnvironment Defaults(Environment environment);
   bool IsValid(std::string* error) const;
@@ -150,7 +151,7 @@ struct SimGnssEnvironment {
 // + multipath offsets. epx/epy are honest in open sky (2 sigma of bias plus
 // white noise) but overconfident under multipath.
 struct SimGnssOptions {
-  double period_s = 1.0;  // s, fixes at the PPS epochs (paper: 1 Hz)
+  double period_s = 1.0;             // s, fixes at the PPS epochs (paper: 1 Hz)
   double slow_bias_sigma_m = 0.6;    // m, per axis, hour-scale bias (residual
   double slow_bias_tau_s = 3600.0;   // s  ionosphere/orbits/PPP convergence);
                                      // sets the per-drive Acc (Table 1)
@@ -164,9 +165,9 @@ struct SimGnssOptions {
                                      // (far below the real error: the
                                      // receiver is overconfident, section 5.5)
   double missing_fix_probability = 0.002;  // -, an epoch has no fix at all
-  double mode2_extra_sigma_m = 0.8;  // m, extra white noise of a 2D fix
-  double reacquisition_min_s = 1.0;  // s, no fix after leaving an underpass
-  double reacquisition_max_s = 5.0;  // s  (tracking loops re-lock)
+  double mode2_extra_sigma_m = 0.8;        // m, extra white noise of a 2D fix
+  double reacquisition_min_s = 1.0;    // s, no fix after leaving an underpass
+  double reacquisition_max_s = 5.0;    // s  (tracking loops re-lock)
   double underpass_exit_min_m = 5.0;   // m, peak offset of the reflected-signal
   double underpass_exit_max_m = 65.0;  // m  fixes after an underpass
   double underpass_exit_decay_min_s = 1.0;  // s, exponential decay time of
@@ -212,9 +213,9 @@ struct DriveLeg {
 };
 
 struct DriveProfile {
-  std::string name;             // drive folder and dataset name
-  std::string environment;      // label, e.g. "Highway, Underpass" (Table 1)
-  std::vector<DriveLeg> legs;   // driven in this order
+  std::string name;              // drive folder and dataset name
+  std::string environment;       // label, e.g. "Highway, Underpass" (Table 1)
+  std::vector<DriveLeg> legs;    // driven in this order
   double start_lat_deg = 51.44;  // deg, WGS84 start (Eindhoven, NL; TU/e)
   double start_lon_deg = 5.47;   // deg
   double start_alt_m = 65.0;     // m, ellipsoidal height at the start
@@ -227,20 +228,22 @@ struct DriveProfile {
 // The paper's eight drives (section 7: 30-50 min each, > 180 km, around
 // Eindhoven), environments as in Table 1.
 std::vector<DriveProfile> PaperSuite();
-// The same eight environment mixes, ~4.5 min each, for CI and demos.
+// The same eight environment mixes, 4 min of driving each (~5 min with the
+// parking at both ends), highway underpasses capped at two, for CI and demos.
 std::vector<DriveProfile> ShortSuite();
 
 // The true vehicle state at one instant.
 struct TrueState {
-  double t_s = 0.0;
-  double x_m = 0.0;     // UTM easting of the reference point
-  double y_m = 0.0;     // UTM northing
-  double yaw_rad = 0.0; // heading, counter-clockwise from grid east
-  double speed_mps = 0.0;
-  double yaw_rate_radps = 0.0;
-  double accel_mps2 = 0.0;  // longitudinal
-  double alt_m = 0.0;
-  double distance_m = 0.0;  // driven since the start
+  double t_s = 0.0;        // s, drive clock
+  double x_m = 0.0;        // m, UTM easting of the reference point
+  double y_m = 0.0;        // m, UTM northing
+  double yaw_rad = 0.0;    // rad, heading, counter-clockwise from grid east,
+                           // wrapped to [-pi, pi)
+  double speed_mps = 0.0;  // m/s, exactly 0 at standstill
+  double yaw_rate_radps = 0.0;  // rad/s, curvature * speed
+  double accel_mps2 = 0.0;      // m/s^2, longitudinal
+  double alt_m = 0.0;           // m, ellipsoidal height
+  double distance_m = 0.0;      // m, driven since the start
   Environment environment = Environment::kUrban;
   bool under_structure = false;  // in an underpass/tunnel (no GNSS)
 };
@@ -248,7 +251,7 @@ struct TrueState {
 // What the simulator knows about one GNSS fix.
 struct SimGnssFixTruth {
   Environment environment = Environment::kUrban;
-  bool multipath = false;   // carries a multipath/underpass-exit offset
+  bool multipath = false;      // carries a multipath/underpass-exit offset
   double error_east_m = 0.0;   // fix - truth, UTM east
   double error_north_m = 0.0;  // fix - truth, UTM north
 };
@@ -259,18 +262,22 @@ struct SimulatedDrive {
   UtmZone zone;                      // zone of the path (drive.utm_zone too)
   std::vector<TrueState> can_truth;  // true state at every drive.can sample
   std::vector<SimGnssFixTruth> gnss_truth;  // one per drive.gnss fix
-  std::vector<std::pair<double, double>> underpasses_s;  // time spans under
-                                                         // structures, s
-  std::vector<double> yaw_rate_bias_radps;  // bias at every CAN sample
-  double speed_scale = 1.0;          // measured speed = speed_scale * true
-  double distance_m = 0.0;           // total driven
-  double duration_s = 0.0;           // first to last CAN sample
-  double standstill_s = 0.0;         // time at speed 0
-  int gnss_epochs = 0;               // PPS epochs (fixes + missing)
-  int gnss_outage_epochs = 0;        // epochs without a fix (underpasses,
-                                     // reacquisition, random misses)
-  int multipath_epochs = 0;          // fixes with a multipath offset
-  double environment_time_s[kNumEnvironments] = {0.0, 0.0, 0.0, 0.0};
+  // [enter, leave] times (s, to the CAN sample) of every passage under a
+  // structure, in order.
+  std::vector<std::pair<double, double>> underpasses_s;
+  std::vector<double> yaw_rate_bias_radps;  // rad/s, at every CAN sample
+  double speed_scale = 1.0;    // -, measured = speed_scale * true (+ noise)
+  double distance_m = 0.0;     // m, total driven
+  double duration_s = 0.0;     // s, first to last CAN sample
+  double standstill_s = 0.0;   // s, time at speed 0
+  int gnss_epochs = 0;         // PPS epochs (fixes + missing)
+  int gnss_outage_epochs = 0;  // epochs without a fix (underpasses,
+                               // reacquisition, random misses)
+  int multipath_epochs = 0;    // fixes with a multipath offset
+  double environment_time_s[kNumEnvironments] = {
+      0.0, 0.0, 0.0, 0.0};  // s,
+                            // by Environment (highway ramps count
+                            // as highway)
 };
 
 // Suite seed of the embedded default data (the pgloc app's --seed default).

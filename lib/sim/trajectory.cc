@@ -6,6 +6,15 @@
 
 #include "common/angles.h"
 
+// Bit-reproducibility: no fused multiply-add contraction in this file (it
+// changes results on FMA-capable targets, e.g. -march=native or ARM64). After
+// the includes, so that system headers keep their own settings.
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#endif
+
 namespace pgloc {
 namespace {
 
@@ -40,10 +49,8 @@ void Trajectory::CellPose(size_t i, double sigma, double* x, double* y,
   const double dk = h > 0.0 ? (kappa_[i + 1] - k0) / h : 0.0;
   auto yaw_at = [&](double u) { return yaw_[i] + k0 * u + 0.5 * dk * u * u; };
   const double y0 = yaw_[i], ym = yaw_at(0.5 * sigma), y1 = yaw_at(sigma);
-  *x = x_[i] + sigma / 6.0 *
-                   (std::cos(y0) + 4.0 * std::cos(ym) + std::cos(y1));
-  *y = y_[i] + sigma / 6.0 *
-                   (std::sin(y0) + 4.0 * std::sin(ym) + std::sin(y1));
+  *x = x_[i] + sigma / 6.0 * (std::cos(y0) + 4.0 * std::cos(ym) + std::cos(y1));
+  *y = y_[i] + sigma / 6.0 * (std::sin(y0) + 4.0 * std::sin(ym) + std::sin(y1));
   *yaw = y1;
   *kappa = k0 + dk * sigma;
 }
@@ -52,7 +59,6 @@ void Trajectory::AddSegment(double length_m, double kappa_end_1pm,
                             double cruise_mps, Environment environment) {
   if (!(length_m > 0.0)) return;
   const int n = std::max(1, static_cast<int>(std::ceil(length_m / step_m_)));
-  const double h = length_m / n;
   const double k0 = kappa_.back();
   const double s0 = s_.back();
   for (int j = 1; j <= n; ++j) {
@@ -66,7 +72,8 @@ void Trajectory::AddSegment(double length_m, double kappa_end_1pm,
     yaw_.push_back(0.0);
     const size_t i = s_.size() - 2;
     double x, y, yaw, k;
-    CellPose(i, h, &x, &y, &yaw, &k);
+    // The cell length exactly as At() will see it.
+    CellPose(i, s_[i + 1] - s_[i], &x, &y, &yaw, &k);
     x_.back() = x;
     y_.back() = y;
     yaw_.back() = yaw;
@@ -119,14 +126,14 @@ Status Trajectory::Finalize(const SimTrajectoryOptions& options,
   v_.assign(n, 0.0);
   for (size_t i = 0; i + 1 < n; ++i) {
     const double h = s_[i + 1] - s_[i];
-    v_[i + 1] = std::min(
-        limit[i + 1], std::sqrt(v_[i] * v_[i] + 2.0 * options.max_accel_mps2 * h));
+    v_[i + 1] =
+        std::min(limit[i + 1],
+                 std::sqrt(v_[i] * v_[i] + 2.0 * options.max_accel_mps2 * h));
   }
   for (size_t i = n - 1; i > 0; --i) {
     const double h = s_[i] - s_[i - 1];
     v_[i - 1] = std::min(
-        v_[i - 1],
-        std::sqrt(v_[i] * v_[i] + 2.0 * options.max_decel_mps2 * h));
+        v_[i - 1], std::sqrt(v_[i] * v_[i] + 2.0 * options.max_decel_mps2 * h));
   }
   t_arrive_.assign(n, 0.0);
   t_depart_.assign(n, 0.0);
@@ -161,6 +168,15 @@ double Trajectory::AltitudeAt(double s_m) const {
     alt -= underpass_depth_m_ * w;
   }
   return alt;
+}
+
+bool Trajectory::HasStopBetween(double s0_m, double s1_m) const {
+  const size_t i0 = static_cast<size_t>(
+      std::lower_bound(s_.begin(), s_.end(), s0_m) - s_.begin());
+  for (size_t i = i0; i < s_.size() && s_[i] <= s1_m; ++i) {
+    if (dwell_s_[i] >= 0.0) return true;
+  }
+  return false;
 }
 
 bool Trajectory::UnderStructure(double s_m) const {
@@ -241,8 +257,8 @@ class PathBuilder {
     traj_->AddSegment(lc, kappa, cruise_mps, env);
     traj_->AddSegment(arc, kappa, cruise_mps, env);
     traj_->AddSegment(lc, 0.0, cruise_mps, env);
-    const double v_turn = std::min(
-        cruise_mps, std::sqrt(o_.max_lateral_accel_mps2 * radius_m));
+    const double v_turn =
+        std::min(cruise_mps, std::sqrt(o_.max_lateral_accel_mps2 * radius_m));
     const double length = arc + 2.0 * lc;
     est_s_ += length / v_turn + Loss(std::max(cruise_, cruise_mps), v_turn);
     cruise_ = cruise_mps;
@@ -264,6 +280,17 @@ class PathBuilder {
       return err >= 0.0 ? 1 : -1;
     }
     return coin ? 1 : -1;
+  }
+
+  // A curve or turn with the environment's random radius and angle.
+  void RandomCurve(int sign, const SimDrivingEnvironment& e, double cruise_mps,
+                   Environment env) {
+    // Separate statements: argument evaluation order is unspecified, and the
+    // draws must happen in the same order with every compiler.
+    const double radius = Draw(e.curve_radius_min_m, e.curve_radius_max_m);
+    const double angle =
+        DegToRad(Draw(e.curve_angle_min_deg, e.curve_angle_max_deg));
+    Turn(sign, radius, angle, e.clothoid_length_m, cruise_mps, env);
   }
 
   double Draw(double lo, double hi) { return rng_->Uniform(lo, hi); }
@@ -295,7 +322,8 @@ void GenerateLeg(const DriveLeg& leg, const SimTrajectoryOptions& o,
     const double cruise = b->Draw(e.cruise_min_mps, e.cruise_max_mps);
     double length = b->Draw(e.straight_min_m, e.straight_max_m);
     // The last straight of a leg ends with the leg's time.
-    length = std::min(length, std::max(30.0, (end_s - b->estimated_s()) * cruise));
+    length =
+        std::min(length, std::max(30.0, (end_s - b->estimated_s()) * cruise));
     b->Straight(length, cruise, env);
     if (b->estimated_s() >= end_s) break;
     if (urban) {
@@ -306,9 +334,7 @@ void GenerateLeg(const DriveLeg& leg, const SimTrajectoryOptions& o,
       }
       if (b->rng()->Bernoulli(e.curve_probability)) {
         const int sign = b->TurnSign(e.home_radius_m);
-        b->Turn(sign, b->Draw(e.curve_radius_min_m, e.curve_radius_max_m),
-                DegToRad(b->Draw(e.curve_angle_min_deg, e.curve_angle_max_deg)),
-                e.clothoid_length_m, cruise, env);
+        b->RandomCurve(sign, e, cruise, env);
       }
       continue;
     }
@@ -333,9 +359,7 @@ void GenerateLeg(const DriveLeg& leg, const SimTrajectoryOptions& o,
     }
     if (b->rng()->Bernoulli(e.curve_probability)) {
       const int sign = b->TurnSign(e.home_radius_m);
-      b->Turn(sign, b->Draw(e.curve_radius_min_m, e.curve_radius_max_m),
-              DegToRad(b->Draw(e.curve_angle_min_deg, e.curve_angle_max_deg)),
-              e.clothoid_length_m, cruise, env);
+      b->RandomCurve(sign, e, cruise, env);
     }
   }
 }
@@ -345,14 +369,14 @@ void GenerateLeg(const DriveLeg& leg, const SimTrajectoryOptions& o,
 StatusOr<Trajectory> GenerateTrajectory(const DriveProfile& profile,
                                         const SimTrajectoryOptions& options,
                                         double origin_x_m, double origin_y_m,
-                                        double start_alt_m,
-                                        double start_time_s, Rng* rng) {
+                                        double start_alt_m, double start_time_s,
+                                        Rng* rng) {
   std::string error;
   if (!profile.IsValid(&error)) return InvalidArgumentError(error);
   if (!options.IsValid(&error)) return InvalidArgumentError(error);
   const double yaw0 = rng->Uniform(-kPi, kPi);
-  Trajectory traj(origin_x_m, origin_y_m, yaw0, profile.legs.front().environment,
-                  options.path_step_m);
+  Trajectory traj(origin_x_m, origin_y_m, yaw0,
+                  profile.legs.front().environment, options.path_step_m);
   PathBuilder b(options, &traj, rng);
   std::vector<std::pair<double, double>> leg_ranges;
   for (size_t k = 0; k < profile.legs.size(); ++k) {
@@ -364,10 +388,14 @@ StatusOr<Trajectory> GenerateTrajectory(const DriveProfile& profile,
       // On- or off-ramp between the highway and the rest of the network
       // (part of the highway for the GNSS model and the statistics).
       const int sign = b.TurnSign(options.For(leg.environment).home_radius_m);
-      b.Turn(sign, b.Draw(options.ramp_radius_min_m, options.ramp_radius_max_m),
-             DegToRad(b.Draw(options.ramp_angle_min_deg,
-                             options.ramp_angle_max_deg)),
-             40.0, options.ramp_speed_mps, Environment::kHighway);
+      // One draw per statement: the order of evaluation of function
+      // arguments is unspecified (GCC and Clang differ).
+      const double radius =
+          b.Draw(options.ramp_radius_min_m, options.ramp_radius_max_m);
+      const double angle = DegToRad(
+          b.Draw(options.ramp_angle_min_deg, options.ramp_angle_max_deg));
+      b.Turn(sign, radius, angle, 40.0, options.ramp_speed_mps,
+             Environment::kHighway);
     }
     GenerateLeg(leg, options, &b);
     leg_ranges.emplace_back(s0, traj.end_s());
@@ -380,14 +408,24 @@ StatusOr<Trajectory> GenerateTrajectory(const DriveProfile& profile,
     const double stratum = len / n;
     for (int j = 0; j < n; ++j) {
       const double u = rng->Uniform();
-      double l = options.underpass_length_min_m +
-                 (options.underpass_length_max_m -
-                  options.underpass_length_min_m) *
-                     u * u;
-      l = std::min(l, 0.5 * stratum);
+      double l =
+          options.underpass_length_min_m +
+          (options.underpass_length_max_m - options.underpass_length_min_m) *
+              u * u;
+      // At most ~25 s of driving under it at the leg's top speed (slow
+      // traffic and red lights can still make the outage longer).
+      l = std::min(
+          {l, 0.5 * stratum,
+           25.0 * options.For(profile.legs[k].environment).cruise_max_mps});
       const double lo = a + j * stratum + 0.25 * stratum;
       const double hi = a + (j + 1) * stratum - 0.25 * stratum - l;
-      const double s0 = hi > lo ? rng->Uniform(lo, hi) : lo;
+      // Prefer a place without a stop below the structure (a red light
+      // there would stretch the outage far beyond the passage time).
+      double s0 = lo;
+      for (int attempt = 0; attempt < 10; ++attempt) {
+        s0 = hi > lo ? rng->Uniform(lo, hi) : lo;
+        if (!traj.HasStopBetween(s0, s0 + l)) break;
+      }
       traj.AddUnderpass(s0, s0 + l);
     }
   }
@@ -403,8 +441,8 @@ StatusOr<Trajectory> GenerateTrajectory(const DriveProfile& profile,
   for (int k = 0; k < 3; ++k) a0 += amp[k] * std::sin(phase[k]);
   traj.SetAltitude(start_alt_m - a0, amp, wavelength, phase,
                    options.underpass_depth_m);
-  const double start_dwell =
-      rng->Uniform(options.start_standstill_min_s, options.start_standstill_max_s);
+  const double start_dwell = rng->Uniform(options.start_standstill_min_s,
+                                          options.start_standstill_max_s);
   const double end_dwell =
       rng->Uniform(options.end_standstill_min_s, options.end_standstill_max_s);
   PGLOC_RETURN_IF_ERROR(

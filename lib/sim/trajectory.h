@@ -59,6 +59,9 @@ class Trajectory {
   TrueState At(double t_s) const;
   double AltitudeAt(double s_m) const;
   bool UnderStructure(double s_m) const;
+  // True if a stop was added (AddStop) at a node in [s0, s1]. Only for use
+  // while building, before Finalize().
+  bool HasStopBetween(double s0_m, double s1_m) const;
 
  private:
   // Pose at arc length sigma into cell i (exact yaw, Simpson position).
@@ -88,8 +91,8 @@ class Trajectory {
 StatusOr<Trajectory> GenerateTrajectory(const DriveProfile& profile,
                                         const SimTrajectoryOptions& options,
                                         double origin_x_m, double origin_y_m,
-                                        double start_alt_m,
-                                        double start_time_s, Rng* rng);
+                                        double start_alt_m, double start_time_s,
+                                        Rng* rng);
 
 }  // namespace pgloc
 

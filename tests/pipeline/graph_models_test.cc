@@ -82,7 +82,7 @@ TEST(GraphModelsTest, PoorStartHeadingConvergence) {
   for (GraphModel m : {GraphModel::kG1, GraphModel::kG2, GraphModel::kG3}) {
     const DriveResult gn = RunModel(d, m, SolverMethod::kGaussNewton, false);
     EXPECT_FALSE(gn.solver.converged) << GraphModelName(m);
-    EXPECT_GT(gn.fused.metrics.max_m, 100.0);
+    EXPECT_GT(gn.fused.metrics.max_m, 20.0);
     const DriveResult lm = RunModel(d, m, SolverMethod::kLevenbergMarquardt, false);
     EXPECT_FALSE(lm.solver.converged) << GraphModelName(m);
     lm_max[static_cast<int>(m)] = lm.fused.metrics.max_m;

@@ -1,0 +1,241 @@
+#include "solve/hopping_window.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <unordered_map>
+
+namespace pgloc {
+
+bool HoppingOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(window_m > 0)) return fail("window (w) must be > 0 m");
+  if (!(batch_m > 0)) return fail("batch (b) must be > 0 m");
+  if (!(kept_m >= 0)) return fail("kept length (l) must be >= 0 m");
+  if (kept_m >= window_m) return fail("kept length (l) must be shorter than the window (w)");
+  return true;
+}
+
+TimingStats Summarise(std::vector<double> s) {
+  TimingStats t;
+  t.count = static_cast<int>(s.size());
+  if (s.empty()) return t;
+  std::sort(s.begin(), s.end());
+  for (double v : s) t.total_s += v;
+  t.mean_s = t.total_s / t.count;
+  auto pct = [&](double p) {
+    const size_t i = static_cast<size_t>(std::ceil(p * t.count)) - 1;
+    return s[std::min(i, s.size() - 1)];
+  };
+  t.p50_s = pct(0.50);
+  t.p99_s = pct(0.99);
+  t.max_s = s.back();
+  return t;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+class HoppingWindow {
+ public:
+  HoppingWindow(const PoseGraph& g, const HoppingOptions& o,
+                const SolverOptions& s, HoppingResult* out)
+      : g_(g), o_(o), solver_(s), out_(out) {
+    solver_.max_iterations = 1;  // the batch manager's one iteration
+    const int nv = static_cast<int>(g.vehicle_nodes.size());
+    arrivals_.resize(nv);
+    // Each edge arrives with the latest vehicle node it needs.
+    for (size_t e = 0; e < g.edges.size(); ++e) {
+      const int a = g.nodes[g.edges[e].from].vehicle;
+      const int b = g.nodes[g.edges[e].to].vehicle;
+      const int v = std::max(a, b);
+      if (v >= 0) arrivals_[v].push_back(static_cast<int>(e));
+    }
+    estimate_.assign(g.nodes.size(), Pose2());
+    has_estimate_.assign(g.nodes.size(), false);
+    out_->online.assign(nv, Pose2());
+    out_->window_final.assign(nv, Pose2());
+    out_->in_graph.assign(nv, false);
+  }
+
+  void Start(int v, const Pose2& pose) {
+    const auto t0 = Clock::now();
+    estimate_[g_.vehicle_nodes[v]] = pose;
+    NewWindow({v});
+    window_start_distance_ = g_.nodes[g_.vehicle_nodes[v]].distance_m;
+    out_->window_info.back().start_distance_m = window_start_distance_;
+    Record(v);
+    out_->recreation_s.push_back(Since(t0));
+  }
+
+  void Arrive(int v) {
+    const double d = g_.nodes[g_.vehicle_nodes[v]].distance_m;
+    if (d - window_start_distance_ > o_.window_m) {
+      // Window manager: a new window from the kept nodes (Algorithm 2,
+      // lines 15-17); the arriving node is the first new measurement.
+      const auto t0 = Clock::now();
+      Retire();
+      std::vector<int> kept(kept_.begin(), kept_.end());
+      NewWindow(kept);
+      window_start_distance_ = g_.nodes[g_.vehicle_nodes[kept.back()]].distance_m;
+      out_->window_info.back().start_distance_m = window_start_distance_;
+      next_batch_ = 1;
+      out_->recreation_s.push_back(Since(t0));
+    }
+    AddVehicle(v, /*seeded=*/false);
+    kept_.push_back(v);
+    while (kept_.size() > 1 &&
+           d - g_.nodes[g_.vehicle_nodes[kept_.front()]].distance_m > o_.kept_m) {
+      kept_.pop_front();
+    }
+    // Batch manager: one Gauss-Newton iteration every batch_m (lines 11-13).
+    if (d - window_start_distance_ >= next_batch_ * o_.batch_m) {
+      Iterate();
+      while (d - window_start_distance_ >= next_batch_ * o_.batch_m) ++next_batch_;
+    }
+    Record(v);
+  }
+
+  void Finish() { Retire(); }
+
+ private:
+  // Builds a window holding `vehicles` (their current estimates), the first
+  // one fixed, with every edge among them.
+  void NewWindow(const std::vector<int>& vehicles) {
+    win_ = PoseGraph();
+    local_.clear();
+    window_vehicles_.clear();
+    for (size_t k = 0; k < vehicles.size(); ++k) {
+      AddVehicle(vehicles[k], /*seeded=*/true);
+      if (k == 0) win_.nodes[local_[g_.vehicle_nodes[vehicles[k]]]].fixed = true;
+    }
+    ++out_->windows;
+    WindowInfo info;
+    info.first_vehicle = vehicles.front();
+    info.seeded_vehicles = static_cast<int>(vehicles.size());
+    out_->window_info.push_back(info);
+  }
+
+  int Local(int global_id) {
+    auto it = local_.find(global_id);
+    if (it != local_.end()) return it->second;
+    Node n = g_.nodes[global_id];
+    if (n.kind == NodeKind::kGnss && !n.fixed) {
+      // G2: an optimised GNSS node keeps its estimate from the previous
+      // window, or starts at its vehicle node's estimate.
+      n.world_T_node = has_estimate_[global_id]
+                           ? estimate_[global_id]
+                           : estimate_[g_.vehicle_nodes[n.vehicle]];
+    } else if (n.kind == NodeKind::kVehicle) {
+      n.world_T_node = estimate_[global_id];
+      n.fixed = false;
+    }
+    const int id = win_.AddNode(n);
+    local_[global_id] = id;
+    global_of_.resize(std::max<size_t>(global_of_.size(), id + 1));
+    global_of_[id] = global_id;
+    return id;
+  }
+
+  void AddVehicle(int v, bool seeded) {
+    const int gid = g_.vehicle_nodes[v];
+    if (!seeded) {
+      // Initial value: previous node's current estimate plus odometry.
+      for (int e : arrivals_[v]) {
+        const Edge& edge = g_.edges[e];
+        if (edge.kind == EdgeKind::kOdometry && edge.to == gid &&
+            local_.count(edge.from)) {
+          estimate_[gid] =
+              win_.nodes[local_[edge.from]].world_T_node * edge.from_T_to;
+          break;
+        }
+      }
+    }
+    Local(gid);
+    window_vehicles_.push_back(v);
+    out_->in_graph[v] = true;
+    for (int e : arrivals_[v]) {
+      const Edge& edge = g_.edges[e];
+      // Both ends must be in this window (or be fixed anchors: the origin,
+      // G3's GNSS nodes, or a G2 GNSS node of this vehicle).
+      auto available = [&](int id) {
+        const Node& n = g_.nodes[id];
+        return local_.count(id) || n.kind == NodeKind::kOrigin ||
+               n.kind == NodeKind::kGnss;
+      };
+      if (!available(edge.from) || !available(edge.to)) continue;
+      Edge copy = edge;
+      copy.from = Local(edge.from);
+      copy.to = Local(edge.to);
+      win_.AddEdge(copy);
+    }
+  }
+
+  void Iterate() {
+    const auto t0 = Clock::now();
+    const SolverReport r = SolvePoseGraph(solver_, &win_);
+    out_->iteration_s.push_back(Since(t0));
+    ++out_->iterations;
+    ++out_->window_info.back().iterations;
+    if (!r.usable) ++out_->unusable_iterations;
+  }
+
+  void Record(int v) {
+    out_->online[v] = win_.nodes[local_[g_.vehicle_nodes[v]]].world_T_node;
+  }
+
+  // Copies the window's estimates out (they seed the next window and are
+  // each node's window-final pose).
+  void Retire() {
+    for (size_t id = 0; id < win_.nodes.size(); ++id) {
+      const int gid = global_of_[id];
+      estimate_[gid] = win_.nodes[id].world_T_node;
+      has_estimate_[gid] = true;
+      if (win_.nodes[id].kind == NodeKind::kVehicle)
+        out_->window_final[win_.nodes[id].vehicle] = win_.nodes[id].world_T_node;
+    }
+  }
+
+  const PoseGraph& g_;
+  const HoppingOptions o_;
+  SolverOptions solver_;
+  HoppingResult* out_;
+  std::vector<std::vector<int>> arrivals_;
+  std::vector<Pose2> estimate_;  // by global node id
+  std::vector<bool> has_estimate_;
+  PoseGraph win_;
+  std::unordered_map<int, int> local_;  // global id -> window id
+  std::vector<int> global_of_;          // window id -> global id
+  std::vector<int> window_vehicles_;
+  std::deque<int> kept_;                // s: vehicles of the last kept_m
+  double window_start_distance_ = 0.0;
+  int next_batch_ = 1;
+};
+
+}  // namespace
+
+HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
+                               const Pose2& start_pose,
+                               const HoppingOptions& options,
+                               const SolverOptions& solver) {
+  HoppingResult out;
+  const auto t0 = Clock::now();
+  HoppingWindow h(graph, options, solver, &out);
+  const int nv = static_cast<int>(graph.vehicle_nodes.size());
+  if (start_vehicle < 0 || start_vehicle >= nv) return out;
+  h.Start(start_vehicle, start_pose);
+  for (int v = start_vehicle + 1; v < nv; ++v) h.Arrive(v);
+  h.Finish();
+  out.total_s = Since(t0);
+  return out;
+}
+
+}  // namespace pgloc

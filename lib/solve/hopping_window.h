@@ -1,0 +1,71 @@
+// Incremental hopping-window optimisation (paper section 6, Algorithm 2).
+// The graph's elements arrive in time order, one vehicle node at a time with
+// the edges (and GNSS nodes) that complete at it, as they would in the car.
+//   - Window manager (6.1): a new window every window_m of travel (new
+//     measurements only), seeded with the optimised nodes of the last
+//     kept_m of the previous window; the first node of every window is fixed.
+//   - Batch manager (6.2): every batch_m of travel, exactly one Gauss-Newton
+//     iteration on the current window.
+// Online pose of a node = its estimate right after its arrival was
+// processed: the last optimised state plus odometry since (plus the
+// iteration that node triggered, if it closed a batch). No look-ahead.
+#ifndef PGLOC_SOLVE_HOPPING_WINDOW_H_
+#define PGLOC_SOLVE_HOPPING_WINDOW_H_
+
+#include <string>
+#include <vector>
+
+#include "common/pose2.h"
+#include "graph/pose_graph.h"
+#include "solve/solver.h"
+
+namespace pgloc {
+
+struct HoppingOptions {
+  double window_m = 1500.0;  // w: travel per window, m (paper's choice)
+  double batch_m = 40.0;     // b: travel per Gauss-Newton iteration, m
+  double kept_m = 500.0;     // l: travel copied into the next window, m
+  bool IsValid(std::string* error) const;
+};
+
+struct TimingStats {
+  int count = 0;
+  double mean_s = 0.0, p50_s = 0.0, p99_s = 0.0, max_s = 0.0, total_s = 0.0;
+};
+TimingStats Summarise(std::vector<double> samples_s);
+
+struct WindowInfo {
+  int first_vehicle = -1;      // the fixed node
+  int seeded_vehicles = 0;     // vehicle nodes copied from the previous window
+  double start_distance_m = 0.0;  // travel where its new measurements begin
+  int iterations = 0;
+};
+
+struct HoppingResult {
+  std::vector<WindowInfo> window_info;
+  // Per vehicle index: the online pose, and the window-final pose (the
+  // estimate when the node last left a window, or at the end).
+  std::vector<Pose2> online;
+  std::vector<Pose2> window_final;
+  std::vector<bool> in_graph;  // false: before the back end started
+  int windows = 0;
+  int iterations = 0;
+  int unusable_iterations = 0;  // iterations whose step was not applied
+  std::vector<double> iteration_s;   // compute time of each GN iteration
+  std::vector<double> recreation_s;  // compute time of each window creation
+  double total_s = 0.0;
+};
+
+// Replays `graph` (assembled by BuildPoseGraph for any model; its initial
+// vehicle poses are not used except through `start_pose`) from vehicle index
+// `start_vehicle`, whose node is fixed at `start_pose`. New nodes are
+// initialised by chaining their odometry edge from the previous node's
+// current estimate. `solver.method` should be Gauss-Newton (the paper).
+HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
+                               const Pose2& start_pose,
+                               const HoppingOptions& options,
+                               const SolverOptions& solver);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_SOLVE_HOPPING_WINDOW_H_
