@@ -11,6 +11,9 @@ endif()
 
 option(PGLOC_WERROR "Treat warnings as errors" ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Bit-identical results across compilers and -march: no fused multiply-add
+# contraction (the simulator and the regression gate rely on it).
+add_compile_options(-ffp-contract=off)
 if(PGLOC_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -20,19 +20,19 @@ TEST(SplitMix64, MatchesReferenceOutput) {
 
 TEST(Rng, GoldenValuesPinTheStream) {
   // The simulator's bit-reproducibility rests on these exact values; they
-  // must be the same with every compiler, standard library and CPU.
+  // must be the same with every compiler, standard library and CPU. The raw
+  // outputs were checked against an independent Python xoshiro256** seeded
+  // with SplitMix64.
   Rng rng(42);
-  std::vector<uint64_t> raw;
-  for (int i = 0; i < 3; ++i) raw.push_back(rng.NextU64());
-  Rng again(42);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(again.NextU64(), raw[i]);
+  EXPECT_EQ(rng.NextU64(), 0x15780B2E0C2EC716ULL);
+  EXPECT_EQ(rng.NextU64(), 0x6104D9866D113A7EULL);
+  EXPECT_EQ(rng.NextU64(), 0xAE17533239E499A1ULL);
   Rng a(7);
-  const double u = a.Uniform();
-  const double g = a.Gaussian();
-  // Uniform is (x >> 11) * 2^-53 of the first output.
-  Rng b(7);
-  EXPECT_EQ(u, static_cast<double>(b.NextU64() >> 11) * 0x1.0p-53);
-  EXPECT_TRUE(std::isfinite(g));
+  EXPECT_EQ(a.Uniform(), 0x1.66b1f5ee9df2ep-1);
+  // The polar method: the exact bits depend on sqrt (IEEE, exact) and log.
+  EXPECT_EQ(a.Gaussian(), -0x1.00123db8e278dp-1);
+  EXPECT_EQ(a.Gaussian(), 0x1.8914e688e2efbp-1);
+  EXPECT_EQ(DeriveSeed(1, 2), 1698008731344627790ULL);
 }
 
 TEST(Rng, UniformIsInRangeWithTheRightMoments) {
