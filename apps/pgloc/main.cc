@@ -5,12 +5,15 @@
 // 4 regress found metrics worse than the reference.
 #include <gflags/gflags.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "pipeline/commands.h"
 #include "pipeline/regress_command.h"
+#include "pipeline/sweep.h"
 #include "sim/simulator.h"
 
 DEFINE_string(data, "", "drive: a pgloc v1 folder, a smartLoc folder or "
@@ -50,6 +53,12 @@ DEFINE_int32(max_iterations, pgloc::SolverOptions().max_iterations, "solver iter
 DEFINE_string(smartloc_variant, "", "smartLoc input variant: '' or RTK");
 DEFINE_string(suite, "short", "simulate: paper (8 drives, ~180 km) | short");
 DEFINE_uint64(seed, 1, "simulate, regress: suite seed");
+DEFINE_string(w, "500,1000,1500,2000,2500", "sweep: window sizes w, m");
+DEFINE_string(b, "5,10,20,25,40,50,66,100,111,125,142,166,200,250,333,500",
+              "sweep: batch sizes b, m");
+DEFINE_string(l, "500", "sweep: kept lengths l, m");
+DEFINE_int32(jobs, 0, "sweep: worker threads (0 = all cores)");
+DEFINE_string(shard, "1/1", "sweep: run the K-th of N slices, K/N");
 DEFINE_string(reference, "results/reference", "regress: reference folder");
 DEFINE_string(datasets, "../shared/datasets", "regress: folder of the real drives");
 DEFINE_bool(update, false, "regress: rewrite the reference and print the diff");
@@ -71,6 +80,21 @@ std::vector<std::string> SplitCommas(const std::string& s) {
   }
   if (!cur.empty()) out.push_back(cur);
   return out;
+}
+
+bool ParseDoubles(const std::string& flag, const std::string& text,
+                  std::vector<double>* out, pgloc::Status* error) {
+  out->clear();
+  for (const std::string& item : SplitCommas(text)) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (end == item.c_str() || *end != '\0') {
+      *error = pgloc::InvalidArgumentError("--" + flag + ": not a number: '" + item + "'");
+      return false;
+    }
+    out->push_back(v);
+  }
+  return true;
 }
 
 int Fail(const pgloc::Status& s) {
@@ -158,6 +182,8 @@ constexpr char kUsage[] =
     "  eval      --data D1 [D2 ...] --out DIR\n"
     "  simulate  --suite paper|short --seed N --out DIR\n"
     "  regress   [--reference results/reference] [--update]\n"
+    "  sweep     --w 500,1000 --b 5,40 [--l 500] [--shard K/N] --out DIR D1 [D2 ...]\n"
+    "  merge     --out DIR SHARD_DIR1 SHARD_DIR2 ...\n"
     "Run 'pgloc <command> --help' for all flags; --flagfile=configs/paper.flags "
     "loads a preset.";
 
@@ -219,6 +245,20 @@ int main(int argc, char** argv) {
       return 4;
     }
     return 0;
+  } else if (command == "sweep") {
+    pgloc::SweepOptions sw;
+    if (!ParseDoubles("w", FLAGS_w, &sw.window_m, &error) ||
+        !ParseDoubles("b", FLAGS_b, &sw.batch_m, &error) ||
+        !ParseDoubles("l", FLAGS_l, &sw.kept_m, &error)) {
+      return Fail(error);
+    }
+    sw.jobs = FLAGS_jobs;
+    if (std::sscanf(FLAGS_shard.c_str(), "%d/%d", &sw.shard_index, &sw.shard_count) != 2) {
+      return Fail(pgloc::InvalidArgumentError("--shard must be K/N, e.g. 2/8"));
+    }
+    result = pgloc::SweepCommand(options, sw, std::cout);
+  } else if (command == "merge") {
+    result = pgloc::MergeCommand(options.data, options.out_dir, std::cout);
   } else if (command == "eval") {
     result = pgloc::EvalCommand(options, std::cout, nullptr);
   } else {

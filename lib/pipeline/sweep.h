@@ -1,0 +1,52 @@
+// `pgloc sweep`: the hopping window over a grid of (w, b, l) on several
+// drives (paper section 7.3.3, Figures 10-11), in parallel on all cores;
+// `--shard K/N` runs every N-th configuration so a scheduler can fan it out,
+// and `pgloc merge` joins the shards.
+#ifndef PGLOC_PIPELINE_SWEEP_H_
+#define PGLOC_PIPELINE_SWEEP_H_
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "pipeline/commands.h"
+
+namespace pgloc {
+
+struct SweepOptions {
+  std::vector<double> window_m = {500, 1000, 1500, 2000, 2500};  // w, m
+  std::vector<double> batch_m = {5,   10,  20,  25,  40,  50,  66,  100,
+                                 111, 125, 142, 166, 200, 250, 333, 500};  // b, m
+  std::vector<double> kept_m = {500};  // l, m (w <= l is skipped)
+  int jobs = 0;         // worker threads; 0 = all cores
+  int shard_index = 1;  // K of K/N, 1-based
+  int shard_count = 1;  // N
+  bool IsValid(std::string* error) const;
+};
+
+struct SweepRow {
+  std::string drive;
+  double window_m = 0, batch_m = 0, kept_m = 0;
+  Metrics online, window_final;
+  int windows = 0, iterations = 0;
+  double total_s = 0, iteration_mean_ms = 0, iteration_p50_ms = 0,
+         iteration_p99_ms = 0, iteration_max_ms = 0, update_rate_hz = 0;
+};
+
+std::string SweepCsv(const std::vector<SweepRow>& rows);
+// Averages over drives for each (w, b, l).
+std::string SweepAverageCsv(const std::vector<SweepRow>& rows);
+StatusOr<std::vector<SweepRow>> ReadSweepCsv(const std::string& path);
+
+// Writes out_dir/sweep.csv (one row per drive and configuration) and
+// out_dir/sweep_average.csv. A complete sweep.csv for the same shard in
+// out_dir is resumed: configurations already in it are not run again.
+CommandResult SweepCommand(const CommandOptions& options,
+                           const SweepOptions& sweep, std::ostream& log);
+// Joins shard folders' sweep.csv into out_dir (sorted, de-duplicated).
+CommandResult MergeCommand(const std::vector<std::string>& shard_dirs,
+                           const std::string& out_dir, std::ostream& log);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_PIPELINE_SWEEP_H_

@@ -1,0 +1,89 @@
+// Sweep output is complete, and shards merged equal an unsharded run.
+#include "pipeline/sweep.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "io/pgloc_writer.h"
+#include "sim/simulator.h"
+
+namespace pgloc {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SweepTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = (fs::temp_directory_path() / "pgloc_sweep_test").string();
+    fs::remove_all(root_);
+    const auto suite = ShortSuite();
+    auto d = SimulateDrive(suite[5], SimOptions(), SuiteDriveSeed(1, 5));
+    ASSERT_TRUE(d.ok());
+    drive_ = root_ + "/drive";
+    ASSERT_TRUE(WritePglocDrive(*d, drive_, "test drive").ok());
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  CommandOptions Options(const std::string& out) {
+    CommandOptions o;
+    o.data = {drive_};
+    o.out_dir = root_ + "/" + out;
+    return o;
+  }
+  std::string root_, drive_;
+};
+
+TEST_F(SweepTest, CompleteAndShardsMergeToTheSameRows) {
+  SweepOptions sw;
+  sw.window_m = {600, 1200};
+  sw.batch_m = {40, 100, 300};
+  sw.kept_m = {200};
+  sw.jobs = 2;
+  std::ostringstream log;
+  ASSERT_TRUE(SweepCommand(Options("all"), sw, log).status.ok()) << log.str();
+  auto all = ReadSweepCsv(root_ + "/all/sweep.csv");
+  ASSERT_TRUE(all.ok()) << all.status().message();
+  ASSERT_EQ(all->size(), 6u);  // 2 w x 3 b x 1 l x 1 drive
+  for (const auto& r : *all) {
+    EXPECT_GT(r.online.n, 100);
+    EXPECT_GT(r.iterations, 0);
+    EXPECT_GT(r.update_rate_hz, 0.0);
+  }
+  for (int k = 1; k <= 3; ++k) {
+    SweepOptions part = sw;
+    part.shard_index = k;
+    part.shard_count = 3;
+    ASSERT_TRUE(SweepCommand(Options("shard" + std::to_string(k)), part, log).status.ok());
+  }
+  ASSERT_TRUE(MergeCommand({root_ + "/shard1", root_ + "/shard2", root_ + "/shard3"},
+                           root_ + "/merged", log).status.ok());
+  auto merged = ReadSweepCsv(root_ + "/merged/sweep.csv");
+  ASSERT_TRUE(merged.ok());
+  ASSERT_EQ(merged->size(), all->size());
+  for (size_t i = 0; i < all->size(); ++i) {
+    // Positioning is deterministic; timings are not compared.
+    EXPECT_EQ((*merged)[i].window_m, (*all)[i].window_m);
+    EXPECT_EQ((*merged)[i].batch_m, (*all)[i].batch_m);
+    EXPECT_EQ((*merged)[i].online.prec_m, (*all)[i].online.prec_m);
+    EXPECT_EQ((*merged)[i].window_final.max_m, (*all)[i].window_final.max_m);
+    EXPECT_EQ((*merged)[i].iterations, (*all)[i].iterations);
+  }
+  // Resume: a second run finds every configuration done.
+  std::ostringstream again;
+  ASSERT_TRUE(SweepCommand(Options("all"), sw, again).status.ok());
+  EXPECT_NE(again.str().find("6 already done"), std::string::npos) << again.str();
+}
+
+TEST_F(SweepTest, BadShardIsRejected) {
+  SweepOptions sw;
+  sw.shard_index = 3;
+  sw.shard_count = 2;
+  std::ostringstream log;
+  EXPECT_FALSE(SweepCommand(Options("x"), sw, log).status.ok());
+}
+
+}  // namespace
+}  // namespace pgloc
