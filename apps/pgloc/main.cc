@@ -32,7 +32,8 @@ DEFINE_double(window_m, pgloc::HoppingOptions().window_m, "hopping: window w, m"
 DEFINE_double(batch_m, pgloc::HoppingOptions().batch_m, "hopping: batch b, m");
 DEFINE_double(kept_m, pgloc::HoppingOptions().kept_m, "hopping: kept length l, m");
 DEFINE_string(solver, "gn", "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
-DEFINE_string(init, "odometry", "initial guess: odometry (paper) | gnss_anchored");
+DEFINE_string(init, pgloc::InitModeName(pgloc::RunOptions().init),
+              "initial guess: odometry (paper) | gnss_anchored (measured default)");
 DEFINE_string(gate, pgloc::GateModeName(pgloc::GateOptions().mode),
               "GNSS outlier gate: and (section 5.5 text) | or (Algorithm 1) "
               "| translation (measured default) | off");

@@ -60,7 +60,12 @@ struct RunOptions {
   GateOptions gate;
   GraphOptions graph;
   SolverOptions solver;
-  InitMode init = InitMode::kOdometry;
+  // Measured default: GNSS-anchored. From the paper's odometry initial
+  // guess, Gauss-Newton does not converge within 100 iterations on 2 of the
+  // 8 simulated 30-50 min drives (yaw-rate bias makes the dead reckoning
+  // hundreds of metres off), LM on 4 of 8; anchored, both converge on all 8
+  // in 4-10 iterations (README, "Measured defaults").
+  InitMode init = InitMode::kGnssAnchored;
   double default_epx_m = 5.0;  // where a fix has no epx/epy, 95 % m
   double min_epx_m = 0.1;      // floor so information stays finite, m
   // Start heading from the GNSS course (true), or the odometry frame's own

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <sstream>
 
@@ -35,7 +37,8 @@ TEST(RegressTest, TwoRunsGiveIdenticalRecords) {
 
 TEST(RegressTest, DisablingTheOutlierGateFailsWithReadableMessage) {
   const std::string dir =
-      (std::filesystem::temp_directory_path() / "pgloc_regress_test").string();
+      (std::filesystem::temp_directory_path() /
+       ("pgloc_regress_test_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(dir);
   RegressOptions o = SmallOptions(dir);
   std::ostringstream log;

@@ -17,7 +17,12 @@ namespace fs = std::filesystem;
 class SweepTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = (fs::temp_directory_path() / "pgloc_sweep_test").string();
+    // ctest runs each test in its own process, possibly in parallel: one
+    // folder per test.
+    root_ = (fs::temp_directory_path() /
+             ("pgloc_sweep_test_" +
+              std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())))
+                .string();
     fs::remove_all(root_);
     const auto suite = ShortSuite();
     auto d = SimulateDrive(suite[5], SimOptions(), SuiteDriveSeed(1, 5));
