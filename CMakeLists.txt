@@ -43,6 +43,11 @@ add_subdirectory(lib/sim)
 add_subdirectory(lib/pipeline)
 add_subdirectory(apps)
 
+option(PGLOC_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(PGLOC_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

@@ -4,7 +4,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${PGLOC_BUILD_DIR:-$ROOT/build}"
 PACKAGES=(cmake g++ make libceres-dev libeigen3-dev libsuitesparse-dev
-          libgoogle-glog-dev libgflags-dev libgeographiclib-dev libgtest-dev)
+          libgoogle-glog-dev libgflags-dev libgeographiclib-dev libgtest-dev
+          python3 python3-matplotlib)
 
 install_packages() {
   local missing=()

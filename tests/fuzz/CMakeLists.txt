@@ -1,0 +1,1 @@
+# libFuzzer targets (configure with -DPGLOC_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++).
