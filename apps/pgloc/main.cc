@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "pipeline/commands.h"
+#include "pipeline/bench.h"
 #include "pipeline/regress_command.h"
 #include "pipeline/sweep.h"
 #include "sim/simulator.h"
@@ -60,6 +61,8 @@ DEFINE_string(b, "5,10,20,25,40,50,66,100,111,125,142,166,200,250,333,500",
 DEFINE_string(l, "500", "sweep: kept lengths l, m");
 DEFINE_int32(jobs, 0, "sweep: worker threads (0 = all cores)");
 DEFINE_string(shard, "1/1", "sweep: run the K-th of N slices, K/N");
+DEFINE_string(km, "1,10,100", "bench: simulated drive lengths, km");
+DEFINE_string(bench, "all", "bench: all | global | hopping");
 DEFINE_string(reference, "results/reference", "regress: reference folder");
 DEFINE_string(datasets, "../shared/datasets", "regress: folder of the real drives");
 DEFINE_bool(update, false, "regress: rewrite the reference and print the diff");
@@ -185,6 +188,7 @@ constexpr char kUsage[] =
     "  regress   [--reference results/reference] [--update]\n"
     "  sweep     --w 500,1000 --b 5,40 [--l 500] [--shard K/N] --out DIR D1 [D2 ...]\n"
     "  merge     --out DIR SHARD_DIR1 SHARD_DIR2 ...\n"
+    "  bench     [--km 1,10,100] [--bench all|global|hopping]\n"
     "Run 'pgloc <command> --help' for all flags; --flagfile=configs/paper.flags "
     "loads a preset.";
 
@@ -258,6 +262,13 @@ int main(int argc, char** argv) {
       return Fail(pgloc::InvalidArgumentError("--shard must be K/N, e.g. 2/8"));
     }
     result = pgloc::SweepCommand(options, sw, std::cout);
+  } else if (command == "bench") {
+    pgloc::BenchOptions bo;
+    if (!ParseDoubles("km", FLAGS_km, &bo.km, &error)) return Fail(error);
+    bo.global = FLAGS_bench != "hopping";
+    bo.hopping = FLAGS_bench != "global";
+    bo.seed = FLAGS_seed;
+    result = pgloc::BenchCommand(bo, options.run, std::cout);
   } else if (command == "merge") {
     result = pgloc::MergeCommand(options.data, options.out_dir, std::cout);
   } else if (command == "eval") {

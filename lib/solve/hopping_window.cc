@@ -50,6 +50,7 @@ class HoppingWindow {
                 const SolverOptions& s, HoppingResult* out)
       : g_(g), o_(o), solver_(s), out_(out) {
     solver_.max_iterations = 1;  // the batch manager's one iteration
+    solver_.evaluate_final_cost = false;
     const int nv = static_cast<int>(g.vehicle_nodes.size());
     arrivals_.resize(nv);
     // Each edge arrives with the latest vehicle node it needs.

@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -125,7 +126,7 @@ void GaussNewton(const SolverOptions& o, ceres::Problem* problem,
   eval.parameter_blocks = state->free_blocks;
   eval.num_threads = o.num_threads;
   Pose2Manifold manifold;
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt;
+  Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>> llt;
   bool analysed = false;
   double cost = 0.0;
   std::vector<double> residuals;
@@ -163,6 +164,16 @@ void GaussNewton(const SolverOptions& o, ceres::Problem* problem,
       }
     }
     ++report->iterations;
+    if (!AllFinite(*state)) {
+      report->diverged = true;
+      report->message = "state became non-finite";
+      return;
+    }
+    if (it + 1 == o.max_iterations && !o.evaluate_final_cost) {
+      report->final_cost = std::numeric_limits<double>::quiet_NaN();
+      report->message = "reached max_iterations (final cost not evaluated)";
+      return;
+    }
     const double previous = cost;
     problem->Evaluate(eval, &cost, &residuals, nullptr, &crs);
     report->final_cost = cost;

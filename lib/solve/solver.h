@@ -33,6 +33,9 @@ struct SolverOptions {
   // Diverged when the cost exceeds this multiple of the initial cost.
   double divergence_factor = 1e6;
   int num_threads = 1;  // fixed for reproducible results
+  // Gauss-Newton: evaluate the cost after the last step (for the report).
+  // The hopping window's single iteration per batch does not need it.
+  bool evaluate_final_cost = true;
   bool IsValid(std::string* error) const;
 };
 
