@@ -29,7 +29,14 @@ struct RegressOptions {
   int max_sim_drives = 8;       // drives of the short suite used (CI budget)
   RunOptions run;               // the "g2" configuration under test
   LoadOptions load;
-  ToleranceOptions tolerance;
+  // Positioning metrics: the 1 % / 2 cm; counts exact, except
+  // solver iterations, which move by one or two when round-off moves a
+  // convergence test (e.g. a different factorisation): 25 % or 2.
+  ToleranceOptions tolerance = [] {
+    ToleranceOptions t;
+    t.per_metric["iterations"] = {0.25, 2.0};
+    return t;
+  }();
 };
 
 // Records of one drive: GNSS and both configurations.

@@ -1,1 +1,50 @@
 # libFuzzer targets (configure with -DPGLOC_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++).
+#
+# One target per reader: tests/fuzz/<reader>_fuzz.cc becomes the executable
+# <reader>_fuzz, its seed corpus is tests/fuzz/corpus/<reader>_fuzz/ and an
+# optional libFuzzer dictionary tests/fuzz/<reader>.dict. scripts/fuzz builds
+# them in build-fuzz/ and runs each for a bounded time on a copy of its corpus.
+#
+# The fuzz targets are built with -fsanitize=fuzzer,address,undefined, and so
+# are the libraries under test (pgloc_common, pgloc_geo, pgloc_io: compiled
+# with the sanitizers and libFuzzer's coverage instrumentation), so that a bug
+# inside a reader is both found and reported. Anything else linking these
+# libraries in the same build tree gets the sanitizer runtime through their
+# INTERFACE link options; use a separate build folder for fuzzing.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR
+    "PGLOC_FUZZ=ON needs clang++ (libFuzzer); configure with "
+    "-DCMAKE_CXX_COMPILER=clang++ (or run scripts/fuzz)")
+endif()
+
+set(PGLOC_FUZZ_SANITIZERS "address,undefined" CACHE STRING
+    "Sanitizers (-fsanitize=...) for the fuzz targets and the readers")
+set(pgloc_fuzz_flags
+    -fsanitize=${PGLOC_FUZZ_SANITIZERS}
+    -fno-sanitize-recover=all   # any UB aborts, so libFuzzer records it
+    -fno-omit-frame-pointer
+    -g)
+
+foreach(lib pgloc_common pgloc_geo pgloc_io)
+  target_compile_options(${lib} PRIVATE ${pgloc_fuzz_flags}
+                         -fsanitize=fuzzer-no-link)
+  target_link_options(${lib} INTERFACE -fsanitize=${PGLOC_FUZZ_SANITIZERS})
+endforeach()
+
+file(GLOB pgloc_fuzz_sources CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
+set(PGLOC_FUZZ_TARGETS "")
+foreach(src ${pgloc_fuzz_sources})
+  get_filename_component(target ${src} NAME_WE)
+  add_executable(${target} ${src})
+  target_link_libraries(${target} PRIVATE pgloc_io)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${target} PRIVATE ${pgloc_fuzz_flags}
+                         -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer
+                      -fsanitize=${PGLOC_FUZZ_SANITIZERS})
+  list(APPEND PGLOC_FUZZ_TARGETS ${target})
+
+endforeach()
+
+add_custom_target(pgloc_fuzz_targets DEPENDS ${PGLOC_FUZZ_TARGETS})
