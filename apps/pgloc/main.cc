@@ -32,6 +32,10 @@ DEFINE_string(mode, "global", "back end: global (offline) | hopping (online, Alg
 DEFINE_double(window_m, pgloc::HoppingOptions().window_m, "hopping: window w, m");
 DEFINE_double(batch_m, pgloc::HoppingOptions().batch_m, "hopping: batch b, m");
 DEFINE_double(kept_m, pgloc::HoppingOptions().kept_m, "hopping: kept length l, m");
+DEFINE_int32(hop_fix_batch, pgloc::HoppingOptions().fix_batch,
+             "hopping: also update at every k-th accepted fix (0 = paper: distance only)");
+DEFINE_int32(hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
+             "hopping: Gauss-Newton iterations per update, at most (1 = paper)");
 DEFINE_string(solver, "gn", "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(init, pgloc::InitModeName(pgloc::RunOptions().init),
               "initial guess: odometry (paper) | gnss_anchored (measured default)");
@@ -134,6 +138,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.window_m = FLAGS_window_m;
   r.hopping.batch_m = FLAGS_batch_m;
   r.hopping.kept_m = FLAGS_kept_m;
+  r.hopping.fix_batch = FLAGS_hop_fix_batch;
+  r.hopping.max_iterations_per_update = FLAGS_hop_iterations;
   r.graph.model = *model;
   for (const std::string& m : SplitCommas(FLAGS_models)) {
     auto parsed = pgloc::ParseGraphModel(m);

@@ -91,6 +91,9 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
         .Key("kept_m").Number(o.hopping.kept_m)
         .Key("windows").Int(r.hopping.windows)
         .Key("iterations").Int(r.hopping.iterations)
+        .Key("updates").Int(r.hopping.updates)
+        .Key("fix_batch").Int(o.hopping.fix_batch)
+        .Key("max_iterations_per_update").Int(o.hopping.max_iterations_per_update)
         .Key("total_s").Number(r.hopping.total_s);
     for (const auto& [name, t] : {std::pair<const char*, TimingStats>{"iteration", it},
                                   {"recreation", re}}) {

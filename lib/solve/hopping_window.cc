@@ -17,6 +17,8 @@ bool HoppingOptions::IsValid(std::string* error) const {
   if (!(batch_m > 0)) return fail("batch (b) must be > 0 m");
   if (!(kept_m >= 0)) return fail("kept length (l) must be >= 0 m");
   if (kept_m >= window_m) return fail("kept length (l) must be shorter than the window (w)");
+  if (fix_batch < 0) return fail("fix_batch must be >= 0");
+  if (max_iterations_per_update < 1) return fail("max_iterations_per_update must be >= 1");
   return true;
 }
 
@@ -49,8 +51,12 @@ class HoppingWindow {
   HoppingWindow(const PoseGraph& g, const HoppingOptions& o,
                 const SolverOptions& s, HoppingResult* out)
       : g_(g), o_(o), solver_(s), out_(out) {
-    solver_.max_iterations = 1;  // the batch manager's one iteration
-    solver_.evaluate_final_cost = false;
+    solver_.max_iterations = o.max_iterations_per_update;  // paper: 1
+    solver_.evaluate_final_cost = o.max_iterations_per_update > 1;
+    // Iterating online stops at millimetre steps: finer is invisible in a
+    // car and costs update latency.
+    if (o.max_iterations_per_update > 1)
+      solver_.step_tolerance = std::max(solver_.step_tolerance, 1e-3);
     const int nv = static_cast<int>(g.vehicle_nodes.size());
     arrivals_.resize(nv);
     // Each edge arrives with the latest vehicle node it needs.
@@ -91,6 +97,7 @@ class HoppingWindow {
       next_batch_ = 1;
       out_->recreation_s.push_back(Since(t0));
     }
+    const int gnss_before = gnss_edges_;
     AddVehicle(v, /*seeded=*/false);
     kept_.push_back(v);
     while (kept_.size() > 1 &&
@@ -98,9 +105,18 @@ class HoppingWindow {
       kept_.pop_front();
     }
     // Batch manager: one Gauss-Newton iteration every batch_m (lines 11-13).
+    bool update = false;
     if (d - window_start_distance_ >= next_batch_ * o_.batch_m) {
-      Iterate();
+      update = true;
       while (d - window_start_distance_ >= next_batch_ * o_.batch_m) ++next_batch_;
+    }
+    if (o_.fix_batch > 0 && gnss_edges_ > gnss_before &&
+        ++fixes_since_update_ >= o_.fix_batch) {
+      update = true;
+    }
+    if (update) {
+      fixes_since_update_ = 0;
+      Iterate();
     }
     Record(v);
   }
@@ -173,6 +189,10 @@ class HoppingWindow {
                n.kind == NodeKind::kGnss;
       };
       if (!available(edge.from) || !available(edge.to)) continue;
+      if (edge.kind == EdgeKind::kGnss ||
+          (edge.kind == EdgeKind::kIdentity && g_.nodes[edge.from].fixed)) {
+        ++gnss_edges_;  // a GNSS measurement entered the window
+      }
       Edge copy = edge;
       copy.from = Local(edge.from);
       copy.to = Local(edge.to);
@@ -183,9 +203,10 @@ class HoppingWindow {
   void Iterate() {
     const auto t0 = Clock::now();
     const SolverReport r = SolvePoseGraph(solver_, &win_);
-    out_->iteration_s.push_back(Since(t0));
-    ++out_->iterations;
-    ++out_->window_info.back().iterations;
+    out_->iteration_s.push_back(Since(t0));  // one update (>= 1 iteration)
+    out_->iterations += std::max(1, r.iterations);
+    out_->window_info.back().iterations += std::max(1, r.iterations);
+    ++out_->updates;
     if (!r.usable) ++out_->unusable_iterations;
   }
 
@@ -219,6 +240,8 @@ class HoppingWindow {
   std::deque<int> kept_;                // s: vehicles of the last kept_m
   double window_start_distance_ = 0.0;
   int next_batch_ = 1;
+  int gnss_edges_ = 0;
+  int fixes_since_update_ = 0;
 };
 
 }  // namespace

@@ -25,6 +25,12 @@ struct HoppingOptions {
   double window_m = 1500.0;  // w: travel per window, m (paper's choice)
   double batch_m = 40.0;     // b: travel per Gauss-Newton iteration, m
   double kept_m = 500.0;     // l: travel copied into the next window, m
+  // Beyond the paper (issue 11): also update when a GNSS measurement
+  // arrives (every fix_batch-th accepted fix; 0 = distance batches only,
+  // the paper), and iterate up to max_iterations_per_update times per
+  // update, stopping early on the solver tolerances (1 = the paper).
+  int fix_batch = 0;
+  int max_iterations_per_update = 1;
   bool IsValid(std::string* error) const;
 };
 
@@ -49,9 +55,10 @@ struct HoppingResult {
   std::vector<Pose2> window_final;
   std::vector<bool> in_graph;  // false: before the back end started
   int windows = 0;
-  int iterations = 0;
-  int unusable_iterations = 0;  // iterations whose step was not applied
-  std::vector<double> iteration_s;   // compute time of each GN iteration
+  int iterations = 0;   // Gauss-Newton iterations in all
+  int updates = 0;      // optimiser calls (paper: one iteration each)
+  int unusable_iterations = 0;  // updates whose step was not applied
+  std::vector<double> iteration_s;   // compute time of each update
   std::vector<double> recreation_s;  // compute time of each window creation
   double total_s = 0.0;
 };

@@ -1,0 +1,36 @@
+// Small text helpers shared by the ecosystem readers and writers (RTKLIB,
+// NMEA, g2o, TUM/KITTI/GeoJSON/KML): locale-independent number formatting,
+// whitespace splitting and the civil / GPS calendar.
+#ifndef PGLOC_IO_FORMAT_UTIL_H_
+#define PGLOC_IO_FORMAT_UTIL_H_
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pgloc {
+
+// GPS time starts at 1980-01-06 00:00:00 (UNIX 315964800 s, no leap seconds
+// counted on either scale).
+constexpr int64_t kGpsEpochUnixS = 315964800;
+constexpr int64_t kSecondsPerWeek = 604800;
+constexpr int64_t kSecondsPerDay = 86400;
+
+// Shortest decimal text that reads back to exactly `v` (std::to_chars);
+// "nan" / "inf" / "-inf" for non-finite values. Never uses the locale.
+std::string FormatShortest(double v);
+// Fixed-point with `decimals` digits after the point ("%.*f" in the C
+// locale); "-0.000" is written as "0.000".
+std::string FormatFixed(double v, int decimals);
+
+// Splits on spaces and tabs, dropping empty tokens.
+std::vector<std::string_view> SplitWhitespace(std::string_view text);
+
+// Days since 1970-01-01 of a proleptic Gregorian date (any year).
+int64_t DaysFromCivil(int64_t year, int month, int day);
+bool IsValidCivilDate(int64_t year, int month, int day);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_IO_FORMAT_UTIL_H_
