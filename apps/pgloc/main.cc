@@ -26,12 +26,18 @@ DEFINE_string(models, "", "eval: comma-separated models to compare, e.g. g1,g2,g
 DEFINE_string(gnss_loss, "none", "robust loss on GNSS edges: none|huber|cauchy");
 DEFINE_double(gnss_loss_scale, pgloc::GraphOptions().gnss_loss_scale,
               "robust loss scale, sigmas of the whitened residual");
+DEFINE_bool(estimate_bias, pgloc::GraphOptions().estimate_yaw_rate_bias,
+            "estimate a yaw-rate bias state per --bias_segment_s (beyond the paper)");
+DEFINE_double(bias_segment_s, pgloc::GraphOptions().bias_segment_s,
+              "length of one yaw-rate bias state, s");
 DEFINE_string(init_heading, "gnss_course", "start heading: gnss_course | odometry "
               "(the odometry frame's, i.e. east: a poor guess)");
 DEFINE_string(mode, "global", "back end: global (offline) | hopping (online, Algorithm 2)");
 DEFINE_double(window_m, pgloc::HoppingOptions().window_m, "hopping: window w, m");
 DEFINE_double(batch_m, pgloc::HoppingOptions().batch_m, "hopping: batch b, m");
 DEFINE_double(kept_m, pgloc::HoppingOptions().kept_m, "hopping: kept length l, m");
+DEFINE_bool(hop_fix_start, pgloc::HoppingOptions().fix_start_node,
+            "hopping: fix the first window's start node (the paper)");
 DEFINE_int32(hop_fix_batch, pgloc::HoppingOptions().fix_batch,
              "hopping: also update at every k-th accepted fix (0 = paper: distance only)");
 DEFINE_int32(hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
@@ -139,6 +145,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.batch_m = FLAGS_batch_m;
   r.hopping.kept_m = FLAGS_kept_m;
   r.hopping.fix_batch = FLAGS_hop_fix_batch;
+  r.hopping.fix_start_node = FLAGS_hop_fix_start;
   r.hopping.max_iterations_per_update = FLAGS_hop_iterations;
   r.graph.model = *model;
   for (const std::string& m : SplitCommas(FLAGS_models)) {
@@ -156,6 +163,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   }
   r.graph.gnss_loss = *loss;
   r.graph.gnss_loss_scale = FLAGS_gnss_loss_scale;
+  r.graph.estimate_yaw_rate_bias = FLAGS_estimate_bias;
+  r.graph.bias_segment_s = FLAGS_bias_segment_s;
   if (FLAGS_init_heading != "gnss_course" && FLAGS_init_heading != "odometry") {
     *error = pgloc::InvalidArgumentError("--init_heading must be gnss_course or odometry");
     return false;

@@ -1,5 +1,7 @@
 #include "graph/pose_graph.h"
 
+#include <cmath>
+
 namespace pgloc {
 
 StatusOr<GraphModel> ParseGraphModel(const std::string& text) {
@@ -41,6 +43,11 @@ bool GraphOptions::IsValid(std::string* error) const {
     if (error) *error = "identity_information must be > 0";
     return false;
   }
+  if (!(bias_segment_s > 0) || !(bias_prior_sigma_radps > 0) ||
+      !(bias_walk_radps_per_sqrt_s > 0)) {
+    if (error) *error = "bias options must be > 0";
+    return false;
+  }
   if (!(gnss_loss_scale > 0)) {
     if (error) *error = "gnss_loss_scale must be > 0";
     return false;
@@ -77,9 +84,43 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
     if (i < in.vehicle_distance_m.size()) n.distance_m = in.vehicle_distance_m[i];
     g.vehicle_nodes.push_back(g.AddNode(n));
   }
+  // Yaw-rate bias states: one per bias_segment_s, created when the first
+  // odometry edge of the segment arrives.
+  std::vector<int> bias_of_segment;
+  const double t0 = in.vehicle_t_s.empty() ? 0.0 : in.vehicle_t_s.front();
+  auto bias_node = [&](int vehicle) {
+    const int seg = static_cast<int>(
+        std::floor((in.vehicle_t_s[vehicle] - t0) / options.bias_segment_s));
+    while (static_cast<int>(bias_of_segment.size()) <= seg) {
+      Node b;
+      b.kind = NodeKind::kBias;
+      b.vehicle = vehicle;
+      b.t_s = in.vehicle_t_s[vehicle];
+      const int id = g.AddNode(b);
+      Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+      if (bias_of_segment.empty()) {
+        info(0, 0) = 1.0 / (options.bias_prior_sigma_radps *
+                            options.bias_prior_sigma_radps);
+        g.AddEdge({EdgeKind::kBiasPrior, 0, id, Pose2(), info});
+      } else {
+        const double var = options.bias_walk_radps_per_sqrt_s *
+                           options.bias_walk_radps_per_sqrt_s *
+                           options.bias_segment_s;
+        info(0, 0) = 1.0 / var;
+        g.AddEdge({EdgeKind::kBiasWalk, bias_of_segment.back(), id, Pose2(), info});
+      }
+      bias_of_segment.push_back(id);
+    }
+    return bias_of_segment[seg];
+  };
   for (const auto& o : in.odometry) {
-    g.AddEdge({EdgeKind::kOdometry, g.vehicle_nodes[o.from],
-               g.vehicle_nodes[o.to], o.from_T_to, o.information});
+    Edge e{EdgeKind::kOdometry, g.vehicle_nodes[o.from], g.vehicle_nodes[o.to],
+           o.from_T_to, o.information};
+    if (options.estimate_yaw_rate_bias && !o.bias_free) {
+      e.bias = bias_node(o.from);
+      e.duration_s = o.duration_s;
+    }
+    g.AddEdge(e);
   }
   for (const auto& f : in.gnss) {
     // A GNSS reading is a position in the world (UTM) frame; its heading

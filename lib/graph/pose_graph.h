@@ -5,6 +5,7 @@
 #define PGLOC_GRAPH_POSE_GRAPH_H_
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -17,13 +18,18 @@ enum class GraphModel { kG1, kG2, kG3 };
 StatusOr<GraphModel> ParseGraphModel(const std::string& text);
 std::string GraphModelName(GraphModel model);
 
-enum class NodeKind { kOrigin, kVehicle, kGnss };
+// kBias: a scalar yaw-rate bias state (rad/s) in Node::value, one per
+// time segment (beyond the paper, issue 11).
+enum class NodeKind { kOrigin, kVehicle, kGnss, kBias };
 
 // Robust kernel on the edges that carry GNSS information (beyond the paper).
 enum class LossKind { kNone, kHuber, kCauchy };
 StatusOr<LossKind> ParseLossKind(const std::string& text);
 std::string LossKindName(LossKind kind);
-enum class EdgeKind { kOdometry, kGnss, kIdentity };
+// kBiasPrior: from the origin to a bias node, mean in from_T_to.x_m;
+// kBiasWalk: between consecutive bias nodes (random walk). Their information
+// is information(0, 0), 1/(rad/s)^2.
+enum class EdgeKind { kOdometry, kGnss, kIdentity, kBiasPrior, kBiasWalk };
 
 struct Node {
   NodeKind kind = NodeKind::kVehicle;
@@ -32,7 +38,9 @@ struct Node {
   double t_s = 0.0;
   double distance_m = 0.0;  // odometry distance travelled at this node
   int vehicle = -1;         // vehicle index this node belongs to (GNSS nodes:
-                            // the vehicle node of their fix), -1 = origin
+                            // the vehicle node of their fix; bias nodes: the
+                            // first vehicle of their segment), -1 = origin
+  double value = 0.0;       // kBias: the yaw-rate bias, rad/s
 };
 
 struct Edge {
@@ -43,7 +51,26 @@ struct Edge {
   Eigen::Matrix3d information;   // Ω over (x, y, yaw) in the frame of `from`
   LossKind loss = LossKind::kNone;
   double loss_scale = 1.0;       // in units of the whitened residual (sigmas)
+  // Odometry edges with bias estimation: the bias node and the edge's
+  // duration; the measurement is corrected by CorrectForYawRateBias.
+  int bias = -1;
+  double duration_s = 0.0;
 };
+
+// The odometry motion `z` integrated from yaw rates that were `bias` rad/s
+// too high, corrected to first order: heading change - bias * dt, and the
+// chord rotated by half of that (an arc's chord turns with half its angle).
+template <typename T>
+void CorrectForYawRateBias(const Pose2& z, double duration_s, const T& bias,
+                           T out[3]) {
+  using std::cos;
+  using std::sin;
+  const T a = -bias * T(0.5 * duration_s);
+  const T c = cos(a), s = sin(a);
+  out[0] = c * T(z.x_m) - s * T(z.y_m);
+  out[1] = s * T(z.x_m) + c * T(z.y_m);
+  out[2] = T(z.yaw_rad) - bias * T(duration_s);
+}
 
 struct PoseGraph {
   std::vector<Node> nodes;  // id = index; node 0 is the UTM origin (fixed)
@@ -62,6 +89,8 @@ struct GraphInputs {
     int from = 0, to = 0;                   // vehicle indices
     Pose2 from_T_to;
     Eigen::Matrix3d information;
+    double duration_s = 0.0;
+    bool bias_free = false;                 // standstill or gap: no bias term
   };
   std::vector<Odometry> odometry;
   struct Gnss {
@@ -81,6 +110,16 @@ struct GraphOptions {
   // edges) with its scale in sigmas of the whitened residual.
   LossKind gnss_loss = LossKind::kNone;
   double gnss_loss_scale = 3.0;
+  // Beyond the paper: estimate a yaw-rate bias, one state per segment.
+  // Measured default on: neutral offline (ppc-nagoya Prec 2.52 either way,
+  // simulated suite 0.45), and online it is what keeps dead reckoning
+  // between updates honest (README, "Online mode"). Recovers ppc-nagoya's
+  // planted 0.002 rad/s as 0.0021.
+  bool estimate_yaw_rate_bias = true;
+  double bias_segment_s = 60.0;             // s, length of one bias state
+  double bias_prior_sigma_radps = 0.01;     // rad/s, prior around 0
+  // Random walk of the bias between segments, rad/s per sqrt(s).
+  double bias_walk_radps_per_sqrt_s = 2e-5;
   bool IsValid(std::string* error) const;
 };
 

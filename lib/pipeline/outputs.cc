@@ -151,11 +151,17 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
       .Key("gate_translation_m").Number(o.gate.translation_threshold_m)
       .Key("gate_heading_deg").Number(o.gate.heading_threshold_deg)
       .Key("identity_information").Number(o.graph.identity_information)
+      .Key("estimate_yaw_rate_bias").Bool(o.graph.estimate_yaw_rate_bias)
       .Key("gnss_loss").String(LossKindName(o.graph.gnss_loss))
       .Key("gnss_loss_scale").Number(o.graph.gnss_loss_scale)
       .Key("init_heading").String(o.init_heading_from_gnss ? "gnss_course" : "odometry")
       .Key("solver").String(SolverMethodName(o.solver.method))
       .EndObject();
+  if (o.graph.estimate_yaw_rate_bias) {
+    w.Key("yaw_rate_bias_radps").BeginArray();
+    for (double b : r.yaw_rate_bias_radps) w.Number(b);
+    w.EndArray();
+  }
   w.Key("has_truth").Bool(r.has_truth);
   w.Key("warnings").BeginArray();
   for (const auto& m : r.warnings) w.String(m);

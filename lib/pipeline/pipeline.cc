@@ -348,8 +348,11 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     in.vehicle_distance_m.push_back(n.distance_m);
   }
   in.vehicle_initial = InitialGuess(dr, in.vehicle_t_s, result.fixes, o, &result.warnings);
-  for (const auto& e : chain->edges)
-    in.odometry.push_back({e.from, e.to, e.from_T_to, e.information});
+  for (const auto& e : chain->edges) {
+    in.odometry.push_back({e.from, e.to, e.from_T_to, e.information,
+                           chain->nodes[e.to].t_s - chain->nodes[e.from].t_s,
+                           e.standstill || e.across_gap});
+  }
   for (const FixRecord& f : result.fixes) {
     if (!f.gate.accepted) continue;
     in.gnss.push_back({f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
@@ -371,6 +374,8 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     }
     for (int id : graph.vehicle_nodes)
       result.world_T_vehicle.push_back(graph.nodes[id].world_T_node);
+    for (const Node& n : graph.nodes)
+      if (n.kind == NodeKind::kBias) result.yaw_rate_bias_radps.push_back(n.value);
   } else {
     RunHopping(graph, dr, o, &result);
   }

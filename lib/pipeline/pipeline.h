@@ -105,6 +105,7 @@ struct DriveResult {
   SolverReport solver;
   int vehicle_nodes = 0, graph_nodes = 0, graph_edges = 0;
   int standstill_edges = 0, gap_edges = 0;
+  std::vector<double> yaw_rate_bias_radps;  // global + bias estimation
   double distance_m = 0.0;
   double odometry_build_s = 0.0;
   std::vector<std::string> warnings;

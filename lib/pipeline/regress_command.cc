@@ -15,6 +15,10 @@ RunOptions PaperRunOptions() {
   o.solver.method = SolverMethod::kGaussNewton;
   o.init = InitMode::kOdometry;
   o.graph.model = GraphModel::kG2;
+  o.graph.estimate_yaw_rate_bias = false;
+  o.hopping.fix_batch = 0;
+  o.hopping.max_iterations_per_update = 1;
+  o.hopping.fix_start_node = true;
   return o;
 }
 

@@ -179,8 +179,10 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
   for (size_t d = 0; d < drives.size(); ++d)
     for (double w : sw.window_m)
       for (double b : sw.batch_m)
-        for (double l : sw.kept_m) {
-          if (l >= w) continue;
+        for (double l0 : sw.kept_m) {
+          // The kept length must be shorter than the window: for w <= l
+          // (e.g. the paper's w = 500 with l = 500), keep half the window.
+          const double l = l0 >= w ? 0.5 * w : l0;
           if (static_cast<int>(index++ % sw.shard_count) == sw.shard_index - 1)
             jobs.push_back({d, w, b, l});
         }

@@ -68,6 +68,7 @@ class HoppingWindow {
     }
     estimate_.assign(g.nodes.size(), Pose2());
     has_estimate_.assign(g.nodes.size(), false);
+    bias_estimate_.assign(g.nodes.size(), 0.0);
     out_->online.assign(nv, Pose2());
     out_->window_final.assign(nv, Pose2());
     out_->in_graph.assign(nv, false);
@@ -132,7 +133,12 @@ class HoppingWindow {
     window_vehicles_.clear();
     for (size_t k = 0; k < vehicles.size(); ++k) {
       AddVehicle(vehicles[k], /*seeded=*/true);
-      if (k == 0) win_.nodes[local_[g_.vehicle_nodes[vehicles[k]]]].fixed = true;
+      // The first node of every window is fixed (section 6.1); for the very
+      // first window that is a raw fix and a heading from 20 m of noisy
+      // fixes, so optionally it stays free (its GNSS edge anchors it).
+      if (k == 0 && (out_->windows > 0 || o_.fix_start_node)) {
+        win_.nodes[local_[g_.vehicle_nodes[vehicles[k]]]].fixed = true;
+      }
     }
     ++out_->windows;
     WindowInfo info;
@@ -154,6 +160,9 @@ class HoppingWindow {
     } else if (n.kind == NodeKind::kVehicle) {
       n.world_T_node = estimate_[global_id];
       n.fixed = false;
+    } else if (n.kind == NodeKind::kBias) {
+      n.value = has_estimate_[global_id] ? bias_estimate_[global_id]
+                                         : last_bias_;
     }
     const int id = win_.AddNode(n);
     local_[global_id] = id;
@@ -170,8 +179,17 @@ class HoppingWindow {
         const Edge& edge = g_.edges[e];
         if (edge.kind == EdgeKind::kOdometry && edge.to == gid &&
             local_.count(edge.from)) {
-          estimate_[gid] =
-              win_.nodes[local_[edge.from]].world_T_node * edge.from_T_to;
+          Pose2 z = edge.from_T_to;
+          if (edge.bias >= 0) {
+            // Predict with the current bias estimate.
+            const double b = local_.count(edge.bias)
+                                 ? win_.nodes[local_[edge.bias]].value
+                                 : last_bias_;
+            double c[3];
+            CorrectForYawRateBias(edge.from_T_to, edge.duration_s, b, c);
+            z = Pose2(c[0], c[1], c[2]);
+          }
+          estimate_[gid] = win_.nodes[local_[edge.from]].world_T_node * z;
           break;
         }
       }
@@ -186,7 +204,7 @@ class HoppingWindow {
       auto available = [&](int id) {
         const Node& n = g_.nodes[id];
         return local_.count(id) || n.kind == NodeKind::kOrigin ||
-               n.kind == NodeKind::kGnss;
+               n.kind == NodeKind::kGnss || n.kind == NodeKind::kBias;
       };
       if (!available(edge.from) || !available(edge.to)) continue;
       if (edge.kind == EdgeKind::kGnss ||
@@ -196,6 +214,7 @@ class HoppingWindow {
       Edge copy = edge;
       copy.from = Local(edge.from);
       copy.to = Local(edge.to);
+      if (edge.bias >= 0) copy.bias = Local(edge.bias);
       win_.AddEdge(copy);
     }
   }
@@ -221,6 +240,10 @@ class HoppingWindow {
       const int gid = global_of_[id];
       estimate_[gid] = win_.nodes[id].world_T_node;
       has_estimate_[gid] = true;
+      if (win_.nodes[id].kind == NodeKind::kBias) {
+        bias_estimate_[gid] = win_.nodes[id].value;
+        last_bias_ = win_.nodes[id].value;
+      }
       if (win_.nodes[id].kind == NodeKind::kVehicle)
         out_->window_final[win_.nodes[id].vehicle] = win_.nodes[id].world_T_node;
     }
@@ -233,6 +256,8 @@ class HoppingWindow {
   std::vector<std::vector<int>> arrivals_;
   std::vector<Pose2> estimate_;  // by global node id
   std::vector<bool> has_estimate_;
+  std::vector<double> bias_estimate_;  // kBias nodes, rad/s
+  double last_bias_ = 0.0;             // newest retired bias estimate
   PoseGraph win_;
   std::unordered_map<int, int> local_;  // global id -> window id
   std::vector<int> global_of_;          // window id -> global id

@@ -29,7 +29,10 @@ struct HoppingOptions {
   // arrives (every fix_batch-th accepted fix; 0 = distance batches only,
   // the paper), and iterate up to max_iterations_per_update times per
   // update, stopping early on the solver tolerances (1 = the paper).
-  int fix_batch = 0;
+  // Measured default 1: an update at every accepted fix (paper: 0).
+  int fix_batch = 1;
+  // Fix the first window's start node (the paper) or leave it free.
+  bool fix_start_node = true;
   int max_iterations_per_update = 1;
   bool IsValid(std::string* error) const;
 };

@@ -53,6 +53,7 @@ struct ProblemState {
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();
   std::vector<std::array<double, 3>> blocks;
   std::vector<double*> free_blocks;
+  std::vector<int> free_sizes;  // 3 (pose) or 1 (bias)
   std::vector<int> free_nodes;
 };
 
@@ -72,49 +73,76 @@ void BuildProblem(const PoseGraph& graph, ProblemState* state,
                   ceres::Problem* problem) {
   state->blocks.resize(graph.nodes.size());
   for (const Node& n : graph.nodes) {
-    if (!n.fixed) {
+    if (!n.fixed && n.kind != NodeKind::kBias) {
       state->shift = n.world_T_node.Translation();
       break;
     }
   }
   for (size_t i = 0; i < graph.nodes.size(); ++i) {
-    const Pose2& p = graph.nodes[i].world_T_node;
-    state->blocks[i] = {p.x_m - state->shift.x(), p.y_m - state->shift.y(),
-                        p.yaw_rad};
+    const Node& n = graph.nodes[i];
+    const Pose2& p = n.world_T_node;
+    state->blocks[i] = n.kind == NodeKind::kBias
+                           ? std::array<double, 3>{n.value, 0.0, 0.0}
+                           : std::array<double, 3>{p.x_m - state->shift.x(),
+                                                   p.y_m - state->shift.y(),
+                                                   p.yaw_rad};
   }
+  auto block = [&](int id) { return state->blocks[id].data(); };
+  auto fixed_pose = [&](int id) {
+    return Pose2(state->blocks[id][0], state->blocks[id][1], state->blocks[id][2]);
+  };
   for (const Edge& e : graph.edges) {
     const bool from_fixed = graph.nodes[e.from].fixed;
     const bool to_fixed = graph.nodes[e.to].fixed;
+    if (e.kind == EdgeKind::kBiasPrior) {
+      problem->AddResidualBlock(
+          ScalarPriorCost::Create(e.from_T_to.x_m, e.information(0, 0)), nullptr,
+          block(e.to));
+      continue;
+    }
+    if (e.kind == EdgeKind::kBiasWalk) {
+      problem->AddResidualBlock(ScalarDifferenceCost::Create(0.0, e.information(0, 0)),
+                                nullptr, block(e.from), block(e.to));
+      continue;
+    }
+    if (e.bias >= 0) {
+      problem->AddResidualBlock(
+          OdometryWithBiasCost::Create(e.from_T_to, e.duration_s, e.information),
+          nullptr, block(e.from), block(e.to), block(e.bias));
+      if (from_fixed) problem->SetParameterBlockConstant(block(e.from));
+      if (to_fixed) problem->SetParameterBlockConstant(block(e.to));
+      continue;
+    }
     if (to_fixed && from_fixed) continue;  // nothing to optimise
     if (from_fixed) {
       problem->AddResidualBlock(
-          RelativePoseFromFixedCost::Create(
-              Pose2(state->blocks[e.from][0], state->blocks[e.from][1],
-                    state->blocks[e.from][2]),
-              e.from_T_to, e.information),
-          MakeLoss(e), state->blocks[e.to].data());
+          RelativePoseFromFixedCost::Create(fixed_pose(e.from), e.from_T_to,
+                                            e.information),
+          MakeLoss(e), block(e.to));
     } else {
       problem->AddResidualBlock(
           RelativePoseCost::Create(e.from_T_to, e.information), MakeLoss(e),
-          state->blocks[e.from].data(), state->blocks[e.to].data());
-      if (to_fixed) problem->SetParameterBlockConstant(state->blocks[e.to].data());
+          block(e.from), block(e.to));
+      if (to_fixed) problem->SetParameterBlockConstant(block(e.to));
     }
   }
   for (size_t i = 0; i < graph.nodes.size(); ++i) {
     double* b = state->blocks[i].data();
     if (!problem->HasParameterBlock(b)) continue;
-    problem->SetManifold(b, new Pose2Manifold);
+    const bool scalar = graph.nodes[i].kind == NodeKind::kBias;
+    if (!scalar) problem->SetManifold(b, new Pose2Manifold);
     if (!graph.nodes[i].fixed) {
       state->free_blocks.push_back(b);
+      state->free_sizes.push_back(scalar ? 1 : 3);
       state->free_nodes.push_back(static_cast<int>(i));
     }
   }
 }
 
 bool AllFinite(const ProblemState& s) {
-  for (const double* b : s.free_blocks)
-    for (int k = 0; k < 3; ++k)
-      if (!std::isfinite(b[k])) return false;
+  for (size_t i = 0; i < s.free_blocks.size(); ++i)
+    for (int k = 0; k < s.free_sizes[i]; ++k)
+      if (!std::isfinite(s.free_blocks[i][k])) return false;
   return true;
 }
 
@@ -154,14 +182,21 @@ void GaussNewton(const SolverOptions& o, ceres::Problem* problem,
     }
     const Eigen::VectorXd dx = llt.solve(-g);
     double step_max = 0.0;
+    int offset = 0;
     for (size_t b = 0; b < state->free_blocks.size(); ++b) {
       double* x = state->free_blocks[b];
+      const int size = state->free_sizes[b];
       double next[3];
-      manifold.Plus(x, dx.data() + 3 * b, next);
-      for (int k = 0; k < 3; ++k) {
-        step_max = std::max(step_max, std::abs(dx[3 * b + k]));
+      if (size == 3) {
+        manifold.Plus(x, dx.data() + offset, next);
+      } else {
+        next[0] = x[0] + dx[offset];
+      }
+      for (int k = 0; k < size; ++k) {
+        step_max = std::max(step_max, std::abs(dx[offset + k]));
         x[k] = next[k];
       }
+      offset += size;
     }
     ++report->iterations;
     if (!AllFinite(*state)) {
@@ -238,7 +273,8 @@ SolverReport SolvePoseGraph(const SolverOptions& options, PoseGraph* graph) {
   ceres::Problem problem(po);
   ProblemState state;
   BuildProblem(*graph, &state, &problem);
-  report.num_parameters = 3 * static_cast<int>(state.free_blocks.size());
+  report.num_parameters = 0;
+  for (int size : state.free_sizes) report.num_parameters += size;
   report.num_residuals = problem.NumResiduals();
   if (state.free_blocks.empty()) {
     report.message = "nothing to optimise";
@@ -255,8 +291,12 @@ SolverReport SolvePoseGraph(const SolverOptions& options, PoseGraph* graph) {
   if (report.usable) {
     for (size_t k = 0; k < state.free_nodes.size(); ++k) {
       const double* b = state.free_blocks[k];
-      graph->nodes[state.free_nodes[k]].world_T_node =
-          Pose2(b[0] + state.shift.x(), b[1] + state.shift.y(), b[2]);
+      Node& n = graph->nodes[state.free_nodes[k]];
+      if (n.kind == NodeKind::kBias) {
+        n.value = b[0];
+      } else {
+        n.world_T_node = Pose2(b[0] + state.shift.x(), b[1] + state.shift.y(), b[2]);
+      }
     }
   }
   report.time_s =
