@@ -28,3 +28,9 @@ pgloc_module_tests(eval pgloc_eval)
 pgloc_module_tests(report pgloc_report)
 pgloc_module_tests(sim pgloc_sim pgloc_io pgloc_eval)
 pgloc_module_tests(pipeline pgloc_pipeline)
+
+# scripts/plot: PNGs from run and sweep folders (skips without matplotlib).
+add_test(NAME scripts_plot_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_test.sh)
+set_tests_properties(scripts_plot_test PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:"
+                     TIMEOUT 120)
