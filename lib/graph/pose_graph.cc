@@ -97,16 +97,19 @@ PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
       b.vehicle = vehicle;
       b.t_s = in.vehicle_t_s[vehicle];
       const int id = g.AddNode(b);
-      Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-      if (bias_of_segment.empty()) {
-        info(0, 0) = 1.0 / (options.bias_prior_sigma_radps *
-                            options.bias_prior_sigma_radps);
-        g.AddEdge({EdgeKind::kBiasPrior, 0, id, Pose2(), info});
-      } else {
-        const double var = options.bias_walk_radps_per_sqrt_s *
-                           options.bias_walk_radps_per_sqrt_s *
-                           options.bias_segment_s;
-        info(0, 0) = 1.0 / var;
+      // Every state gets the weak prior (sensor spec, around 0), so a window
+      // that holds a few states without their predecessors, or a standstill
+      // where odometry says nothing about the bias, is never singular; the
+      // random walk links consecutive states.
+      Eigen::Matrix3d prior = Eigen::Matrix3d::Zero();
+      prior(0, 0) = 1.0 / (options.bias_prior_sigma_radps *
+                           options.bias_prior_sigma_radps);
+      g.AddEdge({EdgeKind::kBiasPrior, 0, id, Pose2(), prior});
+      if (!bias_of_segment.empty()) {
+        Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+        info(0, 0) = 1.0 / (options.bias_walk_radps_per_sqrt_s *
+                            options.bias_walk_radps_per_sqrt_s *
+                            options.bias_segment_s);
         g.AddEdge({EdgeKind::kBiasWalk, bias_of_segment.back(), id, Pose2(), info});
       }
       bias_of_segment.push_back(id);

@@ -59,8 +59,14 @@ class HoppingWindow {
       solver_.step_tolerance = std::max(solver_.step_tolerance, 1e-3);
     const int nv = static_cast<int>(g.vehicle_nodes.size());
     arrivals_.resize(nv);
-    // Each edge arrives with the latest vehicle node it needs.
+    // Each edge arrives with the latest vehicle node it needs; a bias
+    // state's prior arrives with the state itself (see Local).
+    prior_of_.assign(g.nodes.size(), -1);
     for (size_t e = 0; e < g.edges.size(); ++e) {
+      if (g.edges[e].kind == EdgeKind::kBiasPrior) {
+        prior_of_[g.edges[e].to] = static_cast<int>(e);
+        continue;
+      }
       const int a = g.nodes[g.edges[e].from].vehicle;
       const int b = g.nodes[g.edges[e].to].vehicle;
       const int v = std::max(a, b);
@@ -168,6 +174,12 @@ class HoppingWindow {
     local_[global_id] = id;
     global_of_.resize(std::max<size_t>(global_of_.size(), id + 1));
     global_of_[id] = global_id;
+    if (n.kind == NodeKind::kBias && prior_of_[global_id] >= 0) {
+      Edge prior = g_.edges[prior_of_[global_id]];
+      prior.from = Local(prior.from);  // the origin
+      prior.to = id;
+      win_.AddEdge(prior);
+    }
     return id;
   }
 
@@ -254,6 +266,7 @@ class HoppingWindow {
   SolverOptions solver_;
   HoppingResult* out_;
   std::vector<std::vector<int>> arrivals_;
+  std::vector<int> prior_of_;  // bias node id -> its prior edge, -1 none
   std::vector<Pose2> estimate_;  // by global node id
   std::vector<bool> has_estimate_;
   std::vector<double> bias_estimate_;  // kBias nodes, rad/s

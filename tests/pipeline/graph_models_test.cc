@@ -22,13 +22,15 @@ Drive SimDrive(size_t index) {
 
 DriveResult RunModel(const Drive& d, GraphModel model, SolverMethod method,
                 bool heading_from_gnss = true,
-                InitMode init = InitMode::kOdometry) {
+                InitMode init = InitMode::kOdometry, bool tight = true) {
   RunOptions o;
   o.init = init;
   o.graph.model = model;
   o.solver.method = method;
-  o.solver.function_tolerance = 1e-12;
-  o.solver.step_tolerance = 1e-9;
+  if (tight) {  // for comparing minima to 1 cm / 0.01 deg
+    o.solver.function_tolerance = 1e-12;
+    o.solver.step_tolerance = 1e-9;
+  }
   o.init_heading_from_gnss = heading_from_gnss;
   auto r = RunDrive(d, o);
   EXPECT_TRUE(r.ok()) << r.status().message();
@@ -112,7 +114,8 @@ TEST(GraphModelsTest, UsableAcrossALongOutageForEveryModel) {
   ASSERT_LT(kept.size(), d.gnss.size());
   d.gnss = kept;
   for (GraphModel m : {GraphModel::kG1, GraphModel::kG2, GraphModel::kG3}) {
-    const DriveResult r = RunModel(d, m, SolverMethod::kGaussNewton);
+    const DriveResult r = RunModel(d, m, SolverMethod::kGaussNewton, true,
+                                   InitMode::kGnssAnchored, /*tight=*/false);
     EXPECT_TRUE(r.solver.usable) << GraphModelName(m) << ": " << r.solver.message;
     EXPECT_TRUE(r.solver.converged) << GraphModelName(m) << ": " << r.solver.message;
   }

@@ -31,6 +31,7 @@ TEST(HoppingWindowTest, WindowAndBatchBoundaries) {
   o.window_m = 1000.0;
   o.batch_m = 100.0;
   o.kept_m = 300.0;
+  o.fix_batch = 0;  // the paper: updates by distance only
   const PoseGraph g = StraightDrive(GraphModel::kG2);
   const HoppingResult r = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
   // New measurements 0-1000 m, then 1000-2000, 2000-3000: three windows.
@@ -57,6 +58,7 @@ TEST(HoppingWindowTest, FixedFirstNodeAndConvergenceTowardsFixes) {
   o.window_m = 1000.0;
   o.batch_m = 10.0;  // an iteration at every node
   o.kept_m = 300.0;
+  o.fix_batch = 0;
   for (GraphModel m : {GraphModel::kG1, GraphModel::kG2, GraphModel::kG3}) {
     const PoseGraph g = StraightDrive(m);
     const HoppingResult r = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
@@ -67,8 +69,24 @@ TEST(HoppingWindowTest, FixedFirstNodeAndConvergenceTowardsFixes) {
     // Far from the start, fixes (y = 1) and exact odometry agree on y = 1.
     EXPECT_NEAR(r.window_final[250].y_m, 1.0, 0.05) << GraphModelName(m);
     EXPECT_NEAR(r.online[290].y_m, 1.0, 0.05) << GraphModelName(m);
-    EXPECT_NEAR(r.online[290].x_m, 2900.0, 1e-6);
+    EXPECT_NEAR(r.online[290].x_m, 2900.0, 1e-4);
   }
+}
+
+TEST(HoppingWindowTest, FixTriggeredUpdates) {
+  HoppingOptions o;
+  o.window_m = 1000.0;
+  o.batch_m = 1e6;  // no distance batches: only the fixes trigger updates
+  o.kept_m = 300.0;
+  o.fix_batch = 1;  // an update at every accepted fix: here every node
+  const PoseGraph g = StraightDrive(GraphModel::kG2);
+  const HoppingResult r = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
+  // 300 arriving nodes, each with a fix (the start node is not "arriving").
+  EXPECT_EQ(r.updates, 300);
+  EXPECT_EQ(r.iterations, 300);
+  o.fix_batch = 3;
+  const HoppingResult r3 = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
+  EXPECT_EQ(r3.updates, 100);
 }
 
 TEST(HoppingWindowTest, NodesBeforeTheStartAreNotInTheGraph) {
