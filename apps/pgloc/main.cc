@@ -63,6 +63,13 @@ DEFINE_double(identity_information, pgloc::GraphOptions().identity_information, 
 DEFINE_double(default_epx_m, pgloc::RunOptions().default_epx_m, "epx/epy where a source gives none, 95 %, m");
 DEFINE_int32(max_iterations, pgloc::SolverOptions().max_iterations, "solver iteration limit");
 DEFINE_string(smartloc_variant, "", "smartLoc input variant: '' or RTK");
+DEFINE_string(can, "", "CAN log CSV to use instead of the drive's can.csv");
+DEFINE_string(can_columns, "", "column map for --can, e.g. t=time,speed=v:km/h,yaw_rate=gz:deg/s");
+DEFINE_string(gnss, "", "GNSS log to use instead of the drive's: .pos (RTKLIB), "
+              ".nmea/.log (NMEA 0183), .json/.chk (gpsd), .csv (with --gnss_columns)");
+DEFINE_string(gnss_columns, "", "column map for a --gnss CSV, e.g. t=time,lat=la,lon=lo");
+DEFINE_string(truth, "", "truth CSV (t, lat, lon) to use instead of rtk.csv");
+DEFINE_string(truth_columns, "", "column map for --truth");
 DEFINE_string(suite, "short", "simulate: paper (8 drives, ~180 km) | short");
 DEFINE_uint64(seed, 1, "simulate, regress: suite seed");
 DEFINE_string(w, "500,1000,1500,2000,2500", "sweep: window sizes w, m");
@@ -123,6 +130,15 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   o->out_dir = FLAGS_out;
   o->load.default_epx_m = FLAGS_default_epx_m;
   o->load.smartloc_variant = FLAGS_smartloc_variant;
+  o->load.can_file = FLAGS_can;
+  o->load.can_columns = FLAGS_can_columns;
+  o->load.gnss_file = FLAGS_gnss;
+  o->load.gnss_columns = FLAGS_gnss_columns;
+  o->load.truth_file = FLAGS_truth;
+  o->load.truth_columns = FLAGS_truth_columns;
+  if (o->data.empty() && !FLAGS_can.empty() && !FLAGS_gnss.empty()) {
+    o->data.push_back("");  // a drive made only of --can/--gnss/--truth
+  }
   pgloc::RunOptions& r = o->run;
   auto model = pgloc::ParseGraphModel(FLAGS_model);
   auto solver = pgloc::ParseSolverMethod(FLAGS_solver);

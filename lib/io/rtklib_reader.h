@@ -52,7 +52,7 @@ enum class RtklibTimeSystem { kGpst, kUtc, kJst };
 
 struct RtklibSolution {
   GnssFix fix;
-  int quality = 0;  // RTKLIB Q, 1..6
+  int quality = 0;                                  // RTKLIB Q, 1..6
   double sdn_m = kNaN, sde_m = kNaN, sdu_m = kNaN;  // 1 sigma
   double age_s = kNaN;
   double ratio = kNaN;

@@ -4,6 +4,8 @@
 
 #include "common/angles.h"
 #include "io/atomic_file.h"
+#include "io/g2o_io.h"
+#include "io/trajectory_writers.h"
 #include "report/json.h"
 
 namespace pgloc {
@@ -206,11 +208,82 @@ Status WriteTables(const MetricTable& table, const std::string& title,
   return WriteFileAtomic(out_dir + "/table.json", TableJson(table));
 }
 
+namespace {
+
+std::vector<TrackPoint> Points(const DriveResult& r, const std::vector<Pose2>& poses) {
+  const UtmProjector utm(r.zone);
+  std::vector<TrackPoint> out;
+  for (size_t i = 0; i < r.t_s.size() && i < poses.size(); ++i) {
+    if (i < r.pose_valid.size() && !r.pose_valid[i]) continue;
+    TrackPoint p;
+    p.t_s = r.t_s[i];
+    p.utm_x_m = poses[i].x_m;
+    p.utm_y_m = poses[i].y_m;
+    p.yaw_rad = poses[i].yaw_rad;
+    utm.Reverse(poses[i].Translation(), &p.lat_deg, &p.lon_deg);
+    out.push_back(p);
+  }
+  return out;
+}
+
+// TUM, KITTI, GeoJSON, KML and g2o files for the tools of the field.
+Status WriteEcosystemFiles(const DriveResult& r, const RunOptions& o,
+                           const std::string& dir) {
+  const UtmProjector utm(r.zone);
+  const std::vector<TrackPoint> fused = Points(r, r.world_T_vehicle);
+  const std::string label = GraphModelName(o.graph.model) + ", " + BackEndName(r.mode) +
+                            (r.mode == BackEnd::kHopping ? " online" : "");
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(dir + "/trajectory.tum", WriteTum(fused, r.zone, "pgloc " + label)));
+  const KittiFiles kitti = WriteKitti(fused);
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/trajectory.kitti", kitti.poses));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/trajectory.kitti.times", kitti.times));
+  std::vector<Track> tracks;
+  if (!r.truth.empty()) {
+    Track t{"truth (RTK)", TrackKind::kTruth, {}};
+    for (const TruthSample& s : r.truth) {
+      TrackPoint p;
+      p.t_s = s.t_s;
+      p.lat_deg = s.lat_deg;
+      p.lon_deg = s.lon_deg;
+      const Eigen::Vector2d e = utm.Forward(s.lat_deg, s.lon_deg);
+      p.utm_x_m = e.x();
+      p.utm_y_m = e.y();
+      t.points.push_back(p);
+    }
+    tracks.push_back(std::move(t));
+  }
+  Track gnss{"GNSS fixes", TrackKind::kGnss, {}};
+  std::vector<FixPoint> fixes;
+  for (const FixRecord& f : r.fixes) {
+    TrackPoint p;
+    p.t_s = f.t_s;
+    p.utm_x_m = f.utm_m.x();
+    p.utm_y_m = f.utm_m.y();
+    utm.Reverse(f.utm_m, &p.lat_deg, &p.lon_deg);
+    gnss.points.push_back(p);
+    fixes.push_back({f.t_s, p.lat_deg, p.lon_deg, f.gate.accepted, f.gate.reason,
+                     f.epx_m, f.epy_m});
+  }
+  tracks.push_back(std::move(gnss));
+  tracks.push_back({"fused (" + label + ")",
+                    r.mode == BackEnd::kHopping ? TrackKind::kFusedHopping
+                                                : TrackKind::kFusedGlobal,
+                    fused});
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/map.geojson", WriteGeoJson(tracks, fixes)));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/map.kml", WriteKml(tracks, r.name)));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/graph.g2o", WriteG2o(r.graph)));
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
                        const std::string& out_dir) {
   PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/trajectory.csv", TrajectoryCsv(r)));
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/fixes.csv", FixesCsv(r)));
+  PGLOC_RETURN_IF_ERROR(WriteEcosystemFiles(r, o, out_dir));
   if (r.mode == BackEnd::kHopping) {
     PGLOC_RETURN_IF_ERROR(WriteFileAtomic(
         out_dir + "/trajectory_window_final.csv",

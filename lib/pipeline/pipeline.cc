@@ -6,7 +6,11 @@
 #include <filesystem>
 
 #include "common/angles.h"
+#include "io/column_map.h"
+#include "io/gpsd_reader.h"
+#include "io/nmea_reader.h"
 #include "io/pgloc_reader.h"
+#include "io/rtklib_reader.h"
 #include "io/smartloc_reader.h"
 
 namespace pgloc {
@@ -50,9 +54,81 @@ std::string BackEndName(BackEnd mode) {
   return mode == BackEnd::kGlobal ? "global" : "hopping";
 }
 
+namespace {
+
+// An empty spec means the pgloc column names and units.
+StatusOr<ColumnMap> MapOrDefault(const std::string& spec) {
+  if (spec.empty()) return ColumnMap();
+  return ParseColumnMap(spec);
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+Status ReadGnssFile(const LoadOptions& o, Drive* d) {
+  const std::string& f = o.gnss_file;
+  std::vector<GnssFix> fixes;
+  Status st;
+  if (EndsWith(f, ".pos")) {
+    st = ReadRtklibPos(f, &fixes, &d->notes);
+  } else if (EndsWith(f, ".nmea") || EndsWith(f, ".log")) {
+    st = ReadNmea(f, &fixes, &d->notes);
+  } else if (EndsWith(f, ".json") || EndsWith(f, ".chk")) {
+    st = ReadGpsdJson(f, &fixes, &d->notes);
+  } else if (EndsWith(f, ".csv")) {
+    auto map = MapOrDefault(o.gnss_columns);
+    if (!map.ok()) return map.status();
+    auto r = ReadGnssCsvMapped(f, *map, &d->notes);
+    if (!r.ok()) return r.status();
+    fixes = std::move(*r);
+  } else {
+    return InvalidArgumentError(f + ": unknown GNSS log type (expected .pos, "
+                                    ".nmea, .log, .json, .chk or .csv)");
+  }
+  if (!st.ok()) return st;
+  d->gnss = std::move(fixes);
+  d->pseudoranges.clear();
+  d->notes.push_back("GNSS fixes from " + f);
+  return Status::Ok();
+}
+
+// Applies the foreign-log overrides of `o` to `d`.
+Status ApplyOverrides(const LoadOptions& o, Drive* d) {
+  if (!o.can_file.empty()) {
+    auto map = MapOrDefault(o.can_columns);
+    if (!map.ok()) return map.status();
+    auto can = ReadCanCsvMapped(o.can_file, *map);
+    if (!can.ok()) return can.status();
+    d->can = std::move(*can);
+    d->notes.push_back("CAN from " + o.can_file);
+  }
+  if (!o.gnss_file.empty()) PGLOC_RETURN_IF_ERROR(ReadGnssFile(o, d));
+  if (!o.truth_file.empty()) {
+    auto map = MapOrDefault(o.truth_columns);
+    if (!map.ok()) return map.status();
+    auto pts = ReadGnssCsvMapped(o.truth_file, *map, nullptr);
+    if (!pts.ok()) return pts.status();
+    d->truth.clear();
+    for (const GnssFix& p : *pts) d->truth.push_back({p.t_s, p.lat_deg, p.lon_deg, p.alt_m});
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (path.empty() && !options.can_file.empty() && !options.gnss_file.empty()) {
+    // A drive made only of foreign logs.
+    Drive d;
+    d.name = fs::path(options.gnss_file).stem().string();
+    d.source = options.gnss_file;
+    PGLOC_RETURN_IF_ERROR(ApplyOverrides(options, &d));
+    return d;
+  }
   if (!fs::exists(path, ec)) return NotFoundError(path + ": no such file or folder");
   StatusOr<Drive> drive = Status();
   if (fs::is_directory(path, ec) && !fs::exists(fs::path(path) / "can.csv", ec)) {
@@ -76,6 +152,7 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
     drive = ReadPglocDrive(path, ro);
   }
   if (!drive.ok()) return drive;
+  PGLOC_RETURN_IF_ERROR(ApplyOverrides(options, &*drive));
   if (drive->gnss.empty() && !drive->pseudoranges.empty()) {
     // smartLoc gives pseudoranges: compute the receiver's fixes ourselves.
     SppStats stats;
@@ -379,6 +456,14 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   } else {
     RunHopping(graph, dr, o, &result);
   }
+  result.truth = drive.truth;
+  if (o.mode == BackEnd::kHopping) {
+    for (size_t v = 0; v < graph.vehicle_nodes.size(); ++v)
+      if (result.pose_valid[v])
+        graph.nodes[graph.vehicle_nodes[v]].world_T_node = result.window_final_T_vehicle[v];
+  }
+  result.graph = std::move(graph);
+
   // Evaluation at the PPS epochs (section 7.2): the raw fixes and the fused
   // poses on the same epochs.
   if (!drive.truth.empty()) {

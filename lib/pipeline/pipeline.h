@@ -40,6 +40,14 @@ struct LoadOptions {
   // smartLoc only: "" = *_Input.txt, "RTK" = *_RTK_Input.txt.
   std::string smartloc_variant;
   SppOptions spp;
+  // Foreign logs (issue 7): override or supply the drive's files. can_file
+  // is a CSV read through can_columns (e.g. "t=timestamp,speed=v:km/h");
+  // gnss_file is picked by extension: .pos (RTKLIB), .nmea/.log (NMEA 0183),
+  // .json/.chk (gpsd), .csv (through gnss_columns); truth_file is a CSV
+  // with t, lat, lon (through truth_columns).
+  std::string can_file, can_columns;
+  std::string gnss_file, gnss_columns;
+  std::string truth_file, truth_columns;
 };
 
 // Reads a drive: a pgloc v1 folder (can.csv ...), a smartLoc folder or
@@ -106,6 +114,8 @@ struct DriveResult {
   int vehicle_nodes = 0, graph_nodes = 0, graph_edges = 0;
   int standstill_edges = 0, gap_edges = 0;
   std::vector<double> yaw_rate_bias_radps;  // global + bias estimation
+  PoseGraph graph;                   // as optimised (hopping: window-final)
+  std::vector<TruthSample> truth;    // for map outputs
   double distance_m = 0.0;
   double odometry_build_s = 0.0;
   std::vector<std::string> warnings;

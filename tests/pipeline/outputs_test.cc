@@ -1,0 +1,77 @@
+// Run folders: every ecosystem file is written and reads back; foreign logs
+// (RTKLIB .pos, column-mapped CSV) give the same result as the pgloc drive.
+#include "pipeline/outputs.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/g2o_io.h"
+#include "sim/simulator.h"
+
+namespace pgloc {
+namespace {
+
+namespace fs = std::filesystem;
+
+int CountLines(const std::string& path, char skip_prefix = '#') {
+  std::ifstream in(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != skip_prefix) ++n;
+  return n;
+}
+
+TEST(OutputsTest, RunFolderHoldsEveryFormatAndNoTemporaryFile) {
+  const auto suite = ShortSuite();
+  auto drive = SimulateDrive(suite[6], SimOptions(), SuiteDriveSeed(1, 6));
+  ASSERT_TRUE(drive.ok());
+  auto r = RunDrive(*drive, RunOptions());
+  ASSERT_TRUE(r.ok());
+  const std::string dir =
+      (fs::temp_directory_path() / ("pgloc_outputs_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  ASSERT_TRUE(WriteRunOutputs(*r, RunOptions(), dir).ok());
+  for (const char* f : {"trajectory.csv", "fixes.csv", "metrics.json", "table.md",
+                        "trajectory.tum", "trajectory.kitti", "trajectory.kitti.times",
+                        "map.geojson", "map.kml", "graph.g2o"}) {
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  }
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  const int poses = static_cast<int>(r->world_T_vehicle.size());
+  EXPECT_EQ(CountLines(dir + "/trajectory.tum"), poses);
+  EXPECT_EQ(CountLines(dir + "/trajectory.kitti"), poses);
+  EXPECT_EQ(CountLines(dir + "/trajectory.kitti.times"), poses);
+  auto g = ReadG2o(dir + "/graph.g2o");
+  ASSERT_TRUE(g.ok()) << g.status().message();
+  EXPECT_EQ(g->nodes.size(), r->graph.nodes.size());
+  EXPECT_EQ(g->edges.size(), r->graph.edges.size());
+  fs::remove_all(dir);
+}
+
+TEST(OutputsTest, RtklibPosAndMappedCsvGiveTheSameDriveAsPglocFormat) {
+  const std::string n = std::string(PGLOC_SHARED_DIR) + "/datasets/ppc-nagoya";
+  if (!fs::exists(n)) GTEST_SKIP() << "no ../shared: " << n;
+  auto a = LoadDrive(n + "/pgloc", LoadOptions());
+  LoadOptions lo;
+  lo.can_file = n + "/pgloc/can.csv";
+  lo.gnss_file = n + "/rover_1Hz_spp.pos";
+  lo.truth_file = n + "/pgloc/rtk.csv";
+  auto b = LoadDrive("", lo);
+  ASSERT_TRUE(a.ok() && b.ok()) << b.status().message();
+  ASSERT_EQ(a->gnss.size(), b->gnss.size());
+  ASSERT_EQ(a->can.size(), b->can.size());
+  auto ra = RunDrive(*a, RunOptions());
+  auto rb = RunDrive(*b, RunOptions());
+  ASSERT_TRUE(ra.ok() && rb.ok());
+  EXPECT_NEAR(ra->fused.metrics.prec_m, rb->fused.metrics.prec_m, 1e-3);
+  EXPECT_NEAR(ra->gnss.metrics.max_m, rb->gnss.metrics.max_m, 1e-3);
+}
+
+}  // namespace
+}  // namespace pgloc
