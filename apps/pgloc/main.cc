@@ -21,6 +21,7 @@ DEFINE_string(data, "", "drive: a pgloc v1 folder, a smartLoc folder or "
               "*_Input.txt; for eval, further drives may follow as arguments "
               "or be comma-separated");
 DEFINE_string(out, "", "output folder");
+DEFINE_bool(overwrite, false, "run, eval: write into a folder that holds a previous run");
 DEFINE_string(model, "g2", "graph model: g1|g2|g3 (paper section 4)");
 DEFINE_string(models, "", "eval: comma-separated models to compare, e.g. g1,g2,g3");
 DEFINE_string(gnss_loss, "none", "robust loss on GNSS edges: none|huber|cauchy");
@@ -128,6 +129,15 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   o->data = SplitCommas(FLAGS_data);
   for (int i = 1; i < argc; ++i) o->data.push_back(argv[i]);
   o->out_dir = FLAGS_out;
+  o->overwrite = FLAGS_overwrite;
+  o->config_used = "# pgloc: the effective flags of this run (use with --flagfile)\n";
+  std::vector<gflags::CommandLineFlagInfo> flags;
+  gflags::GetAllFlags(&flags);
+  for (const auto& f : flags) {
+    // Only pgloc's own flags (not glog's or gflags' built-ins).
+    if (f.filename.find("pgloc/main.cc") == std::string::npos) continue;
+    o->config_used += "--" + f.name + "=" + f.current_value + "\n";
+  }
   o->load.default_epx_m = FLAGS_default_epx_m;
   o->load.smartloc_variant = FLAGS_smartloc_variant;
   o->load.can_file = FLAGS_can;

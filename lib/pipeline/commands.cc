@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "io/atomic_file.h"
+#include "io/trajectory_writers.h"
 #include "pipeline/outputs.h"
 
 namespace pgloc {
@@ -40,6 +42,48 @@ StatusOr<DriveResult> RunOne(const std::string& path, const CommandOptions& o,
   return result;
 }
 
+// Runs never overwrite each other unless asked.
+Status CheckOutDir(const CommandOptions& o) {
+  std::error_code ec;
+  if (!o.overwrite && std::filesystem::exists(o.out_dir + "/metrics.json", ec)) {
+    return InvalidArgumentError(o.out_dir +
+                                ": holds a previous run; use --overwrite or "
+                                "another --out");
+  }
+  if (!o.overwrite && std::filesystem::exists(o.out_dir + "/table.md", ec)) {
+    return InvalidArgumentError(o.out_dir +
+                                ": holds a previous evaluation; use --overwrite "
+                                "or another --out");
+  }
+  return Status::Ok();
+}
+
+Status WriteConfig(const CommandOptions& o, const std::string& dir) {
+  if (o.config_used.empty()) return Status::Ok();
+  PGLOC_RETURN_IF_ERROR(MakeDirectories(dir));
+  return WriteFileAtomic(dir + "/config_used.flags", o.config_used);
+}
+
+// truth.tum beside trajectory.tum, so `evo_ape tum truth.tum trajectory.tum`
+// runs on the folder directly.
+Status WriteTruthTum(const DriveResult& r, const std::string& dir) {
+  if (r.truth.empty()) return Status::Ok();
+  const UtmProjector utm(r.zone);
+  std::vector<TrackPoint> pts;
+  for (const TruthSample& s : r.truth) {
+    TrackPoint p;
+    p.t_s = s.t_s;
+    p.lat_deg = s.lat_deg;
+    p.lon_deg = s.lon_deg;
+    const Eigen::Vector2d e = utm.Forward(s.lat_deg, s.lon_deg);
+    p.utm_x_m = e.x();
+    p.utm_y_m = e.y();
+    pts.push_back(p);
+  }
+  return WriteFileAtomic(dir + "/truth.tum",
+                         WriteTum(pts, r.zone, "truth (yaw not given: 0)"));
+}
+
 }  // namespace
 
 CommandResult RunCommand(const CommandOptions& o, std::ostream& log) {
@@ -52,6 +96,8 @@ CommandResult RunCommand(const CommandOptions& o, std::ostream& log) {
     out.status = InvalidArgumentError("run needs --out DIR");
     return out;
   }
+  out.status = CheckOutDir(o);
+  if (!out.status.ok()) return out;
   auto r = RunOne(o.data[0], o, log);
   if (!r.ok()) {
     out.status = r.status();
@@ -59,6 +105,8 @@ CommandResult RunCommand(const CommandOptions& o, std::ostream& log) {
   }
   out.all_converged = r->solver.usable && r->solver.converged;
   out.status = WriteRunOutputs(*r, o.run, o.out_dir);
+  if (out.status.ok()) out.status = WriteTruthTum(*r, o.out_dir);
+  if (out.status.ok()) out.status = WriteConfig(o, o.out_dir);
   if (out.status.ok()) {
     MetricTable t;
     t.rows.push_back(ToTableRow(*r, MethodLabel(*r, o.run)));
@@ -78,6 +126,10 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
     out.status = InvalidArgumentError("eval needs --out DIR");
     return out;
   }
+  out.status = CheckOutDir(o);
+  if (!out.status.ok()) return out;
+  out.status = WriteConfig(o, o.out_dir);
+  if (!out.status.ok()) return out;
   std::vector<GraphModel> models = o.models;
   if (models.empty()) models.push_back(o.run.graph.model);
   MetricTable t;
@@ -103,6 +155,7 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
       const std::string dir = o.out_dir + "/" + r->name +
                               (models.size() > 1 ? "/" + GraphModelName(model) : "");
       out.status = WriteRunOutputs(*r, ro, dir);
+      if (out.status.ok()) out.status = WriteTruthTum(*r, dir);
       if (!out.status.ok()) return out;
       const TableRow one = ToTableRow(*r, MethodLabel(*r, ro));
       if (row.methods.empty()) {

@@ -20,6 +20,10 @@ struct CommandOptions {
   // eval: graph models to compare on identical data (Table 2); empty = only
   // run.graph.model.
   std::vector<GraphModel> models;
+  // The effective flags (written to each run folder as config_used.flags).
+  std::string config_used;
+  // Refuse to write into an existing run folder unless this is set.
+  bool overwrite = false;
 };
 
 // Outcome of a command, for the app's exit code.
