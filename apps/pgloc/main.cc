@@ -4,6 +4,7 @@
 // 3 the solver did not converge to a usable solution on some drive,
 // 4 regress found metrics worse than the reference.
 #include <gflags/gflags.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -299,6 +300,7 @@ int main(int argc, char** argv) {
       return Fail(error);
     }
     sw.jobs = FLAGS_jobs;
+    sw.progress = ::isatty(STDERR_FILENO) != 0;
     if (std::sscanf(FLAGS_shard.c_str(), "%d/%d", &sw.shard_index, &sw.shard_count) != 2) {
       return Fail(pgloc::InvalidArgumentError("--shard must be K/N, e.g. 2/8"));
     }

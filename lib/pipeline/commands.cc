@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "io/atomic_file.h"
 #include "io/trajectory_writers.h"
@@ -31,16 +32,6 @@ std::string Summary(const DriveResult& r) {
   return buf;
 }
 
-StatusOr<DriveResult> RunOne(const std::string& path, const CommandOptions& o,
-                             std::ostream& log) {
-  auto drive = LoadDrive(path, o.load);
-  if (!drive.ok()) return drive.status();
-  auto result = RunDrive(*drive, o.run);
-  if (!result.ok()) return result.status();
-  log << Summary(*result);
-  for (const auto& w : result->warnings) log << "  note: " << w << "\n";
-  return result;
-}
 
 // Runs never overwrite each other unless asked.
 Status CheckOutDir(const CommandOptions& o) {
@@ -86,23 +77,30 @@ Status WriteTruthTum(const DriveResult& r, const std::string& dir) {
 
 }  // namespace
 
-CommandResult RunCommand(const CommandOptions& o, std::ostream& log) {
+CommandResult RunCommand(const CommandOptions& options, std::ostream& log) {
   CommandResult out;
-  if (o.data.size() != 1) {
+  if (options.data.size() != 1) {
     out.status = InvalidArgumentError("run takes exactly one --data drive");
     return out;
   }
-  if (o.out_dir.empty()) {
-    out.status = InvalidArgumentError("run needs --out DIR");
+  auto drive = LoadDrive(options.data[0], options.load);
+  if (!drive.ok()) {
+    out.status = drive.status();
     return out;
   }
+  CommandOptions o = options;
+  // Without --out a run goes to results/<drive>/.
+  if (o.out_dir.empty()) o.out_dir = "results/" + drive->name;
   out.status = CheckOutDir(o);
   if (!out.status.ok()) return out;
-  auto r = RunOne(o.data[0], o, log);
+  auto r = RunDrive(*drive, o.run);
   if (!r.ok()) {
     out.status = r.status();
     return out;
   }
+  std::ostringstream text;  // shown and kept as run.log
+  text << Summary(*r);
+  for (const auto& w : r->warnings) text << "  note: " << w << "\n";
   out.all_converged = r->solver.usable && r->solver.converged;
   out.status = WriteRunOutputs(*r, o.run, o.out_dir);
   if (out.status.ok()) out.status = WriteTruthTum(*r, o.out_dir);
@@ -110,8 +108,11 @@ CommandResult RunCommand(const CommandOptions& o, std::ostream& log) {
   if (out.status.ok()) {
     MetricTable t;
     t.rows.push_back(ToTableRow(*r, MethodLabel(*r, o.run)));
-    log << "\n" << TableMarkdown(t, r->name) << "\nwrote " << o.out_dir << "/\n";
+    text << "\n" << TableMarkdown(t, r->name);
+    out.status = WriteFileAtomic(o.out_dir + "/run.log", text.str());
   }
+  log << text.str();
+  if (out.status.ok()) log << "\nwrote " << o.out_dir << "/\n";
   return out;
 }
 

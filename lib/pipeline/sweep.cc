@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -208,6 +209,8 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
                                   : std::max(1u, std::thread::hardware_concurrency());
   std::atomic<size_t> next{0};
   std::mutex mu;
+  const auto start = std::chrono::steady_clock::now();
+  size_t finished = 0;
   Status first_error;
   auto worker = [&]() {
     for (size_t k = next++; k < todo.size(); k = next++) {
@@ -240,6 +243,15 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
       row.iteration_max_ms = 1e3 * t.max_s;
       row.update_rate_hz = t.mean_s > 0 ? 1.0 / t.mean_s : 0.0;
       rows.push_back(row);
+      ++finished;
+      if (sw.progress) {
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double rate = finished / std::max(el, 1e-9);
+        std::fprintf(stderr, "\rsweep %zu/%zu  %.2f configs/s  ETA %.0f s   ", finished,
+                     todo.size(), rate, (todo.size() - finished) / std::max(rate, 1e-9));
+        if (finished == todo.size()) std::fprintf(stderr, "\n");
+      }
     }
   };
   std::vector<std::thread> pool;

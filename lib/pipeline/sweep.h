@@ -21,6 +21,9 @@ struct SweepOptions {
   int jobs = 0;         // worker threads; 0 = all cores
   int shard_index = 1;  // K of K/N, 1-based
   int shard_count = 1;  // N
+  // Progress line with rate and ETA on stderr (the app sets it only when
+  // stderr is a terminal, so pipes and CI stay quiet).
+  bool progress = false;
   bool IsValid(std::string* error) const;
 };
 
