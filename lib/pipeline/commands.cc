@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include "io/atomic_file.h"
-#include "io/trajectory_writers.h"
 #include "pipeline/outputs.h"
 
 namespace pgloc {
@@ -55,25 +54,6 @@ Status WriteConfig(const CommandOptions& o, const std::string& dir) {
   return WriteFileAtomic(dir + "/config_used.flags", o.config_used);
 }
 
-// truth.tum beside trajectory.tum, so `evo_ape tum truth.tum trajectory.tum`
-// runs on the folder directly.
-Status WriteTruthTum(const DriveResult& r, const std::string& dir) {
-  if (r.truth.empty()) return Status::Ok();
-  const UtmProjector utm(r.zone);
-  std::vector<TrackPoint> pts;
-  for (const TruthSample& s : r.truth) {
-    TrackPoint p;
-    p.t_s = s.t_s;
-    p.lat_deg = s.lat_deg;
-    p.lon_deg = s.lon_deg;
-    const Eigen::Vector2d e = utm.Forward(s.lat_deg, s.lon_deg);
-    p.utm_x_m = e.x();
-    p.utm_y_m = e.y();
-    pts.push_back(p);
-  }
-  return WriteFileAtomic(dir + "/truth.tum",
-                         WriteTum(pts, r.zone, "truth (yaw not given: 0)"));
-}
 
 }  // namespace
 
@@ -103,7 +83,6 @@ CommandResult RunCommand(const CommandOptions& options, std::ostream& log) {
   for (const auto& w : r->warnings) text << "  note: " << w << "\n";
   out.all_converged = r->solver.usable && r->solver.converged;
   out.status = WriteRunOutputs(*r, o.run, o.out_dir);
-  if (out.status.ok()) out.status = WriteTruthTum(*r, o.out_dir);
   if (out.status.ok()) out.status = WriteConfig(o, o.out_dir);
   if (out.status.ok()) {
     MetricTable t;
@@ -156,7 +135,6 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
       const std::string dir = o.out_dir + "/" + r->name +
                               (models.size() > 1 ? "/" + GraphModelName(model) : "");
       out.status = WriteRunOutputs(*r, ro, dir);
-      if (out.status.ok()) out.status = WriteTruthTum(*r, dir);
       if (!out.status.ok()) return out;
       const TableRow one = ToTableRow(*r, MethodLabel(*r, ro));
       if (row.methods.empty()) {

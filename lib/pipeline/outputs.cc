@@ -226,7 +226,24 @@ std::vector<TrackPoint> Points(const DriveResult& r, const std::vector<Pose2>& p
   return out;
 }
 
-// TUM, KITTI, GeoJSON, KML and g2o files for the tools of the field.
+std::vector<TrackPoint> TruthPoints(const DriveResult& r) {
+  const UtmProjector utm(r.zone);
+  std::vector<TrackPoint> out;
+  for (const TruthSample& s : r.truth) {
+    TrackPoint p;
+    p.t_s = s.t_s;
+    p.lat_deg = s.lat_deg;
+    p.lon_deg = s.lon_deg;
+    const Eigen::Vector2d e = utm.Forward(s.lat_deg, s.lon_deg);
+    p.utm_x_m = e.x();
+    p.utm_y_m = e.y();
+    out.push_back(p);
+  }
+  return out;
+}
+
+// TUM (fused and truth, so `evo_ape tum truth.tum trajectory.tum` runs on
+// the folder), KITTI, GeoJSON, KML and g2o files for the tools of the field.
 Status WriteEcosystemFiles(const DriveResult& r, const RunOptions& o,
                            const std::string& dir) {
   const UtmProjector utm(r.zone);
@@ -240,18 +257,10 @@ Status WriteEcosystemFiles(const DriveResult& r, const RunOptions& o,
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/trajectory.kitti.times", kitti.times));
   std::vector<Track> tracks;
   if (!r.truth.empty()) {
-    Track t{"truth (RTK)", TrackKind::kTruth, {}};
-    for (const TruthSample& s : r.truth) {
-      TrackPoint p;
-      p.t_s = s.t_s;
-      p.lat_deg = s.lat_deg;
-      p.lon_deg = s.lon_deg;
-      const Eigen::Vector2d e = utm.Forward(s.lat_deg, s.lon_deg);
-      p.utm_x_m = e.x();
-      p.utm_y_m = e.y();
-      t.points.push_back(p);
-    }
-    tracks.push_back(std::move(t));
+    tracks.push_back({"truth (RTK)", TrackKind::kTruth, TruthPoints(r)});
+    PGLOC_RETURN_IF_ERROR(WriteFileAtomic(
+        dir + "/truth.tum",
+        WriteTum(tracks.back().points, r.zone, "truth (yaw not given: 0)")));
   }
   Track gnss{"GNSS fixes", TrackKind::kGnss, {}};
   std::vector<FixPoint> fixes;
