@@ -56,6 +56,18 @@ std::string QuoteForMessage(std::string_view text) {
   return out;
 }
 
+namespace {
+
+// A header name as it appears in messages ("column 'name'"): names from the
+// file may hold garbage or be a megabyte long, so they are escaped and cut
+// like field values (QuoteForMessage without its quotes).
+std::string ColumnForMessage(std::string_view name) {
+  const std::string quoted = QuoteForMessage(name);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
+}  // namespace
+
 bool ParseFiniteDouble(std::string_view text, double* value,
                        std::string* reason) {
   const std::string_view s = Trim(text);
@@ -169,6 +181,13 @@ bool LineReader::Next(std::string* line, Status* status) {
       if (!got_any) return false;
       break;  // last line without '\n'
     }
+    if (!got_any && line_number_ == INT_MAX) {
+      // Line numbers are ints; a file of 2^31 (blank) lines is not a drive.
+      *status = DataError(FormatLocation(
+          path_, line_number_, "",
+          "more than " + std::to_string(INT_MAX) + " lines"));
+      return false;
+    }
     got_any = true;
     const char* begin = buffer_.data() + pos_;
     const void* nl = std::memchr(begin, '\n', end_ - pos_);
@@ -246,7 +265,8 @@ StatusOr<CsvReader> CsvReader::Open(const std::string& path) {
   for (const auto& [offset, length] : fields) {
     std::string name = line.substr(offset, length);
     if (!name.empty() && reader.ColumnIndex(name) >= 0) {
-      return DataError(FormatLocation(path, reader.header_line_, name,
+      return DataError(FormatLocation(path, reader.header_line_,
+                                      ColumnForMessage(name),
                                       "duplicated column in header"));
     }
     reader.header_.push_back(std::move(name));
@@ -264,7 +284,8 @@ int CsvReader::ColumnIndex(const std::string& name) const {
 StatusOr<int> CsvReader::RequireColumn(const std::string& name) const {
   const int col = ColumnIndex(name);
   if (col < 0) {
-    return DataError(FormatLocation(path(), header_line_, name,
+    return DataError(FormatLocation(path(), header_line_,
+                                    ColumnForMessage(name),
                                     "required column missing from header"));
   }
   return col;
@@ -280,7 +301,7 @@ bool CsvReader::Next(Status* status) {
   const size_t n = fields_.size();
   if (n < header_.size()) {
     *status = DataError(FormatLocation(
-        path(), line(), header_[n],
+        path(), line(), ColumnForMessage(header_[n]),
         "missing field (row has " + std::to_string(n) + " fields, header has " +
             std::to_string(header_.size()) + ")"));
     fields_.clear();
@@ -312,7 +333,8 @@ std::string_view CsvReader::Field(int col) const {
 
 std::string CsvReader::LocationMessage(int col,
                                        const std::string& reason) const {
-  return FormatLocation(path(), line(), ColumnName(col), reason);
+  return FormatLocation(path(), line(), ColumnForMessage(ColumnName(col)),
+                        reason);
 }
 
 Status CsvReader::ErrorAt(int col, const std::string& reason) const {

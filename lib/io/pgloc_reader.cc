@@ -116,7 +116,14 @@ Status ReadDatasetYaml(const std::string& path, Drive* drive) {
     } else if (!value.empty()) {
       StatusOr<UtmZone> zone = ParseUtmZone(value);
       if (!zone.ok()) {
-        return DataError(FormatLocation(path, n, key, zone.status().message()));
+        // ParseUtmZone echoes the value as is; garbage is quoted instead.
+        const std::string quoted = QuoteForMessage(value);
+        return DataError(FormatLocation(
+            path, n, key,
+            quoted == "'" + value + "'"
+                ? zone.status().message()
+                : "bad UTM zone " + quoted +
+                      ": expected a number 1-60 and a latitude band letter"));
       }
       drive->utm_zone = value;
     }

@@ -5,11 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include "geo/ecef.h"
+#include "io/csv_table.h"
 
 namespace pgloc {
 namespace {
@@ -67,6 +68,19 @@ constexpr int kPseudorangeFields =
     sizeof(kPseudorangeColumns) / sizeof(kPseudorangeColumns[0]);
 constexpr int kPointFields = sizeof(kPointColumns) / sizeof(kPointColumns[0]);
 
+// Plausibility limits. Speed and turn rate as for CAN in pgloc_reader.cc.
+constexpr double kMinSpeedMps = -20.0;
+constexpr double kMaxSpeedMps = 100.0;
+constexpr double kMaxTurnRateRadps = 5.0;
+// GNSS satellites orbit 20,000-42,000 km from the Earth's centre, and no
+// pseudorange from the ground exceeds ~42,000 km; the limits are generous.
+constexpr double kMinSatelliteRadiusM = 1e7;
+constexpr double kMaxSatelliteRadiusM = 1e8;
+constexpr double kMaxPseudorangeM = 1e8;
+// Ground truth of a car: within 1000 km of the surface (|ECEF| ~ 6371 km).
+constexpr double kMinTruthRadiusM = 1e6;
+constexpr double kMaxTruthRadiusM = 1e7;
+
 // Known variant folders' infixes, excluded when the plain variant is asked.
 constexpr const char* kKnownVariants[] = {"RTK"};
 
@@ -116,13 +130,13 @@ class LineParser {
     const char* end = tok.data() + tok.size();
     const auto res = std::from_chars(tok.data(), end, *value);
     if (res.ec == std::errc::result_out_of_range) {
-      return Error(field, "number out of range: '" + std::string(tok) + "'");
+      return Error(field, "number out of range: " + QuoteForMessage(tok));
     }
     if (res.ec != std::errc() || res.ptr != end) {
-      return Error(field, "not a number: '" + std::string(tok) + "'");
+      return Error(field, "not a number: " + QuoteForMessage(tok));
     }
     if (!std::isfinite(*value)) {
-      return Error(field, "not finite: '" + std::string(tok) + "'");
+      return Error(field, "not finite: " + QuoteForMessage(tok));
     }
     return Status::Ok();
   }
@@ -133,8 +147,7 @@ class LineParser {
     double v = 0.0;
     PGLOC_RETURN_IF_ERROR(Number(fields, field, &v));
     if (v != std::floor(v) || std::fabs(v) > 1e9) {
-      return Error(field,
-                   "not an integer: '" + std::string(fields[field]) + "'");
+      return Error(field, "not an integer: " + QuoteForMessage(fields[field]));
     }
     *value = static_cast<int>(v);
     return Status::Ok();
@@ -145,7 +158,20 @@ class LineParser {
     PGLOC_RETURN_IF_ERROR(Number(fields, field, value));
     if (*value < 0.0) {
       return Error(field,
-                   "negative variance: '" + std::string(fields[field]) + "'");
+                   "negative variance: " + QuoteForMessage(fields[field]));
+    }
+    return Status::Ok();
+  }
+
+  // Number within [lo, hi]; `what` names the quantity in the message.
+  Status InRange(const std::vector<std::string_view>& fields, int field,
+                 double lo, double hi, const char* what, double* value) const {
+    PGLOC_RETURN_IF_ERROR(Number(fields, field, value));
+    if (*value < lo || *value > hi) {
+      char range[64];
+      std::snprintf(range, sizeof(range), " outside [%g, %g]: ", lo, hi);
+      return Error(field, what + std::string(range) +
+                              QuoteForMessage(fields[field]));
     }
     return Status::Ok();
   }
@@ -189,7 +215,10 @@ class LineParser {
   const char* const* columns_ = kOdomColumns;
 };
 
-Status OpenForReading(const std::string& path, std::ifstream* in) {
+// Lines are read through LineReader: streamed through a fixed buffer, a BOM
+// and '\r' stripped, and a line longer than 1 MB (binary garbage, a file
+// without line ends) is an error instead of being read into memory whole.
+StatusOr<LineReader> OpenForReading(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     return NotFoundError(FormatLocation(path, 0, "", "no such file"));
@@ -197,14 +226,16 @@ Status OpenForReading(const std::string& path, std::ifstream* in) {
   if (fs::is_directory(path, ec)) {
     return IoError(FormatLocation(path, 0, "", "is a directory"));
   }
-  in->open(path);
-  if (!*in) return IoError(FormatLocation(path, 0, "", "cannot open"));
-  return Status::Ok();
+  StatusOr<LineReader> reader = LineReader::Open(path);
+  if (!reader.ok()) {
+    return IoError(FormatLocation(path, 0, "", "cannot open"));
+  }
+  return reader;
 }
 
 Status ReadInput(const std::string& path, Drive* drive) {
-  std::ifstream in;
-  PGLOC_RETURN_IF_ERROR(OpenForReading(path, &in));
+  StatusOr<LineReader> in = OpenForReading(path);
+  if (!in.ok()) return in.status();
   LineParser p(path);
   std::string line;
   std::vector<std::string_view> f;
@@ -213,8 +244,11 @@ Status ReadInput(const std::string& path, Drive* drive) {
   int records = 0;
   double last_odom_t = 0.0, last_pr_t = 0.0;
   int last_odom_line = 0, last_pr_line = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
+  // (satellite ID, system, line) of the current epoch's pseudoranges.
+  std::vector<std::tuple<int, int, int>> epoch_satellites;
+  Status status;
+  while (in->Next(&line, &status)) {
+    line_no = in->line_number();
     SplitFields(line, &f);
     if (f.empty()) continue;
     ++records;
@@ -223,7 +257,12 @@ Status ReadInput(const std::string& path, Drive* drive) {
       PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kOdomFields));
       double v[kOdomFields];
       PGLOC_RETURN_IF_ERROR(p.Time(f, &last_odom_t, &last_odom_line, &v[1]));
-      for (int i = 2; i < 8; ++i) PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
+      PGLOC_RETURN_IF_ERROR(p.InRange(f, 2, kMinSpeedMps, kMaxSpeedMps,
+                                      "speed (m/s)", &v[2]));
+      for (int i = 3; i < 7; ++i) PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
+      PGLOC_RETURN_IF_ERROR(p.InRange(f, 7, -kMaxTurnRateRadps,
+                                      kMaxTurnRateRadps, "turn rate (rad/s)",
+                                      &v[7]));
       for (int i = 8; i < kOdomFields; ++i) {
         PGLOC_RETURN_IF_ERROR(p.NonNegative(f, i, &v[i]));
       }
@@ -240,11 +279,23 @@ Status ReadInput(const std::string& path, Drive* drive) {
       Pseudorange pr;
       PGLOC_RETURN_IF_ERROR(p.Number(f, 2, &pr.range_m));
       if (pr.range_m <= 0.0) {
-        return p.Error(2, "not positive: '" + std::string(f[2]) + "'");
+        return p.Error(2, "not positive: " + QuoteForMessage(f[2]));
+      }
+      if (pr.range_m > kMaxPseudorangeM) {
+        return p.Error(2, "pseudorange longer than 100000 km: " +
+                              QuoteForMessage(f[2]));
       }
       PGLOC_RETURN_IF_ERROR(p.NonNegative(f, 3, &pr.variance_m2));
       for (int i = 0; i < 3; ++i) {
         PGLOC_RETURN_IF_ERROR(p.Number(f, 4 + i, &pr.sat_ecef_m[i]));
+      }
+      const double sat_radius = std::hypot(
+          pr.sat_ecef_m[0], pr.sat_ecef_m[1], pr.sat_ecef_m[2]);
+      if (!(sat_radius >= kMinSatelliteRadiusM &&
+            sat_radius <= kMaxSatelliteRadiusM)) {
+        return p.Error(4,
+                       "satellite is not in a GNSS orbit (|ECEF| outside "
+                       "10000..100000 km)");
       }
       PGLOC_RETURN_IF_ERROR(p.Integer(f, 7, &pr.sat_id));
       PGLOC_RETURN_IF_ERROR(p.Integer(f, 8, &pr.system));
@@ -257,33 +308,46 @@ Status ReadInput(const std::string& path, Drive* drive) {
         case 32:
           break;
         default:
-          return p.Error(8, "unknown system " + std::string(f[8]) +
+          return p.Error(8, "unknown system " + std::to_string(pr.system) +
                                 " (1, 2, 4, 8, 16 or 32)");
       }
-      PGLOC_RETURN_IF_ERROR(p.Number(f, 9, &pr.elevation_deg));
+      PGLOC_RETURN_IF_ERROR(p.InRange(f, 9, -90.0, 90.0, "elevation (deg)",
+                                      &pr.elevation_deg));
       PGLOC_RETURN_IF_ERROR(p.Number(f, 10, &pr.cn0_dbhz));
       // Time never decreases, so equal stamps are consecutive lines.
       if (drive->pseudoranges.empty() || drive->pseudoranges.back().t_s != t) {
         PseudorangeEpoch epoch;
         epoch.t_s = t;
         drive->pseudoranges.push_back(std::move(epoch));
+        epoch_satellites.clear();
       }
+      // A satellite twice in one epoch (a duplicated line) would count twice
+      // in the position fix.
+      for (const auto& [id, system, at] : epoch_satellites) {
+        if (id == pr.sat_id && system == pr.system) {
+          return p.Error(7, "satellite " + std::to_string(id) + " of system " +
+                                std::to_string(system) +
+                                " twice in one epoch (also at line " +
+                                std::to_string(at) + ")");
+        }
+      }
+      epoch_satellites.emplace_back(pr.sat_id, pr.system, line_no);
       drive->pseudoranges.back().ranges.push_back(pr);
     } else {
       return DataError(
           FormatLocation(path, line_no, "record type",
-                         "unknown record type '" + std::string(f[0]) +
-                             "' (input files hold odom3 and pseudorange3)"));
+                         "unknown record type " + QuoteForMessage(f[0]) +
+                             " (input files hold odom3 and pseudorange3)"));
     }
   }
-  if (in.bad()) return IoError(FormatLocation(path, line_no, "", "read error"));
+  if (!status.ok()) return status;
   if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
   return Status::Ok();
 }
 
 Status ReadTruth(const std::string& path, Drive* drive) {
-  std::ifstream in;
-  PGLOC_RETURN_IF_ERROR(OpenForReading(path, &in));
+  StatusOr<LineReader> in = OpenForReading(path);
+  if (!in.ok()) return in.status();
   LineParser p(path);
   std::string line;
   std::vector<std::string_view> f;
@@ -292,16 +356,17 @@ Status ReadTruth(const std::string& path, Drive* drive) {
   int records = 0;
   double last_t = 0.0;
   int last_line = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
+  Status status;
+  while (in->Next(&line, &status)) {
+    line_no = in->line_number();
     SplitFields(line, &f);
     if (f.empty()) continue;
     ++records;
     if (f[0] != "point3") {
       return DataError(
           FormatLocation(path, line_no, "record type",
-                         "unknown record type '" + std::string(f[0]) +
-                             "' (ground truth files hold point3)"));
+                         "unknown record type " + QuoteForMessage(f[0]) +
+                             " (ground truth files hold point3)"));
     }
     p.set_line(line_no, kPointColumns);
     PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kPointFields));
@@ -311,15 +376,19 @@ Status ReadTruth(const std::string& path, Drive* drive) {
       PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
     }
     const Eigen::Vector3d ecef(v[2], v[3], v[4]);
-    if (ecef.norm() < 1e6) {
+    const double radius = std::hypot(v[2], v[3], v[4]);  // no overflow
+    if (radius < kMinTruthRadiusM) {
       return p.Error(2, "position is not on the Earth (|ECEF| < 1000 km)");
+    }
+    if (radius > kMaxTruthRadiusM) {
+      return p.Error(2, "position is not on the Earth (|ECEF| > 10000 km)");
     }
     TruthSample s;
     s.t_s = v[1];
     EcefToGeodetic(ecef, &s.lat_deg, &s.lon_deg, &s.alt_m);
     drive->truth.push_back(s);
   }
-  if (in.bad()) return IoError(FormatLocation(path, line_no, "", "read error"));
+  if (!status.ok()) return status;
   if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
   return Status::Ok();
 }

@@ -1,9 +1,10 @@
 # libFuzzer targets (configure with -DPGLOC_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++).
 #
 # One target per reader: tests/fuzz/<reader>_fuzz.cc becomes the executable
-# <reader>_fuzz, its seed corpus is tests/fuzz/corpus/<reader>_fuzz/ and an
-# optional libFuzzer dictionary tests/fuzz/<reader>.dict. scripts/fuzz builds
-# them in build-fuzz/ and runs each for a bounded time on a copy of its corpus.
+# <reader>_fuzz, its seed corpus is tests/fuzz/corpus/<reader>_fuzz/ and its
+# optional libFuzzer dictionary tests/fuzz/<reader>_fuzz.dict. scripts/fuzz
+# builds them in build-fuzz/ and runs each for a bounded time on a copy of its
+# corpus.
 #
 # The fuzz targets are built with -fsanitize=fuzzer,address,undefined, and so
 # are the libraries under test (pgloc_common, pgloc_geo, pgloc_io: compiled
@@ -40,11 +41,10 @@ foreach(src ${pgloc_fuzz_sources})
   target_link_libraries(${target} PRIVATE pgloc_io)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE ${pgloc_fuzz_flags}
-                         -fsanitize=fuzzer)
+                         -fsanitize=fuzzer -Werror)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer
                       -fsanitize=${PGLOC_FUZZ_SANITIZERS})
   list(APPEND PGLOC_FUZZ_TARGETS ${target})
-
 endforeach()
 
 add_custom_target(pgloc_fuzz_targets DEPENDS ${PGLOC_FUZZ_TARGETS})
