@@ -28,6 +28,12 @@
 namespace pgloc {
 
 // Reads an *_Input.txt and, if gt_path is not empty, its *_GT.txt.
+// Lines are streamed (at most 1 MB each; a UTF-8 BOM is stripped). Absurd
+// values are errors naming file, line and field: speed outside [-20, 100]
+// m/s, turn rate beyond 5 rad/s, elevation beyond 90 deg, a pseudorange
+// over 100,000 km, a satellite 10,000-100,000 km away from the Earth's centre
+// violated, truth more than 10,000 km from it, a satellite twice in one
+// epoch.
 // Drive::name is "smartloc-" + the input file's stem; Drive::source is
 // input_path. Time must not decrease within one record type (the files list
 // all odom3 first, then all pseudorange3). Blank lines are skipped; a file
