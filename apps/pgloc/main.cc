@@ -6,6 +6,8 @@
 #include <gflags/gflags.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -89,6 +91,10 @@ DEFINE_double(tolerance_rel, 0.01, "regress: relative tolerance on metres metric
 DEFINE_double(tolerance_abs_m, 0.02, "regress: absolute tolerance on metres metrics, m");
 
 namespace {
+
+// Set by SIGINT/SIGTERM during a sweep: stop, keep what is finished.
+std::atomic<bool> g_cancel{false};
+extern "C" void OnSignal(int) { g_cancel = true; }
 
 std::vector<std::string> SplitCommas(const std::string& s) {
   std::vector<std::string> out;
@@ -301,6 +307,9 @@ int main(int argc, char** argv) {
     }
     sw.jobs = FLAGS_jobs;
     sw.progress = ::isatty(STDERR_FILENO) != 0;
+    sw.cancel = &g_cancel;
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
     if (std::sscanf(FLAGS_shard.c_str(), "%d/%d", &sw.shard_index, &sw.shard_count) != 2) {
       return Fail(pgloc::InvalidArgumentError("--shard must be K/N, e.g. 2/8"));
     }

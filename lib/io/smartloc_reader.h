@@ -31,8 +31,8 @@ namespace pgloc {
 // Lines are streamed (at most 1 MB each; a UTF-8 BOM is stripped). Absurd
 // values are errors naming file, line and field: speed outside [-20, 100]
 // m/s, turn rate beyond 5 rad/s, elevation beyond 90 deg, a pseudorange
-// over 100,000 km, a satellite 10,000-100,000 km away from the Earth's centre
-// violated, truth more than 10,000 km from it, a satellite twice in one
+// over 100,000 km, a satellite outside 10,000-100,000 km of the Earth's centre
+// (position), truth more than 10,000 km from it, a satellite twice in one
 // epoch.
 // Drive::name is "smartloc-" + the input file's stem; Drive::source is
 // input_path. Time must not decrease within one record type (the files list

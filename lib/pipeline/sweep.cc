@@ -193,6 +193,13 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
   const std::string csv_path = o.out_dir + "/sweep.csv";
   std::vector<SweepRow> rows;
   std::error_code ec;
+  // Temporary files of a killed run (never renamed into place) are stale.
+  for (const auto& e : std::filesystem::directory_iterator(o.out_dir, ec)) {
+    if (e.path().filename().string().rfind("sweep", 0) == 0 &&
+        e.path().string().find(".tmp.") != std::string::npos) {
+      std::filesystem::remove(e.path(), ec);
+    }
+  }
   if (std::filesystem::exists(csv_path, ec)) {
     auto prev = ReadSweepCsv(csv_path);
     if (prev.ok()) rows = *prev;
@@ -214,6 +221,7 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
   Status first_error;
   auto worker = [&]() {
     for (size_t k = next++; k < todo.size(); k = next++) {
+      if (sw.cancel != nullptr && sw.cancel->load()) break;
       const Job& j = todo[k];
       RunOptions ro = o.run;
       ro.mode = BackEnd::kHopping;
@@ -244,6 +252,12 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
       row.update_rate_hz = t.mean_s > 0 ? 1.0 / t.mean_s : 0.0;
       rows.push_back(row);
       ++finished;
+      // Saved after every configuration (atomically), so a killed sweep
+      // loses at most the configurations that were running.
+      std::vector<SweepRow> snapshot = rows;
+      SortRows(&snapshot);
+      const Status ws = WriteFileAtomic(csv_path, SweepCsv(snapshot));
+      if (!ws.ok() && first_error.ok()) first_error = ws;
       if (sw.progress) {
         const double el =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -263,6 +277,13 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
   if (ws.ok()) ws = WriteFileAtomic(o.out_dir + "/sweep_average.csv", SweepAverageCsv(rows));
   out.status = first_error.ok() ? ws : first_error;
   log << "sweep: " << rows.size() << " rows in " << csv_path << "\n";
+  if (sw.cancel != nullptr && sw.cancel->load() && out.status.ok()) {
+    const size_t missing = jobs.size() - std::min(jobs.size(), rows.size());
+    out.status = Status(StatusCode::kInternal,
+                        "sweep interrupted: " + std::to_string(missing) +
+                            " configurations not finished; run the same "
+                            "command again to resume");
+  }
   return out;
 }
 

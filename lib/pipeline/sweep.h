@@ -5,6 +5,7 @@
 #ifndef PGLOC_PIPELINE_SWEEP_H_
 #define PGLOC_PIPELINE_SWEEP_H_
 
+#include <atomic>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct SweepOptions {
   // Progress line with rate and ETA on stderr (the app sets it only when
   // stderr is a terminal, so pipes and CI stay quiet).
   bool progress = false;
+  // Set (e.g. by a SIGINT handler) to stop taking new configurations; the
+  // finished ones are saved and a rerun resumes. Not owned; may be null.
+  const std::atomic<bool>* cancel = nullptr;
   bool IsValid(std::string* error) const;
 };
 

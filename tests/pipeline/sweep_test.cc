@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <sstream>
 
@@ -80,6 +84,61 @@ TEST_F(SweepTest, CompleteAndShardsMergeToTheSameRows) {
   std::ostringstream again;
   ASSERT_TRUE(SweepCommand(Options("all"), sw, again).status.ok());
   EXPECT_NE(again.str().find("6 already done"), std::string::npos) << again.str();
+}
+
+// Fault injection: a sweep killed (SIGKILL) part-way keeps its finished
+// configurations, and resuming gives the same rows as an uninterrupted run.
+TEST_F(SweepTest, KilledSweepResumesToTheSameResult) {
+  SweepOptions sw;
+  sw.window_m = {600, 1200};
+  sw.batch_m = {40, 100, 300};
+  sw.kept_m = {200};
+  sw.jobs = 1;
+  std::ostringstream log;
+  ASSERT_TRUE(SweepCommand(Options("clean"), sw, log).status.ok());
+  auto clean = ReadSweepCsv(root_ + "/clean/sweep.csv");
+  ASSERT_TRUE(clean.ok());
+  ASSERT_EQ(clean->size(), 6u);
+
+  const std::string csv = root_ + "/killed/sweep.csv";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::ostringstream quiet;
+    SweepCommand(Options("killed"), sw, quiet);
+    ::_exit(0);
+  }
+  // Kill the child once it has saved at least two configurations.
+  size_t saved = 0;
+  for (int i = 0; i < 6000 && saved < 2; ++i) {
+    ::usleep(5000);
+    auto rows = ReadSweepCsv(csv);
+    if (rows.ok()) saved = rows->size();
+  }
+  ::kill(child, SIGKILL);
+  int wstatus = 0;
+  ::waitpid(child, &wstatus, 0);
+  ASSERT_GE(saved, 2u) << "the sweep never saved a row";
+  auto partial = ReadSweepCsv(csv);
+  ASSERT_TRUE(partial.ok()) << "no half-written file: " << partial.status().message();
+  ASSERT_LT(partial->size(), 6u) << "killed too late to test a resume";
+
+  std::ostringstream again;
+  ASSERT_TRUE(SweepCommand(Options("killed"), sw, again).status.ok());
+  EXPECT_NE(again.str().find(std::to_string(partial->size()) + " already done"),
+            std::string::npos) << again.str();
+  auto resumed = ReadSweepCsv(csv);
+  ASSERT_TRUE(resumed.ok());
+  ASSERT_EQ(resumed->size(), clean->size());
+  for (size_t i = 0; i < clean->size(); ++i) {
+    EXPECT_EQ((*resumed)[i].window_m, (*clean)[i].window_m);
+    EXPECT_EQ((*resumed)[i].batch_m, (*clean)[i].batch_m);
+    EXPECT_EQ((*resumed)[i].online.prec_m, (*clean)[i].online.prec_m);
+    EXPECT_EQ((*resumed)[i].window_final.max_m, (*clean)[i].window_final.max_m);
+  }
+  // A temporary file the kill left behind is removed by the resume.
+  for (const auto& e : fs::directory_iterator(root_ + "/killed"))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }
 
 TEST_F(SweepTest, BadShardIsRejected) {
