@@ -166,7 +166,11 @@ StatusOr<OdometryChain> BuildOdometryChain(
     // Trapezoidal speeds; in a gap, nothing is known, so no motion is
     // extrapolated (the gap edge carries almost no information).
     const double v = gap ? 0.0 : 0.5 * (a.speed_mps + c.speed_mps);
-    const double w = gap ? 0.0 : 0.5 * (a.yaw_rate_radps + c.yaw_rate_radps);
+    // A standing car cannot turn (section 5.4): the yaw-rate bias it
+    // measures there must not create heading-threshold nodes.
+    const double w = gap || std::abs(v) <= options.standstill_speed_mps
+                         ? 0.0
+                         : 0.5 * (a.yaw_rate_radps + c.yaw_rate_radps);
     double t = a.t_s;
     // Node rule, exactly: advance to the next event in this interval (a
     // requested time, the distance or heading threshold, the interval end).

@@ -18,6 +18,7 @@ bool HoppingOptions::IsValid(std::string* error) const {
   if (!(kept_m >= 0)) return fail("kept length (l) must be >= 0 m");
   if (kept_m >= window_m) return fail("kept length (l) must be shorter than the window (w)");
   if (fix_batch < 0) return fail("fix_batch must be >= 0");
+  if (max_window_nodes < 10) return fail("max_window_nodes must be >= 10");
   if (max_iterations_per_update < 1) return fail("max_iterations_per_update must be >= 1");
   return true;
 }
@@ -92,7 +93,8 @@ class HoppingWindow {
 
   void Arrive(int v) {
     const double d = g_.nodes[g_.vehicle_nodes[v]].distance_m;
-    if (d - window_start_distance_ > o_.window_m) {
+    if (d - window_start_distance_ > o_.window_m ||
+        static_cast<int>(window_vehicles_.size()) >= o_.max_window_nodes) {
       // Window manager: a new window from the kept nodes (Algorithm 2,
       // lines 15-17); the arriving node is the first new measurement.
       const auto t0 = Clock::now();
@@ -108,7 +110,8 @@ class HoppingWindow {
     AddVehicle(v, /*seeded=*/false);
     kept_.push_back(v);
     while (kept_.size() > 1 &&
-           d - g_.nodes[g_.vehicle_nodes[kept_.front()]].distance_m > o_.kept_m) {
+           (d - g_.nodes[g_.vehicle_nodes[kept_.front()]].distance_m > o_.kept_m ||
+            static_cast<int>(kept_.size()) > o_.max_window_nodes / 3)) {
       kept_.pop_front();
     }
     // Batch manager: one Gauss-Newton iteration every batch_m (lines 11-13).

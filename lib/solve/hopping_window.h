@@ -31,6 +31,10 @@ struct HoppingOptions {
   // update, stopping early on the solver tolerances (1 = the paper).
   // Measured default 1: an update at every accepted fix (paper: 0).
   int fix_batch = 1;
+  // Windows are measured in travel, so a parked car would grow one without
+  // bound (a node per fix): a window also closes at this many vehicle
+  // nodes, and keeps at most a third of them.
+  int max_window_nodes = 2000;
   // Fix the first window's start node (the paper) or leave it free.
   bool fix_start_node = true;
   int max_iterations_per_update = 1;
