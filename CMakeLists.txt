@@ -40,6 +40,7 @@ add_subdirectory(lib/solve)
 add_subdirectory(lib/eval)
 add_subdirectory(lib/report)
 add_subdirectory(lib/sim)
+add_subdirectory(lib/filter)
 add_subdirectory(lib/pipeline)
 add_subdirectory(apps)
 

@@ -16,6 +16,7 @@
 
 #include "pipeline/commands.h"
 #include "pipeline/bench.h"
+#include "pipeline/compare.h"
 #include "pipeline/regress_command.h"
 #include "pipeline/sweep.h"
 #include "sim/simulator.h"
@@ -237,6 +238,7 @@ constexpr char kUsage[] =
     "  sweep     --w 500,1000 --b 5,40 [--l 500] [--shard K/N] --out DIR D1 [D2 ...]\n"
     "  merge     --out DIR SHARD_DIR1 SHARD_DIR2 ...\n"
     "  bench     [--km 1,10,100] [--bench all|global|hopping]\n"
+    "  compare   --out DIR D1 [D2 ...]   (online variants, EKF, global optimum)\n"
     "Run 'pgloc <command> --help' for all flags; --flagfile=configs/paper.flags "
     "loads a preset.";
 
@@ -321,6 +323,8 @@ int main(int argc, char** argv) {
     bo.hopping = FLAGS_bench != "global";
     bo.seed = FLAGS_seed;
     result = pgloc::BenchCommand(bo, options.run, std::cout);
+  } else if (command == "compare") {
+    result = pgloc::CompareCommand(options, std::cout);
   } else if (command == "merge") {
     result = pgloc::MergeCommand(options.data, options.out_dir, std::cout);
   } else if (command == "eval") {

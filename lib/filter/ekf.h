@@ -1,0 +1,46 @@
+// Extended Kalman filter baseline (issue 11): state (x_m, y_m, yaw_rad,
+// yaw_rate_bias_radps), predicted with CAN speed and yaw rate, updated with
+// GNSS positions. What users would pick instead of a pose graph; pgloc's
+// online estimator is compared against it.
+#ifndef PGLOC_FILTER_EKF_H_
+#define PGLOC_FILTER_EKF_H_
+
+#include <Eigen/Core>
+#include <string>
+
+#include "common/pose2.h"
+
+namespace pgloc {
+
+struct EkfOptions {
+  double speed_sigma_fraction = 0.01;   // speed error, 1 sigma, of speed
+  double speed_sigma_mps = 0.05;        // white speed noise, 1 sigma, m/s
+  double yaw_rate_sigma_radps = 0.003;  // white yaw-rate noise, 1 sigma, rad/s
+  double bias_walk_radps_per_sqrt_s = 2e-5;  // bias random walk
+  double initial_bias_sigma_radps = 0.01;    // prior on the bias
+  double initial_position_sigma_m = 3.0;
+  double initial_yaw_sigma_rad = 0.1;
+  double standstill_speed_mps = 1e-3;   // below: the car does not turn
+  bool IsValid(std::string* error) const;
+};
+
+class Ekf {
+ public:
+  Ekf(const EkfOptions& options, const Pose2& start);
+  // Integrates one CAN interval (speed m/s, measured yaw rate rad/s).
+  void Predict(double speed_mps, double yaw_rate_radps, double dt_s);
+  // A position fix with its covariance (east, north), m^2.
+  void Update(const Eigen::Vector2d& utm_m, const Eigen::Matrix2d& covariance_m2);
+  Pose2 pose() const { return Pose2(x_(0), x_(1), x_(2)); }
+  double bias_radps() const { return x_(3); }
+  const Eigen::Matrix4d& covariance() const { return p_; }
+
+ private:
+  EkfOptions o_;
+  Eigen::Vector4d x_;
+  Eigen::Matrix4d p_;
+};
+
+}  // namespace pgloc
+
+#endif  // PGLOC_FILTER_EKF_H_

@@ -1,0 +1,33 @@
+// `pgloc compare`: pgloc's online estimators against an EKF baseline and the
+// global optimum, on the same drives (issue 11): Max/Acc/Prec/RMSE at the
+// PPS epochs, update cost p50/p99 and the real-time factor.
+#ifndef PGLOC_PIPELINE_COMPARE_H_
+#define PGLOC_PIPELINE_COMPARE_H_
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "filter/ekf.h"
+#include "pipeline/commands.h"
+
+namespace pgloc {
+
+struct EstimatorResult {
+  std::string drive, method;
+  Metrics metrics;
+  double update_p50_ms = 0.0, update_p99_ms = 0.0;  // 0 = not an online method
+  double compute_s = 0.0;
+  double realtime_factor = 0.0;  // driving time / compute time
+};
+
+// The EKF on all fixes (no gate), started like the hopping window once two
+// fixes 20 m apart give the heading; before that the fix itself is scored.
+StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive, const RunOptions& run,
+                                         const EkfOptions& ekf);
+
+CommandResult CompareCommand(const CommandOptions& options, std::ostream& log);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_PIPELINE_COMPARE_H_
