@@ -75,6 +75,8 @@ DEFINE_string(gnss, "", "GNSS log to use instead of the drive's: .pos (RTKLIB), 
 DEFINE_string(gnss_columns, "", "column map for a --gnss CSV, e.g. t=time,lat=la,lon=lo");
 DEFINE_string(truth, "", "truth CSV (t, lat, lon) to use instead of rtk.csv");
 DEFINE_string(truth_columns, "", "column map for --truth");
+DEFINE_string(bad_rows, "stop", "a bad input row: stop (error naming file, line, "
+              "column; exit 2) | skip (count and list it in the run's warnings)");
 DEFINE_string(suite, "short", "simulate: paper (8 drives, ~180 km) | short");
 DEFINE_uint64(seed, 1, "simulate, regress: suite seed");
 DEFINE_string(w, "500,1000,1500,2000,2500", "sweep: window sizes w, m");
@@ -154,6 +156,11 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   o->load.gnss_columns = FLAGS_gnss_columns;
   o->load.truth_file = FLAGS_truth;
   o->load.truth_columns = FLAGS_truth_columns;
+  if (FLAGS_bad_rows != "stop" && FLAGS_bad_rows != "skip") {
+    *error = pgloc::InvalidArgumentError("--bad_rows must be stop or skip");
+    return false;
+  }
+  o->load.bad_rows.skip = FLAGS_bad_rows == "skip";
   if (o->data.empty() && !FLAGS_can.empty() && !FLAGS_gnss.empty()) {
     o->data.push_back("");  // a drive made only of --can/--gnss/--truth
   }

@@ -173,21 +173,21 @@ StatusOr<std::optional<double>> OptionalValue(const CsvReader& csv,
   return std::optional<double>(**v * m.binding.scale);
 }
 
+// Checks t against the last row kept (previous, at previous_line); a skipped
+// bad row does not move it.
 Status CheckTime(const CsvReader& csv, const MappedColumn& m, double t,
-                 std::optional<double>* previous, int* previous_line,
+                 const std::optional<double>& previous, int previous_line,
                  bool strict) {
-  if (previous->has_value()) {
-    if (t < **previous || (strict && t == **previous)) {
-      return csv.ErrorAt(m.col,
-                         std::string(t < **previous ? "time goes backwards: "
-                                                    : "duplicated timestamp ") +
-                             QuoteForMessage(csv.Field(m.col)) +
-                             " (previous row at line " +
-                             std::to_string(*previous_line) + ")");
+  if (previous.has_value()) {
+    if (t < *previous || (strict && t == *previous)) {
+      return csv.ErrorAt(
+          m.col, std::string(t < *previous ? "time goes backwards: "
+                                           : "duplicated timestamp ") +
+                     QuoteForMessage(csv.Field(m.col)) +
+                     " (previous row at line " + std::to_string(previous_line) +
+                     ")");
     }
   }
-  *previous = t;
-  *previous_line = csv.line();
   return Status::Ok();
 }
 
@@ -299,8 +299,11 @@ std::string FormatColumnMap(const ColumnMap& map) {
 }
 
 StatusOr<std::vector<CanSample>> ReadCanCsvMapped(const std::string& path,
-                                                  const ColumnMap& map) {
+                                                  const ColumnMap& map,
+                                                  const BadRowPolicy& bad_rows,
+                                                  SkippedRows* skipped) {
   PGLOC_RETURN_IF_ERROR(CheckFields(map, /*can=*/true));
+  PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<MappedColumn> t = Require(*csv, map, "t");
@@ -311,15 +314,14 @@ StatusOr<std::vector<CanSample>> ReadCanCsvMapped(const std::string& path,
   if (!yaw.ok()) return yaw.status();
 
   std::vector<CanSample> out;
+  BadRowSink sink(bad_rows, skipped);
   std::optional<double> previous_t;
   int previous_line = 0;
-  Status status;
-  while (csv->Next(&status)) {
-    CanSample s;
+  auto parse_row = [&](CanSample* s) -> Status {
     StatusOr<double> tv = Value(*csv, *t);
     if (!tv.ok()) return tv.status();
     PGLOC_RETURN_IF_ERROR(
-        CheckTime(*csv, *t, *tv, &previous_t, &previous_line, false));
+        CheckTime(*csv, *t, *tv, previous_t, previous_line, false));
     StatusOr<double> v = Value(*csv, *speed);
     if (!v.ok()) return v.status();
     if (*v < -20.0 || *v > 100.0) {
@@ -338,20 +340,37 @@ StatusOr<std::vector<CanSample>> ReadCanCsvMapped(const std::string& path,
               QuoteForMessage(csv->Field(yaw->col)) +
               Converted(yaw->binding, "is " + FormatFixed(*w, 3) + " rad/s"));
     }
-    s.t_s = *tv;
-    s.speed_mps = *v;
-    s.yaw_rate_radps = *w;
+    s->t_s = *tv;
+    s->speed_mps = *v;
+    s->yaw_rate_radps = *w;
+    return Status::Ok();
+  };
+  Status status;
+  while (csv->Next(&status, &sink)) {
+    CanSample s;
+    const Status row = parse_row(&s);
+    if (!row.ok()) {
+      PGLOC_RETURN_IF_ERROR(sink.Reject(row));
+      continue;
+    }
+    previous_t = s.t_s;
+    previous_line = csv->line();
     out.push_back(s);
   }
   if (!status.ok()) return status;
-  if (csv->rows_read() == 0) return NoRows(*csv);
+  if (out.empty()) {
+    return sink.count() > 0 ? AllRowsBadError(path, sink.count())
+                            : NoRows(*csv);
+  }
   return out;
 }
 
 StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
     const std::string& path, const ColumnMap& map,
-    std::vector<std::string>* notes) {
+    std::vector<std::string>* notes, const BadRowPolicy& bad_rows,
+    SkippedRows* skipped) {
   PGLOC_RETURN_IF_ERROR(CheckFields(map, /*can=*/false));
+  PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<MappedColumn> t = Require(*csv, map, "t");
@@ -375,10 +394,10 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
   }
 
   std::vector<GnssFix> out;
+  BadRowSink sink(bad_rows, skipped);
   std::optional<double> previous_t;
   int previous_line = 0;
   int no_fix = 0;
-  Status status;
   auto positive = [&](const MappedColumn& m, double* dst) -> Status {
     StatusOr<std::optional<double>> v = OptionalValue(*csv, m);
     if (!v.ok()) return v.status();
@@ -390,13 +409,15 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
     *dst = **v;
     return Status::Ok();
   };
-  while (csv->Next(&status)) {
-    GnssFix fix;
+  // Reads the current row into *fix; *is_fix false for a row with mode < 2.
+  auto parse_row = [&](GnssFix* out_fix, bool* is_fix) -> Status {
+    GnssFix& fix = *out_fix;
     StatusOr<double> tv = Value(*csv, *t);
     if (!tv.ok()) return tv.status();
     PGLOC_RETURN_IF_ERROR(
-        CheckTime(*csv, *t, *tv, &previous_t, &previous_line, true));
+        CheckTime(*csv, *t, *tv, previous_t, previous_line, true));
     fix.t_s = *tv;
+    *is_fix = true;
     StatusOr<std::optional<int>> m = csv->OptionalInt(mode.col);
     if (!m.ok()) return m.status();
     if (m->has_value()) {
@@ -407,8 +428,8 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
       }
       fix.mode = **m;
       if (fix.mode < 2) {
-        ++no_fix;
-        continue;
+        *is_fix = false;
+        return Status::Ok();
       }
     }
     StatusOr<double> la = Value(*csv, *lat);
@@ -446,15 +467,41 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
       }
       fix.num_satellites = **n;
     }
-    out.push_back(fix);
+    return Status::Ok();
+  };
+  Status status;
+  while (csv->Next(&status, &sink)) {
+    GnssFix fix;
+    bool is_fix = true;
+    const Status row = parse_row(&fix, &is_fix);
+    if (!row.ok()) {
+      PGLOC_RETURN_IF_ERROR(sink.Reject(row));
+      continue;
+    }
+    previous_t = fix.t_s;
+    previous_line = csv->line();
+    if (is_fix) {
+      out.push_back(fix);
+    } else {
+      ++no_fix;
+    }
   }
   if (!status.ok()) return status;
-  if (csv->rows_read() == 0) return NoRows(*csv);
+  if (out.empty() && no_fix == 0) {
+    return sink.count() > 0 ? AllRowsBadError(path, sink.count())
+                            : NoRows(*csv);
+  }
   if (out.empty()) {
-    return DataError(FormatLocation(path, 0, mode.binding.column,
-                                    "file has no fixes: all " +
-                                        std::to_string(no_fix) +
-                                        " rows have mode < 2"));
+    return DataError(FormatLocation(
+        path, 0, mode.binding.column,
+        "file has no fixes: all " + std::to_string(no_fix) +
+            " rows have mode < 2" +
+            (sink.count() > 0 ? " (and " + std::to_string(sink.count()) +
+                                    " bad rows were skipped)"
+                              : std::string())));
+  }
+  if (sink.count() > 0 && notes != nullptr) {
+    notes->push_back(SkippedRowsNote(path, sink.count()));
   }
   if (no_fix > 0 && notes != nullptr) {
     notes->push_back(path + ": skipped " + std::to_string(no_fix) +

@@ -25,6 +25,12 @@
 // (CAN) or increasing (GNSS), speed in [-20, 100] m/s, |yaw_rate| <= 5 rad/s,
 // |lat| <= 90, |lon| <= 180, epx/epy/epv > 0, mode 0..3 (rows with mode < 2
 // are skipped), ns >= 0.
+//
+// With BadRowPolicy::skip, a row failing any of these checks (or with too
+// few or too many fields) is skipped, counted and listed in *skipped (which
+// must then not be null) with the message it would have failed with; times
+// are checked against the last row kept. A missing file or column and a file
+// with no usable row are errors under either policy.
 #ifndef PGLOC_IO_COLUMN_MAP_H_
 #define PGLOC_IO_COLUMN_MAP_H_
 
@@ -33,6 +39,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "io/bad_rows.h"
 #include "io/drive.h"
 
 namespace pgloc {
@@ -83,14 +90,18 @@ StatusOr<ColumnMap> ParseColumnMap(const std::string& spec);
 std::string FormatColumnMap(const ColumnMap& map);
 
 // Reads a CAN log through the map. Errors if the map names a non-CAN field.
-StatusOr<std::vector<CanSample>> ReadCanCsvMapped(const std::string& path,
-                                                  const ColumnMap& map);
+StatusOr<std::vector<CanSample>> ReadCanCsvMapped(
+    const std::string& path, const ColumnMap& map,
+    const BadRowPolicy& bad_rows = BadRowPolicy(),
+    SkippedRows* skipped = nullptr);
 // Reads a GNSS log through the map (t, lat, lon required; alt, epx, epy,
 // epv, mode, ns optional: used if the column exists). Notes (skipped rows
 // with mode < 2) are appended to *notes if not null.
 StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
     const std::string& path, const ColumnMap& map,
-    std::vector<std::string>* notes = nullptr);
+    std::vector<std::string>* notes = nullptr,
+    const BadRowPolicy& bad_rows = BadRowPolicy(),
+    SkippedRows* skipped = nullptr);
 
 }  // namespace pgloc
 

@@ -291,29 +291,33 @@ StatusOr<int> CsvReader::RequireColumn(const std::string& name) const {
   return col;
 }
 
-bool CsvReader::Next(Status* status) {
-  fields_.clear();
+bool CsvReader::Next(Status* status, BadRowSink* bad_rows) {
   while (true) {
-    if (!lines_.Next(&line_, status)) return false;
-    if (!IsBlankOrComment(line_)) break;
-  }
-  Split(line_, &fields_);
-  const size_t n = fields_.size();
-  if (n < header_.size()) {
-    *status = DataError(FormatLocation(
-        path(), line(), ColumnForMessage(header_[n]),
-        "missing field (row has " + std::to_string(n) + " fields, header has " +
-            std::to_string(header_.size()) + ")"));
     fields_.clear();
-    return false;
-  }
-  if (n > header_.size()) {
-    *status = DataError(FormatLocation(
-        path(), line(), "",
-        "too many fields (row has " + std::to_string(n) +
-            " fields, header has " + std::to_string(header_.size()) + ")"));
+    do {
+      if (!lines_.Next(&line_, status)) return false;
+    } while (IsBlankOrComment(line_));
+    Split(line_, &fields_);
+    const size_t n = fields_.size();
+    if (n == header_.size()) break;
+    Status bad;
+    if (n < header_.size()) {
+      bad = DataError(FormatLocation(
+          path(), line(), ColumnForMessage(header_[n]),
+          "missing field (row has " + std::to_string(n) +
+              " fields, header has " + std::to_string(header_.size()) + ")"));
+    } else {
+      bad = DataError(FormatLocation(
+          path(), line(), "",
+          "too many fields (row has " + std::to_string(n) +
+              " fields, header has " + std::to_string(header_.size()) + ")"));
+    }
     fields_.clear();
-    return false;
+    if (bad_rows != nullptr) bad = bad_rows->Reject(bad);
+    if (!bad.ok()) {
+      *status = bad;
+      return false;
+    }
   }
   ++rows_read_;
   return true;

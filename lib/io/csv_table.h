@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "io/bad_rows.h"
 
 namespace pgloc {
 
@@ -110,7 +111,9 @@ class CsvReader {
 
   // Advances to the next data row. Returns false at end of file (status
   // untouched) or on error (*status set, e.g. a row with too many fields).
-  bool Next(Status* status);
+  // With a sink, a row with too few or too many fields is a bad row given to
+  // it: under BadRowPolicy::skip it is recorded and the next row is read.
+  bool Next(Status* status, BadRowSink* bad_rows = nullptr);
   // 1-based line number of the current row.
   int line() const { return lines_.line_number(); }
   // Number of data rows returned so far.

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "io/bad_rows.h"
+
 namespace pgloc {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -66,6 +68,8 @@ struct Drive {
   // Raw pseudoranges where the source gives them instead of fixes (smartLoc).
   std::vector<PseudorangeEpoch> pseudoranges;
   std::vector<std::string> notes;     // things a reader wants the user to know
+  // Rows skipped as bad under BadRowPolicy::skip (io/bad_rows.h).
+  SkippedRows skipped;
 };
 
 }  // namespace pgloc

@@ -520,10 +520,13 @@ std::string Plural(int n, const std::string& what) {
 }  // namespace
 
 Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
-                    std::vector<std::string>* notes) {
+                    std::vector<std::string>* notes,
+                    const BadRowPolicy& bad_rows, SkippedRows* skipped) {
   fixes->clear();
+  PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
   StatusOr<LineReader> reader = LineReader::Open(path);
   if (!reader.ok()) return reader.status();
+  BadRowSink sink(bad_rows, skipped);
 
   int nmea_lines = 0, tpv_reports = 0, no_fix = 0, no_time = 0, merged = 0;
   std::optional<Tpv> pending;  // epoch being merged
@@ -539,27 +542,35 @@ Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
       continue;
     }
     if (c != '{') {
-      return DataError(FormatLocation(
+      PGLOC_RETURN_IF_ERROR(sink.Reject(DataError(FormatLocation(
           path, n, "",
           "not a JSON object (expected '{'), line starts with " +
-              QuoteForMessage(std::string_view(line).substr(first, 16))));
+              QuoteForMessage(std::string_view(line).substr(first, 16))))));
+      continue;
     }
     JsonObject object;
     JsonScanner scanner(std::string_view(line).substr(first));
     if (!scanner.ParseObject(&object)) {
-      return DataError(FormatLocation(path, n, "", scanner.error()));
+      PGLOC_RETURN_IF_ERROR(
+          sink.Reject(DataError(FormatLocation(path, n, "", scanner.error()))));
+      continue;
     }
     const JsonValue* cls = Find(object, "class");
     if (cls == nullptr || cls->type != JsonValue::Type::kString) {
-      return DataError(FormatLocation(path, n, "class",
-                                      "object without a \"class\" string"));
+      PGLOC_RETURN_IF_ERROR(sink.Reject(DataError(FormatLocation(
+          path, n, "class", "object without a \"class\" string"))));
+      continue;
     }
     if (cls->text != "TPV") continue;
     ++tpv_reports;
 
     Tpv tpv;
     TpvResult result = TpvResult::kNoFix;
-    PGLOC_RETURN_IF_ERROR(ParseTpv(path, n, object, &tpv, &result));
+    const Status parsed = ParseTpv(path, n, object, &tpv, &result);
+    if (!parsed.ok()) {
+      PGLOC_RETURN_IF_ERROR(sink.Reject(parsed));
+      continue;
+    }
     if (result == TpvResult::kNoFix) {
       ++no_fix;
       continue;
@@ -574,11 +585,12 @@ Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
       continue;
     }
     if (pending && tpv.t_s < pending->t_s) {
-      return DataError(FormatLocation(
+      PGLOC_RETURN_IF_ERROR(sink.Reject(DataError(FormatLocation(
           path, n, "time",
           "time goes backwards: " +
               QuoteForMessage(Find(object, "time")->text) +
-              " is before the fix at line " + std::to_string(pending->line)));
+              " is before the fix at line " + std::to_string(pending->line)))));
+      continue;
     }
     if (pending) fixes->push_back(pending->ToFix());
     pending = tpv;
@@ -591,9 +603,14 @@ Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
         path, 0, "",
         "file has no usable TPV fixes (" + Plural(tpv_reports, "TPV report") +
             ", " + std::to_string(no_fix) + " without a fix, " +
-            std::to_string(no_time) + " without time)"));
+            std::to_string(no_time) + " without time" +
+            (sink.count() > 0
+                 ? ", " + Plural(sink.count(), "bad line") + " skipped"
+                 : std::string()) +
+            ")"));
   }
   if (notes != nullptr) {
+    if (sink.count() > 0) notes->push_back(SkippedRowsNote(path, sink.count()));
     if (nmea_lines > 0) {
       notes->push_back(path + ": skipped " +
                        Plural(nmea_lines, "NMEA/AIS line") +

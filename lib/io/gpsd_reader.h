@@ -25,6 +25,12 @@
 // - Values are checked: |lat| <= 90, |lon| <= 180, epx/epy/epv > 0, all
 //   finite; a violation is an error naming the file, line and key.
 // - A log that yields no fix at all is an error.
+// - Bad lines (issue 6): a line that is not a complete JSON object, an object
+//   without "class", a TPV with a bad value, a TPV whose time goes backwards
+//   are errors by default. With BadRowPolicy::skip each is skipped, counted
+//   and listed in *skipped (with the message it would have failed with), and
+//   does not take part in merging or in the time order. A line over 1 MB
+//   and a log with no fix left are errors under either policy.
 #ifndef PGLOC_IO_GPSD_READER_H_
 #define PGLOC_IO_GPSD_READER_H_
 
@@ -32,6 +38,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "io/bad_rows.h"
 #include "io/drive.h"
 
 namespace pgloc {
@@ -39,9 +46,13 @@ namespace pgloc {
 // Reads the TPV fixes of a gpsd JSON log into *fixes (replacing its
 // contents), in time order, times in UNIX seconds. Fields a TPV does not give
 // are NaN (alt, epx, epy, epv). Appends human-readable notes (skipped lines,
-// merged reports) to *notes if notes is not null.
+// merged reports) to *notes if notes is not null. Bad lines are handled as
+// `bad_rows` says and, when skipped, added to *skipped (which must not be
+// null when bad_rows.skip).
 Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
-                    std::vector<std::string>* notes);
+                    std::vector<std::string>* notes,
+                    const BadRowPolicy& bad_rows = BadRowPolicy(),
+                    SkippedRows* skipped = nullptr);
 
 // Parses an ISO 8601 UTC time "YYYY-MM-DDTHH:MM:SS[.fraction]Z" into UNIX
 // seconds (proleptic Gregorian calendar, no leap seconds). Returns false with

@@ -262,7 +262,7 @@ bool NmeaReadOptions::IsValid(std::string* error) const {
     if (error) *error = "sigma_to_expected_error must be finite and > 0";
     return false;
   }
-  return true;
+  return bad_rows.IsValid(error);
 }
 
 int NmeaChecksum(const std::string& sentence) {
@@ -279,12 +279,14 @@ int NmeaChecksum(const std::string& sentence) {
 
 Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
                       std::vector<NmeaEpoch>* epochs,
-                      std::vector<std::string>* notes) {
+                      std::vector<std::string>* notes, SkippedRows* skipped) {
   epochs->clear();
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError(why);
+  PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(options.bad_rows, skipped));
   StatusOr<LineReader> reader = LineReader::Open(path);
   if (!reader.ok()) return reader.status();
+  BadRowSink sink(options.bad_rows, skipped);
 
   int no_dollar = 0, bad_checksum = 0, no_checksum = 0, no_time = 0;
   int no_date = 0, no_fix = 0, sentences_used = 0;
@@ -301,10 +303,13 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
     if (!day && last_day) {
       day = *last_day + (p.tod < last_tod - 43200.0 ? 1 : 0);
     }
-    if (day) {
-      last_day = day;
-      last_tod = p.tod;
-    }
+    // The date carries over to later epochs, unless this one is bad.
+    auto keep_day = [&]() {
+      if (day) {
+        last_day = day;
+        last_tod = p.tod;
+      }
+    };
     NmeaEpoch e;
     e.line = p.first_line;
     e.gga_quality = p.has_gga ? p.quality : -1;
@@ -324,6 +329,7 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
       fix.mode = 2;
     } else {
       ++no_fix;
+      keep_day();
       return Status::Ok();
     }
     if (!day) {
@@ -338,6 +344,7 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
               " s (UNIX) is not after the epoch at line " +
               std::to_string(previous_line)));
     }
+    keep_day();
     previous_t = fix.t_s;
     previous_line = p.first_line;
     if (p.rmc_valid) {
@@ -380,17 +387,35 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
     while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.pop_back();
     const size_t star = s.rfind('*');
     size_t body_end = s.size();
+    // Sentences failing the checksum are dropped under either policy and
+    // recorded in the skipped-rows report.
     if (star == std::string::npos) {
       if (options.require_checksum) {
         ++no_checksum;
+        sink.Record(FormatLocation(path, n, "checksum",
+                                   "sentence without a checksum '*hh'"));
         continue;
       }
     } else {
       const int hi = star + 1 < s.size() ? HexValue(s[star + 1]) : -1;
       const int lo = star + 2 < s.size() ? HexValue(s[star + 2]) : -1;
-      if (hi < 0 || lo < 0 || star + 3 != s.size() ||
-          NmeaChecksum(s) != hi * 16 + lo) {
+      if (hi < 0 || lo < 0 || star + 3 != s.size()) {
         ++bad_checksum;
+        sink.Record(FormatLocation(
+            path, n, "checksum",
+            "malformed checksum " + QuoteForMessage(s.substr(star)) +
+                " (expected '*' and two hex digits at the end)"));
+        continue;
+      }
+      const int computed = NmeaChecksum(s);
+      if (computed != hi * 16 + lo) {
+        static const char kHex[] = "0123456789ABCDEF";
+        ++bad_checksum;
+        sink.Record(FormatLocation(
+            path, n, "checksum",
+            "checksum mismatch: sentence says " +
+                QuoteForMessage(s.substr(star)) + ", its bytes give '*" +
+                kHex[computed >> 4] + kHex[computed & 0xf] + "'"));
         continue;
       }
       body_end = star;
@@ -423,39 +448,56 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
     }
     const Sentence sentence(path, n, type, std::move(fields));
     std::optional<double> tod;
-    PGLOC_RETURN_IF_ERROR(sentence.TimeOfDay(1, &tod));
+    const Status time_status = sentence.TimeOfDay(1, &tod);
+    if (!time_status.ok()) {
+      PGLOC_RETURN_IF_ERROR(sink.Reject(time_status));
+      continue;
+    }
     if (!tod) {
       ++no_time;
       continue;
     }
     if (pending && std::fabs(*tod - pending->tod) > 1e-6) {
-      PGLOC_RETURN_IF_ERROR(finish(*pending));
+      const Status done = finish(*pending);
       pending.reset();
+      if (!done.ok()) PGLOC_RETURN_IF_ERROR(sink.Reject(done));
     }
-    if (!pending) {
-      pending = Pending();
-      pending->tod = *tod;
-      pending->first_line = n;
+    // The sentence goes into a copy of the epoch, so that a bad one (skipped)
+    // leaves the epoch as it was.
+    Pending next;
+    if (pending) {
+      next = *pending;
+    } else {
+      next.tod = *tod;
+      next.first_line = n;
     }
-    ++sentences_used;
+    Status applied;
     if (type == "GGA") {
-      PGLOC_RETURN_IF_ERROR(ApplyGga(sentence, &*pending));
+      applied = ApplyGga(sentence, &next);
     } else if (type == "RMC") {
-      PGLOC_RETURN_IF_ERROR(ApplyRmc(sentence, &*pending));
+      applied = ApplyRmc(sentence, &next);
     } else if (type == "ZDA") {
-      PGLOC_RETURN_IF_ERROR(ApplyZda(sentence, &*pending));
-    } else if (type == "GST") {
+      applied = ApplyZda(sentence, &next);
+    } else {  // GST, GBS
       Sigmas sig;
-      PGLOC_RETURN_IF_ERROR(ParseSigmas(sentence, 6, &sig));
-      pending->gst = sig;
-    } else {  // GBS
-      Sigmas sig;
-      PGLOC_RETURN_IF_ERROR(ParseSigmas(sentence, 2, &sig));
-      pending->gbs = sig;
+      applied = ParseSigmas(sentence, type == "GST" ? 6 : 2, &sig);
+      (type == "GST" ? next.gst : next.gbs) = sig;
     }
+    if (!applied.ok()) {
+      PGLOC_RETURN_IF_ERROR(sink.Reject(applied));
+      continue;
+    }
+    pending = std::move(next);
+    ++sentences_used;
   }
   if (!status.ok()) return status;
-  if (pending) PGLOC_RETURN_IF_ERROR(finish(*pending));
+  if (pending) {
+    const Status done = finish(*pending);
+    if (!done.ok()) PGLOC_RETURN_IF_ERROR(sink.Reject(done));
+  }
+  // Bad sentences and epochs skipped under bad_rows=skip (the checksum
+  // failures are counted in their own notes).
+  const int rejected = sink.count() - bad_checksum - no_checksum;
 
   if (epochs->empty()) {
     return DataError(FormatLocation(
@@ -466,7 +508,11 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
             " epochs without a valid "
             "position, " +
             std::to_string(no_date) + " before the first date, " +
-            std::to_string(bad_checksum) + " bad checksums)"));
+            std::to_string(bad_checksum) + " bad checksums" +
+            (rejected > 0 ? ", " + std::to_string(rejected) +
+                                " bad sentences or epochs skipped"
+                          : std::string()) +
+            ")"));
   }
   if (notes != nullptr) {
     int with_sigma = 0;
@@ -478,6 +524,7 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
                      " with GST/GBS errors (epx = " +
                      FormatShortest(options.sigma_to_expected_error) +
                      " * sigma); t = UNIX seconds (UTC)");
+    if (rejected > 0) notes->push_back(SkippedRowsNote(path, rejected));
     if (bad_checksum > 0) {
       notes->push_back(path + ": skipped " + Plural(bad_checksum, "sentence") +
                        " with a bad checksum");
@@ -516,11 +563,13 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
 }
 
 Status ReadNmea(const std::string& path, std::vector<GnssFix>* fixes,
-                std::vector<std::string>* notes) {
+                std::vector<std::string>* notes, const BadRowPolicy& bad_rows,
+                SkippedRows* skipped) {
   fixes->clear();
   std::vector<NmeaEpoch> epochs;
-  PGLOC_RETURN_IF_ERROR(
-      ReadNmeaEpochs(path, NmeaReadOptions(), &epochs, notes));
+  NmeaReadOptions options;
+  options.bad_rows = bad_rows;
+  PGLOC_RETURN_IF_ERROR(ReadNmeaEpochs(path, options, &epochs, notes, skipped));
   fixes->reserve(epochs.size());
   for (const NmeaEpoch& e : epochs) fixes->push_back(e.fix);
   return Status::Ok();

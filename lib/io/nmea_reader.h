@@ -37,6 +37,13 @@
 //   hemisphere other than N/S, an impossible date) is an error naming the
 //   file, the line and the field, e.g. "log.nmea:12: column 'GGA latitude':
 //   not a number: '12x'". A log that yields no fix is an error.
+// - Bad rows (issue 6): a sentence failing the checksum is dropped under
+//   either policy and, when a SkippedRows report is given, recorded there
+//   ("log.nmea:7: column 'checksum': checksum mismatch: ..."). With
+//   NmeaReadOptions::bad_rows.skip, a checksum-valid sentence with a
+//   malformed field is skipped too (it does not change its epoch), and so is
+//   an epoch whose time goes backwards (reported at its first line); both are
+//   listed with the message they would have failed with.
 #ifndef PGLOC_IO_NMEA_READER_H_
 #define PGLOC_IO_NMEA_READER_H_
 
@@ -44,6 +51,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "io/bad_rows.h"
 #include "io/drive.h"
 
 namespace pgloc {
@@ -53,6 +61,8 @@ struct NmeaReadOptions {
   double sigma_to_expected_error = 2.0;
   // Sentences without "*hh" are skipped (and counted) when true.
   bool require_checksum = true;
+  // Stop at a malformed sentence (default) or skip it (see above).
+  BadRowPolicy bad_rows;
   bool IsValid(std::string* error) const;
 };
 
@@ -68,14 +78,19 @@ struct NmeaEpoch {
   int line = 0;              // first line of the epoch
 };
 
-// Reads every epoch with a fix, in time order (replacing *epochs).
+// Reads every epoch with a fix, in time order (replacing *epochs). Skipped
+// sentences and epochs are added to *skipped if it is not null (it must not
+// be null when options.bad_rows.skip).
 Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
                       std::vector<NmeaEpoch>* epochs,
-                      std::vector<std::string>* notes);
+                      std::vector<std::string>* notes,
+                      SkippedRows* skipped = nullptr);
 
-// Same with default options, fixes only (replacing *fixes).
+// Same with default options but `bad_rows`, fixes only (replacing *fixes).
 Status ReadNmea(const std::string& path, std::vector<GnssFix>* fixes,
-                std::vector<std::string>* notes);
+                std::vector<std::string>* notes,
+                const BadRowPolicy& bad_rows = BadRowPolicy(),
+                SkippedRows* skipped = nullptr);
 
 // NMEA checksum of the bytes between '$' and '*' of `sentence` (which must
 // start with '$'); -1 if there is no '*'.

@@ -138,26 +138,44 @@ Status NoRowsError(const CsvReader& csv) {
                                       " only)"));
 }
 
-// Checks time order against the previous row. Equal times are allowed unless
-// `strict`.
-Status CheckTime(const CsvReader& csv, int t_col, double t,
-                 std::optional<double>* previous, int* previous_line,
-                 bool strict) {
-  if (previous->has_value()) {
-    if (t < **previous) {
+// Time of the last row kept; a skipped bad row does not move it.
+struct TimeOrder {
+  std::optional<double> previous;
+  int previous_line = 0;
+
+  // Checks time order against the last row kept. Equal times are allowed
+  // unless `strict`.
+  Status Check(const CsvReader& csv, int t_col, double t, bool strict) const {
+    if (!previous.has_value()) return Status::Ok();
+    if (t < *previous) {
       return csv.ErrorAt(
           t_col, "time goes backwards: " + QuoteForMessage(csv.Field(t_col)) +
-                     " is before " + FormatNumber(**previous) + " at line " +
-                     std::to_string(*previous_line));
+                     " is before " + FormatNumber(*previous) + " at line " +
+                     std::to_string(previous_line));
     }
-    if (strict && t == **previous) {
+    if (strict && t == *previous) {
       return csv.ErrorAt(
           t_col, "duplicated timestamp " + QuoteForMessage(csv.Field(t_col)) +
-                     " (also at line " + std::to_string(*previous_line) + ")");
+                     " (also at line " + std::to_string(previous_line) + ")");
     }
+    return Status::Ok();
   }
-  *previous = t;
-  *previous_line = csv.line();
+  void Keep(double t, int line) {
+    previous = t;
+    previous_line = line;
+  }
+};
+
+// Error for a file without a usable row, else adds the skipped-rows note.
+Status FinishFile(const CsvReader& csv, const BadRowSink& bad_rows, bool empty,
+                  std::vector<std::string>* notes) {
+  if (empty) {
+    return bad_rows.count() > 0 ? AllRowsBadError(csv.path(), bad_rows.count())
+                                : NoRowsError(csv);
+  }
+  if (bad_rows.count() > 0) {
+    notes->push_back(SkippedRowsNote(csv.path(), bad_rows.count()));
+  }
   return Status::Ok();
 }
 
@@ -187,7 +205,8 @@ Status OptionalPositive(const CsvReader& csv, int col, double* out) {
   return Status::Ok();
 }
 
-Status ReadCan(const std::string& path, std::vector<CanSample>* out) {
+Status ReadCan(const std::string& path, BadRowSink* bad_rows,
+               std::vector<CanSample>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<int> t_col = csv->RequireColumn("t");
@@ -197,15 +216,11 @@ Status ReadCan(const std::string& path, std::vector<CanSample>* out) {
   StatusOr<int> yaw_col = csv->RequireColumn("yaw_rate");
   if (!yaw_col.ok()) return yaw_col.status();
 
-  std::optional<double> previous_t;
-  int previous_line = 0;
-  Status status;
-  while (csv->Next(&status)) {
-    CanSample s;
+  TimeOrder order;
+  auto parse_row = [&](CanSample* s) -> Status {
     StatusOr<double> t = csv->Double(*t_col);
     if (!t.ok()) return t.status();
-    PGLOC_RETURN_IF_ERROR(
-        CheckTime(*csv, *t_col, *t, &previous_t, &previous_line, false));
+    PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, false));
     StatusOr<double> speed = csv->Double(*speed_col);
     if (!speed.ok()) return speed.status();
     if (*speed < kMinSpeedMps || *speed > kMaxSpeedMps) {
@@ -219,18 +234,28 @@ Status ReadCan(const std::string& path, std::vector<CanSample>* out) {
       return csv->ErrorAt(*yaw_col, "yaw rate outside [-5, 5] rad/s: " +
                                         QuoteForMessage(csv->Field(*yaw_col)));
     }
-    s.t_s = *t;
-    s.speed_mps = *speed;
-    s.yaw_rate_radps = *yaw;
+    s->t_s = *t;
+    s->speed_mps = *speed;
+    s->yaw_rate_radps = *yaw;
+    return Status::Ok();
+  };
+  Status status;
+  while (csv->Next(&status, bad_rows)) {
+    CanSample s;
+    const Status row = parse_row(&s);
+    if (!row.ok()) {
+      PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
+      continue;
+    }
+    order.Keep(s.t_s, csv->line());
     out->push_back(s);
   }
   if (!status.ok()) return status;
-  if (csv->rows_read() == 0) return NoRowsError(*csv);
-  return Status::Ok();
+  return FinishFile(*csv, *bad_rows, out->empty(), notes);
 }
 
-Status ReadGnssCsv(const std::string& path, std::vector<GnssFix>* out,
-                   std::vector<std::string>* notes) {
+Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
+                   std::vector<GnssFix>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<int> t_col = csv->RequireColumn("t");
@@ -246,17 +271,15 @@ Status ReadGnssCsv(const std::string& path, std::vector<GnssFix>* out,
   const int mode_col = csv->ColumnIndex("mode");
   const int ns_col = csv->ColumnIndex("ns");
 
-  std::optional<double> previous_t;
-  int previous_line = 0;
+  TimeOrder order;
   int no_fix_rows = 0;
-  Status status;
-  while (csv->Next(&status)) {
-    GnssFix fix;
+  // Reads the current row into *fix; *is_fix false for a row with mode < 2.
+  auto parse_row = [&](GnssFix* fix, bool* is_fix) -> Status {
     StatusOr<double> t = csv->Double(*t_col);
     if (!t.ok()) return t.status();
-    PGLOC_RETURN_IF_ERROR(
-        CheckTime(*csv, *t_col, *t, &previous_t, &previous_line, true));
-    fix.t_s = *t;
+    PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, true));
+    fix->t_s = *t;
+    *is_fix = true;
     StatusOr<std::optional<int>> mode = csv->OptionalInt(mode_col);
     if (!mode.ok()) return mode.status();
     if (mode->has_value()) {
@@ -265,10 +288,10 @@ Status ReadGnssCsv(const std::string& path, std::vector<GnssFix>* out,
                             "gpsd mode must be 0, 1, 2 or 3, got " +
                                 QuoteForMessage(csv->Field(mode_col)));
       }
-      fix.mode = **mode;
-      if (fix.mode < 2) {  // not a fix; lat/lon may be empty
-        ++no_fix_rows;
-        continue;
+      fix->mode = **mode;
+      if (fix->mode < 2) {  // not a fix; lat/lon may be empty
+        *is_fix = false;
+        return Status::Ok();
       }
     }
     StatusOr<double> lat = csv->Double(*lat_col);
@@ -276,14 +299,14 @@ Status ReadGnssCsv(const std::string& path, std::vector<GnssFix>* out,
     StatusOr<double> lon = csv->Double(*lon_col);
     if (!lon.ok()) return lon.status();
     PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
-    fix.lat_deg = *lat;
-    fix.lon_deg = *lon;
+    fix->lat_deg = *lat;
+    fix->lon_deg = *lon;
     StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
     if (!alt.ok()) return alt.status();
-    if (alt->has_value()) fix.alt_m = **alt;
-    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epx_col, &fix.epx_m));
-    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epy_col, &fix.epy_m));
-    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epv_col, &fix.epv_m));
+    if (alt->has_value()) fix->alt_m = **alt;
+    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epx_col, &fix->epx_m));
+    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epy_col, &fix->epy_m));
+    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epv_col, &fix->epv_m));
     StatusOr<std::optional<int>> ns = csv->OptionalInt(ns_col);
     if (!ns.ok()) return ns.status();
     if (ns->has_value()) {
@@ -291,18 +314,41 @@ Status ReadGnssCsv(const std::string& path, std::vector<GnssFix>* out,
         return csv->ErrorAt(ns_col, "number of satellites must be >= 0, got " +
                                         QuoteForMessage(csv->Field(ns_col)));
       }
-      fix.num_satellites = **ns;
+      fix->num_satellites = **ns;
     }
-    out->push_back(fix);
+    return Status::Ok();
+  };
+  Status status;
+  while (csv->Next(&status, bad_rows)) {
+    GnssFix fix;
+    bool is_fix = true;
+    const Status row = parse_row(&fix, &is_fix);
+    if (!row.ok()) {
+      PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
+      continue;
+    }
+    order.Keep(fix.t_s, csv->line());
+    if (is_fix) {
+      out->push_back(fix);
+    } else {
+      ++no_fix_rows;
+    }
   }
   if (!status.ok()) return status;
-  if (csv->rows_read() == 0) return NoRowsError(*csv);
-  if (out->empty()) {
-    return DataError(FormatLocation(path, 0, "mode",
-                                    "file has no fixes: all " +
-                                        std::to_string(no_fix_rows) +
-                                        " rows have mode < 2"));
+  if (out->empty() && no_fix_rows == 0) {
+    return FinishFile(*csv, *bad_rows, true, notes);
   }
+  if (out->empty()) {
+    return DataError(
+        FormatLocation(path, 0, "mode",
+                       "file has no fixes: all " + std::to_string(no_fix_rows) +
+                           " rows have mode < 2" +
+                           (bad_rows->count() > 0
+                                ? " (and " + std::to_string(bad_rows->count()) +
+                                      " bad rows were skipped)"
+                                : std::string())));
+  }
+  PGLOC_RETURN_IF_ERROR(FinishFile(*csv, *bad_rows, false, notes));
   if (no_fix_rows > 0) {
     notes->push_back(path + ": skipped " + std::to_string(no_fix_rows) +
                      " rows with mode < 2 (no fix)");
@@ -310,7 +356,8 @@ Status ReadGnssCsv(const std::string& path, std::vector<GnssFix>* out,
   return Status::Ok();
 }
 
-Status ReadRtk(const std::string& path, std::vector<TruthSample>* out) {
+Status ReadRtk(const std::string& path, BadRowSink* bad_rows,
+               std::vector<TruthSample>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<int> t_col = csv->RequireColumn("t");
@@ -321,15 +368,11 @@ Status ReadRtk(const std::string& path, std::vector<TruthSample>* out) {
   if (!lon_col.ok()) return lon_col.status();
   const int alt_col = csv->ColumnIndex("alt");
 
-  std::optional<double> previous_t;
-  int previous_line = 0;
-  Status status;
-  while (csv->Next(&status)) {
-    TruthSample s;
+  TimeOrder order;
+  auto parse_row = [&](TruthSample* s) -> Status {
     StatusOr<double> t = csv->Double(*t_col);
     if (!t.ok()) return t.status();
-    PGLOC_RETURN_IF_ERROR(
-        CheckTime(*csv, *t_col, *t, &previous_t, &previous_line, false));
+    PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, false));
     StatusOr<double> lat = csv->Double(*lat_col);
     if (!lat.ok()) return lat.status();
     StatusOr<double> lon = csv->Double(*lon_col);
@@ -337,15 +380,25 @@ Status ReadRtk(const std::string& path, std::vector<TruthSample>* out) {
     PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
     StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
     if (!alt.ok()) return alt.status();
-    s.t_s = *t;
-    s.lat_deg = *lat;
-    s.lon_deg = *lon;
-    if (alt->has_value()) s.alt_m = **alt;
+    s->t_s = *t;
+    s->lat_deg = *lat;
+    s->lon_deg = *lon;
+    if (alt->has_value()) s->alt_m = **alt;
+    return Status::Ok();
+  };
+  Status status;
+  while (csv->Next(&status, bad_rows)) {
+    TruthSample s;
+    const Status row = parse_row(&s);
+    if (!row.ok()) {
+      PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
+      continue;
+    }
+    order.Keep(s.t_s, csv->line());
     out->push_back(s);
   }
   if (!status.ok()) return status;
-  if (csv->rows_read() == 0) return NoRowsError(*csv);
-  return Status::Ok();
+  return FinishFile(*csv, *bad_rows, out->empty(), notes);
 }
 
 }  // namespace
@@ -363,7 +416,7 @@ bool PglocReadOptions::IsValid(std::string* error) const {
     return bad("default_epy_m must be finite and > 0, got " +
                FormatNumber(default_epy_m));
   }
-  return true;
+  return bad_rows.IsValid(error);
 }
 
 StatusOr<Drive> ReadPglocDrive(const std::string& folder,
@@ -385,20 +438,24 @@ StatusOr<Drive> ReadPglocDrive(const std::string& folder,
   if (!FileExists(can)) {
     return NotFoundError(can + ": required file can.csv not found");
   }
-  PGLOC_RETURN_IF_ERROR(ReadCan(can, &drive.can));
+  BadRowSink can_bad_rows(options.bad_rows, &drive.skipped);
+  PGLOC_RETURN_IF_ERROR(ReadCan(can, &can_bad_rows, &drive.can, &drive.notes));
 
   const std::string gnss_csv = JoinPath(folder, "gnss.csv");
   const std::string gnss_json = JoinPath(folder, "gnss.json");
   std::string gnss_file;
   if (FileExists(gnss_csv)) {
     gnss_file = gnss_csv;
-    PGLOC_RETURN_IF_ERROR(ReadGnssCsv(gnss_csv, &drive.gnss, &drive.notes));
+    BadRowSink gnss_bad_rows(options.bad_rows, &drive.skipped);
+    PGLOC_RETURN_IF_ERROR(
+        ReadGnssCsv(gnss_csv, &gnss_bad_rows, &drive.gnss, &drive.notes));
     if (FileExists(gnss_json)) {
       drive.notes.push_back(gnss_json + ": ignored, gnss.csv is used");
     }
   } else if (FileExists(gnss_json)) {
     gnss_file = gnss_json;
-    PGLOC_RETURN_IF_ERROR(ReadGpsdJson(gnss_json, &drive.gnss, &drive.notes));
+    PGLOC_RETURN_IF_ERROR(ReadGpsdJson(gnss_json, &drive.gnss, &drive.notes,
+                                       options.bad_rows, &drive.skipped));
   } else {
     return NotFoundError(gnss_csv +
                          ": required file gnss.csv (or gnss.json) not found");
@@ -426,7 +483,11 @@ StatusOr<Drive> ReadPglocDrive(const std::string& folder,
   }
 
   const std::string rtk = JoinPath(folder, "rtk.csv");
-  if (FileExists(rtk)) PGLOC_RETURN_IF_ERROR(ReadRtk(rtk, &drive.truth));
+  if (FileExists(rtk)) {
+    BadRowSink rtk_bad_rows(options.bad_rows, &drive.skipped);
+    PGLOC_RETURN_IF_ERROR(
+        ReadRtk(rtk, &rtk_bad_rows, &drive.truth, &drive.notes));
+  }
   return drive;
 }
 

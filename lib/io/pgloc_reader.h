@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/status.h"
+#include "io/bad_rows.h"
 #include "io/drive.h"
 
 namespace pgloc {
@@ -16,9 +17,12 @@ struct PglocReadOptions {
   // given (column absent or field empty); the reader then adds one note.
   double default_epx_m = 5.0;
   double default_epy_m = 5.0;
+  // What to do with a bad row of can.csv, gnss.csv (or gnss.json) and
+  // rtk.csv: stop (default) or skip it and list it in Drive::skipped.
+  BadRowPolicy bad_rows;
 
   // False (with a reason in *error if not null) unless both defaults are
-  // finite and > 0.
+  // finite and > 0 and bad_rows is valid.
   bool IsValid(std::string* error) const;
 };
 
@@ -38,6 +42,12 @@ struct PglocReadOptions {
 // duplicated gnss.csv timestamp, |lat| > 90, |lon| > 180, epx/epy/epv <= 0,
 // mode outside 0..3, ns < 0, speed < 0 or > 100 m/s, |yaw_rate| > 5 rad/s, a
 // file without data rows (or without a single fix for gnss.csv).
+// With options.bad_rows.skip, a bad row (any of the row-level problems above,
+// and a row with too few or too many fields) is skipped instead: counted and
+// listed in Drive::skipped with the message it would have failed with, one
+// note per file in Drive::notes. Times are checked against the last row
+// kept. Still errors: a missing file or required column, a line over 1 MB,
+// dataset.yaml problems, a file with no usable row.
 StatusOr<Drive> ReadPglocDrive(const std::string& folder,
                                const PglocReadOptions& options);
 

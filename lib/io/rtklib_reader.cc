@@ -247,9 +247,13 @@ Status ParseDms(const LineParser& p, size_t i, double* deg) {
 }  // namespace
 
 StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
-                                          std::vector<std::string>* notes) {
+                                          std::vector<std::string>* notes,
+                                          const BadRowPolicy& bad_rows,
+                                          SkippedRows* skipped) {
+  PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
   StatusOr<LineReader> reader = LineReader::Open(path);
   if (!reader.ok()) return reader.status();
+  BadRowSink sink(bad_rows, skipped);
 
   Header header;
   RtklibPosFile file;
@@ -293,147 +297,160 @@ StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
       }
     }
 
-    LineParser p(path, n, SplitFields(std::string_view(line).substr(first)),
-                 FieldNames(header.format));
-    const size_t pos_tokens = header.format == PositionFormat::kLlhDms ? 7 : 3;
-    const size_t required = 2 + pos_tokens + 2 + 6 + 2;
-    if (p.size() < required) {
-      return p.Error(p.size(), "missing field (line has " +
-                                   std::to_string(p.size()) +
-                                   " fields, a solution needs " +
-                                   std::to_string(required) + ")");
-    }
-
-    // Time.
-    LineTime time;
-    const bool calendar = Contains(p.Token(0), "/");
-    if (calendar) {
-      std::string reason;
-      if (!ParseCalendar(p.Token(0), p.Token(1), &time, &reason)) {
-        return p.Error(0, reason);
-      }
-    } else {
-      time.is_week_tow = true;
-      PGLOC_RETURN_IF_ERROR(p.Int(0, &time.week));
-      PGLOC_RETURN_IF_ERROR(p.Double(1, &time.seconds));
-      if (time.week < 0 || time.week > 100000) {
-        return p.Error(0,
-                       "GPS week out of range: " + QuoteForMessage(p.Token(0)));
-      }
-      if (time.seconds < 0.0 || time.seconds > kSecondsPerWeek + 1.0) {
-        return p.Error(1, "time of week outside [0, 604800] s: " +
-                              QuoteForMessage(p.Token(1)));
-      }
-    }
-    // Whole seconds on the output scale (integer arithmetic keeps the
-    // fraction exact), then the fraction.
-    int64_t whole = 0;
-    if (file.time_system == RtklibTimeSystem::kGpst) {
-      whole = time.is_week_tow ? int64_t{time.week} * kSecondsPerWeek
-                               : time.whole_s - kGpsEpochUnixS;
-      if (file.reference_week >= 0) {
-        whole -= int64_t{file.reference_week} * kSecondsPerWeek;
-      }
-    } else {
-      whole = time.is_week_tow
-                  ? kGpsEpochUnixS + int64_t{time.week} * kSecondsPerWeek
-                  : time.whole_s;
-      if (file.time_system == RtklibTimeSystem::kJst) whole -= 9 * 3600;
-    }
-    const double t = static_cast<double>(whole) + time.seconds;
-    if (previous_t && t <= *previous_t) {
-      return p.Error(0, std::string(t < *previous_t ? "time goes backwards"
-                                                    : "duplicated time") +
-                            ": " +
-                            QuoteForMessage(std::string(p.Token(0)) + " " +
-                                            std::string(p.Token(1))) +
-                            " (previous solution at line " +
-                            std::to_string(previous_line) + ")");
-    }
-    previous_t = t;
-    previous_line = n;
-
     RtklibSolution sol;
-    sol.line = n;
-    sol.fix.t_s = t;
-    sol.fix.mode = 3;
-    size_t i = 2;
-    double sd[6] = {0, 0, 0, 0, 0, 0};
-    if (header.format == PositionFormat::kEcef) {
-      Eigen::Vector3d xyz;
-      for (int k = 0; k < 3; ++k)
-        PGLOC_RETURN_IF_ERROR(p.Double(i + k, &xyz[k]));
-      if (xyz.norm() < 6.0e6 || xyz.norm() > 8.0e6) {
-        return p.Error(i,
-                       "ECEF position is not near the Earth's surface "
-                       "(|r| = " +
-                           FormatFixed(xyz.norm(), 1) + " m)");
+    // Parses the line into sol; checks the time against the last solution
+    // kept (a skipped bad line does not move it).
+    auto parse_line = [&]() -> Status {
+      LineParser p(path, n, SplitFields(std::string_view(line).substr(first)),
+                   FieldNames(header.format));
+      const size_t pos_tokens =
+          header.format == PositionFormat::kLlhDms ? 7 : 3;
+      const size_t required = 2 + pos_tokens + 2 + 6 + 2;
+      if (p.size() < required) {
+        return p.Error(p.size(), "missing field (line has " +
+                                     std::to_string(p.size()) +
+                                     " fields, a solution needs " +
+                                     std::to_string(required) + ")");
       }
-      EcefToGeodetic(xyz, &sol.fix.lat_deg, &sol.fix.lon_deg, &sol.fix.alt_m);
-      i += 3;
-    } else {
-      if (header.format == PositionFormat::kLlhDms) {
-        PGLOC_RETURN_IF_ERROR(ParseDms(p, i, &sol.fix.lat_deg));
-        PGLOC_RETURN_IF_ERROR(ParseDms(p, i + 3, &sol.fix.lon_deg));
-        i += 6;
-      } else {
-        PGLOC_RETURN_IF_ERROR(p.Double(i, &sol.fix.lat_deg));
-        PGLOC_RETURN_IF_ERROR(p.Double(i + 1, &sol.fix.lon_deg));
-        i += 2;
-      }
-      if (std::fabs(sol.fix.lat_deg) > 90.0) {
-        return p.Error(2, "latitude outside [-90, 90]");
-      }
-      if (std::fabs(sol.fix.lon_deg) > 180.0) {
-        return p.Error(header.format == PositionFormat::kLlhDms ? 5 : 3,
-                       "longitude outside [-180, 180]");
-      }
-      PGLOC_RETURN_IF_ERROR(p.Double(i, &sol.fix.alt_m));
-      i += 1;
-    }
-    PGLOC_RETURN_IF_ERROR(p.Int(i, &sol.quality));
-    PGLOC_RETURN_IF_ERROR(p.Int(i + 1, &sol.fix.num_satellites));
-    if (sol.fix.num_satellites < 0) {
-      return p.Error(i + 1, "number of satellites must be >= 0");
-    }
-    i += 2;
-    for (int k = 0; k < 3; ++k) PGLOC_RETURN_IF_ERROR(p.Sigma(i + k, &sd[k]));
-    for (int k = 3; k < 6; ++k) PGLOC_RETURN_IF_ERROR(p.Double(i + k, &sd[k]));
-    i += 6;
-    PGLOC_RETURN_IF_ERROR(p.Double(i, &sol.age_s));
-    PGLOC_RETURN_IF_ERROR(p.Double(i + 1, &sol.ratio));
-    i += 2;
-    double v[3] = {kNaN, kNaN, kNaN};
-    if (p.size() >= i + 3) {
-      for (int k = 0; k < 3; ++k) PGLOC_RETURN_IF_ERROR(p.Double(i + k, &v[k]));
-    }
 
-    if (header.format == PositionFormat::kEcef) {
-      // Covariance in ECEF (xx yy zz xy yz zx) rotated into ENU.
-      Eigen::Matrix3d q;
-      q << sd[0] * sd[0], SignedSquare(sd[3]), SignedSquare(sd[5]),
-          SignedSquare(sd[3]), sd[1] * sd[1], SignedSquare(sd[4]),
-          SignedSquare(sd[5]), SignedSquare(sd[4]), sd[2] * sd[2];
-      const Eigen::Matrix3d r =
-          EnuFromEcefRotation(sol.fix.lat_deg, sol.fix.lon_deg);
-      const Eigen::Matrix3d enu = r * q * r.transpose();
-      sol.sde_m = std::sqrt(std::max(0.0, enu(0, 0)));
-      sol.sdn_m = std::sqrt(std::max(0.0, enu(1, 1)));
-      sol.sdu_m = std::sqrt(std::max(0.0, enu(2, 2)));
-      if (std::isfinite(v[0])) {
-        const Eigen::Vector3d venu = r * Eigen::Vector3d(v[0], v[1], v[2]);
-        sol.ve_mps = venu[0];
-        sol.vn_mps = venu[1];
-        sol.vu_mps = venu[2];
+      // Time.
+      LineTime time;
+      const bool calendar = Contains(p.Token(0), "/");
+      if (calendar) {
+        std::string reason;
+        if (!ParseCalendar(p.Token(0), p.Token(1), &time, &reason)) {
+          return p.Error(0, reason);
+        }
+      } else {
+        time.is_week_tow = true;
+        PGLOC_RETURN_IF_ERROR(p.Int(0, &time.week));
+        PGLOC_RETURN_IF_ERROR(p.Double(1, &time.seconds));
+        if (time.week < 0 || time.week > 100000) {
+          return p.Error(
+              0, "GPS week out of range: " + QuoteForMessage(p.Token(0)));
+        }
+        if (time.seconds < 0.0 || time.seconds > kSecondsPerWeek + 1.0) {
+          return p.Error(1, "time of week outside [0, 604800] s: " +
+                                QuoteForMessage(p.Token(1)));
+        }
       }
-    } else {
-      sol.sdn_m = sd[0];
-      sol.sde_m = sd[1];
-      sol.sdu_m = sd[2];
-      sol.vn_mps = v[0];
-      sol.ve_mps = v[1];
-      sol.vu_mps = v[2];
+      // Whole seconds on the output scale (integer arithmetic keeps the
+      // fraction exact), then the fraction.
+      int64_t whole = 0;
+      if (file.time_system == RtklibTimeSystem::kGpst) {
+        whole = time.is_week_tow ? int64_t{time.week} * kSecondsPerWeek
+                                 : time.whole_s - kGpsEpochUnixS;
+        if (file.reference_week >= 0) {
+          whole -= int64_t{file.reference_week} * kSecondsPerWeek;
+        }
+      } else {
+        whole = time.is_week_tow
+                    ? kGpsEpochUnixS + int64_t{time.week} * kSecondsPerWeek
+                    : time.whole_s;
+        if (file.time_system == RtklibTimeSystem::kJst) whole -= 9 * 3600;
+      }
+      const double t = static_cast<double>(whole) + time.seconds;
+      if (previous_t && t <= *previous_t) {
+        return p.Error(0, std::string(t < *previous_t ? "time goes backwards"
+                                                      : "duplicated time") +
+                              ": " +
+                              QuoteForMessage(std::string(p.Token(0)) + " " +
+                                              std::string(p.Token(1))) +
+                              " (previous solution at line " +
+                              std::to_string(previous_line) + ")");
+      }
+
+      sol.line = n;
+      sol.fix.t_s = t;
+      sol.fix.mode = 3;
+      size_t i = 2;
+      double sd[6] = {0, 0, 0, 0, 0, 0};
+      if (header.format == PositionFormat::kEcef) {
+        Eigen::Vector3d xyz;
+        for (int k = 0; k < 3; ++k)
+          PGLOC_RETURN_IF_ERROR(p.Double(i + k, &xyz[k]));
+        if (xyz.norm() < 6.0e6 || xyz.norm() > 8.0e6) {
+          return p.Error(i,
+                         "ECEF position is not near the Earth's surface "
+                         "(|r| = " +
+                             FormatFixed(xyz.norm(), 1) + " m)");
+        }
+        EcefToGeodetic(xyz, &sol.fix.lat_deg, &sol.fix.lon_deg, &sol.fix.alt_m);
+        i += 3;
+      } else {
+        if (header.format == PositionFormat::kLlhDms) {
+          PGLOC_RETURN_IF_ERROR(ParseDms(p, i, &sol.fix.lat_deg));
+          PGLOC_RETURN_IF_ERROR(ParseDms(p, i + 3, &sol.fix.lon_deg));
+          i += 6;
+        } else {
+          PGLOC_RETURN_IF_ERROR(p.Double(i, &sol.fix.lat_deg));
+          PGLOC_RETURN_IF_ERROR(p.Double(i + 1, &sol.fix.lon_deg));
+          i += 2;
+        }
+        if (std::fabs(sol.fix.lat_deg) > 90.0) {
+          return p.Error(2, "latitude outside [-90, 90]");
+        }
+        if (std::fabs(sol.fix.lon_deg) > 180.0) {
+          return p.Error(header.format == PositionFormat::kLlhDms ? 5 : 3,
+                         "longitude outside [-180, 180]");
+        }
+        PGLOC_RETURN_IF_ERROR(p.Double(i, &sol.fix.alt_m));
+        i += 1;
+      }
+      PGLOC_RETURN_IF_ERROR(p.Int(i, &sol.quality));
+      PGLOC_RETURN_IF_ERROR(p.Int(i + 1, &sol.fix.num_satellites));
+      if (sol.fix.num_satellites < 0) {
+        return p.Error(i + 1, "number of satellites must be >= 0");
+      }
+      i += 2;
+      for (int k = 0; k < 3; ++k) PGLOC_RETURN_IF_ERROR(p.Sigma(i + k, &sd[k]));
+      for (int k = 3; k < 6; ++k)
+        PGLOC_RETURN_IF_ERROR(p.Double(i + k, &sd[k]));
+      i += 6;
+      PGLOC_RETURN_IF_ERROR(p.Double(i, &sol.age_s));
+      PGLOC_RETURN_IF_ERROR(p.Double(i + 1, &sol.ratio));
+      i += 2;
+      double v[3] = {kNaN, kNaN, kNaN};
+      if (p.size() >= i + 3) {
+        for (int k = 0; k < 3; ++k)
+          PGLOC_RETURN_IF_ERROR(p.Double(i + k, &v[k]));
+      }
+
+      if (header.format == PositionFormat::kEcef) {
+        // Covariance in ECEF (xx yy zz xy yz zx) rotated into ENU.
+        Eigen::Matrix3d q;
+        q << sd[0] * sd[0], SignedSquare(sd[3]), SignedSquare(sd[5]),
+            SignedSquare(sd[3]), sd[1] * sd[1], SignedSquare(sd[4]),
+            SignedSquare(sd[5]), SignedSquare(sd[4]), sd[2] * sd[2];
+        const Eigen::Matrix3d r =
+            EnuFromEcefRotation(sol.fix.lat_deg, sol.fix.lon_deg);
+        const Eigen::Matrix3d enu = r * q * r.transpose();
+        sol.sde_m = std::sqrt(std::max(0.0, enu(0, 0)));
+        sol.sdn_m = std::sqrt(std::max(0.0, enu(1, 1)));
+        sol.sdu_m = std::sqrt(std::max(0.0, enu(2, 2)));
+        if (std::isfinite(v[0])) {
+          const Eigen::Vector3d venu = r * Eigen::Vector3d(v[0], v[1], v[2]);
+          sol.ve_mps = venu[0];
+          sol.vn_mps = venu[1];
+          sol.vu_mps = venu[2];
+        }
+      } else {
+        sol.sdn_m = sd[0];
+        sol.sde_m = sd[1];
+        sol.sdu_m = sd[2];
+        sol.vn_mps = v[0];
+        sol.ve_mps = v[1];
+        sol.vu_mps = v[2];
+      }
+      return Status::Ok();
+    };
+    const Status parsed = parse_line();
+    if (!parsed.ok()) {
+      PGLOC_RETURN_IF_ERROR(sink.Reject(parsed));
+      continue;
     }
+    previous_t = sol.fix.t_s;
+    previous_line = n;
 
     if (sol.quality < 1 || sol.quality > 6) {
       ++bad_quality;
@@ -451,14 +468,22 @@ StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
   }
   if (!status.ok()) return status;
   if (file.solutions.empty()) {
+    if (bad_quality == 0 && sink.count() > 0) {
+      return AllRowsBadError(path, sink.count());
+    }
     return DataError(FormatLocation(
         path, 0, "",
         bad_quality > 0
             ? "file has no usable solutions (all " +
-                  std::to_string(bad_quality) + " have Q outside 1..6)"
+                  std::to_string(bad_quality) + " have Q outside 1..6" +
+                  (sink.count() > 0
+                       ? ", " + Plural(sink.count(), "bad line") + " skipped"
+                       : std::string()) +
+                  ")"
             : "file has no solutions (only '%' header lines)"));
   }
   if (notes != nullptr) {
+    if (sink.count() > 0) notes->push_back(SkippedRowsNote(path, sink.count()));
     std::string counts;
     for (int q = 1; q <= 6; ++q) {
       if (per_quality[static_cast<size_t>(q)] == 0) continue;
@@ -488,9 +513,11 @@ StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
 }
 
 Status ReadRtklibPos(const std::string& path, std::vector<GnssFix>* fixes,
-                     std::vector<std::string>* notes) {
+                     std::vector<std::string>* notes,
+                     const BadRowPolicy& bad_rows, SkippedRows* skipped) {
   fixes->clear();
-  StatusOr<RtklibPosFile> file = ReadRtklibPosFile(path, notes);
+  StatusOr<RtklibPosFile> file =
+      ReadRtklibPosFile(path, notes, bad_rows, skipped);
   if (!file.ok()) return file.status();
   fixes->reserve(file->solutions.size());
   for (const RtklibSolution& s : file->solutions) fixes->push_back(s.fix);

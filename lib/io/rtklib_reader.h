@@ -37,6 +37,12 @@
 // number: 'x'"): a missing or non-numeric field, too few fields, a time that
 // goes backwards or repeats, |lat| > 90, |lon| > 180, a negative sigma, a
 // file without solutions.
+//
+// With BadRowPolicy::skip, a bad data line (any of the line errors above) is
+// skipped, counted and listed in *skipped with the message it would have
+// failed with; times are checked against the last solution kept. The
+// e/n/u-baseline format, a line over 1 MB and a file with no usable solution
+// are errors under either policy.
 #ifndef PGLOC_IO_RTKLIB_READER_H_
 #define PGLOC_IO_RTKLIB_READER_H_
 
@@ -44,6 +50,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "io/bad_rows.h"
 #include "io/drive.h"
 
 namespace pgloc {
@@ -70,13 +77,18 @@ struct RtklibPosFile {
 };
 
 // Reads every solution of an RTKLIB .pos file. Notes (skipped solutions, Q
-// counts, the clock) are appended to *notes if it is not null.
-StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
-                                          std::vector<std::string>* notes);
+// counts, the clock) are appended to *notes if it is not null. Bad lines are
+// handled as `bad_rows` says; *skipped must not be null when bad_rows.skip.
+StatusOr<RtklibPosFile> ReadRtklibPosFile(
+    const std::string& path, std::vector<std::string>* notes,
+    const BadRowPolicy& bad_rows = BadRowPolicy(),
+    SkippedRows* skipped = nullptr);
 
 // Same, only the fixes (replacing the contents of *fixes).
 Status ReadRtklibPos(const std::string& path, std::vector<GnssFix>* fixes,
-                     std::vector<std::string>* notes);
+                     std::vector<std::string>* notes,
+                     const BadRowPolicy& bad_rows = BadRowPolicy(),
+                     SkippedRows* skipped = nullptr);
 
 }  // namespace pgloc
 

@@ -192,20 +192,19 @@ class LineParser {
     return Status::Ok();
   }
 
-  // Time stamp in field 1, not before the previous one of the same kind.
-  Status Time(const std::vector<std::string_view>& fields, double* last_t,
-              int* last_line, double* t) const {
+  // Time stamp in field 1, not before the last one kept of the same kind
+  // (at last_line; 0 = none yet).
+  Status Time(const std::vector<std::string_view>& fields, double last_t,
+              int last_line, double* t) const {
     PGLOC_RETURN_IF_ERROR(Number(fields, 1, t));
-    if (*last_line > 0 && *t < *last_t) {
+    if (last_line > 0 && *t < last_t) {
       char buf[160];
       std::snprintf(buf, sizeof(buf),
                     "time goes backwards: %.17g after %.17g (previous %s at "
                     "line %d)",
-                    *t, *last_t, columns_[0], *last_line);
+                    *t, last_t, columns_[0], last_line);
       return Error(1, buf);
     }
-    *last_t = *t;
-    *last_line = line_;
     return Status::Ok();
   }
 
@@ -233,9 +232,13 @@ StatusOr<LineReader> OpenForReading(const std::string& path) {
   return reader;
 }
 
-Status ReadInput(const std::string& path, Drive* drive) {
+// Everything a skipped bad line must not change is changed only once the
+// line is known to be good (the parse functions below write to locals).
+Status ReadInput(const std::string& path, const BadRowPolicy& bad_rows,
+                 Drive* drive) {
   StatusOr<LineReader> in = OpenForReading(path);
   if (!in.ok()) return in.status();
+  BadRowSink sink(bad_rows, &drive->skipped);
   LineParser p(path);
   std::string line;
   std::vector<std::string_view> f;
@@ -246,108 +249,141 @@ Status ReadInput(const std::string& path, Drive* drive) {
   int last_odom_line = 0, last_pr_line = 0;
   // (satellite ID, system, line) of the current epoch's pseudoranges.
   std::vector<std::tuple<int, int, int>> epoch_satellites;
-  Status status;
-  while (in->Next(&line, &status)) {
-    line_no = in->line_number();
-    SplitFields(line, &f);
-    if (f.empty()) continue;
-    ++records;
-    if (f[0] == "odom3") {
-      p.set_line(line_no, kOdomColumns);
-      PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kOdomFields));
-      double v[kOdomFields];
-      PGLOC_RETURN_IF_ERROR(p.Time(f, &last_odom_t, &last_odom_line, &v[1]));
-      PGLOC_RETURN_IF_ERROR(p.InRange(f, 2, kMinSpeedMps, kMaxSpeedMps,
-                                      "speed (m/s)", &v[2]));
-      for (int i = 3; i < 7; ++i) PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
-      PGLOC_RETURN_IF_ERROR(p.InRange(f, 7, -kMaxTurnRateRadps,
-                                      kMaxTurnRateRadps, "turn rate (rad/s)",
-                                      &v[7]));
-      for (int i = 8; i < kOdomFields; ++i) {
-        PGLOC_RETURN_IF_ERROR(p.NonNegative(f, i, &v[i]));
-      }
-      CanSample s;
-      s.t_s = v[1];
-      s.speed_mps = v[2];
-      s.yaw_rate_radps = v[7];
-      drive->can.push_back(s);
-    } else if (f[0] == "pseudorange3" || f[0] == "range3") {
-      p.set_line(line_no, kPseudorangeColumns);
-      PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kPseudorangeFields));
-      double t = 0.0;
-      PGLOC_RETURN_IF_ERROR(p.Time(f, &last_pr_t, &last_pr_line, &t));
-      Pseudorange pr;
-      PGLOC_RETURN_IF_ERROR(p.Number(f, 2, &pr.range_m));
-      if (pr.range_m <= 0.0) {
-        return p.Error(2, "not positive: " + QuoteForMessage(f[2]));
-      }
-      if (pr.range_m > kMaxPseudorangeM) {
-        return p.Error(2, "pseudorange longer than 100000 km: " +
-                              QuoteForMessage(f[2]));
-      }
-      PGLOC_RETURN_IF_ERROR(p.NonNegative(f, 3, &pr.variance_m2));
-      for (int i = 0; i < 3; ++i) {
-        PGLOC_RETURN_IF_ERROR(p.Number(f, 4 + i, &pr.sat_ecef_m[i]));
-      }
-      const double sat_radius = std::hypot(
-          pr.sat_ecef_m[0], pr.sat_ecef_m[1], pr.sat_ecef_m[2]);
-      if (!(sat_radius >= kMinSatelliteRadiusM &&
-            sat_radius <= kMaxSatelliteRadiusM)) {
-        return p.Error(4,
-                       "satellite is not in a GNSS orbit (|ECEF| outside "
-                       "10000..100000 km)");
-      }
-      PGLOC_RETURN_IF_ERROR(p.Integer(f, 7, &pr.sat_id));
-      PGLOC_RETURN_IF_ERROR(p.Integer(f, 8, &pr.system));
-      switch (pr.system) {
-        case 1:
-        case 2:
-        case 4:
-        case 8:
-        case 16:
-        case 32:
-          break;
-        default:
-          return p.Error(8, "unknown system " + std::to_string(pr.system) +
-                                " (1, 2, 4, 8, 16 or 32)");
-      }
-      PGLOC_RETURN_IF_ERROR(p.InRange(f, 9, -90.0, 90.0, "elevation (deg)",
-                                      &pr.elevation_deg));
-      PGLOC_RETURN_IF_ERROR(p.Number(f, 10, &pr.cn0_dbhz));
-      // Time never decreases, so equal stamps are consecutive lines.
-      if (drive->pseudoranges.empty() || drive->pseudoranges.back().t_s != t) {
-        PseudorangeEpoch epoch;
-        epoch.t_s = t;
-        drive->pseudoranges.push_back(std::move(epoch));
-        epoch_satellites.clear();
-      }
-      // A satellite twice in one epoch (a duplicated line) would count twice
-      // in the position fix.
+
+  auto parse_odom = [&](CanSample* s) -> Status {
+    p.set_line(line_no, kOdomColumns);
+    PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kOdomFields));
+    double v[kOdomFields];
+    PGLOC_RETURN_IF_ERROR(p.Time(f, last_odom_t, last_odom_line, &v[1]));
+    PGLOC_RETURN_IF_ERROR(
+        p.InRange(f, 2, kMinSpeedMps, kMaxSpeedMps, "speed (m/s)", &v[2]));
+    for (int i = 3; i < 7; ++i) PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
+    PGLOC_RETURN_IF_ERROR(p.InRange(f, 7, -kMaxTurnRateRadps, kMaxTurnRateRadps,
+                                    "turn rate (rad/s)", &v[7]));
+    for (int i = 8; i < kOdomFields; ++i) {
+      PGLOC_RETURN_IF_ERROR(p.NonNegative(f, i, &v[i]));
+    }
+    s->t_s = v[1];
+    s->speed_mps = v[2];
+    s->yaw_rate_radps = v[7];
+    return Status::Ok();
+  };
+
+  // *new_epoch: the line starts an epoch (its time differs from the last).
+  auto parse_range = [&](double* t, Pseudorange* pr,
+                         bool* new_epoch) -> Status {
+    p.set_line(line_no, kPseudorangeColumns);
+    PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kPseudorangeFields));
+    PGLOC_RETURN_IF_ERROR(p.Time(f, last_pr_t, last_pr_line, t));
+    PGLOC_RETURN_IF_ERROR(p.Number(f, 2, &pr->range_m));
+    if (pr->range_m <= 0.0) {
+      return p.Error(2, "not positive: " + QuoteForMessage(f[2]));
+    }
+    if (pr->range_m > kMaxPseudorangeM) {
+      return p.Error(
+          2, "pseudorange longer than 100000 km: " + QuoteForMessage(f[2]));
+    }
+    PGLOC_RETURN_IF_ERROR(p.NonNegative(f, 3, &pr->variance_m2));
+    for (int i = 0; i < 3; ++i) {
+      PGLOC_RETURN_IF_ERROR(p.Number(f, 4 + i, &pr->sat_ecef_m[i]));
+    }
+    const double sat_radius =
+        std::hypot(pr->sat_ecef_m[0], pr->sat_ecef_m[1], pr->sat_ecef_m[2]);
+    if (!(sat_radius >= kMinSatelliteRadiusM &&
+          sat_radius <= kMaxSatelliteRadiusM)) {
+      return p.Error(4,
+                     "satellite is not in a GNSS orbit (|ECEF| outside "
+                     "10000..100000 km)");
+    }
+    PGLOC_RETURN_IF_ERROR(p.Integer(f, 7, &pr->sat_id));
+    PGLOC_RETURN_IF_ERROR(p.Integer(f, 8, &pr->system));
+    switch (pr->system) {
+      case 1:
+      case 2:
+      case 4:
+      case 8:
+      case 16:
+      case 32:
+        break;
+      default:
+        return p.Error(8, "unknown system " + std::to_string(pr->system) +
+                              " (1, 2, 4, 8, 16 or 32)");
+    }
+    PGLOC_RETURN_IF_ERROR(
+        p.InRange(f, 9, -90.0, 90.0, "elevation (deg)", &pr->elevation_deg));
+    PGLOC_RETURN_IF_ERROR(p.Number(f, 10, &pr->cn0_dbhz));
+    // Time never decreases, so equal stamps are consecutive lines.
+    *new_epoch =
+        drive->pseudoranges.empty() || drive->pseudoranges.back().t_s != *t;
+    // A satellite twice in one epoch (a duplicated line) would count twice
+    // in the position fix.
+    if (!*new_epoch) {
       for (const auto& [id, system, at] : epoch_satellites) {
-        if (id == pr.sat_id && system == pr.system) {
+        if (id == pr->sat_id && system == pr->system) {
           return p.Error(7, "satellite " + std::to_string(id) + " of system " +
                                 std::to_string(system) +
                                 " twice in one epoch (also at line " +
                                 std::to_string(at) + ")");
         }
       }
-      epoch_satellites.emplace_back(pr.sat_id, pr.system, line_no);
-      drive->pseudoranges.back().ranges.push_back(pr);
+    }
+    return Status::Ok();
+  };
+
+  Status status;
+  while (in->Next(&line, &status)) {
+    line_no = in->line_number();
+    SplitFields(line, &f);
+    if (f.empty()) continue;
+    ++records;
+    Status row;
+    if (f[0] == "odom3") {
+      CanSample s;
+      row = parse_odom(&s);
+      if (row.ok()) {
+        last_odom_t = s.t_s;
+        last_odom_line = line_no;
+        drive->can.push_back(s);
+      }
+    } else if (f[0] == "pseudorange3" || f[0] == "range3") {
+      double t = 0.0;
+      Pseudorange pr;
+      bool new_epoch = false;
+      row = parse_range(&t, &pr, &new_epoch);
+      if (row.ok()) {
+        last_pr_t = t;
+        last_pr_line = line_no;
+        if (new_epoch) {
+          PseudorangeEpoch epoch;
+          epoch.t_s = t;
+          drive->pseudoranges.push_back(std::move(epoch));
+          epoch_satellites.clear();
+        }
+        epoch_satellites.emplace_back(pr.sat_id, pr.system, line_no);
+        drive->pseudoranges.back().ranges.push_back(pr);
+      }
     } else {
-      return DataError(
+      row = DataError(
           FormatLocation(path, line_no, "record type",
                          "unknown record type " + QuoteForMessage(f[0]) +
                              " (input files hold odom3 and pseudorange3)"));
     }
+    if (!row.ok()) PGLOC_RETURN_IF_ERROR(sink.Reject(row));
   }
   if (!status.ok()) return status;
   if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
+  if (records == sink.count()) return AllRowsBadError(path, sink.count());
+  if (sink.count() > 0) {
+    drive->notes.push_back(SkippedRowsNote(path, sink.count()));
+  }
   return Status::Ok();
 }
 
-Status ReadTruth(const std::string& path, Drive* drive) {
+Status ReadTruth(const std::string& path, const BadRowPolicy& bad_rows,
+                 Drive* drive) {
   StatusOr<LineReader> in = OpenForReading(path);
   if (!in.ok()) return in.status();
+  BadRowSink sink(bad_rows, &drive->skipped);
   LineParser p(path);
   std::string line;
   std::vector<std::string_view> f;
@@ -356,12 +392,7 @@ Status ReadTruth(const std::string& path, Drive* drive) {
   int records = 0;
   double last_t = 0.0;
   int last_line = 0;
-  Status status;
-  while (in->Next(&line, &status)) {
-    line_no = in->line_number();
-    SplitFields(line, &f);
-    if (f.empty()) continue;
-    ++records;
+  auto parse_point = [&](TruthSample* s) -> Status {
     if (f[0] != "point3") {
       return DataError(
           FormatLocation(path, line_no, "record type",
@@ -371,7 +402,7 @@ Status ReadTruth(const std::string& path, Drive* drive) {
     p.set_line(line_no, kPointColumns);
     PGLOC_RETURN_IF_ERROR(p.FieldCount(f, kPointFields));
     double v[kPointFields];
-    PGLOC_RETURN_IF_ERROR(p.Time(f, &last_t, &last_line, &v[1]));
+    PGLOC_RETURN_IF_ERROR(p.Time(f, last_t, last_line, &v[1]));
     for (int i = 2; i < kPointFields; ++i) {
       PGLOC_RETURN_IF_ERROR(p.Number(f, i, &v[i]));
     }
@@ -383,25 +414,49 @@ Status ReadTruth(const std::string& path, Drive* drive) {
     if (radius > kMaxTruthRadiusM) {
       return p.Error(2, "position is not on the Earth (|ECEF| > 10000 km)");
     }
+    s->t_s = v[1];
+    EcefToGeodetic(ecef, &s->lat_deg, &s->lon_deg, &s->alt_m);
+    return Status::Ok();
+  };
+  Status status;
+  while (in->Next(&line, &status)) {
+    line_no = in->line_number();
+    SplitFields(line, &f);
+    if (f.empty()) continue;
+    ++records;
     TruthSample s;
-    s.t_s = v[1];
-    EcefToGeodetic(ecef, &s.lat_deg, &s.lon_deg, &s.alt_m);
+    const Status row = parse_point(&s);
+    if (!row.ok()) {
+      PGLOC_RETURN_IF_ERROR(sink.Reject(row));
+      continue;
+    }
+    last_t = s.t_s;
+    last_line = line_no;
     drive->truth.push_back(s);
   }
   if (!status.ok()) return status;
   if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
+  if (records == sink.count()) return AllRowsBadError(path, sink.count());
+  if (sink.count() > 0) {
+    drive->notes.push_back(SkippedRowsNote(path, sink.count()));
+  }
   return Status::Ok();
 }
 
 }  // namespace
 
 StatusOr<Drive> ReadSmartLoc(const std::string& input_path,
-                             const std::string& gt_path) {
+                             const std::string& gt_path,
+                             const BadRowPolicy& bad_rows) {
+  std::string why;
+  if (!bad_rows.IsValid(&why)) return InvalidArgumentError(why);
   Drive drive;
   drive.name = "smartloc-" + fs::path(input_path).stem().string();
   drive.source = input_path;
-  PGLOC_RETURN_IF_ERROR(ReadInput(input_path, &drive));
-  if (!gt_path.empty()) PGLOC_RETURN_IF_ERROR(ReadTruth(gt_path, &drive));
+  PGLOC_RETURN_IF_ERROR(ReadInput(input_path, bad_rows, &drive));
+  if (!gt_path.empty()) {
+    PGLOC_RETURN_IF_ERROR(ReadTruth(gt_path, bad_rows, &drive));
+  }
   std::size_t num_ranges = 0;
   for (const auto& e : drive.pseudoranges) num_ranges += e.ranges.size();
   drive.notes.push_back("smartLoc: no receiver fixes; " +
@@ -413,7 +468,8 @@ StatusOr<Drive> ReadSmartLoc(const std::string& input_path,
 }
 
 StatusOr<Drive> ReadSmartLocFolder(const std::string& folder,
-                                   const std::string& variant) {
+                                   const std::string& variant,
+                                   const BadRowPolicy& bad_rows) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) {
     return NotFoundError(FormatLocation(folder, 0, "", "no such folder"));
@@ -459,7 +515,7 @@ StatusOr<Drive> ReadSmartLocFolder(const std::string& folder,
       input.substr(0, input.size() - std::string("_Input.txt").size()) +
       "_GT.txt";
   const bool have_gt = fs::is_regular_file(gt, ec);
-  StatusOr<Drive> drive = ReadSmartLoc(input, have_gt ? gt : "");
+  StatusOr<Drive> drive = ReadSmartLoc(input, have_gt ? gt : "", bad_rows);
   if (!drive.ok()) return drive;
   drive->source = folder;
   if (!have_gt) drive->notes.push_back("no ground truth: " + gt + " missing");

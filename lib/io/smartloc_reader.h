@@ -23,6 +23,7 @@
 #include <string>
 
 #include "common/status.h"
+#include "io/bad_rows.h"
 #include "io/drive.h"
 
 namespace pgloc {
@@ -38,8 +39,15 @@ namespace pgloc {
 // input_path. Time must not decrease within one record type (the files list
 // all odom3 first, then all pseudorange3). Blank lines are skipped; a file
 // without any record is an error.
+// With bad_rows.skip, a bad line (any of the problems above, a wrong number
+// of fields, an unknown record type) is skipped, counted and listed in
+// Drive::skipped with the message it would have failed with, and one note per
+// file is added; times are checked against the last line kept. A line over
+// 1 MB, a missing or empty file, and a file whose every line is bad are
+// errors under either policy.
 StatusOr<Drive> ReadSmartLoc(const std::string& input_path,
-                             const std::string& gt_path);
+                             const std::string& gt_path,
+                             const BadRowPolicy& bad_rows = BadRowPolicy());
 
 // Finds <prefix>_Input.txt (variant "") or <prefix>_<variant>_Input.txt
 // (e.g. variant "RTK") in `folder` and the matching *_GT.txt beside it.
@@ -47,8 +55,9 @@ StatusOr<Drive> ReadSmartLoc(const std::string& input_path,
 // Exactly one input file must match (NotFound / InvalidArgument otherwise);
 // a missing GT file is not an error, it is recorded in Drive::notes.
 // Drive::source is the folder.
-StatusOr<Drive> ReadSmartLocFolder(const std::string& folder,
-                                   const std::string& variant);
+StatusOr<Drive> ReadSmartLocFolder(
+    const std::string& folder, const std::string& variant,
+    const BadRowPolicy& bad_rows = BadRowPolicy());
 
 }  // namespace pgloc
 

@@ -72,15 +72,15 @@ Status ReadGnssFile(const LoadOptions& o, Drive* d) {
   std::vector<GnssFix> fixes;
   Status st;
   if (EndsWith(f, ".pos")) {
-    st = ReadRtklibPos(f, &fixes, &d->notes);
+    st = ReadRtklibPos(f, &fixes, &d->notes, o.bad_rows, &d->skipped);
   } else if (EndsWith(f, ".nmea") || EndsWith(f, ".log")) {
-    st = ReadNmea(f, &fixes, &d->notes);
+    st = ReadNmea(f, &fixes, &d->notes, o.bad_rows, &d->skipped);
   } else if (EndsWith(f, ".json") || EndsWith(f, ".chk")) {
-    st = ReadGpsdJson(f, &fixes, &d->notes);
+    st = ReadGpsdJson(f, &fixes, &d->notes, o.bad_rows, &d->skipped);
   } else if (EndsWith(f, ".csv")) {
     auto map = MapOrDefault(o.gnss_columns);
     if (!map.ok()) return map.status();
-    auto r = ReadGnssCsvMapped(f, *map, &d->notes);
+    auto r = ReadGnssCsvMapped(f, *map, &d->notes, o.bad_rows, &d->skipped);
     if (!r.ok()) return r.status();
     fixes = std::move(*r);
   } else {
@@ -99,7 +99,7 @@ Status ApplyOverrides(const LoadOptions& o, Drive* d) {
   if (!o.can_file.empty()) {
     auto map = MapOrDefault(o.can_columns);
     if (!map.ok()) return map.status();
-    auto can = ReadCanCsvMapped(o.can_file, *map);
+    auto can = ReadCanCsvMapped(o.can_file, *map, o.bad_rows, &d->skipped);
     if (!can.ok()) return can.status();
     d->can = std::move(*can);
     d->notes.push_back("CAN from " + o.can_file);
@@ -108,7 +108,7 @@ Status ApplyOverrides(const LoadOptions& o, Drive* d) {
   if (!o.truth_file.empty()) {
     auto map = MapOrDefault(o.truth_columns);
     if (!map.ok()) return map.status();
-    auto pts = ReadGnssCsvMapped(o.truth_file, *map, nullptr);
+    auto pts = ReadGnssCsvMapped(o.truth_file, *map, nullptr, o.bad_rows, &d->skipped);
     if (!pts.ok()) return pts.status();
     d->truth.clear();
     for (const GnssFix& p : *pts) d->truth.push_back({p.t_s, p.lat_deg, p.lon_deg, p.alt_m});
@@ -132,7 +132,7 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
   if (!fs::exists(path, ec)) return NotFoundError(path + ": no such file or folder");
   StatusOr<Drive> drive = Status();
   if (fs::is_directory(path, ec) && !fs::exists(fs::path(path) / "can.csv", ec)) {
-    drive = ReadSmartLocFolder(path, options.smartloc_variant);
+    drive = ReadSmartLocFolder(path, options.smartloc_variant, options.bad_rows);
   } else if (fs::is_regular_file(path, ec)) {
     std::string gt = path;
     const std::string suffix = "_Input.txt";
@@ -145,10 +145,11 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
                                   ": not a pgloc drive folder nor a smartLoc "
                                   "*_Input.txt file");
     }
-    drive = ReadSmartLoc(path, gt);
+    drive = ReadSmartLoc(path, gt, options.bad_rows);
   } else {
     PglocReadOptions ro;
     ro.default_epx_m = options.default_epx_m;
+    ro.bad_rows = options.bad_rows;
     drive = ReadPglocDrive(path, ro);
   }
   if (!drive.ok()) return drive;
@@ -346,6 +347,16 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   DriveResult result;
   result.name = drive.name;
   for (const auto& n : drive.notes) result.warnings.push_back(n);
+  if (drive.skipped.count > 0) {
+    // --bad_rows=skip: every skipped row is reported, never silently lost.
+    result.warnings.push_back(std::to_string(drive.skipped.count) +
+                              " bad rows skipped (--bad_rows=skip)");
+    for (const auto& row : drive.skipped.listed)
+      result.warnings.push_back("skipped: " + row);
+    const int unlisted = drive.skipped.count - static_cast<int>(drive.skipped.listed.size());
+    if (unlisted > 0)
+      result.warnings.push_back("skipped: ... and " + std::to_string(unlisted) + " more");
+  }
   // One UTM zone for the whole drive: forced, else from the first fix.
   if (drive.utm_zone) {
     auto z = ParseUtmZone(*drive.utm_zone);

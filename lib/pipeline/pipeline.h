@@ -14,6 +14,7 @@
 #include "gnss/gate.h"
 #include "gnss/spp.h"
 #include "graph/pose_graph.h"
+#include "io/bad_rows.h"
 #include "io/drive.h"
 #include "odometry/odometry.h"
 #include "solve/hopping_window.h"
@@ -48,6 +49,8 @@ struct LoadOptions {
   std::string can_file, can_columns;
   std::string gnss_file, gnss_columns;
   std::string truth_file, truth_columns;
+  // Bad rows: stop at the first (default) or skip, count and list them.
+  BadRowPolicy bad_rows;
 };
 
 // Reads a drive: a pgloc v1 folder (can.csv ...), a smartLoc folder or
