@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <utility>
 
+#include "common/angles.h"
 #include "geo/ecef.h"
+#include "gnss/raim.h"
 
 namespace pgloc {
 namespace {
@@ -16,12 +18,38 @@ namespace {
 // singular (the position columns are unit vectors and the clock columns 0/1,
 // so the normal matrix is well scaled and no further normalisation is needed).
 constexpr double kMinRcond = 1e-12;
+// A satellite whose residual variance Q_rr,ii is below this share of its
+// a-priori variance is (almost) alone in determining some unknown (e.g. the
+// only satellite of its system): its residual is ~0 whatever its error, so
+// it cannot be tested and is never the one excluded [-].
+constexpr double kMinResidualVarianceShare = 1e-6;
+
+// A satellite that passed the masks.
+struct Candidate {
+  Eigen::Vector3d sat_m;
+  double range_m = 0.0;
+  double variance_m2 = 1.0;
+  int system = 1;
+  SatelliteId id;
+};
 
 struct UsedRange {
   Eigen::Vector3d sat_m;
   double range_m;
   double weight;  // 1 / variance [1/m^2]
   int column;     // clock column in the state vector
+};
+
+// One weighted least-squares solution on a fixed satellite set.
+struct Fit {
+  Eigen::VectorXd state;  // [x, y, z, clock columns...]
+  Eigen::MatrixXd h;      // design matrix at the solution
+  Eigen::VectorXd r;      // residuals (observed - computed)
+  Eigen::VectorXd w;      // weights
+  Eigen::MatrixXd cov;    // (H^T W H)^-1
+  std::map<int, int> column_of_system;
+  std::vector<int> candidate;  // candidate index of each used range
+  int iterations = 0;
 };
 
 bool Fail(std::string* why_not, const std::string& reason,
@@ -64,13 +92,296 @@ void Linearize(const std::vector<UsedRange>& used, const Eigen::VectorXd& state,
   }
 }
 
+double ModelVariance(const Pseudorange& pr, const SppOptions& o) {
+  const double el_deg =
+      std::isfinite(pr.elevation_deg)
+          ? std::max(pr.elevation_deg, o.model_min_elevation_deg)
+          : o.model_min_elevation_deg;
+  const double sin_el = std::sin(DegToRad(el_deg));
+  double var =
+      o.model_a_m * o.model_a_m + o.model_b_m * o.model_b_m / (sin_el * sin_el);
+  if (o.model_cn0_m2hz > 0.0) {
+    var += std::isfinite(pr.cn0_dbhz)
+               ? o.model_cn0_m2hz * std::pow(10.0, -0.1 * pr.cn0_dbhz)
+               : o.default_sigma_m * o.default_sigma_m;
+  }
+  if (pr.system == 4) var *= o.glonass_sigma_factor * o.glonass_sigma_factor;
+  return var;
+}
+
+double RangeVariance(const Pseudorange& pr, const SppOptions& o) {
+  const double fallback = o.default_sigma_m * o.default_sigma_m;
+  const double file = pr.variance_m2 > 0.0 && std::isfinite(pr.variance_m2)
+                          ? pr.variance_m2
+                          : fallback;
+  switch (o.weighting) {
+    case SppWeighting::kFile:
+      return file;
+    case SppWeighting::kConstant:
+      return fallback;
+    case SppWeighting::kModel:
+      return ModelVariance(pr, o);
+    case SppWeighting::kFilePlusModel:
+      return file + ModelVariance(pr, o);
+  }
+  return fallback;
+}
+
+// Gauss-Newton on the candidates with active[i]; the clocks restart at 0
+// each time (they enter linearly, so the first step sets them).
+bool SolveSubset(const std::vector<Candidate>& candidates,
+                 const std::vector<bool>& active, const Eigen::Vector3d& start,
+                 int max_iterations, const SppOptions& options, Fit* fit,
+                 std::string* why_not) {
+  fit->column_of_system.clear();
+  fit->candidate.clear();
+  std::vector<UsedRange> used;
+  for (int i = 0; i < static_cast<int>(candidates.size()); ++i) {
+    if (!active[i]) continue;
+    const Candidate& c = candidates[i];
+    used.push_back({c.sat_m, c.range_m, 1.0 / c.variance_m2, c.system});
+    fit->column_of_system.emplace(c.system, 0);
+    fit->candidate.push_back(i);
+  }
+  int next_column = 3;
+  for (auto& [system, column] : fit->column_of_system) column = next_column++;
+  for (UsedRange& u : used) u.column = fit->column_of_system.at(u.column);
+
+  const int m = static_cast<int>(used.size());
+  const int n = next_column;
+  const int needed = n + options.min_redundancy;
+  if (m < needed) {
+    return Fail(why_not, "too few satellites",
+                std::to_string(m) + " usable, need " + std::to_string(needed) +
+                    " (" + std::to_string(n - 3) +
+                    " system clocks, redundancy " +
+                    std::to_string(options.min_redundancy) + ")");
+  }
+
+  fit->state = Eigen::VectorXd::Zero(n);
+  fit->state.head<3>() = start;
+  fit->w.resize(m);
+  for (int i = 0; i < m; ++i) fit->w(i) = used[i].weight;
+
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  bool converged = false;
+  int iterations = 0;
+  double last_step = 0.0;
+  while (iterations < max_iterations) {
+    Linearize(used, fit->state, &fit->h, &fit->r);
+    const Eigen::MatrixXd hw = fit->h.transpose() * fit->w.asDiagonal();
+    llt.compute(hw * fit->h);
+    if (llt.info() != Eigen::Success || !(llt.rcond() > kMinRcond)) {
+      return Fail(why_not, "singular geometry",
+                  "normal matrix reciprocal condition " +
+                      Fmt("%.3g", llt.rcond()) + " at iteration " +
+                      std::to_string(iterations + 1));
+    }
+    const Eigen::VectorXd dx = llt.solve(hw * fit->r);
+    ++iterations;
+    if (!dx.allFinite()) {
+      return Fail(why_not, "not converged", "non-finite update");
+    }
+    fit->state += dx;
+    last_step = dx.norm();
+    if (last_step < options.convergence_m) {
+      converged = true;
+      break;
+    }
+  }
+  fit->iterations = iterations;
+  if (!converged) {
+    return Fail(why_not, "not converged",
+                "last update " + Fmt("%.3g", last_step) + " m after " +
+                    std::to_string(iterations) + " iterations");
+  }
+
+  // Covariance and residuals at the final state.
+  Linearize(used, fit->state, &fit->h, &fit->r);
+  llt.compute(fit->h.transpose() * fit->w.asDiagonal() * fit->h);
+  if (llt.info() != Eigen::Success || !(llt.rcond() > kMinRcond)) {
+    return Fail(why_not, "singular geometry",
+                "normal matrix reciprocal condition " +
+                    Fmt("%.3g", llt.rcond()) + " at the solution");
+  }
+  fit->cov = llt.solve(Eigen::MatrixXd::Identity(n, n));
+  return true;
+}
+
+// The used ranges (indices into fit) FDE may exclude next, largest
+// normalised residual |r_i| / sqrt(Q_rr,ii) first: those whose removal keeps
+// min_redundancy, that can be tested (Q_rr,ii > 0), and, with
+// fde_positive_only, whose residual is positive.
+std::vector<int> ExclusionCandidates(const Fit& fit,
+                                     const std::vector<Candidate>& candidates,
+                                     const SppOptions& options) {
+  const int m = static_cast<int>(fit.r.size());
+  const int n = static_cast<int>(fit.state.size());
+  std::map<int, int> per_system;
+  for (int k : fit.candidate) ++per_system[candidates[k].system];
+  std::vector<std::pair<double, int>> scored;
+  for (int i = 0; i < m; ++i) {
+    const int system = candidates[fit.candidate[i]].system;
+    // Removing the last satellite of a system also removes its clock.
+    const int n_after = n - (per_system[system] == 1 ? 1 : 0);
+    if ((m - 1) - n_after < options.min_redundancy) continue;
+    const double var = 1.0 / fit.w(i);
+    const double q = var - fit.h.row(i) * fit.cov * fit.h.row(i).transpose();
+    if (!(q > kMinResidualVarianceShare * var)) continue;
+    if (options.fde_positive_only && !(fit.r(i) > 0.0)) continue;
+    scored.emplace_back(std::fabs(fit.r(i)) / std::sqrt(q), i);
+  }
+  std::sort(scored.begin(), scored.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<int> order;
+  order.reserve(scored.size());
+  for (const auto& [w_test, i] : scored) order.push_back(i);
+  return order;
+}
+
+// The robust start (RobustStart): IRLS from `fit`, then every range whose
+// normalised residual at the robust solution exceeds the w-test critical
+// value sqrt(chi2_1(1 - fde_false_alarm)) (3.29 at 1e-3) is excluded, the
+// largest first, as long as fde_max_exclusions, fde_min_satellites and
+// min_redundancy allow; `fit` becomes the least-squares solution of the
+// satellites kept. False (why_not set) only if that solution fails.
+bool RobustStartScreen(const std::vector<Candidate>& candidates,
+                       const SppOptions& options, std::vector<bool>* active,
+                       Fit* fit, std::vector<SatelliteId>* excluded,
+                       int* iterations, std::string* why_not) {
+  const bool one_sided =
+      options.fde_robust_start == RobustStart::kOneSidedCauchy;
+  auto normalised = [&](const Fit& f, int i) {
+    return f.r(i) / std::sqrt(candidates[f.candidate[i]].variance_m2);
+  };
+  std::vector<Candidate> reweighted = candidates;
+  const double s = options.fde_robust_scale;
+  for (int it = 0; it < options.fde_robust_iterations; ++it) {
+    for (int i = 0; i < static_cast<int>(fit->r.size()); ++i) {
+      const double u = normalised(*fit, i);
+      const double weight =
+          one_sided && u <= 0.0 ? 1.0 : 1.0 / (1.0 + (u / s) * (u / s));
+      const int k = fit->candidate[i];
+      reweighted[k].variance_m2 = candidates[k].variance_m2 / weight;
+    }
+    Fit next;
+    std::string ignored;
+    if (!SolveSubset(reweighted, *active, fit->state.head<3>(),
+                     options.max_iterations, options, &next, &ignored)) {
+      break;  // keep the last robust solution
+    }
+    *iterations += next.iterations;
+    const double moved = (next.state.head<3>() - fit->state.head<3>()).norm();
+    *fit = std::move(next);
+    if (moved < 0.01) break;
+  }
+
+  std::vector<std::pair<double, int>> order;  // (score, candidate), largest
+  for (int i = 0; i < static_cast<int>(fit->r.size()); ++i) {
+    const double u = normalised(*fit, i);
+    order.emplace_back(one_sided ? u : std::fabs(u), fit->candidate[i]);
+  }
+  std::sort(order.begin(), order.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  const double critical =
+      std::sqrt(ChiSquareQuantile(1.0 - options.fde_false_alarm, 1));
+  int kept = static_cast<int>(fit->r.size());
+  for (const auto& [score, k] : order) {
+    if (score <= critical) break;
+    if (static_cast<int>(excluded->size()) >= options.fde_max_exclusions ||
+        kept - 1 < options.fde_min_satellites) {
+      break;
+    }
+    std::vector<bool> trial = *active;
+    trial[k] = false;
+    Fit probe;
+    std::string ignored;
+    if (!SolveSubset(candidates, trial, fit->state.head<3>(),
+                     options.max_iterations, options, &probe, &ignored)) {
+      continue;  // e.g. the redundancy would run out: keep this one
+    }
+    *active = std::move(trial);
+    excluded->push_back(candidates[k].id);
+    --kept;
+  }
+  Fit refit;
+  if (!SolveSubset(candidates, *active, fit->state.head<3>(),
+                   options.max_iterations, options, &refit, why_not)) {
+    return false;
+  }
+  *iterations += refit.iterations;
+  *fit = std::move(refit);
+  return true;
+}
+
 }  // namespace
+
+StatusOr<SppWeighting> ParseSppWeighting(const std::string& text) {
+  if (text == "file") return SppWeighting::kFile;
+  if (text == "constant") return SppWeighting::kConstant;
+  if (text == "model") return SppWeighting::kModel;
+  if (text == "file+model") return SppWeighting::kFilePlusModel;
+  return InvalidArgumentError("unknown SPP weighting '" + text +
+                              "' (expected file|constant|model|file+model)");
+}
+
+std::string SppWeightingName(SppWeighting weighting) {
+  switch (weighting) {
+    case SppWeighting::kFile:
+      return "file";
+    case SppWeighting::kConstant:
+      return "constant";
+    case SppWeighting::kModel:
+      return "model";
+    case SppWeighting::kFilePlusModel:
+      return "file+model";
+  }
+  return "?";
+}
+
+StatusOr<RobustStart> ParseRobustStart(const std::string& text) {
+  if (text == "none") return RobustStart::kNone;
+  if (text == "cauchy") return RobustStart::kCauchy;
+  if (text == "one_sided_cauchy") return RobustStart::kOneSidedCauchy;
+  return InvalidArgumentError("unknown robust start '" + text +
+                              "' (expected none|cauchy|one_sided_cauchy)");
+}
+
+std::string RobustStartName(RobustStart start) {
+  switch (start) {
+    case RobustStart::kNone:
+      return "none";
+    case RobustStart::kCauchy:
+      return "cauchy";
+    case RobustStart::kOneSidedCauchy:
+      return "one_sided_cauchy";
+  }
+  return "?";
+}
+
+SppOptions SppOptions::Naive() {
+  SppOptions o;
+  o.weighting = SppWeighting::kFile;
+  o.default_sigma_m = 5.0;
+  o.glonass_sigma_factor = 1.0;
+  o.fde = false;
+  o.fde_positive_only = false;
+  o.fde_drop_unresolved = false;
+  o.scale_by_variance_factor = true;
+  o.min_variance_factor = 1.0;
+  o.covariance_inflation = 1.0;
+  o.ep_floor_m = 0.0;
+  o.elevation_mask_deg = 0.0;
+  o.min_cn0_dbhz = 0.0;
+  return o;
+}
 
 bool SppOptions::IsValid(std::string* error) const {
   auto bad = [error](const std::string& what) {
     if (error != nullptr) *error = what;
     return false;
   };
+  auto finite_nonneg = [](double v) { return v >= 0.0 && std::isfinite(v); };
   if (min_redundancy < 0) return bad("min_redundancy must be >= 0");
   if (max_iterations < 1) return bad("max_iterations must be >= 1");
   if (max_iterations_cold < 1) return bad("max_iterations_cold must be >= 1");
@@ -78,17 +389,45 @@ bool SppOptions::IsValid(std::string* error) const {
   if (!(elevation_mask_deg >= 0.0 && elevation_mask_deg < 90.0)) {
     return bad("elevation_mask_deg must be in [0, 90)");
   }
-  if (!(min_cn0_dbhz >= 0.0 && std::isfinite(min_cn0_dbhz))) {
-    return bad("min_cn0_dbhz must be >= 0");
-  }
+  if (!finite_nonneg(min_cn0_dbhz)) return bad("min_cn0_dbhz must be >= 0");
   if ((system_mask & 0x3F) == 0) {
     return bad("system_mask selects no system (1|2|4|8|16|32)");
   }
   if (!(default_sigma_m > 0.0 && std::isfinite(default_sigma_m))) {
     return bad("default_sigma_m must be > 0");
   }
-  if (!(min_variance_factor >= 0.0 && std::isfinite(min_variance_factor))) {
+  if (!finite_nonneg(model_a_m)) return bad("model_a_m must be >= 0");
+  if (!finite_nonneg(model_b_m)) return bad("model_b_m must be >= 0");
+  if (!finite_nonneg(model_cn0_m2hz)) {
+    return bad("model_cn0_m2hz must be >= 0");
+  }
+  if ((weighting == SppWeighting::kModel) && model_a_m == 0.0 &&
+      model_b_m == 0.0 && model_cn0_m2hz == 0.0) {
+    return bad("model_a_m, model_b_m, model_cn0_m2hz: all 0 give no variance");
+  }
+  if (!(model_min_elevation_deg > 0.0 && model_min_elevation_deg <= 90.0)) {
+    return bad("model_min_elevation_deg must be in (0, 90]");
+  }
+  if (!(glonass_sigma_factor > 0.0 && std::isfinite(glonass_sigma_factor))) {
+    return bad("glonass_sigma_factor must be > 0");
+  }
+  if (!(fde_false_alarm > 0.0 && fde_false_alarm < 1.0)) {
+    return bad("fde_false_alarm must be in (0, 1)");
+  }
+  if (!(fde_robust_scale > 0.0 && std::isfinite(fde_robust_scale))) {
+    return bad("fde_robust_scale must be > 0");
+  }
+  if (fde_robust_iterations < 1) {
+    return bad("fde_robust_iterations must be >= 1");
+  }
+  if (fde_max_exclusions < 0) return bad("fde_max_exclusions must be >= 0");
+  if (fde_min_satellites < 0) return bad("fde_min_satellites must be >= 0");
+  if (!finite_nonneg(min_variance_factor)) {
     return bad("min_variance_factor must be >= 0");
+  }
+  if (!finite_nonneg(ep_floor_m)) return bad("ep_floor_m must be >= 0");
+  if (!(covariance_inflation > 0.0 && std::isfinite(covariance_inflation))) {
+    return bad("covariance_inflation must be > 0");
   }
   if (!(max_abs_altitude_m > 0.0)) return bad("max_abs_altitude_m must be > 0");
   return true;
@@ -104,12 +443,9 @@ std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
     return std::nullopt;
   }
 
-  // Select the satellites and give each used system a clock column.
-  std::map<int, int> column_of_system;
-  std::vector<UsedRange> used;
-  used.reserve(epoch.ranges.size());
-  const double default_weight =
-      1.0 / (options.default_sigma_m * options.default_sigma_m);
+  // Satellites that pass the masks, with their variances.
+  std::vector<Candidate> candidates;
+  candidates.reserve(epoch.ranges.size());
   for (const Pseudorange& pr : epoch.ranges) {
     if ((pr.system & options.system_mask) == 0) continue;
     if (!(std::isfinite(pr.range_m) && pr.range_m > 0.0)) continue;
@@ -124,89 +460,87 @@ std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
         pr.cn0_dbhz < options.min_cn0_dbhz) {
       continue;
     }
-    UsedRange u;
-    u.sat_m = sat;
-    u.range_m = pr.range_m;
-    u.weight = (options.use_file_variance && pr.variance_m2 > 0.0 &&
-                std::isfinite(pr.variance_m2))
-                   ? 1.0 / pr.variance_m2
-                   : default_weight;
-    u.column = pr.system;  // replaced by the column index below
-    column_of_system.emplace(pr.system, 0);
-    used.push_back(u);
+    Candidate c;
+    c.sat_m = sat;
+    c.range_m = pr.range_m;
+    c.variance_m2 = RangeVariance(pr, options);
+    c.system = pr.system;
+    c.id = {pr.system, pr.sat_id};
+    candidates.push_back(c);
   }
-  int next_column = 3;
-  for (auto& [system, column] : column_of_system) column = next_column++;
-  for (UsedRange& u : used) u.column = column_of_system.at(u.column);
 
-  const int m = static_cast<int>(used.size());
-  const int n = next_column;
-  const int needed = n + options.min_redundancy;
-  if (m < needed) {
-    Fail(why_not, "too few satellites",
-         std::to_string(m) + " usable, need " + std::to_string(needed) + " (" +
-             std::to_string(n - 3) + " system clocks, redundancy " +
-             std::to_string(options.min_redundancy) + ")");
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  if (initial_ecef_m != nullptr) start = *initial_ecef_m;
+  int max_iterations = initial_ecef_m != nullptr ? options.max_iterations
+                                                 : options.max_iterations_cold;
+  std::vector<bool> active(candidates.size(), true);
+  Fit fit;
+  if (!SolveSubset(candidates, active, start, max_iterations, options, &fit,
+                   why_not)) {
     return std::nullopt;
   }
+  int iterations = fit.iterations;
+  std::vector<SatelliteId> excluded;
 
-  Eigen::VectorXd state = Eigen::VectorXd::Zero(n);
-  if (initial_ecef_m != nullptr) state.head<3>() = *initial_ecef_m;
-  const int max_iterations = initial_ecef_m != nullptr
-                                 ? options.max_iterations
-                                 : options.max_iterations_cold;
-  Eigen::VectorXd w(m);
-  for (int i = 0; i < m; ++i) w(i) = used[i].weight;
-
-  Eigen::MatrixXd h;
-  Eigen::VectorXd r;
-  Eigen::LLT<Eigen::MatrixXd> llt;
-  bool converged = false;
-  int iterations = 0;
-  double last_step = 0.0;
-  while (iterations < max_iterations) {
-    Linearize(used, state, &h, &r);
-    const Eigen::MatrixXd hw = h.transpose() * w.asDiagonal();
-    llt.compute(hw * h);
-    if (llt.info() != Eigen::Success || !(llt.rcond() > kMinRcond)) {
-      Fail(why_not, "singular geometry",
-           "normal matrix reciprocal condition " + Fmt("%.3g", llt.rcond()) +
-               " at iteration " + std::to_string(iterations + 1));
+  // Global test; when it fails, the robust start (if chosen), then
+  // exclusion while it fails.
+  auto test = [&options](const Fit& f, double* statistic, double* threshold) {
+    const int dof = static_cast<int>(f.r.size() - f.state.size());
+    *statistic = f.r.dot(f.w.asDiagonal() * f.r);
+    *threshold =
+        dof > 0 ? ChiSquareQuantile(1.0 - options.fde_false_alarm, dof) : 0.0;
+    return dof <= 0 || *statistic <= *threshold;
+  };
+  double statistic = 0.0, threshold = 0.0;
+  bool passed = test(fit, &statistic, &threshold);
+  if (options.fde && !passed &&
+      options.fde_robust_start != RobustStart::kNone) {
+    if (!RobustStartScreen(candidates, options, &active, &fit, &excluded,
+                           &iterations, why_not)) {
       return std::nullopt;
     }
-    const Eigen::VectorXd dx = llt.solve(hw * r);
-    ++iterations;
-    if (!dx.allFinite()) {
-      Fail(why_not, "not converged", "non-finite update");
-      return std::nullopt;
-    }
-    state += dx;
-    last_step = dx.norm();
-    if (last_step < options.convergence_m) {
-      converged = true;
-      break;
-    }
+    passed = test(fit, &statistic, &threshold);
   }
-  if (!converged) {
-    Fail(why_not, "not converged",
-         "last update " + Fmt("%.3g", last_step) + " m after " +
-             std::to_string(iterations) + " iterations");
+  while (options.fde && !passed &&
+         static_cast<int>(excluded.size()) < options.fde_max_exclusions &&
+         static_cast<int>(fit.r.size()) - 1 >= options.fde_min_satellites &&
+         // With redundancy 1 every normalised residual is the same: a fault
+         // is detectable but not identifiable.
+         fit.r.size() - fit.state.size() >= 2) {
+    const std::vector<int> order =
+        ExclusionCandidates(fit, candidates, options);
+    if (order.empty()) break;
+    // Excluding range i lowers T by exactly its squared normalised residual
+    // (while its system keeps a clock), so the largest one is also the
+    // exclusion leaving the smallest T: a greedy subset search would choose
+    // the same.
+    const int k = fit.candidate[order.front()];
+    std::vector<bool> trial = active;
+    trial[k] = false;
+    Fit next;
+    std::string ignored;
+    if (!SolveSubset(candidates, trial, fit.state.head<3>(),
+                     options.max_iterations, options, &next, &ignored)) {
+      break;  // keep the last solvable set
+    }
+    iterations += next.iterations;
+    active = std::move(trial);
+    excluded.push_back(candidates[k].id);
+    fit = std::move(next);
+    passed = test(fit, &statistic, &threshold);
+  }
+  if (options.fde && options.fde_drop_unresolved && !passed) {
+    Fail(why_not, "fault not excluded",
+         "test statistic " + Fmt("%.1f", statistic) + " > threshold " +
+             Fmt("%.1f", threshold) + " after " +
+             std::to_string(excluded.size()) + " exclusions");
     return std::nullopt;
   }
 
-  // Covariance and residuals at the final state.
-  Linearize(used, state, &h, &r);
-  llt.compute(h.transpose() * w.asDiagonal() * h);
-  if (llt.info() != Eigen::Success || !(llt.rcond() > kMinRcond)) {
-    Fail(why_not, "singular geometry",
-         "normal matrix reciprocal condition " + Fmt("%.3g", llt.rcond()) +
-             " at the solution");
-    return std::nullopt;
-  }
-  const Eigen::MatrixXd cov = llt.solve(Eigen::MatrixXd::Identity(n, n));
-
+  const int m = static_cast<int>(fit.r.size());
+  const int n = static_cast<int>(fit.state.size());
   SppSolution sol;
-  sol.ecef_m = state.head<3>();
+  sol.ecef_m = fit.state.head<3>();
   EcefToGeodetic(sol.ecef_m, &sol.lat_deg, &sol.lon_deg, &sol.alt_m);
   if (!std::isfinite(sol.alt_m) ||
       std::fabs(sol.alt_m) > options.max_abs_altitude_m) {
@@ -215,48 +549,68 @@ std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
              Fmt("%.0f", options.max_abs_altitude_m) + " m)");
     return std::nullopt;
   }
-  const double weighted_sq = r.dot(w.asDiagonal() * r);
-  sol.variance_factor = m > n ? weighted_sq / (m - n) : 1.0;
+  sol.variance_factor = m > n ? statistic / (m - n) : 1.0;
   const double factor =
-      options.scale_by_variance_factor
-          ? std::max(sol.variance_factor, options.min_variance_factor)
-          : 1.0;
+      options.covariance_inflation *
+      (options.scale_by_variance_factor
+           ? std::max(sol.variance_factor, options.min_variance_factor)
+           : 1.0);
   const Eigen::Matrix3d rot = EnuFromEcefRotation(sol.lat_deg, sol.lon_deg);
-  sol.enu_cov_m2 = factor * rot * cov.topLeftCorner<3, 3>() * rot.transpose();
+  sol.enu_cov_m2 =
+      factor * rot * fit.cov.topLeftCorner<3, 3>() * rot.transpose();
+  sol.enu_cov_m2.diagonal().array() += options.ep_floor_m * options.ep_floor_m;
   sol.epx_m = 2.0 * std::sqrt(sol.enu_cov_m2(0, 0));
   sol.epy_m = 2.0 * std::sqrt(sol.enu_cov_m2(1, 1));
   sol.epv_m = 2.0 * std::sqrt(sol.enu_cov_m2(2, 2));
   sol.num_used = m;
-  for (const auto& [system, column] : column_of_system) {
-    sol.clock_m[system] = state(column);
+  for (const auto& [system, column] : fit.column_of_system) {
+    sol.clock_m[system] = fit.state(column);
   }
-  sol.residual_rms_m = std::sqrt(r.squaredNorm() / m);
+  sol.residual_rms_m = std::sqrt(fit.r.squaredNorm() / m);
   sol.iterations = iterations;
+  sol.excluded = std::move(excluded);
+  sol.redundancy = m - n;
+  sol.test_statistic = statistic;
+  sol.test_threshold = threshold;
+  sol.test_passed = passed;
   return sol;
 }
 
 std::vector<GnssFix> ComputeFixes(const std::vector<PseudorangeEpoch>& epochs,
-                                  const SppOptions& options, SppStats* stats) {
+                                  const SppOptions& options, SppStats* stats,
+                                  std::vector<SppEpochReport>* reports) {
   SppStats local;
   SppStats& st = stats != nullptr ? *stats : local;
   st = SppStats();
+  if (reports != nullptr) {
+    reports->clear();
+    reports->reserve(epochs.size());
+  }
   std::vector<GnssFix> fixes;
   fixes.reserve(epochs.size());
   std::optional<Eigen::Vector3d> previous;
+  auto starts_with = [](const std::string& s, const char* prefix) {
+    return s.rfind(prefix, 0) == 0;
+  };
   for (const PseudorangeEpoch& epoch : epochs) {
     ++st.epochs;
     std::string why_not;
     std::optional<SppSolution> sol;
     if (previous.has_value()) {
       sol = SolveSpp(epoch, options, &*previous, &why_not);
-      // Too few satellites or bad options do not depend on the start.
-      if (!sol.has_value() && why_not.rfind("too few satellites", 0) != 0 &&
-          why_not.rfind("invalid options", 0) != 0) {
+      // Too few satellites, bad options or an unresolved fault do not
+      // depend on the start.
+      if (!sol.has_value() && !starts_with(why_not, "too few satellites") &&
+          !starts_with(why_not, "invalid options") &&
+          !starts_with(why_not, "fault not excluded")) {
         ++st.cold_restarts;
         sol = SolveSpp(epoch, options, nullptr, &why_not);
       }
     } else {
       sol = SolveSpp(epoch, options, nullptr, &why_not);
+    }
+    if (reports != nullptr) {
+      reports->push_back({epoch.t_s, sol, sol.has_value() ? "" : why_not});
     }
     if (!sol.has_value()) {
       ++st.failed;
@@ -264,6 +618,11 @@ std::vector<GnssFix> ComputeFixes(const std::vector<PseudorangeEpoch>& epochs,
       continue;
     }
     ++st.solved;
+    const int num_excluded = static_cast<int>(sol->excluded.size());
+    st.excluded_satellites += num_excluded;
+    st.epochs_with_exclusion += num_excluded > 0;
+    ++st.exclusions_per_epoch[num_excluded];
+    st.test_failed += !sol->test_passed;
     previous = sol->ecef_m;
     GnssFix fix;
     fix.t_s = epoch.t_s;

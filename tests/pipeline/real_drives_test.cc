@@ -35,7 +35,9 @@ TEST(RealDrivesTest, NagoyaGnssMatchesIndependentScriptAndFusionImproves) {
 TEST(RealDrivesTest, SmartLocSppMatchesReferenceAndFusionImproves) {
   const std::string path = Shared("smartloc-berlin-potsdamer-platz");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
-  auto drive = LoadDrive(path, LoadOptions());
+  LoadOptions naive;
+  naive.spp = SppOptions::Naive();
+  auto drive = LoadDrive(path, naive);
   ASSERT_TRUE(drive.ok()) << drive.status().message();
   auto r = RunDrive(*drive, RunOptions());
   ASSERT_TRUE(r.ok()) << r.status().message();
@@ -47,6 +49,23 @@ TEST(RealDrivesTest, SmartLocSppMatchesReferenceAndFusionImproves) {
   EXPECT_TRUE(r->solver.converged) << r->solver.message;
   EXPECT_LT(r->fused.metrics.max_m, 0.7 * r->gnss.metrics.max_m);
   EXPECT_LT(r->fused.metrics.prec_m, 0.8 * r->gnss.metrics.prec_m);
+}
+
+TEST(RealDrivesTest, SmartLocRobustSppAndHonestEpxImproveTheFusion) {
+  const std::string path = Shared("smartloc-berlin-potsdamer-platz");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
+  auto drive = LoadDrive(path, LoadOptions());  // robust SPP (gnss/spp.h)
+  ASSERT_TRUE(drive.ok()) << drive.status().message();
+  auto r = RunDrive(*drive, RunOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  // Measured (issue 10): GNSS 65.57 / 5.16 / 21.04, fused 10.81 / 5.35 / 4.76.
+  EXPECT_EQ(r->gnss.metrics.n, 1372);
+  EXPECT_LT(r->gnss.metrics.rmse_m, 24.0);
+  EXPECT_LT(r->gnss.metrics.max_m, 70.0);
+  EXPECT_TRUE(r->solver.converged) << r->solver.message;
+  EXPECT_LT(r->fused.metrics.max_m, 15.0);
+  EXPECT_LT(r->fused.metrics.prec_m, 6.0);
+  EXPECT_LT(r->fused.metrics.rmse_m, 8.0);
 }
 
 }  // namespace
