@@ -179,6 +179,27 @@ Status FinishFile(const CsvReader& csv, const BadRowSink& bad_rows, bool empty,
   return Status::Ok();
 }
 
+// Reads every row with parse_row; a bad row stops the read or, with
+// --bad_rows=skip, is skipped without moving the time order.
+template <typename T, typename Parse>
+Status ReadRows(CsvReader* csv, BadRowSink* bad_rows, TimeOrder* order,
+                const Parse& parse_row, std::vector<T>* out,
+                std::vector<std::string>* notes) {
+  Status status;
+  while (csv->Next(&status, bad_rows)) {
+    T s;
+    const Status row = parse_row(&s);
+    if (!row.ok()) {
+      PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
+      continue;
+    }
+    order->Keep(s.t_s, csv->line());
+    out->push_back(s);
+  }
+  if (!status.ok()) return status;
+  return FinishFile(*csv, *bad_rows, out->empty(), notes);
+}
+
 Status CheckLatLon(const CsvReader& csv, int lat_col, double lat, int lon_col,
                    double lon) {
   if (std::fabs(lat) > 90.0) {
@@ -239,19 +260,7 @@ Status ReadCan(const std::string& path, BadRowSink* bad_rows,
     s->yaw_rate_radps = *yaw;
     return Status::Ok();
   };
-  Status status;
-  while (csv->Next(&status, bad_rows)) {
-    CanSample s;
-    const Status row = parse_row(&s);
-    if (!row.ok()) {
-      PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
-      continue;
-    }
-    order.Keep(s.t_s, csv->line());
-    out->push_back(s);
-  }
-  if (!status.ok()) return status;
-  return FinishFile(*csv, *bad_rows, out->empty(), notes);
+  return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
 }
 
 Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
@@ -386,19 +395,7 @@ Status ReadRtk(const std::string& path, BadRowSink* bad_rows,
     if (alt->has_value()) s->alt_m = **alt;
     return Status::Ok();
   };
-  Status status;
-  while (csv->Next(&status, bad_rows)) {
-    TruthSample s;
-    const Status row = parse_row(&s);
-    if (!row.ok()) {
-      PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
-      continue;
-    }
-    order.Keep(s.t_s, csv->line());
-    out->push_back(s);
-  }
-  if (!status.ok()) return status;
-  return FinishFile(*csv, *bad_rows, out->empty(), notes);
+  return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
 }
 
 }  // namespace
