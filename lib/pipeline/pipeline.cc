@@ -172,6 +172,19 @@ double Heading(const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); }
 // Rotation that turns dead-reckoned displacements into GNSS ones, from the
 // first accepted fix `a` to the first later accepted fix at least
 // `distance_m` away (in both GNSS and odometry). False if none.
+// Rotation that turns the dead-reckoned displacement between two fixes into
+// the GNSS one; false when either is shorter than distance_m.
+bool PairRotation(const FixRecord& fa, const FixRecord& fb,
+                  const std::vector<Pose2>& dr, double distance_m,
+                  double* rotation_rad) {
+  const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
+  const Eigen::Vector2d dd =
+      dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
+  if (dg.norm() < distance_m || dd.norm() < distance_m) return false;
+  *rotation_rad = WrapAngle(Heading(dg) - Heading(dd));
+  return true;
+}
+
 bool CourseRotation(const std::vector<FixRecord>& fixes,
                     const std::vector<int>& accepted, size_t a,
                     const std::vector<Pose2>& dr, double distance_m,
@@ -180,13 +193,7 @@ bool CourseRotation(const std::vector<FixRecord>& fixes,
   for (size_t b = a + 1; b < accepted.size(); ++b) {
     const FixRecord& fb = fixes[accepted[b]];
     if (fb.t_s - fa.t_s > 120.0) return false;
-    const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
-    const Eigen::Vector2d dd =
-        dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
-    if (dg.norm() >= distance_m && dd.norm() >= distance_m) {
-      *rotation_rad = WrapAngle(Heading(dg) - Heading(dd));
-      return true;
-    }
+    if (PairRotation(fa, fb, dr, distance_m, rotation_rad)) return true;
   }
   return false;
 }
@@ -287,16 +294,9 @@ bool OnlineStart(const std::vector<FixRecord>& fixes, const std::vector<Pose2>& 
     for (size_t a = 0; a < b; ++a) {
       const FixRecord& fa = fixes[acc[a]];
       if (fb.t_s - fa.t_s > 120.0) continue;
-      const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
-      const Eigen::Vector2d dd =
-          dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
-      if (dg.norm() < o.init_heading_distance_m ||
-          dd.norm() < o.init_heading_distance_m) {
-        continue;
-      }
-      const double rotation = o.init_heading_from_gnss
-                                  ? WrapAngle(Heading(dg) - Heading(dd))
-                                  : 0.0;
+      double rotation;
+      if (!PairRotation(fa, fb, dr, o.init_heading_distance_m, &rotation)) continue;
+      if (!o.init_heading_from_gnss) rotation = 0.0;
       *vehicle = fb.vehicle;
       *pose = Pose2(fb.utm_m.x(), fb.utm_m.y(),
                     WrapAngle(dr[fb.vehicle].yaw_rad + rotation));
