@@ -29,6 +29,20 @@ set_target_properties(GeographicLib::GeographicLib PROPERTIES
   IMPORTED_LOCATION "${GEOGRAPHICLIB_LIBRARY}"
   INTERFACE_INCLUDE_DIRECTORIES "${GEOGRAPHICLIB_INCLUDE_DIR}")
 
+# OpenCV 4.6 from Debian's per-module packages (libopencv-*-dev), which ship
+# no CMake config: find the headers and the modules lib/vo needs.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+set(PGLOC_OPENCV_LIBS)
+foreach(m core imgproc imgcodecs features2d calib3d)
+  find_library(OPENCV_${m}_LIBRARY NAMES opencv_${m} REQUIRED)
+  list(APPEND PGLOC_OPENCV_LIBS ${OPENCV_${m}_LIBRARY})
+endforeach()
+add_library(OpenCV::pgloc INTERFACE IMPORTED)
+set_target_properties(OpenCV::pgloc PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${OPENCV_INCLUDE_DIR}"
+  INTERFACE_LINK_LIBRARIES "${PGLOC_OPENCV_LIBS}")
+find_package(Threads REQUIRED)
+
 # Every module is one library; dependencies point down (see README, Layout).
 add_subdirectory(lib/common)
 add_subdirectory(lib/geo)
@@ -39,6 +53,7 @@ add_subdirectory(lib/graph)
 add_subdirectory(lib/solve)
 add_subdirectory(lib/eval)
 add_subdirectory(lib/report)
+add_subdirectory(lib/vo)
 add_subdirectory(lib/sim)
 add_subdirectory(lib/filter)
 add_subdirectory(lib/pipeline)

@@ -5,6 +5,8 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${PGLOC_BUILD_DIR:-$ROOT/build}"
 PACKAGES=(cmake g++ make libceres-dev libeigen3-dev libsuitesparse-dev
           libgoogle-glog-dev libgflags-dev libgeographiclib-dev libgtest-dev
+          libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+          libopencv-features2d-dev libopencv-calib3d-dev
           python3 python3-matplotlib)
 
 install_packages() {

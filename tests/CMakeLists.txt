@@ -27,6 +27,7 @@ pgloc_module_tests(solve pgloc_solve)
 pgloc_module_tests(eval pgloc_eval)
 pgloc_module_tests(report pgloc_report)
 pgloc_module_tests(sim pgloc_sim pgloc_io pgloc_eval)
+pgloc_module_tests(vo pgloc_vo pgloc_io pgloc_sim)
 pgloc_module_tests(filter pgloc_filter)
 pgloc_module_tests(pipeline pgloc_pipeline)
 

@@ -58,6 +58,18 @@ struct PseudorangeEpoch {
   std::vector<Pseudorange> ranges;
 };
 
+// One visual-odometry relative motion (vo.csv): frame t1 in the vehicle frame
+// at t0.
+struct VoMotion {
+  double t0_s = 0.0;
+  double t1_s = 0.0;
+  double dx_m = 0.0;      // forward
+  double dy_m = 0.0;      // left
+  double dyaw_rad = 0.0;  // counter-clockwise positive
+  bool valid = true;      // false where the estimator reported a failure
+  int inliers = -1;       // RANSAC inliers; -1 = not given
+};
+
 struct Drive {
   std::string name;
   std::string source;                 // folder or file it was read from
@@ -67,6 +79,8 @@ struct Drive {
   std::vector<TruthSample> truth;
   // Raw pseudoranges where the source gives them instead of fixes (smartLoc).
   std::vector<PseudorangeEpoch> pseudoranges;
+  // Visual odometry where the drive has vo.csv (time ordered, t1 > t0).
+  std::vector<VoMotion> vo;
   std::vector<std::string> notes;     // things a reader wants the user to know
   // Rows skipped as bad under BadRowPolicy::skip (io/bad_rows.h).
   SkippedRows skipped;

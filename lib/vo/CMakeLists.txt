@@ -1,0 +1,6 @@
+# Stereo visual odometry (OpenCV + Ceres). Sources are globbed so that files
+# can be added without touching this file.
+file(GLOB PGLOC_VO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(pgloc_vo ${PGLOC_VO_SOURCES})
+target_link_libraries(pgloc_vo PUBLIC pgloc_common pgloc_io OpenCV::pgloc
+                      Ceres::ceres Threads::Threads)
