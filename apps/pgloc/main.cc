@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +29,8 @@ DEFINE_string(out, "", "output folder");
 DEFINE_bool(overwrite, false, "run, eval: write into a folder that holds a previous run");
 DEFINE_string(model, "g2", "graph model: g1|g2|g3 (paper section 4)");
 DEFINE_string(models, "", "eval: comma-separated models to compare, e.g. g1,g2,g3");
+DEFINE_bool(table4, false, "eval: the paper's Table 4 variants GO1, LO1, GO2, LO2 "
+            "(global/online x CAN/SVO+CAN; needs vo.csv)");
 DEFINE_string(gnss_loss, "none", "robust loss on GNSS edges: none|huber|cauchy");
 DEFINE_double(gnss_loss_scale, pgloc::GraphOptions().gnss_loss_scale,
               "robust loss scale, sigmas of the whitened residual");
@@ -63,6 +66,19 @@ DEFINE_double(drift_correlation_m, pgloc::OdometryOptions().drift_correlation_m,
 DEFINE_double(yaw_drift_fraction, pgloc::OdometryOptions().yaw_drift_fraction, "heading drift, fraction of heading change");
 DEFINE_double(yaw_rate_sigma_radps, pgloc::OdometryOptions().yaw_rate_sigma_radps, "yaw-rate error, 1 sigma, rad/s");
 DEFINE_double(yaw_correlation_s, pgloc::OdometryOptions().yaw_correlation_s, "yaw-rate error correlation time, s (0 = paper)");
+DEFINE_string(odometry, "can", "odometry source: can (GO1/LO1) | svo+can "
+              "(stereo VO where it agrees with CAN: GO2/LO2; needs vo.csv)");
+DEFINE_double(vo_max_translation_diff_m, pgloc::SelectorOptions().max_translation_diff_m,
+              "selector: VO-CAN translation disagreement allowed per frame, m (plus --vo_max_translation_diff_fraction of the distance)");
+DEFINE_double(vo_max_translation_diff_fraction, pgloc::SelectorOptions().max_translation_diff_fraction,
+              "selector: VO-CAN translation disagreement allowed, fraction of the CAN distance");
+DEFINE_double(vo_max_yaw_diff_deg, pgloc::SelectorOptions().max_yaw_diff_rad * 180.0 / M_PI,
+              "selector: VO-CAN heading disagreement allowed per frame, deg");
+DEFINE_double(vo_hold_s, pgloc::SelectorOptions().hold_s, "selector: CAN only for this long after a disagreement, s");
+DEFINE_int32(vo_min_inliers, pgloc::SelectorOptions().min_inliers, "selector: VO intervals with fewer inliers are not used");
+DEFINE_double(vo_drift_fraction, pgloc::SelectorOptions().vo_drift_fraction, "VO drift, 1 sigma, fraction of distance");
+DEFINE_double(vo_yaw_sigma_deg_per_m, pgloc::SelectorOptions().vo_yaw_sigma_rad_per_m * 180.0 / M_PI,
+              "VO heading drift, 1 sigma, deg per metre");
 DEFINE_double(standstill_information, pgloc::OdometryOptions().standstill_information, "information of standstill edges");
 DEFINE_double(identity_information, pgloc::GraphOptions().identity_information, "information of G2 identity edges");
 DEFINE_double(default_epx_m, pgloc::RunOptions().default_epx_m, "epx/epy where a source gives none, 95 %, m");
@@ -189,6 +205,11 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.fix_start_node = FLAGS_hop_fix_start;
   r.hopping.max_iterations_per_update = FLAGS_hop_iterations;
   r.graph.model = *model;
+  o->table4 = FLAGS_table4;
+  if (o->table4 && !FLAGS_models.empty()) {
+    *error = pgloc::InvalidArgumentError("--table4 and --models cannot be combined");
+    return false;
+  }
   for (const std::string& m : SplitCommas(FLAGS_models)) {
     auto parsed = pgloc::ParseGraphModel(m);
     if (!parsed.ok()) {
@@ -227,6 +248,19 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.odometry.yaw_rate_sigma_radps = FLAGS_yaw_rate_sigma_radps;
   r.odometry.yaw_correlation_s = FLAGS_yaw_correlation_s;
   r.odometry.standstill_information = FLAGS_standstill_information;
+  auto source = pgloc::ParseOdometrySource(FLAGS_odometry);
+  if (!source.ok()) {
+    *error = source.status();
+    return false;
+  }
+  r.odometry_source = *source;
+  r.selector.max_translation_diff_m = FLAGS_vo_max_translation_diff_m;
+  r.selector.max_translation_diff_fraction = FLAGS_vo_max_translation_diff_fraction;
+  r.selector.max_yaw_diff_rad = FLAGS_vo_max_yaw_diff_deg * M_PI / 180.0;
+  r.selector.hold_s = FLAGS_vo_hold_s;
+  r.selector.min_inliers = FLAGS_vo_min_inliers;
+  r.selector.vo_drift_fraction = FLAGS_vo_drift_fraction;
+  r.selector.vo_yaw_sigma_rad_per_m = FLAGS_vo_yaw_sigma_deg_per_m * M_PI / 180.0;
   r.default_epx_m = FLAGS_default_epx_m;
   std::string why;
   if (!r.IsValid(&why)) {

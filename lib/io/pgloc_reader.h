@@ -1,6 +1,6 @@
 // Reader for one drive in the pgloc dataset format v1
 // (spec/dataset-format.md): dataset.yaml, can.csv, gnss.csv (or gnss.json, a
-// gpsd log) and rtk.csv. vo.csv and stereo/ are not read here.
+// gpsd log), rtk.csv and vo.csv. stereo/ is read by io/stereo_reader.h.
 #ifndef PGLOC_IO_PGLOC_READER_H_
 #define PGLOC_IO_PGLOC_READER_H_
 
@@ -36,6 +36,8 @@ struct PglocReadOptions {
 //   empty). If gnss.csv is absent, gnss.json (a `gpspipe -w` log, see
 //   gpsd_reader.h) is read instead; one of the two is required.
 // - rtk.csv (optional): t, lat, lon required, alt optional.
+// - vo.csv (optional): t0, t1, dx, dy, dyaw required, valid (0/1) and
+//   inliers optional; t0 strictly increasing, t1 > t0.
 // Every file is checked; the first problem is returned as an error naming
 // file, line and column: a missing required file (NotFoundError), a missing
 // required column, a non-numeric / NaN / Inf value, time going backwards, a

@@ -1,6 +1,7 @@
 // Writes a Drive as a pgloc v1 dataset folder (/work/shared/spec/
 // dataset-format.md): dataset.yaml, can.csv, gnss.csv and, when the drive has
-// truth, rtk.csv. Each file is written atomically (write + rename).
+// truth, rtk.csv, and vo.csv when it has visual odometry. Each file is written
+// atomically (write + rename).
 //
 // Number formats (fixed point, locale independent): t 1e-4 s, lat/lon
 // 1e-10 deg (~0.01 mm), alt/epx/epy/epv 1e-3 m, speed 1e-4 m/s, yaw rate
@@ -10,6 +11,7 @@
 #define PGLOC_IO_PGLOC_WRITER_H_
 
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "io/drive.h"
@@ -29,11 +31,16 @@ struct PglocDatasetInfo {
 // Fails (writing nothing) on non-finite times or coordinates, or rows out of
 // time order, which a reader would reject. Without truth, a stale rtk.csv in
 // the folder is removed.
-Status WritePglocDrive(const Drive& drive, const std::string& folder,
-                       const std::string& header_comment);
-Status WritePglocDrive(const Drive& drive, const std::string& folder,
-                       const std::string& header_comment,
-                       const PglocDatasetInfo& info);
+Status WritePglocDrive(const Drive &drive, const std::string &folder,
+                       const std::string &header_comment);
+Status WritePglocDrive(const Drive &drive, const std::string &folder,
+                       const std::string &header_comment,
+                       const PglocDatasetInfo &info);
+
+// vo.csv text (t0,t1,dx,dy,dyaw,valid,inliers; t 1e-4 s, dx/dy 1e-5 m, dyaw
+// 1e-7 rad); fails on rows out of order or non-finite.
+StatusOr<std::string> FormatVoCsv(const std::vector<VoMotion> &vo,
+                                  const std::string &header_comment);
 
 }  // namespace pgloc
 

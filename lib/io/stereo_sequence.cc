@@ -5,8 +5,8 @@ namespace pgloc {
 Eigen::Isometry3d VehicleTCamera(const CameraMount &mount) {
   // Columns: camera x, y, z axes expressed in the vehicle frame.
   Eigen::Matrix3d forward;
-  forward << 0.0, 0.0, 1.0, //
-      -1.0, 0.0, 0.0,       //
+  forward << 0.0, 0.0, 1.0,  //
+      -1.0, 0.0, 0.0,        //
       0.0, -1.0, 0.0;
   const Eigen::Matrix3d r =
       (Eigen::AngleAxisd(mount.yaw_rad, Eigen::Vector3d::UnitZ()) *
@@ -20,4 +20,4 @@ Eigen::Isometry3d VehicleTCamera(const CameraMount &mount) {
   return t;
 }
 
-} // namespace pgloc
+}  // namespace pgloc

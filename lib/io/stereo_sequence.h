@@ -20,12 +20,12 @@ namespace pgloc {
 
 // Camera-to-vehicle mounting, as calib.yaml gives it.
 struct CameraMount {
-  double x_m = 0.0; // camera centre in the vehicle frame, m
+  double x_m = 0.0;  // camera centre in the vehicle frame, m
   double y_m = 0.0;
   double z_m = 0.0;
-  double roll_rad = 0.0;  // about vehicle x, rad
-  double pitch_rad = 0.0; // about vehicle y, rad
-  double yaw_rad = 0.0;   // about vehicle z, rad
+  double roll_rad = 0.0;   // about vehicle x, rad
+  double pitch_rad = 0.0;  // about vehicle y, rad
+  double yaw_rad = 0.0;    // about vehicle z, rad
 };
 
 // vehicle_T_camera of a mount (see the frame convention above).
@@ -35,7 +35,7 @@ Eigen::Isometry3d VehicleTCamera(const CameraMount &mount);
 struct RawCamera {
   int width_px = 0;
   int height_px = 0;
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity(); // intrinsics, px
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // intrinsics, px
   // OpenCV radial-tangential order k1, k2, p1, p2[, k3]; empty = none.
   std::vector<double> distortion;
   // body_T_camera (EuRoC T_BS); identity where the source has none.
@@ -48,22 +48,22 @@ struct StereoCalibration {
   double fy_px = 0.0;
   double cx_px = 0.0;
   double cy_px = 0.0;
-  double baseline_m = 0.0; // right camera centre is at +baseline_m on camera x
-  int width_px = 0;        // 0 = take from the first image
+  double baseline_m = 0.0;  // right camera centre is at +baseline_m on camera x
+  int width_px = 0;         // 0 = take from the first image
   int height_px = 0;
-  CameraMount mount; // left camera in the vehicle frame
+  CameraMount mount;  // left camera in the vehicle frame
 };
 
 struct StereoFrame {
-  std::string frame; // file stem
+  std::string frame;  // file stem
   double t_s = 0.0;
-  std::string left_path; // absolute or relative to the working directory
+  std::string left_path;  // absolute or relative to the working directory
   std::string right_path;
 };
 
 struct StereoSequence {
-  std::string source;              // folder it was read from
-  std::vector<StereoFrame> frames; // time ordered
+  std::string source;               // folder it was read from
+  std::vector<StereoFrame> frames;  // time ordered
   // true: images are rectified and `calibration` describes them.
   // false: `left_raw`/`right_raw` describe the cameras and lib/vo rectifies
   // (calibration is then filled by the rectifier).
@@ -75,6 +75,6 @@ struct StereoSequence {
   Eigen::Isometry3d right_T_left = Eigen::Isometry3d::Identity();
 };
 
-} // namespace pgloc
+}  // namespace pgloc
 
-#endif // PGLOC_IO_STEREO_SEQUENCE_H_
+#endif  // PGLOC_IO_STEREO_SEQUENCE_H_

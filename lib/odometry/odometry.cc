@@ -15,13 +15,17 @@ bool OdometryOptions::IsValid(std::string* error) const {
   if (!(node_distance_m > 0)) return fail("node_distance_m must be > 0");
   if (!(node_heading_deg > 0)) return fail("node_heading_deg must be > 0");
   if (!(drift_fraction > 0)) return fail("drift_fraction must be > 0");
-  if (!(drift_correlation_m >= 0)) return fail("drift_correlation_m must be >= 0");
-  if (!(yaw_drift_fraction >= 0)) return fail("yaw_drift_fraction must be >= 0");
-  if (!(yaw_rate_sigma_radps >= 0)) return fail("yaw_rate_sigma_radps must be >= 0");
+  if (!(drift_correlation_m >= 0))
+    return fail("drift_correlation_m must be >= 0");
+  if (!(yaw_drift_fraction >= 0))
+    return fail("yaw_drift_fraction must be >= 0");
+  if (!(yaw_rate_sigma_radps >= 0))
+    return fail("yaw_rate_sigma_radps must be >= 0");
   if (!(yaw_correlation_s >= 0)) return fail("yaw_correlation_s must be >= 0");
   if (!(min_sigma_xy_m > 0) || !(min_sigma_yaw_rad > 0))
     return fail("sigma floors must be > 0");
-  if (!(standstill_information > 0)) return fail("standstill_information must be > 0");
+  if (!(standstill_information > 0))
+    return fail("standstill_information must be > 0");
   if (!(max_can_gap_s > 0)) return fail("max_can_gap_s must be > 0");
   if (!(gap_information > 0)) return fail("gap_information must be > 0");
   return true;
@@ -35,11 +39,13 @@ Eigen::Matrix3d OdometryInformation(double distance_m, double yaw_change_rad,
                         std::max(d, o.drift_correlation_m);
   const double dyaw = std::abs(yaw_change_rad);
   const double var_rate = o.yaw_rate_sigma_radps * o.yaw_rate_sigma_radps *
-                          duration_s * std::max(duration_s, o.yaw_correlation_s);
+                          duration_s *
+                          std::max(duration_s, o.yaw_correlation_s);
   const double var_yaw =
       o.yaw_drift_fraction * o.yaw_drift_fraction * dyaw * dyaw + var_rate;
   const double sxy2 = std::max(var_xy, o.min_sigma_xy_m * o.min_sigma_xy_m);
-  const double syaw2 = std::max(var_yaw, o.min_sigma_yaw_rad * o.min_sigma_yaw_rad);
+  const double syaw2 =
+      std::max(var_yaw, o.min_sigma_yaw_rad * o.min_sigma_yaw_rad);
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   info(0, 0) = 1.0 / sxy2;
   info(1, 1) = 1.0 / sxy2;
@@ -134,8 +140,41 @@ class ChainBuilder {
 
 }  // namespace
 
+bool IntegrateCan(const std::vector<CanSample>& can, double t0_s, double t1_s,
+                  const OdometryOptions& options, Pose2* motion,
+                  double* distance_m) {
+  if (can.size() < 2 || !(t1_s >= t0_s) || t0_s < can.front().t_s ||
+      t1_s > can.back().t_s) {
+    return false;
+  }
+  // First sample interval that ends after t0.
+  auto it =
+      std::upper_bound(can.begin(), can.end(), t0_s,
+                       [](double t, const CanSample& s) { return t < s.t_s; });
+  size_t k = it == can.begin() ? 0 : static_cast<size_t>(it - can.begin()) - 1;
+  Pose2 m;
+  double dist = 0.0;
+  for (; k + 1 < can.size() && can[k].t_s < t1_s; ++k) {
+    const CanSample& a = can[k];
+    const CanSample& c = can[k + 1];
+    const double lo = std::max(a.t_s, t0_s), hi = std::min(c.t_s, t1_s);
+    if (hi <= lo) continue;
+    if (c.t_s - a.t_s > options.max_can_gap_s) return false;
+    const double v = 0.5 * (a.speed_mps + c.speed_mps);
+    const double w = std::abs(v) <= options.standstill_speed_mps
+                         ? 0.0
+                         : 0.5 * (a.yaw_rate_radps + c.yaw_rate_radps);
+    m = m * Arc(v, w, hi - lo);
+    dist += std::abs(v) * (hi - lo);
+  }
+  *motion = m;
+  if (distance_m != nullptr) *distance_m = dist;
+  return true;
+}
+
 StatusOr<OdometryChain> BuildOdometryChain(
-    const std::vector<CanSample>& can, const std::vector<double>& request_times_s,
+    const std::vector<CanSample>& can,
+    const std::vector<double>& request_times_s,
     const OdometryOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError("odometry: " + why);
@@ -149,7 +188,8 @@ StatusOr<OdometryChain> BuildOdometryChain(
   b.Start(can.front().t_s);
   size_t r = 0;
   // Requests before the first sample have no odometry.
-  while (r < request_times_s.size() && request_times_s[r] < can.front().t_s) ++r;
+  while (r < request_times_s.size() && request_times_s[r] < can.front().t_s)
+    ++r;
   // A request exactly at the first sample gets the first node.
   while (r < request_times_s.size() && request_times_s[r] == can.front().t_s) {
     chain.node_of_request[r++] = 0;
@@ -179,13 +219,21 @@ StatusOr<OdometryChain> BuildOdometryChain(
       bool threshold = false;
       if (!gap) {
         if (std::abs(v) > 0.0) {
-          const double t_d = t + (options.node_distance_m - b.dist_since_node()) / std::abs(v);
-          if (t_d < t_next) { t_next = std::max(t_d, t); threshold = true; }
+          const double t_d =
+              t + (options.node_distance_m - b.dist_since_node()) / std::abs(v);
+          if (t_d < t_next) {
+            t_next = std::max(t_d, t);
+            threshold = true;
+          }
         }
         if (std::abs(w) > 0.0) {
           const double t_a = t + (DegToRad(options.node_heading_deg) -
-                                  std::abs(b.yaw_since_node())) / std::abs(w);
-          if (t_a < t_next) { t_next = std::max(t_a, t); threshold = true; }
+                                  std::abs(b.yaw_since_node())) /
+                                     std::abs(w);
+          if (t_a < t_next) {
+            t_next = std::max(t_a, t);
+            threshold = true;
+          }
         }
       }
       if (r < request_times_s.size() && request_times_s[r] <= t_next) {

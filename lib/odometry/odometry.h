@@ -46,7 +46,7 @@ struct OdometryOptions {
   // CAN gaps longer than this are not bridged by extrapolation, s: the edge
   // across them carries gap_information only (it says almost nothing).
   double max_can_gap_s = 1.0;
-  double gap_information = 1e-6;    // information across a CAN gap
+  double gap_information = 1e-6;  // information across a CAN gap
 
   bool IsValid(std::string* error) const;
 };
@@ -58,12 +58,24 @@ struct OdometryNode {
 };
 
 struct OdometryEdge {
-  int from = 0;                    // node index
+  int from = 0;  // node index
   int to = 0;
-  Pose2 from_T_to;                 // measured relative motion
-  Eigen::Matrix3d information;     // (x, y, yaw) in the frame of `from`
+  Pose2 from_T_to;              // measured relative motion
+  Eigen::Matrix3d information;  // (x, y, yaw) in the frame of `from`
   bool standstill = false;
   bool across_gap = false;
+  // Source selector (odometry/source_selector.h): the share of the edge's
+  // length measured by visual odometry (0 = CAN only) and the time over which
+  // CAN yaw rate was integrated (what a yaw-rate bias acts on), s; < 0 = the
+  // whole edge.
+  double vo_fraction = 0.0;
+  double can_duration_s = -1.0;
+  // Where vo_fraction > 0: the CAN measurement the VO replaced, kept so the
+  // back end can still use CAN's heading change (it makes the yaw-rate bias
+  // observable against VO's heading, which dead reckoning in a GNSS outage
+  // with VO down depends on).
+  Pose2 can_from_T_to;
+  Eigen::Matrix3d can_information = Eigen::Matrix3d::Zero();
 };
 
 struct OdometryChain {
@@ -81,8 +93,15 @@ struct OdometryChain {
 // `can` must be time ordered (readers guarantee it); `request_times_s` must be
 // non-decreasing. Returns a data error when there are fewer than 2 samples.
 StatusOr<OdometryChain> BuildOdometryChain(
-    const std::vector<CanSample>& can, const std::vector<double>& request_times_s,
-    const OdometryOptions& options);
+    const std::vector<CanSample>& can,
+    const std::vector<double>& request_times_s, const OdometryOptions& options);
+
+// The CAN motion integrated over [t0_s, t1_s] exactly as BuildOdometryChain
+// integrates it (trapezoidal speed per sample interval, arcs, no turning at
+// standstill). False where the span leaves the CAN coverage or crosses a gap.
+bool IntegrateCan(const std::vector<CanSample>& can, double t0_s, double t1_s,
+                  const OdometryOptions& options, Pose2* motion,
+                  double* distance_m);
 
 // The information matrix of one odometry edge under the drift model.
 Eigen::Matrix3d OdometryInformation(double distance_m, double yaw_change_rad,

@@ -28,7 +28,20 @@ std::string Summary(const DriveResult& r) {
                 r.gnss.metrics.prec_m, r.gnss.metrics.n, r.fused.metrics.max_m,
                 r.fused.metrics.acc_m, r.fused.metrics.prec_m,
                 r.fused.metrics.n);
-  return buf;
+  std::string out = buf;
+  if (r.odometry_source == OdometrySource::kSvoCan) {
+    const SelectionReport& sel = r.selection;
+    std::snprintf(buf, sizeof(buf),
+                  "  odometry svo+can: VO on %.1f %% of the distance (%.0f m), "
+                  "CAN %.0f m; VO intervals %d, used %d, rejected %d failed / "
+                  "%d disagreeing / %d held; %zu switches "
+                  "(odometry_switches.csv)\n",
+                  100.0 * sel.VoShare(), sel.distance_vo_m, sel.distance_can_m,
+                  sel.vo_intervals, sel.vo_accepted, sel.rejected_invalid,
+                  sel.rejected_disagree, sel.rejected_hold, sel.switches.size());
+    out += buf;
+  }
+  return out;
 }
 
 
@@ -110,8 +123,37 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
   if (!out.status.ok()) return out;
   out.status = WriteConfig(o, o.out_dir);
   if (!out.status.ok()) return out;
-  std::vector<GraphModel> models = o.models;
-  if (models.empty()) models.push_back(o.run.graph.model);
+  // What to compare on identical data: graph models (Table 2), or the
+  // paper's Table 4 variants (GO1/LO1/GO2/LO2: global/online x CAN/SVO+CAN).
+  struct Variant {
+    std::string label;  // table column and sub-folder
+    RunOptions run;
+  };
+  std::vector<Variant> variants;
+  if (o.table4) {
+    const struct {
+      const char* label;
+      BackEnd mode;
+      OdometrySource source;
+    } kTable4[] = {{"GO1", BackEnd::kGlobal, OdometrySource::kCan},
+                   {"LO1", BackEnd::kHopping, OdometrySource::kCan},
+                   {"GO2", BackEnd::kGlobal, OdometrySource::kSvoCan},
+                   {"LO2", BackEnd::kHopping, OdometrySource::kSvoCan}};
+    for (const auto& v : kTable4) {
+      Variant variant{v.label, o.run};
+      variant.run.mode = v.mode;
+      variant.run.odometry_source = v.source;
+      variants.push_back(variant);
+    }
+  } else {
+    std::vector<GraphModel> models = o.models;
+    if (models.empty()) models.push_back(o.run.graph.model);
+    for (GraphModel model : models) {
+      Variant variant{GraphModelName(model), o.run};
+      variant.run.graph.model = model;
+      variants.push_back(variant);
+    }
+  }
   MetricTable t;
   for (const auto& path : o.data) {
     auto drive = LoadDrive(path, o.load);
@@ -120,35 +162,39 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
       return out;
     }
     TableRow row;
-    for (GraphModel model : models) {
-      RunOptions ro = o.run;
-      ro.graph.model = model;
+    for (const Variant& variant : variants) {
+      const RunOptions& ro = variant.run;
       auto r = RunDrive(*drive, ro);
       if (!r.ok()) {
         out.status = r.status();
         return out;
       }
-      log << "[" << GraphModelName(model) << "] " << Summary(*r);
+      log << "[" << variant.label << "] " << Summary(*r);
       for (const auto& w : r->warnings) log << "  note: " << w << "\n";
       out.all_converged =
           out.all_converged && r->solver.usable && r->solver.converged;
-      const std::string dir = o.out_dir + "/" + r->name +
-                              (models.size() > 1 ? "/" + GraphModelName(model) : "");
+      const std::string dir =
+          o.out_dir + "/" + r->name +
+          (variants.size() > 1 ? "/" + variant.label : "");
       out.status = WriteRunOutputs(*r, ro, dir);
       if (!out.status.ok()) return out;
-      const TableRow one = ToTableRow(*r, MethodLabel(*r, ro));
+      TableRow one = ToTableRow(*r, o.table4 ? variant.label : MethodLabel(*r, ro));
+      // Table 4 shows one column per variant: the online one, not its
+      // window-final twin.
+      if (o.table4) one.methods.resize(1);
       if (row.methods.empty()) {
         row = one;
       } else {
-        row.methods.insert(row.methods.end(), one.methods.begin(), one.methods.end());
+        row.methods.insert(row.methods.end(), one.methods.begin(),
+                           one.methods.end());
       }
     }
     t.rows.push_back(row);
   }
   std::string names;
-  for (GraphModel m : models) names += (names.empty() ? "" : ", ") + GraphModelName(m);
-  std::string mode = BackEndName(o.run.mode);
-  if (o.run.mode == BackEnd::kHopping) {
+  for (const Variant& v : variants) names += (names.empty() ? "" : ", ") + v.label;
+  std::string mode = o.table4 ? std::string("global/online") : BackEndName(o.run.mode);
+  if (o.run.mode == BackEnd::kHopping || o.table4) {
     char buf[96];
     std::snprintf(buf, sizeof(buf), " (w %g m, b %g m, l %g m)", o.run.hopping.window_m,
                   o.run.hopping.batch_m, o.run.hopping.kept_m);

@@ -20,6 +20,9 @@ struct CommandOptions {
   // eval: graph models to compare on identical data (Table 2); empty = only
   // run.graph.model.
   std::vector<GraphModel> models;
+  // eval: the paper's Table 4 instead: GO1, LO1 (CAN odometry, global and
+  // online) and GO2, LO2 (SVO + CAN), model run.graph.model.
+  bool table4 = false;
   // The effective flags (written to each run folder as config_used.flags).
   std::string config_used;
   // Refuse to write into an existing run folder unless this is set.

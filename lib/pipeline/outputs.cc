@@ -141,6 +141,22 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
       .Key("can_gap_edges").Int(r.gap_edges)
       .Key("distance_m").Number(r.distance_m)
       .EndObject();
+  {
+    const SelectionReport& sel = r.selection;
+    w.Key("odometry").BeginObject()
+        .Key("source").String(OdometrySourceName(r.odometry_source))
+        .Key("vo_share").Number(sel.VoShare())
+        .Key("distance_vo_m").Number(sel.distance_vo_m)
+        .Key("distance_can_m").Number(sel.distance_can_m)
+        .Key("vo_intervals").Int(sel.vo_intervals)
+        .Key("vo_accepted").Int(sel.vo_accepted)
+        .Key("vo_rejected_invalid").Int(sel.rejected_invalid)
+        .Key("vo_rejected_disagree").Int(sel.rejected_disagree)
+        .Key("vo_rejected_hold").Int(sel.rejected_hold)
+        .Key("edges_with_vo").Int(sel.edges_vo)
+        .Key("switches").Int(static_cast<int>(sel.switches.size()))
+        .EndObject();
+  }
   w.Key("options").BeginObject()
       .Key("node_distance_m").Number(o.odometry.node_distance_m)
       .Key("node_heading_deg").Number(o.odometry.node_heading_deg)
@@ -173,6 +189,7 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
 
 std::string MethodLabel(const DriveResult& r, const RunOptions& o) {
   return GraphModelName(o.graph.model) +
+         (r.odometry_source == OdometrySource::kSvoCan ? "-svo" : "") +
          (r.mode == BackEnd::kHopping ? "-online" : "");
 }
 
@@ -298,6 +315,17 @@ Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
         out_dir + "/trajectory_window_final.csv",
         PosesCsv(r, r.window_final_T_vehicle,
                  "window-final trajectory (each node's last window estimate)")));
+  }
+  if (r.odometry_source == OdometrySource::kSvoCan) {
+    // Every change of odometry source, with the reason (section 5.2).
+    std::string log = "t,source,reason\n";
+    for (const SourceSwitch& s : r.selection.switches) {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "%.4f,%s,", s.t_s, s.to_vo ? "svo" : "can");
+      log += buf;
+      log += "\"" + s.reason + "\"\n";
+    }
+    PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/odometry_switches.csv", log));
   }
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o)));
   MetricTable t;

@@ -15,7 +15,7 @@
 
 namespace pgloc {
 
-StatusOr<InitMode> ParseInitMode(const std::string& text) {
+StatusOr<InitMode> ParseInitMode(const std::string &text) {
   if (text == "odometry") return InitMode::kOdometry;
   if (text == "gnss_anchored" || text == "gnss-anchored")
     return InitMode::kGnssAnchored;
@@ -27,9 +27,9 @@ std::string InitModeName(InitMode mode) {
   return mode == InitMode::kOdometry ? "odometry" : "gnss_anchored";
 }
 
-bool RunOptions::IsValid(std::string* error) const {
-  if (!odometry.IsValid(error) || !gate.IsValid(error) ||
-      !graph.IsValid(error) || !solver.IsValid(error)) {
+bool RunOptions::IsValid(std::string *error) const {
+  if (!odometry.IsValid(error) || !selector.IsValid(error) ||
+      !gate.IsValid(error) || !graph.IsValid(error) || !solver.IsValid(error)) {
     return false;
   }
   if (!(default_epx_m > 0) || !(min_epx_m > 0)) {
@@ -44,10 +44,11 @@ bool RunOptions::IsValid(std::string* error) const {
   return true;
 }
 
-StatusOr<BackEnd> ParseBackEnd(const std::string& text) {
+StatusOr<BackEnd> ParseBackEnd(const std::string &text) {
   if (text == "global") return BackEnd::kGlobal;
   if (text == "hopping") return BackEnd::kHopping;
-  return InvalidArgumentError("unknown mode '" + text + "' (expected global|hopping)");
+  return InvalidArgumentError("unknown mode '" + text +
+                              "' (expected global|hopping)");
 }
 
 std::string BackEndName(BackEnd mode) {
@@ -57,18 +58,18 @@ std::string BackEndName(BackEnd mode) {
 namespace {
 
 // An empty spec means the pgloc column names and units.
-StatusOr<ColumnMap> MapOrDefault(const std::string& spec) {
+StatusOr<ColumnMap> MapOrDefault(const std::string &spec) {
   if (spec.empty()) return ColumnMap();
   return ParseColumnMap(spec);
 }
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
+bool EndsWith(const std::string &s, const std::string &suffix) {
   return s.size() >= suffix.size() &&
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-Status ReadGnssFile(const LoadOptions& o, Drive* d) {
-  const std::string& f = o.gnss_file;
+Status ReadGnssFile(const LoadOptions &o, Drive *d) {
+  const std::string &f = o.gnss_file;
   std::vector<GnssFix> fixes;
   Status st;
   if (EndsWith(f, ".pos")) {
@@ -84,8 +85,9 @@ Status ReadGnssFile(const LoadOptions& o, Drive* d) {
     if (!r.ok()) return r.status();
     fixes = std::move(*r);
   } else {
-    return InvalidArgumentError(f + ": unknown GNSS log type (expected .pos, "
-                                    ".nmea, .log, .json, .chk or .csv)");
+    return InvalidArgumentError(f +
+                                ": unknown GNSS log type (expected .pos, "
+                                ".nmea, .log, .json, .chk or .csv)");
   }
   if (!st.ok()) return st;
   d->gnss = std::move(fixes);
@@ -95,7 +97,7 @@ Status ReadGnssFile(const LoadOptions& o, Drive* d) {
 }
 
 // Applies the foreign-log overrides of `o` to `d`.
-Status ApplyOverrides(const LoadOptions& o, Drive* d) {
+Status ApplyOverrides(const LoadOptions &o, Drive *d) {
   if (!o.can_file.empty()) {
     auto map = MapOrDefault(o.can_columns);
     if (!map.ok()) return map.status();
@@ -108,17 +110,19 @@ Status ApplyOverrides(const LoadOptions& o, Drive* d) {
   if (!o.truth_file.empty()) {
     auto map = MapOrDefault(o.truth_columns);
     if (!map.ok()) return map.status();
-    auto pts = ReadGnssCsvMapped(o.truth_file, *map, nullptr, o.bad_rows, &d->skipped);
+    auto pts =
+        ReadGnssCsvMapped(o.truth_file, *map, nullptr, o.bad_rows, &d->skipped);
     if (!pts.ok()) return pts.status();
     d->truth.clear();
-    for (const GnssFix& p : *pts) d->truth.push_back({p.t_s, p.lat_deg, p.lon_deg, p.alt_m});
+    for (const GnssFix &p : *pts)
+      d->truth.push_back({p.t_s, p.lat_deg, p.lon_deg, p.alt_m});
   }
   return Status::Ok();
 }
 
 }  // namespace
 
-StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
+StatusOr<Drive> LoadDrive(const std::string &path, const LoadOptions &options) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (path.empty() && !options.can_file.empty() && !options.gnss_file.empty()) {
@@ -129,10 +133,13 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
     PGLOC_RETURN_IF_ERROR(ApplyOverrides(options, &d));
     return d;
   }
-  if (!fs::exists(path, ec)) return NotFoundError(path + ": no such file or folder");
+  if (!fs::exists(path, ec))
+    return NotFoundError(path + ": no such file or folder");
   StatusOr<Drive> drive = Status();
-  if (fs::is_directory(path, ec) && !fs::exists(fs::path(path) / "can.csv", ec)) {
-    drive = ReadSmartLocFolder(path, options.smartloc_variant, options.bad_rows);
+  if (fs::is_directory(path, ec) &&
+      !fs::exists(fs::path(path) / "can.csv", ec)) {
+    drive =
+        ReadSmartLocFolder(path, options.smartloc_variant, options.bad_rows);
   } else if (fs::is_regular_file(path, ec)) {
     std::string gt = path;
     const std::string suffix = "_Input.txt";
@@ -158,25 +165,25 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
     // smartLoc gives pseudoranges: compute the receiver's fixes ourselves.
     SppStats stats;
     drive->gnss = ComputeFixes(drive->pseudoranges, options.spp, &stats);
-    drive->notes.push_back("single-point positioning: " +
-                           std::to_string(stats.solved) + " of " +
-                           std::to_string(stats.epochs) + " epochs solved");
+    drive->notes.push_back(
+        "single-point positioning: " + std::to_string(stats.solved) + " of " +
+        std::to_string(stats.epochs) + " epochs solved");
   }
   return drive;
 }
 
 namespace {
 
-double Heading(const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); }
+double Heading(const Eigen::Vector2d &v) { return std::atan2(v.y(), v.x()); }
 
 // Rotation that turns dead-reckoned displacements into GNSS ones, from the
 // first accepted fix `a` to the first later accepted fix at least
 // `distance_m` away (in both GNSS and odometry). False if none.
 // Rotation that turns the dead-reckoned displacement between two fixes into
 // the GNSS one; false when either is shorter than distance_m.
-bool PairRotation(const FixRecord& fa, const FixRecord& fb,
-                  const std::vector<Pose2>& dr, double distance_m,
-                  double* rotation_rad) {
+bool PairRotation(const FixRecord &fa, const FixRecord &fb,
+                  const std::vector<Pose2> &dr, double distance_m,
+                  double *rotation_rad) {
   const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
   const Eigen::Vector2d dd =
       dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
@@ -185,28 +192,28 @@ bool PairRotation(const FixRecord& fa, const FixRecord& fb,
   return true;
 }
 
-bool CourseRotation(const std::vector<FixRecord>& fixes,
-                    const std::vector<int>& accepted, size_t a,
-                    const std::vector<Pose2>& dr, double distance_m,
-                    double* rotation_rad) {
-  const FixRecord& fa = fixes[accepted[a]];
+bool CourseRotation(const std::vector<FixRecord> &fixes,
+                    const std::vector<int> &accepted, size_t a,
+                    const std::vector<Pose2> &dr, double distance_m,
+                    double *rotation_rad) {
+  const FixRecord &fa = fixes[accepted[a]];
   for (size_t b = a + 1; b < accepted.size(); ++b) {
-    const FixRecord& fb = fixes[accepted[b]];
+    const FixRecord &fb = fixes[accepted[b]];
     if (fb.t_s - fa.t_s > 120.0) return false;
     if (PairRotation(fa, fb, dr, distance_m, rotation_rad)) return true;
   }
   return false;
 }
 
-Pose2 Rotated(const Pose2& p, double rotation_rad) {
+Pose2 Rotated(const Pose2 &p, double rotation_rad) {
   return Pose2(0, 0, rotation_rad) * p;
 }
 
-std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
-                                const std::vector<double>& chain_t,
-                                const std::vector<FixRecord>& fixes,
-                                const RunOptions& o,
-                                std::vector<std::string>* warnings) {
+std::vector<Pose2> InitialGuess(const std::vector<Pose2> &dr,
+                                const std::vector<double> &chain_t,
+                                const std::vector<FixRecord> &fixes,
+                                const RunOptions &o,
+                                std::vector<std::string> *warnings) {
   std::vector<int> accepted;
   for (size_t i = 0; i < fixes.size(); ++i)
     if (fixes[i].gate.accepted) accepted.push_back(static_cast<int>(i));
@@ -222,8 +229,9 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
   }
   std::vector<Pose2> out(dr.size());
   if (anchors.empty()) {
-    warnings->push_back("no GNSS fix overlaps the odometry: poses are in the "
-                        "odometry frame, not UTM");
+    warnings->push_back(
+        "no GNSS fix overlaps the odometry: poses are in the "
+        "odometry frame, not UTM");
     return dr;
   }
   double rotation = 0.0;
@@ -231,11 +239,12 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
     rotation = 0.0;
   } else if (!CourseRotation(fixes, anchors, 0, dr, o.init_heading_distance_m,
                              &rotation)) {
-    warnings->push_back("start heading could not be taken from the GNSS "
-                        "course; initialised with heading 0 (east)");
+    warnings->push_back(
+        "start heading could not be taken from the GNSS "
+        "course; initialised with heading 0 (east)");
     rotation = -dr[fixes[anchors[0]].vehicle].yaw_rad;
   }
-  auto rigid = [&](const FixRecord& f, double rot) {
+  auto rigid = [&](const FixRecord &f, double rot) {
     const Pose2 r = Rotated(dr[f.vehicle], rot);
     return Pose2(f.utm_m.x() - r.x_m, f.utm_m.y() - r.y_m, rot);
   };
@@ -247,15 +256,15 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
   // GNSS-anchored: each segment between accepted fixes is dead reckoning
   // rotated by the local GNSS course and stretched so that both ends land
   // on their fixes.
-  const FixRecord& first = fixes[anchors.front()];
-  const FixRecord& last = fixes[anchors.back()];
+  const FixRecord &first = fixes[anchors.front()];
+  const FixRecord &last = fixes[anchors.back()];
   {
     const Pose2 t = rigid(first, rotation);
     for (int n = 0; n <= first.vehicle; ++n) out[n] = t * dr[n];
   }
   for (size_t j = 0; j + 1 < anchors.size(); ++j) {
-    const FixRecord& fa = fixes[anchors[j]];
-    const FixRecord& fb = fixes[anchors[j + 1]];
+    const FixRecord &fa = fixes[anchors[j]];
+    const FixRecord &fb = fixes[anchors[j + 1]];
     double r;
     if (CourseRotation(fixes, anchors, j, dr, o.init_heading_distance_m, &r))
       rotation = r;
@@ -265,8 +274,7 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
     for (int n = fa.vehicle + 1; n <= fb.vehicle; ++n) {
       // Spread the mismatch along the segment by time (distance may be 0
       // at standstill).
-      const double f =
-          std::clamp((chain_t[n] - fa.t_s) / span, 0.0, 1.0);
+      const double f = std::clamp((chain_t[n] - fa.t_s) / span, 0.0, 1.0);
       Pose2 p = t * dr[n];
       p.x_m += f * miss.x();
       p.y_m += f * miss.y();
@@ -284,18 +292,20 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
 // from an earlier accepted fix a (both in GNSS and odometry), so the start
 // heading is known from data up to b only. The start node is fixed at the
 // fix with that heading.
-bool OnlineStart(const std::vector<FixRecord>& fixes, const std::vector<Pose2>& dr,
-                 const RunOptions& o, int* vehicle, Pose2* pose) {
+bool OnlineStart(const std::vector<FixRecord> &fixes,
+                 const std::vector<Pose2> &dr, const RunOptions &o,
+                 int *vehicle, Pose2 *pose) {
   std::vector<int> acc;
   for (size_t i = 0; i < fixes.size(); ++i)
     if (fixes[i].gate.accepted) acc.push_back(static_cast<int>(i));
   for (size_t b = 0; b < acc.size(); ++b) {
-    const FixRecord& fb = fixes[acc[b]];
+    const FixRecord &fb = fixes[acc[b]];
     for (size_t a = 0; a < b; ++a) {
-      const FixRecord& fa = fixes[acc[a]];
+      const FixRecord &fa = fixes[acc[a]];
       if (fb.t_s - fa.t_s > 120.0) continue;
       double rotation;
-      if (!PairRotation(fa, fb, dr, o.init_heading_distance_m, &rotation)) continue;
+      if (!PairRotation(fa, fb, dr, o.init_heading_distance_m, &rotation))
+        continue;
       if (!o.init_heading_from_gnss) rotation = 0.0;
       *vehicle = fb.vehicle;
       *pose = Pose2(fb.utm_m.x(), fb.utm_m.y(),
@@ -306,8 +316,8 @@ bool OnlineStart(const std::vector<FixRecord>& fixes, const std::vector<Pose2>& 
   return false;
 }
 
-void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
-                const RunOptions& o, DriveResult* result) {
+void RunHopping(const PoseGraph &graph, const std::vector<Pose2> &dr,
+                const RunOptions &o, DriveResult *result) {
   const size_t n = graph.vehicle_nodes.size();
   result->world_T_vehicle.assign(n, Pose2());
   result->window_final_T_vehicle.assign(n, Pose2());
@@ -316,13 +326,16 @@ void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
   Pose2 start_pose;
   if (!OnlineStart(result->fixes, dr, o, &start, &start_pose)) {
     result->pose_valid.assign(n, false);
-    result->solver.message = "not started: no two accepted fixes far enough apart";
+    result->solver.message =
+        "not started: no two accepted fixes far enough apart";
     result->solver.usable = true;
-    result->warnings.push_back("hopping window never started: " + result->solver.message);
+    result->warnings.push_back("hopping window never started: " +
+                               result->solver.message);
     return;
   }
-  result->hopping = RunHoppingWindow(graph, start, start_pose, o.hopping, o.solver);
-  const HoppingResult& h = result->hopping;
+  result->hopping =
+      RunHoppingWindow(graph, start, start_pose, o.hopping, o.solver);
+  const HoppingResult &h = result->hopping;
   for (size_t v = 0; v < n; ++v) {
     result->pose_valid[v] = h.in_graph[v];
     result->world_T_vehicle[v] = h.online[v];
@@ -341,21 +354,23 @@ void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
 
 }  // namespace
 
-StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
+StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
   std::string why;
   if (!o.IsValid(&why)) return InvalidArgumentError(why);
   DriveResult result;
   result.name = drive.name;
-  for (const auto& n : drive.notes) result.warnings.push_back(n);
+  for (const auto &n : drive.notes) result.warnings.push_back(n);
   if (drive.skipped.count > 0) {
     // --bad_rows=skip: every skipped row is reported, never silently lost.
     result.warnings.push_back(std::to_string(drive.skipped.count) +
                               " bad rows skipped (--bad_rows=skip)");
-    for (const auto& row : drive.skipped.listed)
+    for (const auto &row : drive.skipped.listed)
       result.warnings.push_back("skipped: " + row);
-    const int unlisted = drive.skipped.count - static_cast<int>(drive.skipped.listed.size());
+    const int unlisted =
+        drive.skipped.count - static_cast<int>(drive.skipped.listed.size());
     if (unlisted > 0)
-      result.warnings.push_back("skipped: ... and " + std::to_string(unlisted) + " more");
+      result.warnings.push_back("skipped: ... and " + std::to_string(unlisted) +
+                                " more");
   }
   // One UTM zone for the whole drive: forced, else from the first fix.
   if (drive.utm_zone) {
@@ -363,18 +378,21 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     if (!z.ok()) return z.status();
     result.zone = *z;
   } else if (!drive.gnss.empty()) {
-    result.zone = StandardZone(drive.gnss.front().lat_deg, drive.gnss.front().lon_deg);
+    result.zone =
+        StandardZone(drive.gnss.front().lat_deg, drive.gnss.front().lon_deg);
   } else if (!drive.truth.empty()) {
-    result.zone = StandardZone(drive.truth.front().lat_deg, drive.truth.front().lon_deg);
+    result.zone =
+        StandardZone(drive.truth.front().lat_deg, drive.truth.front().lon_deg);
   } else {
-    return DataError(drive.source + ": no GNSS fix and no truth: cannot place the drive");
+    return DataError(drive.source +
+                     ": no GNSS fix and no truth: cannot place the drive");
   }
   const UtmProjector utm(result.zone);
 
   // GNSS fixes in UTM, with the receiver's accuracy.
   std::vector<double> fix_times;
   bool defaulted = false;
-  for (const GnssFix& g : drive.gnss) {
+  for (const GnssFix &g : drive.gnss) {
     if (g.mode < 2) continue;
     FixRecord f;
     f.t_s = g.t_s;
@@ -400,18 +418,31 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   auto chain = BuildOdometryChain(drive.can, fix_times, o.odometry);
   if (!chain.ok()) return chain.status();
   result.odometry_build_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  result.odometry_source = o.odometry_source;
+  if (o.odometry_source == OdometrySource::kSvoCan) {
+    if (drive.vo.empty()) {
+      return DataError(drive.source +
+                       ": --odometry svo+can needs visual odometry (vo.csv, "
+                       "or run `pgloc vo` on the drive's stereo/ first)");
+    }
+    auto selection = ApplySourceSelection(drive.can, drive.vo, o.selector,
+                                          o.odometry, &*chain);
+    if (!selection.ok()) return selection.status();
+    result.selection = std::move(*selection);
+  }
   result.standstill_edges = chain->standstill_edges;
   result.gap_edges = chain->gap_edges;
   result.distance_m = chain->distance_m;
   std::vector<Pose2> dr;
   dr.reserve(chain->nodes.size());
-  for (const auto& n : chain->nodes) dr.push_back(n.world_T_vehicle);
+  for (const auto &n : chain->nodes) dr.push_back(n.world_T_vehicle);
 
   // Outlier gate: each second of GNSS motion against odometry.
   std::vector<GateInput> gate_in(result.fixes.size());
   for (size_t i = 0; i < result.fixes.size(); ++i) {
-    FixRecord& f = result.fixes[i];
+    FixRecord &f = result.fixes[i];
     f.vehicle = chain->node_of_request[i];
     gate_in[i].t_s = f.t_s;
     gate_in[i].utm_m = f.utm_m;
@@ -420,7 +451,10 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   const auto decisions = GateFixes(gate_in, o.gate);
   for (size_t i = 0; i < result.fixes.size(); ++i) {
     result.fixes[i].gate = decisions[i];
-    if (decisions[i].accepted) ++result.accepted; else ++result.rejected;
+    if (decisions[i].accepted)
+      ++result.accepted;
+    else
+      ++result.rejected;
   }
   if (result.accepted == 0) {
     result.warnings.push_back(
@@ -431,17 +465,32 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   // Graph model assembly and global optimisation.
   GraphInputs in;
   in.vehicle_t_s.reserve(dr.size());
-  for (const auto& n : chain->nodes) {
+  for (const auto &n : chain->nodes) {
     in.vehicle_t_s.push_back(n.t_s);
     in.vehicle_distance_m.push_back(n.distance_m);
   }
-  in.vehicle_initial = InitialGuess(dr, in.vehicle_t_s, result.fixes, o, &result.warnings);
-  for (const auto& e : chain->edges) {
-    in.odometry.push_back({e.from, e.to, e.from_T_to, e.information,
-                           chain->nodes[e.to].t_s - chain->nodes[e.from].t_s,
-                           e.standstill || e.across_gap});
+  in.vehicle_initial =
+      InitialGuess(dr, in.vehicle_t_s, result.fixes, o, &result.warnings);
+  for (const auto &e : chain->edges) {
+    // A yaw-rate bias acts only on the CAN-integrated part of an edge.
+    const double duration =
+        e.can_duration_s >= 0.0
+            ? e.can_duration_s
+            : chain->nodes[e.to].t_s - chain->nodes[e.from].t_s;
+    in.odometry.push_back({e.from, e.to, e.from_T_to, e.information, duration,
+                           e.standstill || e.across_gap || duration <= 0.0});
+    if (e.vo_fraction > 0.0) {
+      // CAN's heading change over the whole edge, heading only: with VO on
+      // the translation, this is what observes the yaw-rate bias.
+      Eigen::Matrix3d yaw_only = Eigen::Matrix3d::Zero();
+      yaw_only(0, 0) = yaw_only(1, 1) = 1e-9;
+      yaw_only(2, 2) = e.can_information(2, 2);
+      in.odometry.push_back({e.from, e.to, e.can_from_T_to, yaw_only,
+                             chain->nodes[e.to].t_s - chain->nodes[e.from].t_s,
+                             false});
+    }
   }
-  for (const FixRecord& f : result.fixes) {
+  for (const FixRecord &f : result.fixes) {
     if (!f.gate.accepted) continue;
     in.gnss.push_back({f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
   }
@@ -462,8 +511,9 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     }
     for (int id : graph.vehicle_nodes)
       result.world_T_vehicle.push_back(graph.nodes[id].world_T_node);
-    for (const Node& n : graph.nodes)
-      if (n.kind == NodeKind::kBias) result.yaw_rate_bias_radps.push_back(n.value);
+    for (const Node &n : graph.nodes)
+      if (n.kind == NodeKind::kBias)
+        result.yaw_rate_bias_radps.push_back(n.value);
   } else {
     RunHopping(graph, dr, o, &result);
   }
@@ -471,7 +521,8 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   if (o.mode == BackEnd::kHopping) {
     for (size_t v = 0; v < graph.vehicle_nodes.size(); ++v)
       if (result.pose_valid[v])
-        graph.nodes[graph.vehicle_nodes[v]].world_T_node = result.window_final_T_vehicle[v];
+        graph.nodes[graph.vehicle_nodes[v]].world_T_node =
+            result.window_final_T_vehicle[v];
   }
   result.graph = std::move(graph);
 
@@ -484,7 +535,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     std::vector<Eigen::Vector2d> raw, fused;
     int no_odometry = 0;
     std::vector<Eigen::Vector2d> final_poses;
-    for (const FixRecord& f : result.fixes) {
+    for (const FixRecord &f : result.fixes) {
       if (f.vehicle < 0) {
         ++no_odometry;
         continue;

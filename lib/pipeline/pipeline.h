@@ -17,6 +17,7 @@
 #include "io/bad_rows.h"
 #include "io/drive.h"
 #include "odometry/odometry.h"
+#include "odometry/source_selector.h"
 #include "solve/hopping_window.h"
 #include "solve/solver.h"
 
@@ -32,7 +33,7 @@ enum class InitMode {
   // bias, which turns plain dead reckoning hundreds of metres off.
   kGnssAnchored,
 };
-StatusOr<InitMode> ParseInitMode(const std::string& text);
+StatusOr<InitMode> ParseInitMode(const std::string &text);
 std::string InitModeName(InitMode mode);
 
 struct LoadOptions {
@@ -55,19 +56,23 @@ struct LoadOptions {
 
 // Reads a drive: a pgloc v1 folder (can.csv ...), a smartLoc folder or
 // *_Input.txt file (fixes computed by single-point positioning).
-StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options);
+StatusOr<Drive> LoadDrive(const std::string &path, const LoadOptions &options);
 
 enum class BackEnd {
   kGlobal,   // all measurements, Gauss-Newton to convergence (offline)
   kHopping,  // Algorithm 2, online: window w, batch b, kept length l
 };
-StatusOr<BackEnd> ParseBackEnd(const std::string& text);
+StatusOr<BackEnd> ParseBackEnd(const std::string &text);
 std::string BackEndName(BackEnd mode);
 
 struct RunOptions {
   BackEnd mode = BackEnd::kGlobal;
   HoppingOptions hopping;
   OdometryOptions odometry;
+  // Odometry edges from CAN only (the paper's GO1/LO1) or from stereo VO
+  // where it agrees with CAN (GO2/LO2, section 5.2; needs vo.csv).
+  OdometrySource odometry_source = OdometrySource::kCan;
+  SelectorOptions selector;
   GateOptions gate;
   GraphOptions graph;
   SolverOptions solver;
@@ -85,7 +90,7 @@ struct RunOptions {
   bool init_heading_from_gnss = true;
   // Distance over which the start heading is taken from GNSS, m.
   double init_heading_distance_m = 20.0;
-  bool IsValid(std::string* error) const;
+  bool IsValid(std::string *error) const;
 };
 
 struct FixRecord {
@@ -116,15 +121,17 @@ struct DriveResult {
   SolverReport solver;
   int vehicle_nodes = 0, graph_nodes = 0, graph_edges = 0;
   int standstill_edges = 0, gap_edges = 0;
+  OdometrySource odometry_source = OdometrySource::kCan;
+  SelectionReport selection;                // odometry_source == kSvoCan only
   std::vector<double> yaw_rate_bias_radps;  // global + bias estimation
-  PoseGraph graph;                   // as optimised (hopping: window-final)
-  std::vector<TruthSample> truth;    // for map outputs
+  PoseGraph graph;                 // as optimised (hopping: window-final)
+  std::vector<TruthSample> truth;  // for map outputs
   double distance_m = 0.0;
   double odometry_build_s = 0.0;
   std::vector<std::string> warnings;
 };
 
-StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& options);
+StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &options);
 
 }  // namespace pgloc
 

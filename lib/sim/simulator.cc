@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/angles.h"
+#include "common/pose2.h"
 #include "io/atomic_file.h"
 #include "io/pgloc_writer.h"
 #include "sim/random.h"
@@ -28,33 +29,33 @@ namespace {
 // ---------------------------------------------------------------------------
 // Validation helpers: each appends nothing and returns true when fine.
 
-bool Fail(std::string* error, const std::string& what) {
+bool Fail(std::string *error, const std::string &what) {
   if (error != nullptr) *error = what;
   return false;
 }
 
-bool CheckPositive(double v, const char* name, std::string* error) {
+bool CheckPositive(double v, const char *name, std::string *error) {
   if (!(v > 0.0) || !std::isfinite(v)) {
     return Fail(error, std::string(name) + " must be > 0");
   }
   return true;
 }
 
-bool CheckNonNegative(double v, const char* name, std::string* error) {
+bool CheckNonNegative(double v, const char *name, std::string *error) {
   if (!(v >= 0.0) || !std::isfinite(v)) {
     return Fail(error, std::string(name) + " must be >= 0");
   }
   return true;
 }
 
-bool CheckProbability(double v, const char* name, std::string* error) {
+bool CheckProbability(double v, const char *name, std::string *error) {
   if (!(v >= 0.0 && v <= 1.0)) {
     return Fail(error, std::string(name) + " must be in [0, 1]");
   }
   return true;
 }
 
-bool CheckRange(double lo, double hi, const char* name, std::string* error) {
+bool CheckRange(double lo, double hi, const char *name, std::string *error) {
   if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi)) {
     return Fail(error, std::string(name) + ": min must be <= max");
   }
@@ -70,7 +71,7 @@ std::string Fmt(double value, int decimals) {
 }
 
 // UTM zone with its latitude band letter, e.g. "31U".
-std::string ZoneWithBand(const UtmZone& zone, double lat_deg) {
+std::string ZoneWithBand(const UtmZone &zone, double lat_deg) {
   static constexpr char kBands[] = "CDEFGHJKLMNPQRSTUVWX";
   int band = static_cast<int>(std::floor((lat_deg + 80.0) / 8.0));
   band = std::min(std::max(band, 0), 19);
@@ -80,10 +81,10 @@ std::string ZoneWithBand(const UtmZone& zone, double lat_deg) {
 // First-order Gauss-Markov process, exactly discretised; starts stationary.
 class GaussMarkov {
  public:
-  GaussMarkov(double sigma, double tau_s, Rng* rng)
+  GaussMarkov(double sigma, double tau_s, Rng *rng)
       : sigma_(sigma), tau_s_(tau_s), x_(rng->Gaussian(sigma)) {}
   double value() const { return x_; }
-  void Step(double dt_s, Rng* rng) {
+  void Step(double dt_s, Rng *rng) {
     const double phi = std::exp(-dt_s / tau_s_);
     x_ = phi * x_ + sigma_ * std::sqrt(1.0 - phi * phi) * rng->Gaussian();
   }
@@ -120,7 +121,7 @@ struct Episode {
   double omega_radps = 0.0;
 
   // Offset at t; deactivates itself when over.
-  bool Offset(double t_s, double* ex, double* ey) {
+  bool Offset(double t_s, double *ex, double *ey) {
     if (!active) return false;
     const double tau = t_s - t0_s;
     double m;
@@ -145,13 +146,13 @@ struct Episode {
   }
 };
 
-double Skewed(double lo, double hi, double skew, Rng* rng) {
+double Skewed(double lo, double hi, double skew, Rng *rng) {
   return lo + (hi - lo) * std::pow(rng->Uniform(), skew);
 }
 
 }  // namespace
 
-const char* EnvironmentName(Environment environment) {
+const char *EnvironmentName(Environment environment) {
   switch (environment) {
     case Environment::kHighway:
       return "highway";
@@ -284,7 +285,7 @@ SimGnssEnvironment SimGnssEnvironment::Defaults(Environment environment) {
 // ---------------------------------------------------------------------------
 // Validation.
 
-bool SimDrivingEnvironment::IsValid(std::string* error) const {
+bool SimDrivingEnvironment::IsValid(std::string *error) const {
   return CheckPositive(cruise_min_mps, "cruise_min_mps", error) &&
          CheckRange(cruise_min_mps, cruise_max_mps, "cruise_mps", error) &&
          CheckPositive(straight_min_m, "straight_min_m", error) &&
@@ -306,7 +307,7 @@ bool SimDrivingEnvironment::IsValid(std::string* error) const {
          CheckPositive(home_radius_m, "home_radius_m", error);
 }
 
-const SimDrivingEnvironment& SimTrajectoryOptions::For(
+const SimDrivingEnvironment &SimTrajectoryOptions::For(
     Environment environment) const {
   switch (environment) {
     case Environment::kHighway:
@@ -321,7 +322,7 @@ const SimDrivingEnvironment& SimTrajectoryOptions::For(
   return urban;
 }
 
-bool SimTrajectoryOptions::IsValid(std::string* error) const {
+bool SimTrajectoryOptions::IsValid(std::string *error) const {
   if (!(CheckPositive(path_step_m, "path_step_m", error) &&
         (path_step_m <= 5.0 || Fail(error, "path_step_m must be <= 5")) &&
         CheckPositive(max_accel_mps2, "max_accel_mps2", error) &&
@@ -358,19 +359,19 @@ bool SimTrajectoryOptions::IsValid(std::string* error) const {
         CheckNonNegative(underpass_depth_m, "underpass_depth_m", error))) {
     return false;
   }
-  const std::pair<const SimDrivingEnvironment*, const char*> envs[] = {
+  const std::pair<const SimDrivingEnvironment *, const char *> envs[] = {
       {&highway, "highway"},
       {&rural, "rural"},
       {&urban, "urban"},
       {&urban_canyon, "urban_canyon"}};
-  for (const auto& [e, name] : envs) {
+  for (const auto &[e, name] : envs) {
     std::string why;
     if (!e->IsValid(&why)) return Fail(error, std::string(name) + "." + why);
   }
   return true;
 }
 
-bool SimCanOptions::IsValid(std::string* error) const {
+bool SimCanOptions::IsValid(std::string *error) const {
   return CheckPositive(rate_hz, "can.rate_hz", error) &&
          CheckNonNegative(time_offset_s, "can.time_offset_s", error) &&
          (time_offset_s < 1.0 / rate_hz ||
@@ -394,7 +395,7 @@ bool SimCanOptions::IsValid(std::string* error) const {
                           "can.yaw_rate_resolution_radps", error);
 }
 
-bool SimGnssEnvironment::IsValid(std::string* error) const {
+bool SimGnssEnvironment::IsValid(std::string *error) const {
   return CheckNonNegative(white_sigma_m, "white_sigma_m", error) &&
          CheckNonNegative(multipath_rate_per_min, "multipath_rate_per_min",
                           error) &&
@@ -410,7 +411,7 @@ bool SimGnssEnvironment::IsValid(std::string* error) const {
           Fail(error, "satellites: min must be <= max"));
 }
 
-const SimGnssEnvironment& SimGnssOptions::For(Environment environment) const {
+const SimGnssEnvironment &SimGnssOptions::For(Environment environment) const {
   switch (environment) {
     case Environment::kHighway:
       return highway;
@@ -424,7 +425,7 @@ const SimGnssEnvironment& SimGnssOptions::For(Environment environment) const {
   return urban;
 }
 
-bool SimGnssOptions::IsValid(std::string* error) const {
+bool SimGnssOptions::IsValid(std::string *error) const {
   if (!(CheckPositive(period_s, "gnss.period_s", error) &&
         CheckNonNegative(slow_bias_sigma_m, "gnss.slow_bias_sigma_m", error) &&
         CheckPositive(slow_bias_tau_s, "gnss.slow_bias_tau_s", error) &&
@@ -455,12 +456,12 @@ bool SimGnssOptions::IsValid(std::string* error) const {
         CheckPositive(outlier_skew, "gnss.outlier_skew", error))) {
     return false;
   }
-  const std::pair<const SimGnssEnvironment*, const char*> envs[] = {
+  const std::pair<const SimGnssEnvironment *, const char *> envs[] = {
       {&highway, "highway"},
       {&rural, "rural"},
       {&urban, "urban"},
       {&urban_canyon, "urban_canyon"}};
-  for (const auto& [e, name] : envs) {
+  for (const auto &[e, name] : envs) {
     std::string why;
     if (!e->IsValid(&why)) {
       return Fail(error, std::string("gnss.") + name + "." + why);
@@ -469,28 +470,64 @@ bool SimGnssOptions::IsValid(std::string* error) const {
   return true;
 }
 
-bool SimRtkOptions::IsValid(std::string* error) const {
+bool SimRtkOptions::IsValid(std::string *error) const {
   return CheckPositive(period_s, "rtk.period_s", error) &&
          CheckNonNegative(sigma_m, "rtk.sigma_m", error) &&
          CheckNonNegative(alt_sigma_m, "rtk.alt_sigma_m", error);
 }
 
-bool SimOptions::IsValid(std::string* error) const {
+bool SimVoOptions::IsValid(std::string *error) const {
+  auto finite_nn = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!(rate_hz > 0.0 && rate_hz <= 1000.0)) {
+    return Fail(error, "vo.rate_hz must be in (0, 1000]");
+  }
+  if (!finite_nn(time_offset_s) || time_offset_s >= 1.0 / rate_hz) {
+    return Fail(error, "vo.time_offset_s must be >= 0 and below one frame");
+  }
+  if (!finite_nn(scale_error_max) || scale_error_max >= 0.5 ||
+      !finite_nn(translation_noise_fraction) ||
+      !finite_nn(translation_noise_m) || !finite_nn(yaw_noise_rad) ||
+      !finite_nn(yaw_noise_rad_per_m)) {
+    return Fail(error, "vo noise values must be finite and >= 0");
+  }
+  if (!finite_nn(silent_rate_urban_per_min) ||
+      !finite_nn(silent_rate_highway_per_min) ||
+      !finite_nn(failure_rate_highway_per_min)) {
+    return Fail(error, "vo failure rates must be finite and >= 0");
+  }
+  if (!(silent_min_s > 0.0 && silent_max_s >= silent_min_s) ||
+      !(failure_min_s > 0.0 && failure_max_s >= failure_min_s) ||
+      !std::isfinite(silent_max_s) || !std::isfinite(failure_max_s)) {
+    return Fail(error, "vo failure durations must satisfy 0 < min <= max");
+  }
+  if (!(silent_motion_min >= 0.0 && silent_motion_max >= silent_motion_min &&
+        silent_motion_max <= 1.0)) {
+    return Fail(error,
+                "vo silent motion fractions must be in [0, 1], min <= max");
+  }
+  if (inliers_good < 0 || inliers_failed < 0) {
+    return Fail(error, "vo inlier counts must be >= 0");
+  }
+  return true;
+}
+
+bool SimOptions::IsValid(std::string *error) const {
   if (!std::isfinite(start_time_s)) {
     return Fail(error, "start_time_s must be finite");
   }
   std::string why;
   if (!trajectory.IsValid(&why)) return Fail(error, "trajectory." + why);
-  return can.IsValid(error) && gnss.IsValid(error) && rtk.IsValid(error);
+  return can.IsValid(error) && gnss.IsValid(error) && rtk.IsValid(error) &&
+         vo.IsValid(error);
 }
 
 double DriveProfile::DurationS() const {
   double total = 0.0;
-  for (const auto& leg : legs) total += leg.duration_s;
+  for (const auto &leg : legs) total += leg.duration_s;
   return total;
 }
 
-bool DriveProfile::IsValid(std::string* error) const {
+bool DriveProfile::IsValid(std::string *error) const {
   if (name.empty()) return Fail(error, "drive profile has no name");
   for (char c : name) {
     if (c == '/' || c == '\\' || c == '\0' || c == '\n') {
@@ -503,7 +540,7 @@ bool DriveProfile::IsValid(std::string* error) const {
   }
   if (legs.empty())
     return Fail(error, "drive profile " + name + " has no legs");
-  for (const auto& leg : legs) {
+  for (const auto &leg : legs) {
     if (!(leg.duration_s > 0.0) || !std::isfinite(leg.duration_s)) {
       return Fail(error,
                   "drive profile " + name + ": leg duration_s must be > 0");
@@ -575,9 +612,9 @@ std::vector<DriveProfile> PaperSuite() {
 std::vector<DriveProfile> ShortSuite() {
   std::vector<DriveProfile> suite = PaperSuite();
   constexpr double kTargetS = 240.0;  // s, driving (+ ~40 s parked)
-  for (auto& p : suite) {
+  for (auto &p : suite) {
     const double f = kTargetS / p.DurationS();
-    for (auto& l : p.legs) {
+    for (auto &l : p.legs) {
       l.duration_s *= f;
       // Two highway underpasses at most: the outliers, without outages
       // eating much of a 4-minute drive.
@@ -597,8 +634,8 @@ uint64_t SuiteDriveSeed(uint64_t suite_seed, size_t index) {
   return DeriveSeed(suite_seed, 1000 + static_cast<uint64_t>(index));
 }
 
-StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
-                                                const SimOptions& options,
+StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
+                                                const SimOptions &options,
                                                 uint64_t seed) {
   std::string error;
   if (!profile.IsValid(&error)) return InvalidArgumentError(error);
@@ -611,6 +648,7 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
   Rng can_rng(DeriveSeed(seed, 2));
   Rng gnss_rng(DeriveSeed(seed, 3));
   Rng rtk_rng(DeriveSeed(seed, 4));
+  Rng vo_rng(DeriveSeed(seed, 5));
 
   SimulatedDrive out;
   out.zone = StandardZone(profile.start_lat_deg, profile.start_lon_deg);
@@ -621,16 +659,16 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
       GenerateTrajectory(profile, options.trajectory, origin.x(), origin.y(),
                          profile.start_alt_m, options.start_time_s, &path_rng);
   if (!traj_or.ok()) return traj_or.status();
-  const Trajectory& traj = *traj_or;
+  const Trajectory &traj = *traj_or;
   const double t0 = traj.start_time_s(), t1 = traj.end_time_s();
 
-  Drive& drive = out.drive;
+  Drive &drive = out.drive;
   drive.name = profile.name;
   drive.source = "pgloc sim";
   drive.utm_zone = ZoneWithBand(out.zone, profile.start_lat_deg);
 
   // --- CAN ---------------------------------------------------------------
-  const SimCanOptions& co = options.can;
+  const SimCanOptions &co = options.can;
   out.speed_scale = 1.0 + can_rng.Uniform(-co.speed_scale_error_max,
                                           co.speed_scale_error_max);
   double bias = can_rng.Gaussian(co.yaw_rate_bias_sigma_radps);
@@ -670,12 +708,12 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
   out.distance_m = traj.length_m();
 
   // --- GNSS --------------------------------------------------------------
-  const SimGnssOptions& go = options.gnss;
+  const SimGnssOptions &go = options.gnss;
   // Time spans under structures (the path is monotonic in time).
   {
     bool under = false;
     double t_in = 0.0;
-    for (const TrueState& st : out.can_truth) {
+    for (const TrueState &st : out.can_truth) {
       if (st.under_structure && !under) t_in = st.t_s;
       if (!st.under_structure && under)
         out.underpasses_s.emplace_back(t_in, st.t_s);
@@ -703,21 +741,21 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
     const double t = t0 + static_cast<double>(k) * go.period_s;
     if (t > t1) break;
     if (k > 0) {
-      for (auto& g : slow) g.Step(go.period_s, &gnss_rng);
-      for (auto& g : fast) g.Step(go.period_s, &gnss_rng);
+      for (auto &g : slow) g.Step(go.period_s, &gnss_rng);
+      for (auto &g : fast) g.Step(go.period_s, &gnss_rng);
       dop_z.Step(go.period_s, &gnss_rng);
     }
     double w[3], w2[2], jitter[3];
-    for (double& v : w) v = gnss_rng.Gaussian();
-    for (double& v : w2) v = gnss_rng.Gaussian();
-    for (double& v : jitter) v = gnss_rng.Gaussian();
+    for (double &v : w) v = gnss_rng.Gaussian();
+    for (double &v : w2) v = gnss_rng.Gaussian();
+    for (double &v : jitter) v = gnss_rng.Gaussian();
     const double u_missing = gnss_rng.Uniform();
     const double u_mode2 = gnss_rng.Uniform();
     const double u_multipath = gnss_rng.Uniform();
     ++out.gnss_epochs;
 
     const TrueState st = traj.At(t);
-    const SimGnssEnvironment& ge = go.For(st.environment);
+    const SimGnssEnvironment &ge = go.For(st.environment);
     // Underpasses: no fix below the structure and while re-acquiring; the
     // first fixes after that carry a large decaying reflection offset.
     if (st.under_structure) {
@@ -820,7 +858,7 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
   }
 
   // --- RTK truth -----------------------------------------------------------
-  const SimRtkOptions& ro = options.rtk;
+  const SimRtkOptions &ro = options.rtk;
   for (uint64_t k = 0;; ++k) {
     const double t = t0 + static_cast<double>(k) * ro.period_s;
     if (t > t1) break;
@@ -834,6 +872,80 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
                       &s.lon_deg);
     s.alt_m = st.alt_m + nz;
     drive.truth.push_back(s);
+  }
+
+  // --- Visual odometry -----------------------------------------------------
+  const SimVoOptions &vo = options.vo;
+  if (vo.enabled) {
+    out.vo_scale =
+        1.0 + vo_rng.Uniform(-vo.scale_error_max, vo.scale_error_max);
+    int mode = 0;  // 0 tracking, 1 silent, 2 reported failure
+    double mode_until = 0.0;
+    double fraction = 1.0;
+    const double dt = 1.0 / vo.rate_hz;
+    TrueState prev = traj.At(t0 + vo.time_offset_s);
+    for (uint64_t k = 1;; ++k) {
+      const double t = t0 + vo.time_offset_s + static_cast<double>(k) * dt;
+      if (t > t1) break;
+      const TrueState st = traj.At(t);
+      const double u_start = vo_rng.Uniform();
+      const double u_len = vo_rng.Uniform();
+      const double u_kind = vo_rng.Uniform();
+      const double u_frac = vo_rng.Uniform();
+      const double nx = vo_rng.Gaussian();
+      const double ny = vo_rng.Gaussian();
+      const double nyaw = vo_rng.Gaussian();
+      const bool highway = st.environment == Environment::kHighway;
+      const bool dense = st.environment == Environment::kUrban ||
+                         st.environment == Environment::kUrbanCanyon;
+      const bool moving = st.speed_mps > 0.5;
+      if (mode != 0 && t >= mode_until) mode = 0;
+      if (mode == 0 && moving) {
+        const double silent_rate = dense     ? vo.silent_rate_urban_per_min
+                                   : highway ? vo.silent_rate_highway_per_min
+                                             : 0.0;
+        const double fail_rate =
+            highway ? vo.failure_rate_highway_per_min : 0.0;
+        const double p = (silent_rate + fail_rate) * dt / 60.0;
+        if (u_start < p) {
+          const bool silent = u_kind * (silent_rate + fail_rate) < silent_rate;
+          mode = silent ? 1 : 2;
+          mode_until =
+              t + (silent ? vo.silent_min_s +
+                                u_len * (vo.silent_max_s - vo.silent_min_s)
+                          : vo.failure_min_s +
+                                u_len * (vo.failure_max_s - vo.failure_min_s));
+          fraction = vo.silent_motion_min +
+                     u_frac * (vo.silent_motion_max - vo.silent_motion_min);
+        }
+      }
+      const int failure = st.under_structure || prev.under_structure ? 2 : mode;
+      const Pose2 a(prev.x_m, prev.y_m, prev.yaw_rad),
+          b(st.x_m, st.y_m, st.yaw_rad);
+      const Pose2 rel = a.Inverse() * b;
+      const double d = std::hypot(rel.x_m, rel.y_m);
+      const double s_xy =
+          vo.translation_noise_fraction * d + vo.translation_noise_m;
+      const double s_yaw = vo.yaw_noise_rad + vo.yaw_noise_rad_per_m * d;
+      VoMotion m;
+      m.t0_s = t - dt;
+      m.t1_s = t;
+      const double f = failure == 1 ? fraction : 1.0;
+      const double still =
+          moving || failure != 0 ? 1.0 : 0.1;  // at rest VO sees a static scene
+      m.dx_m = out.vo_scale * f * rel.x_m + still * s_xy * nx;
+      m.dy_m = out.vo_scale * f * rel.y_m + still * s_xy * ny;
+      m.dyaw_rad =
+          (failure == 1 ? f : 1.0) * rel.yaw_rad + still * s_yaw * nyaw;
+      m.valid = failure != 2;
+      m.inliers = failure == 2 ? vo.inliers_failed : vo.inliers_good;
+      if (failure == 2) {
+        m.dx_m = m.dy_m = m.dyaw_rad = 0.0;
+      }
+      drive.vo.push_back(m);
+      out.vo_failure.push_back(failure);
+      prev = st;
+    }
   }
 
   // --- Notes ---------------------------------------------------------------
@@ -865,26 +977,44 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
       "rtk.csv: true reference point (= GNSS antenna) + N(0, " +
       Fmt(ro.sigma_m, 3) + "^2) m per axis, every " + Fmt(ro.period_s, 1) +
       " s.");
+  if (vo.enabled) {
+    int silent = 0, failed = 0;
+    for (int f : out.vo_failure) {
+      silent += f == 1;
+      failed += f == 2;
+    }
+    drive.notes.push_back(
+        "vo.csv: stereo VO every " + Fmt(1.0 / vo.rate_hz, 2) +
+        " s; translation = " + Fmt(out.vo_scale, 5) + " x true + N(0, (" +
+        Fmt(vo.translation_noise_fraction, 3) + " d + " +
+        Fmt(vo.translation_noise_m, 3) + ")^2) per frame; yaw noise " +
+        Fmt(vo.yaw_noise_rad * 1e4, 1) + "e-4 rad + " +
+        Fmt(vo.yaw_noise_rad_per_m * 1e5, 1) + "e-5 rad/m; " +
+        std::to_string(silent) +
+        " frames of silent failure (locked onto traffic: valid = 1, a "
+        "fraction of the motion), " +
+        std::to_string(failed) + " reported failures (valid = 0).");
+  }
   return out;
 }
 
-StatusOr<Drive> SimulateDrive(const DriveProfile& profile,
-                              const SimOptions& options, uint64_t seed) {
+StatusOr<Drive> SimulateDrive(const DriveProfile &profile,
+                              const SimOptions &options, uint64_t seed) {
   StatusOr<SimulatedDrive> sim = SimulateDriveWithTruth(profile, options, seed);
   if (!sim.ok()) return sim.status();
   return std::move(sim->drive);
 }
 
-Status WriteSuite(const std::vector<DriveProfile>& profiles,
-                  const SimOptions& options, uint64_t seed,
-                  const std::string& out_dir,
-                  std::vector<std::string>* drive_dirs) {
+Status WriteSuite(const std::vector<DriveProfile> &profiles,
+                  const SimOptions &options, uint64_t seed,
+                  const std::string &out_dir,
+                  std::vector<std::string> *drive_dirs) {
   std::string error;
   if (!options.IsValid(&error)) {
     return InvalidArgumentError("bad simulator option: " + error);
   }
   std::set<std::string> names;
-  for (const auto& p : profiles) {
+  for (const auto &p : profiles) {
     if (!p.IsValid(&error)) return InvalidArgumentError(error);
     if (!names.insert(p.name).second) {
       return InvalidArgumentError("two drive profiles are named " + p.name);

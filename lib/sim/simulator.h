@@ -37,7 +37,7 @@ enum class Environment {
 };
 constexpr int kNumEnvironments = 4;
 // "highway", "rural", "urban", "urban canyon".
-const char* EnvironmentName(Environment environment);
+const char *EnvironmentName(Environment environment);
 
 // How the vehicle drives in one environment (path geometry and speeds).
 struct SimDrivingEnvironment {
@@ -61,7 +61,7 @@ struct SimDrivingEnvironment {
 
   // Defaults per environment; values and reasons are in simulator.cc.
   static SimDrivingEnvironment Defaults(Environment environment);
-  bool IsValid(std::string* error) const;
+  bool IsValid(std::string *error) const;
 };
 
 struct SimTrajectoryOptions {
@@ -100,8 +100,8 @@ struct SimTrajectoryOptions {
   SimDrivingEnvironment urban_canyon =
       SimDrivingEnvironment::Defaults(Environment::kUrbanCanyon);
 
-  const SimDrivingEnvironment& For(Environment environment) const;
-  bool IsValid(std::string* error) const;
+  const SimDrivingEnvironment &For(Environment environment) const;
+  bool IsValid(std::string *error) const;
 };
 
 // In-vehicle speed and yaw-rate sensor errors (typical automotive ECU values).
@@ -124,7 +124,7 @@ struct SimCanOptions {
   double yaw_rate_noise_radps = 0.003;      // rad/s, white noise per sample
   double yaw_rate_resolution_radps = 1e-4;  // rad/s, CAN quantisation
 
-  bool IsValid(std::string* error) const;
+  bool IsValid(std::string *error) const;
 };
 
 // GNSS error behaviour in one environment.
@@ -142,7 +142,7 @@ struct SimGnssEnvironment {
   int satellites_max = 20;                 // -
 
   static SimGnssEnvironment Defaults(Environment environment);
-  bool IsValid(std::string* error) const;
+  bool IsValid(std::string *error) const;
 };
 
 // Automotive-grade (u-blox class, PPP) receiver error model. The error of a
@@ -181,8 +181,8 @@ struct SimGnssOptions {
   SimGnssEnvironment urban_canyon =
       SimGnssEnvironment::Defaults(Environment::kUrbanCanyon);
 
-  const SimGnssEnvironment& For(Environment environment) const;
-  bool IsValid(std::string* error) const;
+  const SimGnssEnvironment &For(Environment environment) const;
+  bool IsValid(std::string *error) const;
 };
 
 struct SimRtkOptions {
@@ -190,7 +190,44 @@ struct SimRtkOptions {
   double sigma_m = 0.015;     // m, per-axis noise of post-processed RTK
   double alt_sigma_m = 0.02;  // m, vertical noise
 
-  bool IsValid(std::string* error) const;
+  bool IsValid(std::string *error) const;
+};
+
+// Stereo visual odometry (vo.csv; paper section 5.1): less drift than CAN,
+// but it fails in episodes. In dense traffic it locks onto the vehicle ahead
+// and reports a fraction of the motion while claiming success (silent: the
+// source selector must catch it); on highways a truck alongside does the
+// same and motion blur / low texture make it report failures; under
+// structures it is dark (failures).
+struct SimVoOptions {
+  bool enabled = true;             // write vo.csv
+  double rate_hz = 10.0;           // Hz, camera frame rate (KITTI-like)
+  double time_offset_s = 0.05;     // s, camera phase after the PPS second
+  double scale_error_max = 0.002;  // -, per-drive scale error, uniform +-
+                                   // (stereo baseline calibration)
+  double translation_noise_fraction = 0.01;  // -, per-frame white noise,
+                                             // 1 sigma, of the frame's motion
+  double translation_noise_m = 0.002;        // m, per-frame floor (1 sigma)
+  double yaw_noise_rad = 1e-4;               // rad, per-frame white noise
+  double yaw_noise_rad_per_m = 2e-5;         // rad/m, per-frame, with motion
+  // Silent failures (VO locked onto a moving vehicle): start rate per minute
+  // of driving by environment, duration, and the fraction of the true
+  // motion reported.
+  double silent_rate_urban_per_min = 0.3;     // 1/min, urban and canyon
+  double silent_rate_highway_per_min = 0.15;  // 1/min
+  double silent_min_s = 3.0;                  // s
+  double silent_max_s = 12.0;                 // s
+  double silent_motion_min = 0.0;             // -, fraction of true motion
+  double silent_motion_max = 0.6;             // -
+  // Reported failures (blur, low texture): highway only, and under
+  // structures always.
+  double failure_rate_highway_per_min = 0.3;  // 1/min
+  double failure_min_s = 2.0;                 // s
+  double failure_max_s = 8.0;                 // s
+  int inliers_good = 180;  // -, typical inlier count when tracking well
+  int inliers_failed = 4;  // -, when failing
+
+  bool IsValid(std::string *error) const;
 };
 
 struct SimOptions {
@@ -200,8 +237,9 @@ struct SimOptions {
   SimCanOptions can;
   SimGnssOptions gnss;
   SimRtkOptions rtk;
+  SimVoOptions vo;
 
-  bool IsValid(std::string* error) const;
+  bool IsValid(std::string *error) const;
 };
 
 // One stretch of a drive in one environment.
@@ -222,7 +260,7 @@ struct DriveProfile {
                                  // (~20 m above NAP + ~45 m geoid)
 
   double DurationS() const;  // s, sum of the legs
-  bool IsValid(std::string* error) const;
+  bool IsValid(std::string *error) const;
 };
 
 // The paper's eight drives (section 7: 30-50 min each, > 180 km, around
@@ -266,6 +304,10 @@ struct SimulatedDrive {
   // structure, in order.
   std::vector<std::pair<double, double>> underpasses_s;
   std::vector<double> yaw_rate_bias_radps;  // rad/s, at every CAN sample
+  // Per vo.csv row: 0 tracking, 1 silent failure (wrong motion, valid = 1),
+  // 2 reported failure (valid = 0).
+  std::vector<int> vo_failure;
+  double vo_scale = 1.0;       // -, VO translation = vo_scale * true (+ noise)
   double speed_scale = 1.0;    // -, measured = speed_scale * true (+ noise)
   double distance_m = 0.0;     // m, total driven
   double duration_s = 0.0;     // s, first to last CAN sample
@@ -286,19 +328,19 @@ constexpr uint64_t kDefaultSuiteSeed = 1;
 // Per-drive seed of drive `index` of a suite simulated with `suite_seed`.
 uint64_t SuiteDriveSeed(uint64_t suite_seed, size_t index);
 
-StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
-                                                const SimOptions& options,
+StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
+                                                const SimOptions &options,
                                                 uint64_t seed);
-StatusOr<Drive> SimulateDrive(const DriveProfile& profile,
-                              const SimOptions& options, uint64_t seed);
+StatusOr<Drive> SimulateDrive(const DriveProfile &profile,
+                              const SimOptions &options, uint64_t seed);
 
 // Simulates every profile (drive i with SuiteDriveSeed(seed, i)) and writes
 // it in the pgloc format to out_dir/<profile.name>/. drive_dirs (optional)
 // receives the folders in order.
-Status WriteSuite(const std::vector<DriveProfile>& profiles,
-                  const SimOptions& options, uint64_t seed,
-                  const std::string& out_dir,
-                  std::vector<std::string>* drive_dirs);
+Status WriteSuite(const std::vector<DriveProfile> &profiles,
+                  const SimOptions &options, uint64_t seed,
+                  const std::string &out_dir,
+                  std::vector<std::string> *drive_dirs);
 
 }  // namespace pgloc
 

@@ -19,4 +19,4 @@ Pose2 VehicleMotionSe2(const Eigen::Isometry3d &camera_prev_T_cur,
   return Pose2(m.translation().x(), m.translation().y(), yaw);
 }
 
-} // namespace pgloc
+}  // namespace pgloc

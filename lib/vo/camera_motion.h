@@ -19,6 +19,6 @@ Pose2 VehicleMotionSe2(const Eigen::Isometry3d &camera_prev_T_cur,
 Eigen::Isometry3d VehicleMotion3d(const Eigen::Isometry3d &camera_prev_T_cur,
                                   const Eigen::Isometry3d &vehicle_T_camera);
 
-} // namespace pgloc
+}  // namespace pgloc
 
-#endif // PGLOC_VO_CAMERA_MOTION_H_
+#endif  // PGLOC_VO_CAMERA_MOTION_H_

@@ -49,5 +49,5 @@ TEST(VehicleMotionSe2, PitchedCameraStillGivesPlanarMotion) {
   EXPECT_NEAR(m.yaw_rad, -0.3, 1e-12);
 }
 
-} // namespace
-} // namespace pgloc
+}  // namespace
+}  // namespace pgloc
