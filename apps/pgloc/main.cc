@@ -15,84 +15,140 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/commands.h"
 #include "pipeline/bench.h"
+#include "pipeline/commands.h"
 #include "pipeline/compare.h"
 #include "pipeline/regress_command.h"
 #include "pipeline/sweep.h"
+#include "pipeline/vo_command.h"
 #include "sim/simulator.h"
 
-DEFINE_string(data, "", "drive: a pgloc v1 folder, a smartLoc folder or "
+DEFINE_string(data, "",
+              "drive: a pgloc v1 folder, a smartLoc folder or "
               "*_Input.txt; for eval, further drives may follow as arguments "
               "or be comma-separated");
 DEFINE_string(out, "", "output folder");
-DEFINE_bool(overwrite, false, "run, eval: write into a folder that holds a previous run");
+DEFINE_bool(overwrite, false,
+            "run, eval: write into a folder that holds a previous run");
 DEFINE_string(model, "g2", "graph model: g1|g2|g3 (paper section 4)");
-DEFINE_string(models, "", "eval: comma-separated models to compare, e.g. g1,g2,g3");
-DEFINE_bool(table4, false, "eval: the paper's Table 4 variants GO1, LO1, GO2, LO2 "
+DEFINE_string(models, "",
+              "eval: comma-separated models to compare, e.g. g1,g2,g3");
+DEFINE_bool(table4, false,
+            "eval: the paper's Table 4 variants GO1, LO1, GO2, LO2 "
             "(global/online x CAN/SVO+CAN; needs vo.csv)");
-DEFINE_string(gnss_loss, "none", "robust loss on GNSS edges: none|huber|cauchy");
+DEFINE_string(gnss_loss, "none",
+              "robust loss on GNSS edges: none|huber|cauchy");
 DEFINE_double(gnss_loss_scale, pgloc::GraphOptions().gnss_loss_scale,
               "robust loss scale, sigmas of the whitened residual");
-DEFINE_bool(estimate_bias, pgloc::GraphOptions().estimate_yaw_rate_bias,
-            "estimate a yaw-rate bias state per --bias_segment_s (beyond the paper)");
+DEFINE_bool(
+    estimate_bias, pgloc::GraphOptions().estimate_yaw_rate_bias,
+    "estimate a yaw-rate bias state per --bias_segment_s (beyond the paper)");
 DEFINE_double(bias_segment_s, pgloc::GraphOptions().bias_segment_s,
               "length of one yaw-rate bias state, s");
-DEFINE_string(init_heading, "gnss_course", "start heading: gnss_course | odometry "
+DEFINE_string(init_heading, "gnss_course",
+              "start heading: gnss_course | odometry "
               "(the odometry frame's, i.e. east: a poor guess)");
-DEFINE_string(mode, "global", "back end: global (offline) | hopping (online, Algorithm 2)");
-DEFINE_double(window_m, pgloc::HoppingOptions().window_m, "hopping: window w, m");
+DEFINE_string(mode, "global",
+              "back end: global (offline) | hopping (online, Algorithm 2)");
+DEFINE_double(window_m, pgloc::HoppingOptions().window_m,
+              "hopping: window w, m");
 DEFINE_double(batch_m, pgloc::HoppingOptions().batch_m, "hopping: batch b, m");
-DEFINE_double(kept_m, pgloc::HoppingOptions().kept_m, "hopping: kept length l, m");
+DEFINE_double(kept_m, pgloc::HoppingOptions().kept_m,
+              "hopping: kept length l, m");
 DEFINE_bool(hop_fix_start, pgloc::HoppingOptions().fix_start_node,
             "hopping: fix the first window's start node (the paper)");
 DEFINE_int32(hop_fix_batch, pgloc::HoppingOptions().fix_batch,
-             "hopping: also update at every k-th accepted fix (0 = paper: distance only)");
-DEFINE_int32(hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
-             "hopping: Gauss-Newton iterations per update, at most (1 = paper)");
-DEFINE_string(solver, "gn", "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
-DEFINE_string(init, pgloc::InitModeName(pgloc::RunOptions().init),
-              "initial guess: odometry (paper) | gnss_anchored (measured default)");
+             "hopping: also update at every k-th accepted fix (0 = paper: "
+             "distance only)");
+DEFINE_int32(
+    hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
+    "hopping: Gauss-Newton iterations per update, at most (1 = paper)");
+DEFINE_string(solver, "gn",
+              "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
+DEFINE_string(
+    init, pgloc::InitModeName(pgloc::RunOptions().init),
+    "initial guess: odometry (paper) | gnss_anchored (measured default)");
 DEFINE_string(gate, pgloc::GateModeName(pgloc::GateOptions().mode),
               "GNSS outlier gate: and (section 5.5 text) | or (Algorithm 1) "
               "| translation (measured default) | off");
-DEFINE_double(gate_translation_m, pgloc::GateOptions().translation_threshold_m, "gate translation threshold, m");
-DEFINE_double(gate_heading_deg, pgloc::GateOptions().heading_threshold_deg, "gate heading threshold, deg");
-DEFINE_double(gate_max_dt_s, pgloc::GateOptions().max_dt_s, "longest spacing to the previous fix, s");
-DEFINE_double(node_distance_m, pgloc::OdometryOptions().node_distance_m, "node distance threshold, m");
-DEFINE_double(node_heading_deg, pgloc::OdometryOptions().node_heading_deg, "node heading threshold, deg");
-DEFINE_double(drift_fraction, pgloc::OdometryOptions().drift_fraction, "odometry drift, 1 sigma, fraction of distance");
-DEFINE_double(drift_correlation_m, pgloc::OdometryOptions().drift_correlation_m, "length over which drift is correlated, m (0 = paper)");
-DEFINE_double(yaw_drift_fraction, pgloc::OdometryOptions().yaw_drift_fraction, "heading drift, fraction of heading change");
-DEFINE_double(yaw_rate_sigma_radps, pgloc::OdometryOptions().yaw_rate_sigma_radps, "yaw-rate error, 1 sigma, rad/s");
-DEFINE_double(yaw_correlation_s, pgloc::OdometryOptions().yaw_correlation_s, "yaw-rate error correlation time, s (0 = paper)");
-DEFINE_string(odometry, "can", "odometry source: can (GO1/LO1) | svo+can "
+DEFINE_double(gate_translation_m, pgloc::GateOptions().translation_threshold_m,
+              "gate translation threshold, m");
+DEFINE_double(gate_heading_deg, pgloc::GateOptions().heading_threshold_deg,
+              "gate heading threshold, deg");
+DEFINE_double(gate_max_dt_s, pgloc::GateOptions().max_dt_s,
+              "longest spacing to the previous fix, s");
+DEFINE_double(node_distance_m, pgloc::OdometryOptions().node_distance_m,
+              "node distance threshold, m");
+DEFINE_double(node_heading_deg, pgloc::OdometryOptions().node_heading_deg,
+              "node heading threshold, deg");
+DEFINE_double(drift_fraction, pgloc::OdometryOptions().drift_fraction,
+              "odometry drift, 1 sigma, fraction of distance");
+DEFINE_double(drift_correlation_m, pgloc::OdometryOptions().drift_correlation_m,
+              "length over which drift is correlated, m (0 = paper)");
+DEFINE_double(yaw_drift_fraction, pgloc::OdometryOptions().yaw_drift_fraction,
+              "heading drift, fraction of heading change");
+DEFINE_double(yaw_rate_sigma_radps,
+              pgloc::OdometryOptions().yaw_rate_sigma_radps,
+              "yaw-rate error, 1 sigma, rad/s");
+DEFINE_double(yaw_correlation_s, pgloc::OdometryOptions().yaw_correlation_s,
+              "yaw-rate error correlation time, s (0 = paper)");
+DEFINE_string(odometry, "can",
+              "odometry source: can (GO1/LO1) | svo+can "
               "(stereo VO where it agrees with CAN: GO2/LO2; needs vo.csv)");
-DEFINE_double(vo_max_translation_diff_m, pgloc::SelectorOptions().max_translation_diff_m,
-              "selector: VO-CAN translation disagreement allowed per frame, m (plus --vo_max_translation_diff_fraction of the distance)");
-DEFINE_double(vo_max_translation_diff_fraction, pgloc::SelectorOptions().max_translation_diff_fraction,
-              "selector: VO-CAN translation disagreement allowed, fraction of the CAN distance");
-DEFINE_double(vo_max_yaw_diff_deg, pgloc::SelectorOptions().max_yaw_diff_rad * 180.0 / M_PI,
+DEFINE_double(vo_max_translation_diff_m,
+              pgloc::SelectorOptions().max_translation_diff_m,
+              "selector: VO-CAN translation disagreement allowed per frame, m "
+              "(plus --vo_max_translation_diff_fraction of the distance)");
+DEFINE_double(vo_max_translation_diff_fraction,
+              pgloc::SelectorOptions().max_translation_diff_fraction,
+              "selector: VO-CAN translation disagreement allowed, fraction of "
+              "the CAN distance");
+DEFINE_double(vo_max_yaw_diff_deg,
+              pgloc::SelectorOptions().max_yaw_diff_rad * 180.0 / M_PI,
               "selector: VO-CAN heading disagreement allowed per frame, deg");
-DEFINE_double(vo_hold_s, pgloc::SelectorOptions().hold_s, "selector: CAN only for this long after a disagreement, s");
-DEFINE_int32(vo_min_inliers, pgloc::SelectorOptions().min_inliers, "selector: VO intervals with fewer inliers are not used");
-DEFINE_double(vo_drift_fraction, pgloc::SelectorOptions().vo_drift_fraction, "VO drift, 1 sigma, fraction of distance");
-DEFINE_double(vo_yaw_sigma_deg_per_m, pgloc::SelectorOptions().vo_yaw_sigma_rad_per_m * 180.0 / M_PI,
+DEFINE_double(vo_hold_s, pgloc::SelectorOptions().hold_s,
+              "selector: CAN only for this long after a disagreement, s");
+DEFINE_int32(vo_min_inliers, pgloc::SelectorOptions().min_inliers,
+             "selector: VO intervals with fewer inliers are not used");
+DEFINE_double(vo_drift_fraction, pgloc::SelectorOptions().vo_drift_fraction,
+              "VO drift, 1 sigma, fraction of distance");
+DEFINE_double(vo_yaw_sigma_deg_per_m,
+              pgloc::SelectorOptions().vo_yaw_sigma_rad_per_m * 180.0 / M_PI,
               "VO heading drift, 1 sigma, deg per metre");
-DEFINE_double(standstill_information, pgloc::OdometryOptions().standstill_information, "information of standstill edges");
-DEFINE_double(identity_information, pgloc::GraphOptions().identity_information, "information of G2 identity edges");
-DEFINE_double(default_epx_m, pgloc::RunOptions().default_epx_m, "epx/epy where a source gives none, 95 %, m");
-DEFINE_int32(max_iterations, pgloc::SolverOptions().max_iterations, "solver iteration limit");
+DEFINE_double(standstill_information,
+              pgloc::OdometryOptions().standstill_information,
+              "information of standstill edges");
+DEFINE_double(identity_information, pgloc::GraphOptions().identity_information,
+              "information of G2 identity edges");
+DEFINE_double(default_epx_m, pgloc::RunOptions().default_epx_m,
+              "epx/epy where a source gives none, 95 %, m");
+DEFINE_int32(max_iterations, pgloc::SolverOptions().max_iterations,
+             "solver iteration limit");
 DEFINE_string(smartloc_variant, "", "smartLoc input variant: '' or RTK");
 DEFINE_string(can, "", "CAN log CSV to use instead of the drive's can.csv");
-DEFINE_string(can_columns, "", "column map for --can, e.g. t=time,speed=v:km/h,yaw_rate=gz:deg/s");
-DEFINE_string(gnss, "", "GNSS log to use instead of the drive's: .pos (RTKLIB), "
-              ".nmea/.log (NMEA 0183), .json/.chk (gpsd), .csv (with --gnss_columns)");
-DEFINE_string(gnss_columns, "", "column map for a --gnss CSV, e.g. t=time,lat=la,lon=lo");
+DEFINE_string(
+    can_columns, "",
+    "column map for --can, e.g. t=time,speed=v:km/h,yaw_rate=gz:deg/s");
+DEFINE_string(
+    gnss, "",
+    "GNSS log to use instead of the drive's: .pos (RTKLIB), "
+    ".nmea/.log (NMEA 0183), .json/.chk (gpsd), .csv (with --gnss_columns)");
+DEFINE_string(gnss_columns, "",
+              "column map for a --gnss CSV, e.g. t=time,lat=la,lon=lo");
 DEFINE_string(truth, "", "truth CSV (t, lat, lon) to use instead of rtk.csv");
 DEFINE_string(truth_columns, "", "column map for --truth");
-DEFINE_string(bad_rows, "stop", "a bad input row: stop (error naming file, line, "
-              "column; exit 2) | skip (count and list it in the run's warnings)");
+DEFINE_string(
+    vo, "", "vo.csv to use instead of the drive's own (e.g. from `pgloc vo`)");
+DEFINE_int32(vo_threads, 2, "vo: threads of the stereo VO (1 or 2)");
+DEFINE_int32(vo_nms_px, pgloc::FeatureOptions().nms_n_px, "vo: non-maximum suppression block, px");
+DEFINE_int32(vo_feature_threshold, pgloc::FeatureOptions().response_threshold, "vo: feature response threshold, grey levels");
+DEFINE_int32(vo_bucket_px, pgloc::CircleMatcherOptions().bucket_size_px, "vo: match bucket size, px (0 = no bucketing)");
+DEFINE_int32(vo_bucket_max, pgloc::CircleMatcherOptions().max_matches_per_bucket, "vo: matches kept per bucket");
+DEFINE_int32(max_frames, 0, "vo: only the first N stereo frames (0 = all)");
+DEFINE_string(
+    bad_rows, "stop",
+    "a bad input row: stop (error naming file, line, "
+    "column; exit 2) | skip (count and list it in the run's warnings)");
 DEFINE_string(suite, "short", "simulate: paper (8 drives, ~180 km) | short");
 DEFINE_uint64(seed, 1, "simulate, regress: suite seed");
 DEFINE_string(w, "500,1000,1500,2000,2500", "sweep: window sizes w, m");
@@ -104,10 +160,13 @@ DEFINE_string(shard, "1/1", "sweep: run the K-th of N slices, K/N");
 DEFINE_string(km, "1,10,100", "bench: simulated drive lengths, km");
 DEFINE_string(bench, "all", "bench: all | global | hopping");
 DEFINE_string(reference, "results/reference", "regress: reference folder");
-DEFINE_string(datasets, "../shared/datasets", "regress: folder of the real drives");
+DEFINE_string(datasets, "../shared/datasets",
+              "regress: folder of the real drives");
 DEFINE_bool(update, false, "regress: rewrite the reference and print the diff");
-DEFINE_double(tolerance_rel, 0.01, "regress: relative tolerance on metres metrics");
-DEFINE_double(tolerance_abs_m, 0.02, "regress: absolute tolerance on metres metrics, m");
+DEFINE_double(tolerance_rel, 0.01,
+              "regress: relative tolerance on metres metrics");
+DEFINE_double(tolerance_abs_m, 0.02,
+              "regress: absolute tolerance on metres metrics, m");
 
 namespace {
 
@@ -137,7 +196,8 @@ bool ParseDoubles(const std::string& flag, const std::string& text,
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (end == item.c_str() || *end != '\0') {
-      *error = pgloc::InvalidArgumentError("--" + flag + ": not a number: '" + item + "'");
+      *error = pgloc::InvalidArgumentError("--" + flag + ": not a number: '" +
+                                           item + "'");
       return false;
     }
     out->push_back(v);
@@ -156,7 +216,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   for (int i = 1; i < argc; ++i) o->data.push_back(argv[i]);
   o->out_dir = FLAGS_out;
   o->overwrite = FLAGS_overwrite;
-  o->config_used = "# pgloc: the effective flags of this run (use with --flagfile)\n";
+  o->config_used =
+      "# pgloc: the effective flags of this run (use with --flagfile)\n";
   std::vector<gflags::CommandLineFlagInfo> flags;
   gflags::GetAllFlags(&flags);
   for (const auto& f : flags) {
@@ -172,6 +233,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   o->load.gnss_columns = FLAGS_gnss_columns;
   o->load.truth_file = FLAGS_truth;
   o->load.truth_columns = FLAGS_truth_columns;
+  o->load.vo_file = FLAGS_vo;
   if (FLAGS_bad_rows != "stop" && FLAGS_bad_rows != "skip") {
     *error = pgloc::InvalidArgumentError("--bad_rows must be stop or skip");
     return false;
@@ -185,8 +247,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   auto solver = pgloc::ParseSolverMethod(FLAGS_solver);
   auto init = pgloc::ParseInitMode(FLAGS_init);
   auto gate = pgloc::ParseGateMode(FLAGS_gate);
-  for (const pgloc::Status* s : {&model.status(), &solver.status(),
-                                 &init.status(), &gate.status()}) {
+  for (const pgloc::Status* s :
+       {&model.status(), &solver.status(), &init.status(), &gate.status()}) {
     if (!s->ok()) {
       *error = *s;
       return false;
@@ -207,7 +269,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.graph.model = *model;
   o->table4 = FLAGS_table4;
   if (o->table4 && !FLAGS_models.empty()) {
-    *error = pgloc::InvalidArgumentError("--table4 and --models cannot be combined");
+    *error =
+        pgloc::InvalidArgumentError("--table4 and --models cannot be combined");
     return false;
   }
   for (const std::string& m : SplitCommas(FLAGS_models)) {
@@ -228,7 +291,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.graph.estimate_yaw_rate_bias = FLAGS_estimate_bias;
   r.graph.bias_segment_s = FLAGS_bias_segment_s;
   if (FLAGS_init_heading != "gnss_course" && FLAGS_init_heading != "odometry") {
-    *error = pgloc::InvalidArgumentError("--init_heading must be gnss_course or odometry");
+    *error = pgloc::InvalidArgumentError(
+        "--init_heading must be gnss_course or odometry");
     return false;
   }
   r.init_heading_from_gnss = FLAGS_init_heading == "gnss_course";
@@ -255,12 +319,14 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   }
   r.odometry_source = *source;
   r.selector.max_translation_diff_m = FLAGS_vo_max_translation_diff_m;
-  r.selector.max_translation_diff_fraction = FLAGS_vo_max_translation_diff_fraction;
+  r.selector.max_translation_diff_fraction =
+      FLAGS_vo_max_translation_diff_fraction;
   r.selector.max_yaw_diff_rad = FLAGS_vo_max_yaw_diff_deg * M_PI / 180.0;
   r.selector.hold_s = FLAGS_vo_hold_s;
   r.selector.min_inliers = FLAGS_vo_min_inliers;
   r.selector.vo_drift_fraction = FLAGS_vo_drift_fraction;
-  r.selector.vo_yaw_sigma_rad_per_m = FLAGS_vo_yaw_sigma_deg_per_m * M_PI / 180.0;
+  r.selector.vo_yaw_sigma_rad_per_m =
+      FLAGS_vo_yaw_sigma_deg_per_m * M_PI / 180.0;
   r.default_epx_m = FLAGS_default_epx_m;
   std::string why;
   if (!r.IsValid(&why)) {
@@ -272,15 +338,21 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
 
 constexpr char kUsage[] =
     "pgloc <command> [flags]\n"
-    "  run       --data DRIVE --out DIR [--model g1|g2|g3] [--solver gn|lm] ...\n"
+    "  run       --data DRIVE --out DIR [--model g1|g2|g3] [--solver gn|lm] "
+    "...\n"
     "  eval      --data D1 [D2 ...] --out DIR\n"
     "  simulate  --suite paper|short --seed N --out DIR\n"
     "  regress   [--reference results/reference] [--update]\n"
-    "  sweep     --w 500,1000 --b 5,40 [--l 500] [--shard K/N] --out DIR D1 [D2 ...]\n"
+    "  sweep     --w 500,1000 --b 5,40 [--l 500] [--shard K/N] --out DIR D1 "
+    "[D2 ...]\n"
     "  merge     --out DIR SHARD_DIR1 SHARD_DIR2 ...\n"
+    "  vo        --data DRIVE --out DIR   (stereo VO -> DIR/vo.csv; pgloc "
+    "stereo/, EuRoC, KITTI raw)\n"
     "  bench     [--km 1,10,100] [--bench all|global|hopping]\n"
-    "  compare   --out DIR D1 [D2 ...]   (online variants, EKF, global optimum)\n"
-    "Run 'pgloc <command> --help' for all flags; --flagfile=configs/paper.flags "
+    "  compare   --out DIR D1 [D2 ...]   (online variants, EKF, global "
+    "optimum)\n"
+    "Run 'pgloc <command> --help' for all flags; "
+    "--flagfile=configs/paper.flags "
     "loads a preset.";
 
 }  // namespace
@@ -299,19 +371,37 @@ int main(int argc, char** argv) {
   char** a = args.data();
   gflags::ParseCommandLineFlags(&n, &a, true);
 
+  if (command == "vo") {
+    pgloc::VoCommandOptions vo;
+    vo.data = FLAGS_data;
+    if (vo.data.empty() && n > 1) vo.data = a[1];
+    vo.out_dir = FLAGS_out;
+    vo.overwrite = FLAGS_overwrite;
+    vo.max_frames = FLAGS_max_frames;
+    vo.vo.num_threads = FLAGS_vo_threads;
+    vo.vo.features.nms_n_px = FLAGS_vo_nms_px;
+    vo.vo.features.response_threshold = FLAGS_vo_feature_threshold;
+    vo.vo.matcher.bucket_size_px = FLAGS_vo_bucket_px;
+    vo.vo.matcher.max_matches_per_bucket = FLAGS_vo_bucket_max;
+    const pgloc::Status s = pgloc::VoCommand(vo, std::cout);
+    if (!s.ok()) return Fail(s);
+    return 0;
+  }
   if (command == "simulate") {
-    if (FLAGS_out.empty()) return Fail(pgloc::InvalidArgumentError("simulate needs --out DIR"));
+    if (FLAGS_out.empty())
+      return Fail(pgloc::InvalidArgumentError("simulate needs --out DIR"));
     std::vector<pgloc::DriveProfile> suite;
     if (FLAGS_suite == "paper") {
       suite = pgloc::PaperSuite();
     } else if (FLAGS_suite == "short") {
       suite = pgloc::ShortSuite();
     } else {
-      return Fail(pgloc::InvalidArgumentError("unknown --suite " + FLAGS_suite));
+      return Fail(
+          pgloc::InvalidArgumentError("unknown --suite " + FLAGS_suite));
     }
     std::vector<std::string> dirs;
-    const pgloc::Status s =
-        pgloc::WriteSuite(suite, pgloc::SimOptions(), FLAGS_seed, FLAGS_out, &dirs);
+    const pgloc::Status s = pgloc::WriteSuite(suite, pgloc::SimOptions(),
+                                              FLAGS_seed, FLAGS_out, &dirs);
     if (!s.ok()) return Fail(s);
     for (const auto& d : dirs) std::cout << d << "\n";
     return 0;
@@ -353,7 +443,8 @@ int main(int argc, char** argv) {
     sw.cancel = &g_cancel;
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
-    if (std::sscanf(FLAGS_shard.c_str(), "%d/%d", &sw.shard_index, &sw.shard_count) != 2) {
+    if (std::sscanf(FLAGS_shard.c_str(), "%d/%d", &sw.shard_index,
+                    &sw.shard_count) != 2) {
       return Fail(pgloc::InvalidArgumentError("--shard must be K/N, e.g. 2/8"));
     }
     result = pgloc::SweepCommand(options, sw, std::cout);
@@ -371,7 +462,8 @@ int main(int argc, char** argv) {
   } else if (command == "eval") {
     result = pgloc::EvalCommand(options, std::cout, nullptr);
   } else {
-    std::cerr << "pgloc: unknown command '" << command << "'\n" << kUsage << "\n";
+    std::cerr << "pgloc: unknown command '" << command << "'\n"
+              << kUsage << "\n";
     return 1;
   }
   if (!result.status.ok()) return Fail(result.status);

@@ -30,17 +30,17 @@ std::string FormatNumber(double v) {
   return buf;
 }
 
-bool FileExists(const std::string &path) {
+bool FileExists(const std::string& path) {
   std::error_code ec;
   return fs::is_regular_file(path, ec);
 }
 
-std::string JoinPath(const std::string &folder, const char *file) {
+std::string JoinPath(const std::string& folder, const char* file) {
   if (folder.empty() || folder.back() == '/') return folder + file;
   return folder + "/" + file;
 }
 
-std::string FolderBaseName(const std::string &folder) {
+std::string FolderBaseName(const std::string& folder) {
   std::error_code ec;
   fs::path p = fs::absolute(fs::path(folder), ec).lexically_normal();
   if (ec) p = fs::path(folder).lexically_normal();
@@ -60,7 +60,7 @@ std::string_view TrimSpaces(std::string_view s) {
 
 // Value of a simple YAML scalar: quoted ('...' or "...") or plain with an
 // optional " # comment". Returns false for an unterminated quote.
-bool YamlScalar(std::string_view raw, std::string *value) {
+bool YamlScalar(std::string_view raw, std::string* value) {
   raw = TrimSpaces(raw);
   if (!raw.empty() && (raw.front() == '"' || raw.front() == '\'')) {
     const size_t close = raw.find(raw.front(), 1);
@@ -75,11 +75,11 @@ bool YamlScalar(std::string_view raw, std::string *value) {
 }
 
 // Reads `name` and `utm_zone` from dataset.yaml; other keys are ignored.
-Status ReadDatasetYaml(const std::string &path, Drive *drive) {
+Status ReadDatasetYaml(const std::string& path, Drive* drive) {
   StatusOr<LineReader> reader = LineReader::Open(path);
   if (!reader.ok()) return reader.status();
   // True if the value after the colon is not quoted.
-  auto raw_is_plain = [](const std::string &text, size_t colon) {
+  auto raw_is_plain = [](const std::string& text, size_t colon) {
     const std::string_view v =
         TrimSpaces(std::string_view(text).substr(colon + 1));
     return v.empty() || (v.front() != '"' && v.front() != '\'');
@@ -131,7 +131,7 @@ Status ReadDatasetYaml(const std::string &path, Drive *drive) {
   return status;
 }
 
-Status NoRowsError(const CsvReader &csv) {
+Status NoRowsError(const CsvReader& csv) {
   return DataError(FormatLocation(csv.path(), 0, "",
                                   "file has no data rows (header at line " +
                                       std::to_string(csv.header_line()) +
@@ -145,7 +145,7 @@ struct TimeOrder {
 
   // Checks time order against the last row kept. Equal times are allowed
   // unless `strict`.
-  Status Check(const CsvReader &csv, int t_col, double t, bool strict) const {
+  Status Check(const CsvReader& csv, int t_col, double t, bool strict) const {
     if (!previous.has_value()) return Status::Ok();
     if (t < *previous) {
       return csv.ErrorAt(
@@ -167,8 +167,8 @@ struct TimeOrder {
 };
 
 // Error for a file without a usable row, else adds the skipped-rows note.
-Status FinishFile(const CsvReader &csv, const BadRowSink &bad_rows, bool empty,
-                  std::vector<std::string> *notes) {
+Status FinishFile(const CsvReader& csv, const BadRowSink& bad_rows, bool empty,
+                  std::vector<std::string>* notes) {
   if (empty) {
     return bad_rows.count() > 0 ? AllRowsBadError(csv.path(), bad_rows.count())
                                 : NoRowsError(csv);
@@ -182,9 +182,9 @@ Status FinishFile(const CsvReader &csv, const BadRowSink &bad_rows, bool empty,
 // Reads every row with parse_row; a bad row stops the read or, with
 // --bad_rows=skip, is skipped without moving the time order.
 template <typename T, typename Parse>
-Status ReadRows(CsvReader *csv, BadRowSink *bad_rows, TimeOrder *order,
-                const Parse &parse_row, std::vector<T> *out,
-                std::vector<std::string> *notes) {
+Status ReadRows(CsvReader* csv, BadRowSink* bad_rows, TimeOrder* order,
+                const Parse& parse_row, std::vector<T>* out,
+                std::vector<std::string>* notes) {
   Status status;
   while (csv->Next(&status, bad_rows)) {
     T s;
@@ -200,7 +200,7 @@ Status ReadRows(CsvReader *csv, BadRowSink *bad_rows, TimeOrder *order,
   return FinishFile(*csv, *bad_rows, out->empty(), notes);
 }
 
-Status CheckLatLon(const CsvReader &csv, int lat_col, double lat, int lon_col,
+Status CheckLatLon(const CsvReader& csv, int lat_col, double lat, int lon_col,
                    double lon) {
   if (std::fabs(lat) > 90.0) {
     return csv.ErrorAt(lat_col, "latitude outside [-90, 90]: " +
@@ -214,7 +214,7 @@ Status CheckLatLon(const CsvReader &csv, int lat_col, double lat, int lon_col,
 }
 
 // Optional expected error: must be > 0 when given.
-Status OptionalPositive(const CsvReader &csv, int col, double *out) {
+Status OptionalPositive(const CsvReader& csv, int col, double* out) {
   StatusOr<std::optional<double>> v = csv.OptionalDouble(col);
   if (!v.ok()) return v.status();
   if (!v->has_value()) return Status::Ok();
@@ -226,8 +226,8 @@ Status OptionalPositive(const CsvReader &csv, int col, double *out) {
   return Status::Ok();
 }
 
-Status ReadCan(const std::string &path, BadRowSink *bad_rows,
-               std::vector<CanSample> *out, std::vector<std::string> *notes) {
+Status ReadCan(const std::string& path, BadRowSink* bad_rows,
+               std::vector<CanSample>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<int> t_col = csv->RequireColumn("t");
@@ -238,7 +238,7 @@ Status ReadCan(const std::string &path, BadRowSink *bad_rows,
   if (!yaw_col.ok()) return yaw_col.status();
 
   TimeOrder order;
-  auto parse_row = [&](CanSample *s) -> Status {
+  auto parse_row = [&](CanSample* s) -> Status {
     StatusOr<double> t = csv->Double(*t_col);
     if (!t.ok()) return t.status();
     PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, false));
@@ -263,8 +263,8 @@ Status ReadCan(const std::string &path, BadRowSink *bad_rows,
   return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
 }
 
-Status ReadGnssCsv(const std::string &path, BadRowSink *bad_rows,
-                   std::vector<GnssFix> *out, std::vector<std::string> *notes) {
+Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
+                   std::vector<GnssFix>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<int> t_col = csv->RequireColumn("t");
@@ -283,7 +283,7 @@ Status ReadGnssCsv(const std::string &path, BadRowSink *bad_rows,
   TimeOrder order;
   int no_fix_rows = 0;
   // Reads the current row into *fix; *is_fix false for a row with mode < 2.
-  auto parse_row = [&](GnssFix *fix, bool *is_fix) -> Status {
+  auto parse_row = [&](GnssFix* fix, bool* is_fix) -> Status {
     StatusOr<double> t = csv->Double(*t_col);
     if (!t.ok()) return t.status();
     PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, true));
@@ -365,8 +365,8 @@ Status ReadGnssCsv(const std::string &path, BadRowSink *bad_rows,
   return Status::Ok();
 }
 
-Status ReadRtk(const std::string &path, BadRowSink *bad_rows,
-               std::vector<TruthSample> *out, std::vector<std::string> *notes) {
+Status ReadRtk(const std::string& path, BadRowSink* bad_rows,
+               std::vector<TruthSample>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<int> t_col = csv->RequireColumn("t");
@@ -378,7 +378,7 @@ Status ReadRtk(const std::string &path, BadRowSink *bad_rows,
   const int alt_col = csv->ColumnIndex("alt");
 
   TimeOrder order;
-  auto parse_row = [&](TruthSample *s) -> Status {
+  auto parse_row = [&](TruthSample* s) -> Status {
     StatusOr<double> t = csv->Double(*t_col);
     if (!t.ok()) return t.status();
     PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, false));
@@ -399,12 +399,12 @@ Status ReadRtk(const std::string &path, BadRowSink *bad_rows,
 }
 
 // vo.csv: t0, t1, dx, dy, dyaw required, valid and inliers optional.
-Status ReadVo(const std::string &path, BadRowSink *bad_rows,
-              std::vector<VoMotion> *out, std::vector<std::string> *notes) {
+Status ReadVoRows(const std::string& path, BadRowSink* bad_rows,
+                  std::vector<VoMotion>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   int cols[5];
-  const char *names[5] = {"t0", "t1", "dx", "dy", "dyaw"};
+  const char* names[5] = {"t0", "t1", "dx", "dy", "dyaw"};
   for (int i = 0; i < 5; ++i) {
     StatusOr<int> c = csv->RequireColumn(names[i]);
     if (!c.ok()) return c.status();
@@ -413,7 +413,7 @@ Status ReadVo(const std::string &path, BadRowSink *bad_rows,
   const int valid_col = csv->ColumnIndex("valid");
   const int inliers_col = csv->ColumnIndex("inliers");
   TimeOrder order;
-  auto parse_row = [&](VoMotion *m) -> Status {
+  auto parse_row = [&](VoMotion* m) -> Status {
     double v[5];
     for (int i = 0; i < 5; ++i) {
       StatusOr<double> d = csv->Double(cols[i]);
@@ -481,8 +481,16 @@ Status ReadVo(const std::string &path, BadRowSink *bad_rows,
 
 }  // namespace
 
-bool PglocReadOptions::IsValid(std::string *error) const {
-  auto bad = [error](const std::string &what) {
+Status ReadVoCsv(const std::string& path, const BadRowPolicy& policy,
+                 Drive* drive) {
+  if (!FileExists(path)) return NotFoundError(path + ": vo file not found");
+  drive->vo.clear();
+  BadRowSink bad_rows(policy, &drive->skipped);
+  return ReadVoRows(path, &bad_rows, &drive->vo, &drive->notes);
+}
+
+bool PglocReadOptions::IsValid(std::string* error) const {
+  auto bad = [error](const std::string& what) {
     if (error != nullptr) *error = what;
     return false;
   };
@@ -497,8 +505,8 @@ bool PglocReadOptions::IsValid(std::string *error) const {
   return bad_rows.IsValid(error);
 }
 
-StatusOr<Drive> ReadPglocDrive(const std::string &folder,
-                               const PglocReadOptions &options) {
+StatusOr<Drive> ReadPglocDrive(const std::string& folder,
+                               const PglocReadOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError(why);
   std::error_code ec;
@@ -540,7 +548,7 @@ StatusOr<Drive> ReadPglocDrive(const std::string &folder,
   }
 
   int defaulted = 0;
-  for (GnssFix &fix : drive.gnss) {
+  for (GnssFix& fix : drive.gnss) {
     bool used_default = false;
     if (std::isnan(fix.epx_m)) {
       fix.epx_m = options.default_epx_m;
@@ -569,7 +577,8 @@ StatusOr<Drive> ReadPglocDrive(const std::string &folder,
   const std::string vo = JoinPath(folder, "vo.csv");
   if (FileExists(vo)) {
     BadRowSink vo_bad_rows(options.bad_rows, &drive.skipped);
-    PGLOC_RETURN_IF_ERROR(ReadVo(vo, &vo_bad_rows, &drive.vo, &drive.notes));
+    PGLOC_RETURN_IF_ERROR(
+        ReadVoRows(vo, &vo_bad_rows, &drive.vo, &drive.notes));
   }
   return drive;
 }

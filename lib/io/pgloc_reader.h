@@ -53,6 +53,11 @@ struct PglocReadOptions {
 StatusOr<Drive> ReadPglocDrive(const std::string& folder,
                                const PglocReadOptions& options);
 
+// Reads a vo.csv (same rules as above) into drive->vo, replacing it; bad
+// rows per `policy` (skipped ones land in drive->skipped and a note).
+Status ReadVoCsv(const std::string& path, const BadRowPolicy& policy,
+                 Drive* drive);
+
 }  // namespace pgloc
 
 #endif  // PGLOC_IO_PGLOC_READER_H_

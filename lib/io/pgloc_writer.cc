@@ -12,7 +12,7 @@ namespace pgloc {
 namespace {
 
 // Fixed-point, locale-independent ("." always), no "-0".
-void AppendFixed(double value, int decimals, std::string *out) {
+void AppendFixed(double value, int decimals, std::string* out) {
   char buf[64];
   if (value == 0.0) value = 0.0;  // drop the sign of -0
   auto r = std::to_chars(buf, buf + sizeof(buf), value,
@@ -31,11 +31,11 @@ void AppendFixed(double value, int decimals, std::string *out) {
   out->append(text);
 }
 
-void AppendOptional(double value, int decimals, std::string *out) {
+void AppendOptional(double value, int decimals, std::string* out) {
   if (std::isfinite(value)) AppendFixed(value, decimals, out);
 }
 
-std::string CommentBlock(const std::string &header_comment) {
+std::string CommentBlock(const std::string& header_comment) {
   std::string out;
   if (header_comment.empty()) return out;
   size_t start = 0;
@@ -52,7 +52,7 @@ std::string CommentBlock(const std::string &header_comment) {
 }
 
 // A YAML scalar: plain where that is unambiguous, double-quoted otherwise.
-std::string YamlScalar(const std::string &value) {
+std::string YamlScalar(const std::string& value) {
   bool quote = value.empty() || value.front() == ' ' || value.back() == ' ' ||
                value.find(": ") != std::string::npos ||
                value.find(" #") != std::string::npos ||
@@ -88,13 +88,13 @@ std::string YamlScalar(const std::string &value) {
   return out + "\"";
 }
 
-std::string OneLine(const std::string &text) {
+std::string OneLine(const std::string& text) {
   std::string out;
   for (char c : text) out += (c == '\n' || c == '\r' || c == '\t') ? ' ' : c;
   return out;
 }
 
-Status CheckTime(const char *file, size_t row, double t, double *last) {
+Status CheckTime(const char* file, size_t row, double t, double* last) {
   if (!std::isfinite(t)) {
     return InvalidArgumentError(std::string("cannot write ") + file + ": row " +
                                 std::to_string(row) + " has a non-finite time");
@@ -108,7 +108,7 @@ Status CheckTime(const char *file, size_t row, double t, double *last) {
   return Status::Ok();
 }
 
-Status CheckLatLon(const char *file, size_t row, double lat, double lon) {
+Status CheckLatLon(const char* file, size_t row, double lat, double lon) {
   if (!std::isfinite(lat) || !std::isfinite(lon) || std::abs(lat) > 90.0 ||
       std::abs(lon) > 360.0) {
     return InvalidArgumentError(std::string("cannot write ") + file + ": row " +
@@ -120,14 +120,14 @@ Status CheckLatLon(const char *file, size_t row, double lat, double lon) {
 
 }  // namespace
 
-StatusOr<std::string> FormatVoCsv(const std::vector<VoMotion> &vo,
-                                  const std::string &header_comment) {
+StatusOr<std::string> FormatVoCsv(const std::vector<VoMotion>& vo,
+                                  const std::string& header_comment) {
   std::string out =
       CommentBlock(header_comment) + "t0,t1,dx,dy,dyaw,valid,inliers\n";
   out.reserve(out.size() + vo.size() * 64);
   double last = -INFINITY;
   for (size_t i = 0; i < vo.size(); ++i) {
-    const VoMotion &m = vo[i];
+    const VoMotion& m = vo[i];
     if (!(m.t0_s > last) && i > 0) {
       return InvalidArgumentError("cannot write vo.csv: row " +
                                   std::to_string(i) +
@@ -157,14 +157,14 @@ StatusOr<std::string> FormatVoCsv(const std::vector<VoMotion> &vo,
   return out;
 }
 
-Status WritePglocDrive(const Drive &drive, const std::string &folder,
-                       const std::string &header_comment) {
+Status WritePglocDrive(const Drive& drive, const std::string& folder,
+                       const std::string& header_comment) {
   return WritePglocDrive(drive, folder, header_comment, PglocDatasetInfo());
 }
 
-Status WritePglocDrive(const Drive &drive, const std::string &folder,
-                       const std::string &header_comment,
-                       const PglocDatasetInfo &info) {
+Status WritePglocDrive(const Drive& drive, const std::string& folder,
+                       const std::string& header_comment,
+                       const PglocDatasetInfo& info) {
   const std::string comments = CommentBlock(header_comment);
 
   // Format everything first, so that bad data writes nothing at all.
@@ -172,7 +172,7 @@ Status WritePglocDrive(const Drive &drive, const std::string &folder,
   can.reserve(can.size() + drive.can.size() * 32);
   double last = -INFINITY;
   for (size_t i = 0; i < drive.can.size(); ++i) {
-    const CanSample &c = drive.can[i];
+    const CanSample& c = drive.can[i];
     PGLOC_RETURN_IF_ERROR(CheckTime("can.csv", i, c.t_s, &last));
     if (!std::isfinite(c.speed_mps) || !std::isfinite(c.yaw_rate_radps)) {
       return InvalidArgumentError("cannot write can.csv: row " +
@@ -191,7 +191,7 @@ Status WritePglocDrive(const Drive &drive, const std::string &folder,
   gnss.reserve(gnss.size() + drive.gnss.size() * 72);
   last = -INFINITY;
   for (size_t i = 0; i < drive.gnss.size(); ++i) {
-    const GnssFix &g = drive.gnss[i];
+    const GnssFix& g = drive.gnss[i];
     PGLOC_RETURN_IF_ERROR(CheckTime("gnss.csv", i, g.t_s, &last));
     PGLOC_RETURN_IF_ERROR(CheckLatLon("gnss.csv", i, g.lat_deg, g.lon_deg));
     AppendFixed(g.t_s, 4, &gnss);
@@ -220,7 +220,7 @@ Status WritePglocDrive(const Drive &drive, const std::string &folder,
     rtk.reserve(rtk.size() + drive.truth.size() * 48);
     last = -INFINITY;
     for (size_t i = 0; i < drive.truth.size(); ++i) {
-      const TruthSample &s = drive.truth[i];
+      const TruthSample& s = drive.truth[i];
       PGLOC_RETURN_IF_ERROR(CheckTime("rtk.csv", i, s.t_s, &last));
       PGLOC_RETURN_IF_ERROR(CheckLatLon("rtk.csv", i, s.lat_deg, s.lon_deg));
       AppendFixed(s.t_s, 4, &rtk);

@@ -31,16 +31,16 @@ struct PglocDatasetInfo {
 // Fails (writing nothing) on non-finite times or coordinates, or rows out of
 // time order, which a reader would reject. Without truth, a stale rtk.csv in
 // the folder is removed.
-Status WritePglocDrive(const Drive &drive, const std::string &folder,
-                       const std::string &header_comment);
-Status WritePglocDrive(const Drive &drive, const std::string &folder,
-                       const std::string &header_comment,
-                       const PglocDatasetInfo &info);
+Status WritePglocDrive(const Drive& drive, const std::string& folder,
+                       const std::string& header_comment);
+Status WritePglocDrive(const Drive& drive, const std::string& folder,
+                       const std::string& header_comment,
+                       const PglocDatasetInfo& info);
 
 // vo.csv text (t0,t1,dx,dy,dyaw,valid,inliers; t 1e-4 s, dx/dy 1e-5 m, dyaw
 // 1e-7 rad); fails on rows out of order or non-finite.
-StatusOr<std::string> FormatVoCsv(const std::vector<VoMotion> &vo,
-                                  const std::string &header_comment);
+StatusOr<std::string> FormatVoCsv(const std::vector<VoMotion>& vo,
+                                  const std::string& header_comment);
 
 }  // namespace pgloc
 

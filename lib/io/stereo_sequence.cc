@@ -2,7 +2,7 @@
 
 namespace pgloc {
 
-Eigen::Isometry3d VehicleTCamera(const CameraMount &mount) {
+Eigen::Isometry3d VehicleTCamera(const CameraMount& mount) {
   // Columns: camera x, y, z axes expressed in the vehicle frame.
   Eigen::Matrix3d forward;
   forward << 0.0, 0.0, 1.0,  //

@@ -29,7 +29,7 @@ struct CameraMount {
 };
 
 // vehicle_T_camera of a mount (see the frame convention above).
-Eigen::Isometry3d VehicleTCamera(const CameraMount &mount);
+Eigen::Isometry3d VehicleTCamera(const CameraMount& mount);
 
 // Pinhole model of one unrectified camera (EuRoC, KITTI unrectified).
 struct RawCamera {

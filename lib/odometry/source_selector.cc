@@ -9,7 +9,7 @@
 
 namespace pgloc {
 
-StatusOr<OdometrySource> ParseOdometrySource(const std::string &text) {
+StatusOr<OdometrySource> ParseOdometrySource(const std::string& text) {
   if (text == "can") return OdometrySource::kCan;
   if (text == "svo+can" || text == "vo+can") return OdometrySource::kSvoCan;
   return InvalidArgumentError("unknown odometry source \"" + text +
@@ -20,8 +20,8 @@ std::string OdometrySourceName(OdometrySource source) {
   return source == OdometrySource::kCan ? "can" : "svo+can";
 }
 
-bool SelectorOptions::IsValid(std::string *error) const {
-  auto bad = [error](const std::string &what) {
+bool SelectorOptions::IsValid(std::string* error) const {
+  auto bad = [error](const std::string& what) {
     if (error != nullptr) *error = what;
     return false;
   };
@@ -50,7 +50,7 @@ double SelectionReport::VoShare() const {
   return total > 0.0 ? distance_vo_m / total : 0.0;
 }
 
-Eigen::Matrix3d VoCovariance(double distance_m, const SelectorOptions &o) {
+Eigen::Matrix3d VoCovariance(double distance_m, const SelectorOptions& o) {
   const double d = std::abs(distance_m);
   const double span = d * std::max(d, o.vo_drift_correlation_m);
   const double var_xy =
@@ -71,7 +71,7 @@ std::string Fixed(double v, int decimals) {
 }
 
 // The part of a constant-twist motion m between fractions f0 and f1 of it.
-Pose2 Between(const Pose2 &m, double f0, double f1) {
+Pose2 Between(const Pose2& m, double f0, double f1) {
   const Eigen::Vector3d xi = Log(m);
   const Pose2 a = f0 > 0.0 ? Exp(f0 * xi) : Pose2();
   const Pose2 b = f1 < 1.0 ? Exp(f1 * xi) : m;
@@ -81,9 +81,9 @@ Pose2 Between(const Pose2 &m, double f0, double f1) {
 }  // namespace
 
 StatusOr<SelectionReport> ApplySourceSelection(
-    const std::vector<CanSample> &can, const std::vector<VoMotion> &vo,
-    const SelectorOptions &options, const OdometryOptions &odometry,
-    OdometryChain *chain) {
+    const std::vector<CanSample>& can, const std::vector<VoMotion>& vo,
+    const SelectorOptions& options, const OdometryOptions& odometry,
+    OdometryChain* chain) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError(why);
   SelectionReport report;
@@ -94,7 +94,7 @@ StatusOr<SelectionReport> ApplySourceSelection(
   double hold_until = -INFINITY;
   bool on_vo = false;
   for (size_t k = 0; k < vo.size(); ++k) {
-    const VoMotion &m = vo[k];
+    const VoMotion& m = vo[k];
     std::string reason;
     if (!m.valid) {
       reason = "VO reported a failure";
@@ -141,7 +141,7 @@ StatusOr<SelectionReport> ApplySourceSelection(
   // 2. Each moving edge: VO intervals that end by the edge's end, CAN for
   // the rest.
   size_t first = 0;  // first VO interval that ends after the edge start
-  for (OdometryEdge &e : chain->edges) {
+  for (OdometryEdge& e : chain->edges) {
     if (e.standstill || e.across_gap) continue;
     const double ta = chain->nodes[e.from].t_s;
     const double tb = chain->nodes[e.to].t_s;
@@ -164,7 +164,7 @@ StatusOr<SelectionReport> ApplySourceSelection(
       cursor = t1;
     };
     for (size_t k = first; k < vo.size() && vo[k].t0_s < tb && ok; ++k) {
-      const VoMotion &m = vo[k];
+      const VoMotion& m = vo[k];
       // A frame after the edge's end may be waited for, up to the latency.
       if (m.t1_s > tb + options.max_latency_s) break;
       if (!accepted[k] || m.t1_s <= cursor) continue;
@@ -205,7 +205,7 @@ StatusOr<SelectionReport> ApplySourceSelection(
   }
 
   // 3. Dead reckoning from the selected motions.
-  for (const OdometryEdge &e : chain->edges) {
+  for (const OdometryEdge& e : chain->edges) {
     chain->nodes[e.to].world_T_vehicle =
         chain->nodes[e.from].world_T_vehicle * e.from_T_to;
   }

@@ -25,7 +25,7 @@ enum class OdometrySource {
   kCan,     // CAN speed and yaw rate only (the paper's GO1/LO1)
   kSvoCan,  // stereo VO where it agrees with CAN, else CAN (GO2/LO2)
 };
-StatusOr<OdometrySource> ParseOdometrySource(const std::string &text);
+StatusOr<OdometrySource> ParseOdometrySource(const std::string& text);
 std::string OdometrySourceName(OdometrySource source);
 
 struct SelectorOptions {
@@ -54,7 +54,7 @@ struct SelectorOptions {
   double vo_min_sigma_xy_m = 0.005;        // m, floor
   double vo_min_sigma_yaw_rad = 1e-4;      // rad, floor
 
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // One change of source, for the log.
@@ -81,12 +81,12 @@ struct SelectionReport {
 // of every moving edge by the selected sources and re-integrates the chain's
 // dead-reckoning poses. `vo` must be time ordered (readers guarantee it).
 StatusOr<SelectionReport> ApplySourceSelection(
-    const std::vector<CanSample> &can, const std::vector<VoMotion> &vo,
-    const SelectorOptions &options, const OdometryOptions &odometry,
-    OdometryChain *chain);
+    const std::vector<CanSample>& can, const std::vector<VoMotion>& vo,
+    const SelectorOptions& options, const OdometryOptions& odometry,
+    OdometryChain* chain);
 
 // Covariance of a VO stretch of length distance_m under the drift model.
-Eigen::Matrix3d VoCovariance(double distance_m, const SelectorOptions &options);
+Eigen::Matrix3d VoCovariance(double distance_m, const SelectorOptions& options);
 
 }  // namespace pgloc
 

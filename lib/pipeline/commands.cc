@@ -12,22 +12,21 @@ namespace {
 
 std::string Summary(const DriveResult& r) {
   char buf[512];
-  std::snprintf(buf, sizeof(buf),
-                "%s: %d vehicle nodes, %.2f km, fixes %d accepted / %d "
-                "rejected; solver %s: %d iterations, cost %.4g -> %.4g, "
-                "%.3f s, %s\n"
-                "  GNSS  Max %6.2f  Acc %5.2f  Prec %5.2f  (n=%d)\n"
-                "  fused Max %6.2f  Acc %5.2f  Prec %5.2f  (n=%d)\n",
-                r.name.c_str(), r.vehicle_nodes, r.distance_m / 1000.0,
-                r.accepted, r.rejected, r.solver.method.c_str(),
-                r.solver.iterations, r.solver.initial_cost,
-                r.solver.final_cost, r.solver.time_s,
-                r.solver.converged ? "converged"
-                                   : ("NOT converged: " + r.solver.message).c_str(),
-                r.gnss.metrics.max_m, r.gnss.metrics.acc_m,
-                r.gnss.metrics.prec_m, r.gnss.metrics.n, r.fused.metrics.max_m,
-                r.fused.metrics.acc_m, r.fused.metrics.prec_m,
-                r.fused.metrics.n);
+  std::snprintf(
+      buf, sizeof(buf),
+      "%s: %d vehicle nodes, %.2f km, fixes %d accepted / %d "
+      "rejected; solver %s: %d iterations, cost %.4g -> %.4g, "
+      "%.3f s, %s\n"
+      "  GNSS  Max %6.2f  Acc %5.2f  Prec %5.2f  (n=%d)\n"
+      "  fused Max %6.2f  Acc %5.2f  Prec %5.2f  (n=%d)\n",
+      r.name.c_str(), r.vehicle_nodes, r.distance_m / 1000.0, r.accepted,
+      r.rejected, r.solver.method.c_str(), r.solver.iterations,
+      r.solver.initial_cost, r.solver.final_cost, r.solver.time_s,
+      r.solver.converged ? "converged"
+                         : ("NOT converged: " + r.solver.message).c_str(),
+      r.gnss.metrics.max_m, r.gnss.metrics.acc_m, r.gnss.metrics.prec_m,
+      r.gnss.metrics.n, r.fused.metrics.max_m, r.fused.metrics.acc_m,
+      r.fused.metrics.prec_m, r.fused.metrics.n);
   std::string out = buf;
   if (r.odometry_source == OdometrySource::kSvoCan) {
     const SelectionReport& sel = r.selection;
@@ -38,25 +37,27 @@ std::string Summary(const DriveResult& r) {
                   "(odometry_switches.csv)\n",
                   100.0 * sel.VoShare(), sel.distance_vo_m, sel.distance_can_m,
                   sel.vo_intervals, sel.vo_accepted, sel.rejected_invalid,
-                  sel.rejected_disagree, sel.rejected_hold, sel.switches.size());
+                  sel.rejected_disagree, sel.rejected_hold,
+                  sel.switches.size());
     out += buf;
   }
   return out;
 }
 
-
 // Runs never overwrite each other unless asked.
 Status CheckOutDir(const CommandOptions& o) {
   std::error_code ec;
-  if (!o.overwrite && std::filesystem::exists(o.out_dir + "/metrics.json", ec)) {
+  if (!o.overwrite &&
+      std::filesystem::exists(o.out_dir + "/metrics.json", ec)) {
     return InvalidArgumentError(o.out_dir +
                                 ": holds a previous run; use --overwrite or "
                                 "another --out");
   }
   if (!o.overwrite && std::filesystem::exists(o.out_dir + "/table.md", ec)) {
-    return InvalidArgumentError(o.out_dir +
-                                ": holds a previous evaluation; use --overwrite "
-                                "or another --out");
+    return InvalidArgumentError(
+        o.out_dir +
+        ": holds a previous evaluation; use --overwrite "
+        "or another --out");
   }
   return Status::Ok();
 }
@@ -66,7 +67,6 @@ Status WriteConfig(const CommandOptions& o, const std::string& dir) {
   PGLOC_RETURN_IF_ERROR(MakeDirectories(dir));
   return WriteFileAtomic(dir + "/config_used.flags", o.config_used);
 }
-
 
 }  // namespace
 
@@ -173,12 +173,12 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
       for (const auto& w : r->warnings) log << "  note: " << w << "\n";
       out.all_converged =
           out.all_converged && r->solver.usable && r->solver.converged;
-      const std::string dir =
-          o.out_dir + "/" + r->name +
-          (variants.size() > 1 ? "/" + variant.label : "");
+      const std::string dir = o.out_dir + "/" + r->name +
+                              (variants.size() > 1 ? "/" + variant.label : "");
       out.status = WriteRunOutputs(*r, ro, dir);
       if (!out.status.ok()) return out;
-      TableRow one = ToTableRow(*r, o.table4 ? variant.label : MethodLabel(*r, ro));
+      TableRow one =
+          ToTableRow(*r, o.table4 ? variant.label : MethodLabel(*r, ro));
       // Table 4 shows one column per variant: the online one, not its
       // window-final twin.
       if (o.table4) one.methods.resize(1);
@@ -192,18 +192,24 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
     t.rows.push_back(row);
   }
   std::string names;
-  for (const Variant& v : variants) names += (names.empty() ? "" : ", ") + v.label;
-  std::string mode = o.table4 ? std::string("global/online") : BackEndName(o.run.mode);
+  for (const Variant& v : variants)
+    names += (names.empty() ? "" : ", ") + v.label;
+  std::string mode =
+      o.table4 ? std::string("global/online") : BackEndName(o.run.mode);
   if (o.run.mode == BackEnd::kHopping || o.table4) {
     char buf[96];
-    std::snprintf(buf, sizeof(buf), " (w %g m, b %g m, l %g m)", o.run.hopping.window_m,
-                  o.run.hopping.batch_m, o.run.hopping.kept_m);
+    std::snprintf(buf, sizeof(buf), " (w %g m, b %g m, l %g m)",
+                  o.run.hopping.window_m, o.run.hopping.batch_m,
+                  o.run.hopping.kept_m);
     mode += buf;
   }
   const std::string title = "pgloc " + names + " " + mode + ", " +
                             std::to_string(t.rows.size()) + " drives";
   out.status = WriteTables(t, title, o.out_dir);
-  if (out.status.ok()) log << "\n" << TableMarkdown(t, title) << "\nwrote " << o.out_dir << "/table.{md,csv,json}\n";
+  if (out.status.ok())
+    log << "\n"
+        << TableMarkdown(t, title) << "\nwrote " << o.out_dir
+        << "/table.{md,csv,json}\n";
   if (table) *table = t;
   return out;
 }

@@ -31,7 +31,7 @@ struct CommandOptions {
 
 // Outcome of a command, for the app's exit code.
 struct CommandResult {
-  Status status;            // data or user error
+  Status status;              // data or user error
   bool all_converged = true;  // every solver run reached a usable solution
 };
 

@@ -18,14 +18,22 @@ std::string Num(double v, int decimals) {
 
 void TrackJson(JsonWriter* w, const ScoredTrack& s) {
   w->BeginObject()
-      .Key("max").Number(s.metrics.max_m)
-      .Key("acc").Number(s.metrics.acc_m)
-      .Key("prec").Number(s.metrics.prec_m)
-      .Key("rmse").Number(s.metrics.rmse_m)
-      .Key("mean_east").Number(s.metrics.mean_east_m)
-      .Key("mean_north").Number(s.metrics.mean_north_m)
-      .Key("n").Int(s.metrics.n)
-      .Key("skipped_no_truth").Int(s.skipped_no_truth)
+      .Key("max")
+      .Number(s.metrics.max_m)
+      .Key("acc")
+      .Number(s.metrics.acc_m)
+      .Key("prec")
+      .Number(s.metrics.prec_m)
+      .Key("rmse")
+      .Number(s.metrics.rmse_m)
+      .Key("mean_east")
+      .Number(s.metrics.mean_east_m)
+      .Key("mean_north")
+      .Number(s.metrics.mean_north_m)
+      .Key("n")
+      .Int(s.metrics.n)
+      .Key("skipped_no_truth")
+      .Int(s.skipped_no_truth)
       .EndObject();
 }
 }  // namespace
@@ -60,12 +68,14 @@ std::string TrajectoryCsv(const DriveResult& r) {
 
 std::string FixesCsv(const DriveResult& r) {
   std::string s =
-      "t,utm_x,utm_y,epx,epy,accepted,translation_diff_m,heading_diff_deg,reason\n";
+      "t,utm_x,utm_y,epx,epy,accepted,translation_diff_m,heading_diff_deg,"
+      "reason\n";
   for (const FixRecord& f : r.fixes) {
     s += Num(f.t_s, 3) + "," + Num(f.utm_m.x(), 3) + "," + Num(f.utm_m.y(), 3) +
          "," + Num(f.epx_m, 3) + "," + Num(f.epy_m, 3) + "," +
-         (f.gate.accepted ? "1" : "0") + "," + Num(f.gate.translation_diff_m, 3) +
-         "," + Num(f.gate.heading_diff_deg, 3) + ",\"" + f.gate.reason + "\"\n";
+         (f.gate.accepted ? "1" : "0") + "," +
+         Num(f.gate.translation_diff_m, 3) + "," +
+         Num(f.gate.heading_diff_deg, 3) + ",\"" + f.gate.reason + "\"\n";
   }
   return s;
 }
@@ -87,93 +97,166 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
     w.Key("uninitialised_epochs").Int(r.uninitialised_epochs);
     const TimingStats it = Summarise(r.hopping.iteration_s);
     const TimingStats re = Summarise(r.hopping.recreation_s);
-    w.Key("hopping").BeginObject()
-        .Key("window_m").Number(o.hopping.window_m)
-        .Key("batch_m").Number(o.hopping.batch_m)
-        .Key("kept_m").Number(o.hopping.kept_m)
-        .Key("windows").Int(r.hopping.windows)
-        .Key("iterations").Int(r.hopping.iterations)
-        .Key("updates").Int(r.hopping.updates)
-        .Key("fix_batch").Int(o.hopping.fix_batch)
-        .Key("max_iterations_per_update").Int(o.hopping.max_iterations_per_update)
-        .Key("total_s").Number(r.hopping.total_s);
-    for (const auto& [name, t] : {std::pair<const char*, TimingStats>{"iteration", it},
-                                  {"recreation", re}}) {
-      w.Key(name).BeginObject()
-          .Key("count").Int(t.count)
-          .Key("mean_ms").Number(1e3 * t.mean_s)
-          .Key("p50_ms").Number(1e3 * t.p50_s)
-          .Key("p99_ms").Number(1e3 * t.p99_s)
-          .Key("max_ms").Number(1e3 * t.max_s)
+    w.Key("hopping")
+        .BeginObject()
+        .Key("window_m")
+        .Number(o.hopping.window_m)
+        .Key("batch_m")
+        .Number(o.hopping.batch_m)
+        .Key("kept_m")
+        .Number(o.hopping.kept_m)
+        .Key("windows")
+        .Int(r.hopping.windows)
+        .Key("iterations")
+        .Int(r.hopping.iterations)
+        .Key("updates")
+        .Int(r.hopping.updates)
+        .Key("fix_batch")
+        .Int(o.hopping.fix_batch)
+        .Key("max_iterations_per_update")
+        .Int(o.hopping.max_iterations_per_update)
+        .Key("total_s")
+        .Number(r.hopping.total_s);
+    for (const auto& [name, t] :
+         {std::pair<const char*, TimingStats>{"iteration", it},
+          {"recreation", re}}) {
+      w.Key(name)
+          .BeginObject()
+          .Key("count")
+          .Int(t.count)
+          .Key("mean_ms")
+          .Number(1e3 * t.mean_s)
+          .Key("p50_ms")
+          .Number(1e3 * t.p50_s)
+          .Key("p99_ms")
+          .Number(1e3 * t.p99_s)
+          .Key("max_ms")
+          .Number(1e3 * t.max_s)
           .EndObject();
     }
     w.Key("update_rate_hz").Number(it.mean_s > 0 ? 1.0 / it.mean_s : 0.0);
     w.EndObject();
   }
-  w.Key("improvement_percent").BeginObject()
-      .Key("max").Number(ImprovementPercent(r.gnss.metrics.max_m, r.fused.metrics.max_m))
-      .Key("acc").Number(ImprovementPercent(r.gnss.metrics.acc_m, r.fused.metrics.acc_m))
-      .Key("prec").Number(ImprovementPercent(r.gnss.metrics.prec_m, r.fused.metrics.prec_m))
+  w.Key("improvement_percent")
+      .BeginObject()
+      .Key("max")
+      .Number(ImprovementPercent(r.gnss.metrics.max_m, r.fused.metrics.max_m))
+      .Key("acc")
+      .Number(ImprovementPercent(r.gnss.metrics.acc_m, r.fused.metrics.acc_m))
+      .Key("prec")
+      .Number(ImprovementPercent(r.gnss.metrics.prec_m, r.fused.metrics.prec_m))
       .EndObject();
-  w.Key("fixes").BeginObject()
-      .Key("accepted").Int(r.accepted)
-      .Key("rejected").Int(r.rejected)
-      .Key("gate").String(GateModeName(o.gate.mode))
+  w.Key("fixes")
+      .BeginObject()
+      .Key("accepted")
+      .Int(r.accepted)
+      .Key("rejected")
+      .Int(r.rejected)
+      .Key("gate")
+      .String(GateModeName(o.gate.mode))
       .EndObject();
-  w.Key("solver").BeginObject()
-      .Key("method").String(r.solver.method)
-      .Key("iterations").Int(r.solver.iterations)
-      .Key("initial_cost").Number(r.solver.initial_cost)
-      .Key("final_cost").Number(r.solver.final_cost)
-      .Key("time_s").Number(r.solver.time_s)
-      .Key("converged").Bool(r.solver.converged)
-      .Key("usable").Bool(r.solver.usable)
-      .Key("diverged").Bool(r.solver.diverged)
-      .Key("message").String(r.solver.message)
+  w.Key("solver")
+      .BeginObject()
+      .Key("method")
+      .String(r.solver.method)
+      .Key("iterations")
+      .Int(r.solver.iterations)
+      .Key("initial_cost")
+      .Number(r.solver.initial_cost)
+      .Key("final_cost")
+      .Number(r.solver.final_cost)
+      .Key("time_s")
+      .Number(r.solver.time_s)
+      .Key("converged")
+      .Bool(r.solver.converged)
+      .Key("usable")
+      .Bool(r.solver.usable)
+      .Key("diverged")
+      .Bool(r.solver.diverged)
+      .Key("message")
+      .String(r.solver.message)
       .EndObject();
-  w.Key("graph").BeginObject()
-      .Key("model").String(GraphModelName(o.graph.model))
-      .Key("init").String(InitModeName(o.init))
-      .Key("vehicle_nodes").Int(r.vehicle_nodes)
-      .Key("nodes").Int(r.graph_nodes)
-      .Key("edges").Int(r.graph_edges)
-      .Key("standstill_edges").Int(r.standstill_edges)
-      .Key("can_gap_edges").Int(r.gap_edges)
-      .Key("distance_m").Number(r.distance_m)
+  w.Key("graph")
+      .BeginObject()
+      .Key("model")
+      .String(GraphModelName(o.graph.model))
+      .Key("init")
+      .String(InitModeName(o.init))
+      .Key("vehicle_nodes")
+      .Int(r.vehicle_nodes)
+      .Key("nodes")
+      .Int(r.graph_nodes)
+      .Key("edges")
+      .Int(r.graph_edges)
+      .Key("standstill_edges")
+      .Int(r.standstill_edges)
+      .Key("can_gap_edges")
+      .Int(r.gap_edges)
+      .Key("distance_m")
+      .Number(r.distance_m)
       .EndObject();
   {
     const SelectionReport& sel = r.selection;
-    w.Key("odometry").BeginObject()
-        .Key("source").String(OdometrySourceName(r.odometry_source))
-        .Key("vo_share").Number(sel.VoShare())
-        .Key("distance_vo_m").Number(sel.distance_vo_m)
-        .Key("distance_can_m").Number(sel.distance_can_m)
-        .Key("vo_intervals").Int(sel.vo_intervals)
-        .Key("vo_accepted").Int(sel.vo_accepted)
-        .Key("vo_rejected_invalid").Int(sel.rejected_invalid)
-        .Key("vo_rejected_disagree").Int(sel.rejected_disagree)
-        .Key("vo_rejected_hold").Int(sel.rejected_hold)
-        .Key("edges_with_vo").Int(sel.edges_vo)
-        .Key("switches").Int(static_cast<int>(sel.switches.size()))
+    w.Key("odometry")
+        .BeginObject()
+        .Key("source")
+        .String(OdometrySourceName(r.odometry_source))
+        .Key("vo_share")
+        .Number(sel.VoShare())
+        .Key("distance_vo_m")
+        .Number(sel.distance_vo_m)
+        .Key("distance_can_m")
+        .Number(sel.distance_can_m)
+        .Key("vo_intervals")
+        .Int(sel.vo_intervals)
+        .Key("vo_accepted")
+        .Int(sel.vo_accepted)
+        .Key("vo_rejected_invalid")
+        .Int(sel.rejected_invalid)
+        .Key("vo_rejected_disagree")
+        .Int(sel.rejected_disagree)
+        .Key("vo_rejected_hold")
+        .Int(sel.rejected_hold)
+        .Key("edges_with_vo")
+        .Int(sel.edges_vo)
+        .Key("switches")
+        .Int(static_cast<int>(sel.switches.size()))
         .EndObject();
   }
-  w.Key("options").BeginObject()
-      .Key("node_distance_m").Number(o.odometry.node_distance_m)
-      .Key("node_heading_deg").Number(o.odometry.node_heading_deg)
-      .Key("drift_fraction").Number(o.odometry.drift_fraction)
-      .Key("drift_correlation_m").Number(o.odometry.drift_correlation_m)
-      .Key("yaw_drift_fraction").Number(o.odometry.yaw_drift_fraction)
-      .Key("yaw_rate_sigma_radps").Number(o.odometry.yaw_rate_sigma_radps)
-      .Key("yaw_correlation_s").Number(o.odometry.yaw_correlation_s)
-      .Key("standstill_information").Number(o.odometry.standstill_information)
-      .Key("gate_translation_m").Number(o.gate.translation_threshold_m)
-      .Key("gate_heading_deg").Number(o.gate.heading_threshold_deg)
-      .Key("identity_information").Number(o.graph.identity_information)
-      .Key("estimate_yaw_rate_bias").Bool(o.graph.estimate_yaw_rate_bias)
-      .Key("gnss_loss").String(LossKindName(o.graph.gnss_loss))
-      .Key("gnss_loss_scale").Number(o.graph.gnss_loss_scale)
-      .Key("init_heading").String(o.init_heading_from_gnss ? "gnss_course" : "odometry")
-      .Key("solver").String(SolverMethodName(o.solver.method))
+  w.Key("options")
+      .BeginObject()
+      .Key("node_distance_m")
+      .Number(o.odometry.node_distance_m)
+      .Key("node_heading_deg")
+      .Number(o.odometry.node_heading_deg)
+      .Key("drift_fraction")
+      .Number(o.odometry.drift_fraction)
+      .Key("drift_correlation_m")
+      .Number(o.odometry.drift_correlation_m)
+      .Key("yaw_drift_fraction")
+      .Number(o.odometry.yaw_drift_fraction)
+      .Key("yaw_rate_sigma_radps")
+      .Number(o.odometry.yaw_rate_sigma_radps)
+      .Key("yaw_correlation_s")
+      .Number(o.odometry.yaw_correlation_s)
+      .Key("standstill_information")
+      .Number(o.odometry.standstill_information)
+      .Key("gate_translation_m")
+      .Number(o.gate.translation_threshold_m)
+      .Key("gate_heading_deg")
+      .Number(o.gate.heading_threshold_deg)
+      .Key("identity_information")
+      .Number(o.graph.identity_information)
+      .Key("estimate_yaw_rate_bias")
+      .Bool(o.graph.estimate_yaw_rate_bias)
+      .Key("gnss_loss")
+      .String(LossKindName(o.graph.gnss_loss))
+      .Key("gnss_loss_scale")
+      .Number(o.graph.gnss_loss_scale)
+      .Key("init_heading")
+      .String(o.init_heading_from_gnss ? "gnss_course" : "odometry")
+      .Key("solver")
+      .String(SolverMethodName(o.solver.method))
       .EndObject();
   if (o.graph.estimate_yaw_rate_bias) {
     w.Key("yaw_rate_bias_radps").BeginArray();
@@ -220,14 +303,17 @@ TableRow ToTableRow(const DriveResult& r, const std::string& method) {
 Status WriteTables(const MetricTable& table, const std::string& title,
                    const std::string& out_dir) {
   PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/table.md", TableMarkdown(table, title)));
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/table.csv", TableCsv(table)));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(out_dir + "/table.md", TableMarkdown(table, title)));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(out_dir + "/table.csv", TableCsv(table)));
   return WriteFileAtomic(out_dir + "/table.json", TableJson(table));
 }
 
 namespace {
 
-std::vector<TrackPoint> Points(const DriveResult& r, const std::vector<Pose2>& poses) {
+std::vector<TrackPoint> Points(const DriveResult& r,
+                               const std::vector<Pose2>& poses) {
   const UtmProjector utm(r.zone);
   std::vector<TrackPoint> out;
   for (size_t i = 0; i < r.t_s.size() && i < poses.size(); ++i) {
@@ -265,13 +351,16 @@ Status WriteEcosystemFiles(const DriveResult& r, const RunOptions& o,
                            const std::string& dir) {
   const UtmProjector utm(r.zone);
   const std::vector<TrackPoint> fused = Points(r, r.world_T_vehicle);
-  const std::string label = GraphModelName(o.graph.model) + ", " + BackEndName(r.mode) +
+  const std::string label = GraphModelName(o.graph.model) + ", " +
+                            BackEndName(r.mode) +
                             (r.mode == BackEnd::kHopping ? " online" : "");
-  PGLOC_RETURN_IF_ERROR(
-      WriteFileAtomic(dir + "/trajectory.tum", WriteTum(fused, r.zone, "pgloc " + label)));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(
+      dir + "/trajectory.tum", WriteTum(fused, r.zone, "pgloc " + label)));
   const KittiFiles kitti = WriteKitti(fused);
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/trajectory.kitti", kitti.poses));
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/trajectory.kitti.times", kitti.times));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(dir + "/trajectory.kitti", kitti.poses));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(dir + "/trajectory.kitti.times", kitti.times));
   std::vector<Track> tracks;
   if (!r.truth.empty()) {
     tracks.push_back({"truth (RTK)", TrackKind::kTruth, TruthPoints(r)});
@@ -288,16 +377,18 @@ Status WriteEcosystemFiles(const DriveResult& r, const RunOptions& o,
     p.utm_y_m = f.utm_m.y();
     utm.Reverse(f.utm_m, &p.lat_deg, &p.lon_deg);
     gnss.points.push_back(p);
-    fixes.push_back({f.t_s, p.lat_deg, p.lon_deg, f.gate.accepted, f.gate.reason,
-                     f.epx_m, f.epy_m});
+    fixes.push_back({f.t_s, p.lat_deg, p.lon_deg, f.gate.accepted,
+                     f.gate.reason, f.epx_m, f.epy_m});
   }
   tracks.push_back(std::move(gnss));
   tracks.push_back({"fused (" + label + ")",
                     r.mode == BackEnd::kHopping ? TrackKind::kFusedHopping
                                                 : TrackKind::kFusedGlobal,
                     fused});
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/map.geojson", WriteGeoJson(tracks, fixes)));
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/map.kml", WriteKml(tracks, r.name)));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(dir + "/map.geojson", WriteGeoJson(tracks, fixes)));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(dir + "/map.kml", WriteKml(tracks, r.name)));
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(dir + "/graph.g2o", WriteG2o(r.graph)));
   return Status::Ok();
 }
@@ -307,27 +398,32 @@ Status WriteEcosystemFiles(const DriveResult& r, const RunOptions& o,
 Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
                        const std::string& out_dir) {
   PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/trajectory.csv", TrajectoryCsv(r)));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(out_dir + "/trajectory.csv", TrajectoryCsv(r)));
   PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/fixes.csv", FixesCsv(r)));
   PGLOC_RETURN_IF_ERROR(WriteEcosystemFiles(r, o, out_dir));
   if (r.mode == BackEnd::kHopping) {
     PGLOC_RETURN_IF_ERROR(WriteFileAtomic(
         out_dir + "/trajectory_window_final.csv",
-        PosesCsv(r, r.window_final_T_vehicle,
-                 "window-final trajectory (each node's last window estimate)")));
+        PosesCsv(
+            r, r.window_final_T_vehicle,
+            "window-final trajectory (each node's last window estimate)")));
   }
   if (r.odometry_source == OdometrySource::kSvoCan) {
     // Every change of odometry source, with the reason (section 5.2).
     std::string log = "t,source,reason\n";
     for (const SourceSwitch& s : r.selection.switches) {
       char buf[64];
-      std::snprintf(buf, sizeof(buf), "%.4f,%s,", s.t_s, s.to_vo ? "svo" : "can");
+      std::snprintf(buf, sizeof(buf), "%.4f,%s,", s.t_s,
+                    s.to_vo ? "svo" : "can");
       log += buf;
       log += "\"" + s.reason + "\"\n";
     }
-    PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/odometry_switches.csv", log));
+    PGLOC_RETURN_IF_ERROR(
+        WriteFileAtomic(out_dir + "/odometry_switches.csv", log));
   }
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o)));
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o)));
   MetricTable t;
   t.rows.push_back(ToTableRow(r, MethodLabel(r, o)));
   return WriteFileAtomic(out_dir + "/table.md", TableMarkdown(t, r.name));

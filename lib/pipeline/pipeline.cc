@@ -8,6 +8,7 @@
 #include "common/angles.h"
 #include "io/column_map.h"
 #include "io/gpsd_reader.h"
+#include "io/kitti_reader.h"
 #include "io/nmea_reader.h"
 #include "io/pgloc_reader.h"
 #include "io/rtklib_reader.h"
@@ -15,7 +16,7 @@
 
 namespace pgloc {
 
-StatusOr<InitMode> ParseInitMode(const std::string &text) {
+StatusOr<InitMode> ParseInitMode(const std::string& text) {
   if (text == "odometry") return InitMode::kOdometry;
   if (text == "gnss_anchored" || text == "gnss-anchored")
     return InitMode::kGnssAnchored;
@@ -27,7 +28,7 @@ std::string InitModeName(InitMode mode) {
   return mode == InitMode::kOdometry ? "odometry" : "gnss_anchored";
 }
 
-bool RunOptions::IsValid(std::string *error) const {
+bool RunOptions::IsValid(std::string* error) const {
   if (!odometry.IsValid(error) || !selector.IsValid(error) ||
       !gate.IsValid(error) || !graph.IsValid(error) || !solver.IsValid(error)) {
     return false;
@@ -44,7 +45,7 @@ bool RunOptions::IsValid(std::string *error) const {
   return true;
 }
 
-StatusOr<BackEnd> ParseBackEnd(const std::string &text) {
+StatusOr<BackEnd> ParseBackEnd(const std::string& text) {
   if (text == "global") return BackEnd::kGlobal;
   if (text == "hopping") return BackEnd::kHopping;
   return InvalidArgumentError("unknown mode '" + text +
@@ -58,18 +59,18 @@ std::string BackEndName(BackEnd mode) {
 namespace {
 
 // An empty spec means the pgloc column names and units.
-StatusOr<ColumnMap> MapOrDefault(const std::string &spec) {
+StatusOr<ColumnMap> MapOrDefault(const std::string& spec) {
   if (spec.empty()) return ColumnMap();
   return ParseColumnMap(spec);
 }
 
-bool EndsWith(const std::string &s, const std::string &suffix) {
+bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() &&
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-Status ReadGnssFile(const LoadOptions &o, Drive *d) {
-  const std::string &f = o.gnss_file;
+Status ReadGnssFile(const LoadOptions& o, Drive* d) {
+  const std::string& f = o.gnss_file;
   std::vector<GnssFix> fixes;
   Status st;
   if (EndsWith(f, ".pos")) {
@@ -97,7 +98,7 @@ Status ReadGnssFile(const LoadOptions &o, Drive *d) {
 }
 
 // Applies the foreign-log overrides of `o` to `d`.
-Status ApplyOverrides(const LoadOptions &o, Drive *d) {
+Status ApplyOverrides(const LoadOptions& o, Drive* d) {
   if (!o.can_file.empty()) {
     auto map = MapOrDefault(o.can_columns);
     if (!map.ok()) return map.status();
@@ -114,7 +115,7 @@ Status ApplyOverrides(const LoadOptions &o, Drive *d) {
         ReadGnssCsvMapped(o.truth_file, *map, nullptr, o.bad_rows, &d->skipped);
     if (!pts.ok()) return pts.status();
     d->truth.clear();
-    for (const GnssFix &p : *pts)
+    for (const GnssFix& p : *pts)
       d->truth.push_back({p.t_s, p.lat_deg, p.lon_deg, p.alt_m});
   }
   return Status::Ok();
@@ -122,7 +123,7 @@ Status ApplyOverrides(const LoadOptions &o, Drive *d) {
 
 }  // namespace
 
-StatusOr<Drive> LoadDrive(const std::string &path, const LoadOptions &options) {
+StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (path.empty() && !options.can_file.empty() && !options.gnss_file.empty()) {
@@ -136,8 +137,13 @@ StatusOr<Drive> LoadDrive(const std::string &path, const LoadOptions &options) {
   if (!fs::exists(path, ec))
     return NotFoundError(path + ": no such file or folder");
   StatusOr<Drive> drive = Status();
-  if (fs::is_directory(path, ec) &&
+  if (fs::is_directory(fs::path(path) / "oxts", ec) &&
       !fs::exists(fs::path(path) / "can.csv", ec)) {
+    // KITTI raw: truth and CAN-like speed/yaw rate from oxts; no GNSS of its
+    // own (--gnss supplies a receiver log).
+    drive = ReadKittiOxtsDrive(path);
+  } else if (fs::is_directory(path, ec) &&
+             !fs::exists(fs::path(path) / "can.csv", ec)) {
     drive =
         ReadSmartLocFolder(path, options.smartloc_variant, options.bad_rows);
   } else if (fs::is_regular_file(path, ec)) {
@@ -161,6 +167,11 @@ StatusOr<Drive> LoadDrive(const std::string &path, const LoadOptions &options) {
   }
   if (!drive.ok()) return drive;
   PGLOC_RETURN_IF_ERROR(ApplyOverrides(options, &*drive));
+  if (!options.vo_file.empty()) {
+    PGLOC_RETURN_IF_ERROR(
+        ReadVoCsv(options.vo_file, options.bad_rows, &*drive));
+    drive->notes.push_back("visual odometry from " + options.vo_file);
+  }
   if (drive->gnss.empty() && !drive->pseudoranges.empty()) {
     // smartLoc gives pseudoranges: compute the receiver's fixes ourselves.
     SppStats stats;
@@ -174,16 +185,16 @@ StatusOr<Drive> LoadDrive(const std::string &path, const LoadOptions &options) {
 
 namespace {
 
-double Heading(const Eigen::Vector2d &v) { return std::atan2(v.y(), v.x()); }
+double Heading(const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); }
 
 // Rotation that turns dead-reckoned displacements into GNSS ones, from the
 // first accepted fix `a` to the first later accepted fix at least
 // `distance_m` away (in both GNSS and odometry). False if none.
 // Rotation that turns the dead-reckoned displacement between two fixes into
 // the GNSS one; false when either is shorter than distance_m.
-bool PairRotation(const FixRecord &fa, const FixRecord &fb,
-                  const std::vector<Pose2> &dr, double distance_m,
-                  double *rotation_rad) {
+bool PairRotation(const FixRecord& fa, const FixRecord& fb,
+                  const std::vector<Pose2>& dr, double distance_m,
+                  double* rotation_rad) {
   const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
   const Eigen::Vector2d dd =
       dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
@@ -192,28 +203,28 @@ bool PairRotation(const FixRecord &fa, const FixRecord &fb,
   return true;
 }
 
-bool CourseRotation(const std::vector<FixRecord> &fixes,
-                    const std::vector<int> &accepted, size_t a,
-                    const std::vector<Pose2> &dr, double distance_m,
-                    double *rotation_rad) {
-  const FixRecord &fa = fixes[accepted[a]];
+bool CourseRotation(const std::vector<FixRecord>& fixes,
+                    const std::vector<int>& accepted, size_t a,
+                    const std::vector<Pose2>& dr, double distance_m,
+                    double* rotation_rad) {
+  const FixRecord& fa = fixes[accepted[a]];
   for (size_t b = a + 1; b < accepted.size(); ++b) {
-    const FixRecord &fb = fixes[accepted[b]];
+    const FixRecord& fb = fixes[accepted[b]];
     if (fb.t_s - fa.t_s > 120.0) return false;
     if (PairRotation(fa, fb, dr, distance_m, rotation_rad)) return true;
   }
   return false;
 }
 
-Pose2 Rotated(const Pose2 &p, double rotation_rad) {
+Pose2 Rotated(const Pose2& p, double rotation_rad) {
   return Pose2(0, 0, rotation_rad) * p;
 }
 
-std::vector<Pose2> InitialGuess(const std::vector<Pose2> &dr,
-                                const std::vector<double> &chain_t,
-                                const std::vector<FixRecord> &fixes,
-                                const RunOptions &o,
-                                std::vector<std::string> *warnings) {
+std::vector<Pose2> InitialGuess(const std::vector<Pose2>& dr,
+                                const std::vector<double>& chain_t,
+                                const std::vector<FixRecord>& fixes,
+                                const RunOptions& o,
+                                std::vector<std::string>* warnings) {
   std::vector<int> accepted;
   for (size_t i = 0; i < fixes.size(); ++i)
     if (fixes[i].gate.accepted) accepted.push_back(static_cast<int>(i));
@@ -244,7 +255,7 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2> &dr,
         "course; initialised with heading 0 (east)");
     rotation = -dr[fixes[anchors[0]].vehicle].yaw_rad;
   }
-  auto rigid = [&](const FixRecord &f, double rot) {
+  auto rigid = [&](const FixRecord& f, double rot) {
     const Pose2 r = Rotated(dr[f.vehicle], rot);
     return Pose2(f.utm_m.x() - r.x_m, f.utm_m.y() - r.y_m, rot);
   };
@@ -256,15 +267,15 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2> &dr,
   // GNSS-anchored: each segment between accepted fixes is dead reckoning
   // rotated by the local GNSS course and stretched so that both ends land
   // on their fixes.
-  const FixRecord &first = fixes[anchors.front()];
-  const FixRecord &last = fixes[anchors.back()];
+  const FixRecord& first = fixes[anchors.front()];
+  const FixRecord& last = fixes[anchors.back()];
   {
     const Pose2 t = rigid(first, rotation);
     for (int n = 0; n <= first.vehicle; ++n) out[n] = t * dr[n];
   }
   for (size_t j = 0; j + 1 < anchors.size(); ++j) {
-    const FixRecord &fa = fixes[anchors[j]];
-    const FixRecord &fb = fixes[anchors[j + 1]];
+    const FixRecord& fa = fixes[anchors[j]];
+    const FixRecord& fb = fixes[anchors[j + 1]];
     double r;
     if (CourseRotation(fixes, anchors, j, dr, o.init_heading_distance_m, &r))
       rotation = r;
@@ -292,16 +303,16 @@ std::vector<Pose2> InitialGuess(const std::vector<Pose2> &dr,
 // from an earlier accepted fix a (both in GNSS and odometry), so the start
 // heading is known from data up to b only. The start node is fixed at the
 // fix with that heading.
-bool OnlineStart(const std::vector<FixRecord> &fixes,
-                 const std::vector<Pose2> &dr, const RunOptions &o,
-                 int *vehicle, Pose2 *pose) {
+bool OnlineStart(const std::vector<FixRecord>& fixes,
+                 const std::vector<Pose2>& dr, const RunOptions& o,
+                 int* vehicle, Pose2* pose) {
   std::vector<int> acc;
   for (size_t i = 0; i < fixes.size(); ++i)
     if (fixes[i].gate.accepted) acc.push_back(static_cast<int>(i));
   for (size_t b = 0; b < acc.size(); ++b) {
-    const FixRecord &fb = fixes[acc[b]];
+    const FixRecord& fb = fixes[acc[b]];
     for (size_t a = 0; a < b; ++a) {
-      const FixRecord &fa = fixes[acc[a]];
+      const FixRecord& fa = fixes[acc[a]];
       if (fb.t_s - fa.t_s > 120.0) continue;
       double rotation;
       if (!PairRotation(fa, fb, dr, o.init_heading_distance_m, &rotation))
@@ -316,8 +327,8 @@ bool OnlineStart(const std::vector<FixRecord> &fixes,
   return false;
 }
 
-void RunHopping(const PoseGraph &graph, const std::vector<Pose2> &dr,
-                const RunOptions &o, DriveResult *result) {
+void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
+                const RunOptions& o, DriveResult* result) {
   const size_t n = graph.vehicle_nodes.size();
   result->world_T_vehicle.assign(n, Pose2());
   result->window_final_T_vehicle.assign(n, Pose2());
@@ -335,7 +346,7 @@ void RunHopping(const PoseGraph &graph, const std::vector<Pose2> &dr,
   }
   result->hopping =
       RunHoppingWindow(graph, start, start_pose, o.hopping, o.solver);
-  const HoppingResult &h = result->hopping;
+  const HoppingResult& h = result->hopping;
   for (size_t v = 0; v < n; ++v) {
     result->pose_valid[v] = h.in_graph[v];
     result->world_T_vehicle[v] = h.online[v];
@@ -354,17 +365,17 @@ void RunHopping(const PoseGraph &graph, const std::vector<Pose2> &dr,
 
 }  // namespace
 
-StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
+StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) return InvalidArgumentError(why);
   DriveResult result;
   result.name = drive.name;
-  for (const auto &n : drive.notes) result.warnings.push_back(n);
+  for (const auto& n : drive.notes) result.warnings.push_back(n);
   if (drive.skipped.count > 0) {
     // --bad_rows=skip: every skipped row is reported, never silently lost.
     result.warnings.push_back(std::to_string(drive.skipped.count) +
                               " bad rows skipped (--bad_rows=skip)");
-    for (const auto &row : drive.skipped.listed)
+    for (const auto& row : drive.skipped.listed)
       result.warnings.push_back("skipped: " + row);
     const int unlisted =
         drive.skipped.count - static_cast<int>(drive.skipped.listed.size());
@@ -392,7 +403,7 @@ StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
   // GNSS fixes in UTM, with the receiver's accuracy.
   std::vector<double> fix_times;
   bool defaulted = false;
-  for (const GnssFix &g : drive.gnss) {
+  for (const GnssFix& g : drive.gnss) {
     if (g.mode < 2) continue;
     FixRecord f;
     f.t_s = g.t_s;
@@ -437,12 +448,12 @@ StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
   result.distance_m = chain->distance_m;
   std::vector<Pose2> dr;
   dr.reserve(chain->nodes.size());
-  for (const auto &n : chain->nodes) dr.push_back(n.world_T_vehicle);
+  for (const auto& n : chain->nodes) dr.push_back(n.world_T_vehicle);
 
   // Outlier gate: each second of GNSS motion against odometry.
   std::vector<GateInput> gate_in(result.fixes.size());
   for (size_t i = 0; i < result.fixes.size(); ++i) {
-    FixRecord &f = result.fixes[i];
+    FixRecord& f = result.fixes[i];
     f.vehicle = chain->node_of_request[i];
     gate_in[i].t_s = f.t_s;
     gate_in[i].utm_m = f.utm_m;
@@ -465,13 +476,13 @@ StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
   // Graph model assembly and global optimisation.
   GraphInputs in;
   in.vehicle_t_s.reserve(dr.size());
-  for (const auto &n : chain->nodes) {
+  for (const auto& n : chain->nodes) {
     in.vehicle_t_s.push_back(n.t_s);
     in.vehicle_distance_m.push_back(n.distance_m);
   }
   in.vehicle_initial =
       InitialGuess(dr, in.vehicle_t_s, result.fixes, o, &result.warnings);
-  for (const auto &e : chain->edges) {
+  for (const auto& e : chain->edges) {
     // A yaw-rate bias acts only on the CAN-integrated part of an edge.
     const double duration =
         e.can_duration_s >= 0.0
@@ -490,7 +501,7 @@ StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
                              false});
     }
   }
-  for (const FixRecord &f : result.fixes) {
+  for (const FixRecord& f : result.fixes) {
     if (!f.gate.accepted) continue;
     in.gnss.push_back({f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
   }
@@ -511,7 +522,7 @@ StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
     }
     for (int id : graph.vehicle_nodes)
       result.world_T_vehicle.push_back(graph.nodes[id].world_T_node);
-    for (const Node &n : graph.nodes)
+    for (const Node& n : graph.nodes)
       if (n.kind == NodeKind::kBias)
         result.yaw_rate_bias_radps.push_back(n.value);
   } else {
@@ -535,7 +546,7 @@ StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &o) {
     std::vector<Eigen::Vector2d> raw, fused;
     int no_odometry = 0;
     std::vector<Eigen::Vector2d> final_poses;
-    for (const FixRecord &f : result.fixes) {
+    for (const FixRecord& f : result.fixes) {
       if (f.vehicle < 0) {
         ++no_odometry;
         continue;

@@ -33,7 +33,7 @@ enum class InitMode {
   // bias, which turns plain dead reckoning hundreds of metres off.
   kGnssAnchored,
 };
-StatusOr<InitMode> ParseInitMode(const std::string &text);
+StatusOr<InitMode> ParseInitMode(const std::string& text);
 std::string InitModeName(InitMode mode);
 
 struct LoadOptions {
@@ -50,19 +50,22 @@ struct LoadOptions {
   std::string can_file, can_columns;
   std::string gnss_file, gnss_columns;
   std::string truth_file, truth_columns;
+  // A vo.csv to use instead of (or where there is no) the drive's own, e.g.
+  // the output of `pgloc vo`.
+  std::string vo_file;
   // Bad rows: stop at the first (default) or skip, count and list them.
   BadRowPolicy bad_rows;
 };
 
 // Reads a drive: a pgloc v1 folder (can.csv ...), a smartLoc folder or
 // *_Input.txt file (fixes computed by single-point positioning).
-StatusOr<Drive> LoadDrive(const std::string &path, const LoadOptions &options);
+StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options);
 
 enum class BackEnd {
   kGlobal,   // all measurements, Gauss-Newton to convergence (offline)
   kHopping,  // Algorithm 2, online: window w, batch b, kept length l
 };
-StatusOr<BackEnd> ParseBackEnd(const std::string &text);
+StatusOr<BackEnd> ParseBackEnd(const std::string& text);
 std::string BackEndName(BackEnd mode);
 
 struct RunOptions {
@@ -90,7 +93,7 @@ struct RunOptions {
   bool init_heading_from_gnss = true;
   // Distance over which the start heading is taken from GNSS, m.
   double init_heading_distance_m = 20.0;
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 struct FixRecord {
@@ -131,7 +134,7 @@ struct DriveResult {
   std::vector<std::string> warnings;
 };
 
-StatusOr<DriveResult> RunDrive(const Drive &drive, const RunOptions &options);
+StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& options);
 
 }  // namespace pgloc
 

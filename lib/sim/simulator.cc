@@ -29,33 +29,33 @@ namespace {
 // ---------------------------------------------------------------------------
 // Validation helpers: each appends nothing and returns true when fine.
 
-bool Fail(std::string *error, const std::string &what) {
+bool Fail(std::string* error, const std::string& what) {
   if (error != nullptr) *error = what;
   return false;
 }
 
-bool CheckPositive(double v, const char *name, std::string *error) {
+bool CheckPositive(double v, const char* name, std::string* error) {
   if (!(v > 0.0) || !std::isfinite(v)) {
     return Fail(error, std::string(name) + " must be > 0");
   }
   return true;
 }
 
-bool CheckNonNegative(double v, const char *name, std::string *error) {
+bool CheckNonNegative(double v, const char* name, std::string* error) {
   if (!(v >= 0.0) || !std::isfinite(v)) {
     return Fail(error, std::string(name) + " must be >= 0");
   }
   return true;
 }
 
-bool CheckProbability(double v, const char *name, std::string *error) {
+bool CheckProbability(double v, const char* name, std::string* error) {
   if (!(v >= 0.0 && v <= 1.0)) {
     return Fail(error, std::string(name) + " must be in [0, 1]");
   }
   return true;
 }
 
-bool CheckRange(double lo, double hi, const char *name, std::string *error) {
+bool CheckRange(double lo, double hi, const char* name, std::string* error) {
   if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi)) {
     return Fail(error, std::string(name) + ": min must be <= max");
   }
@@ -71,7 +71,7 @@ std::string Fmt(double value, int decimals) {
 }
 
 // UTM zone with its latitude band letter, e.g. "31U".
-std::string ZoneWithBand(const UtmZone &zone, double lat_deg) {
+std::string ZoneWithBand(const UtmZone& zone, double lat_deg) {
   static constexpr char kBands[] = "CDEFGHJKLMNPQRSTUVWX";
   int band = static_cast<int>(std::floor((lat_deg + 80.0) / 8.0));
   band = std::min(std::max(band, 0), 19);
@@ -81,10 +81,10 @@ std::string ZoneWithBand(const UtmZone &zone, double lat_deg) {
 // First-order Gauss-Markov process, exactly discretised; starts stationary.
 class GaussMarkov {
  public:
-  GaussMarkov(double sigma, double tau_s, Rng *rng)
+  GaussMarkov(double sigma, double tau_s, Rng* rng)
       : sigma_(sigma), tau_s_(tau_s), x_(rng->Gaussian(sigma)) {}
   double value() const { return x_; }
-  void Step(double dt_s, Rng *rng) {
+  void Step(double dt_s, Rng* rng) {
     const double phi = std::exp(-dt_s / tau_s_);
     x_ = phi * x_ + sigma_ * std::sqrt(1.0 - phi * phi) * rng->Gaussian();
   }
@@ -121,7 +121,7 @@ struct Episode {
   double omega_radps = 0.0;
 
   // Offset at t; deactivates itself when over.
-  bool Offset(double t_s, double *ex, double *ey) {
+  bool Offset(double t_s, double* ex, double* ey) {
     if (!active) return false;
     const double tau = t_s - t0_s;
     double m;
@@ -146,13 +146,13 @@ struct Episode {
   }
 };
 
-double Skewed(double lo, double hi, double skew, Rng *rng) {
+double Skewed(double lo, double hi, double skew, Rng* rng) {
   return lo + (hi - lo) * std::pow(rng->Uniform(), skew);
 }
 
 }  // namespace
 
-const char *EnvironmentName(Environment environment) {
+const char* EnvironmentName(Environment environment) {
   switch (environment) {
     case Environment::kHighway:
       return "highway";
@@ -285,7 +285,7 @@ SimGnssEnvironment SimGnssEnvironment::Defaults(Environment environment) {
 // ---------------------------------------------------------------------------
 // Validation.
 
-bool SimDrivingEnvironment::IsValid(std::string *error) const {
+bool SimDrivingEnvironment::IsValid(std::string* error) const {
   return CheckPositive(cruise_min_mps, "cruise_min_mps", error) &&
          CheckRange(cruise_min_mps, cruise_max_mps, "cruise_mps", error) &&
          CheckPositive(straight_min_m, "straight_min_m", error) &&
@@ -307,7 +307,7 @@ bool SimDrivingEnvironment::IsValid(std::string *error) const {
          CheckPositive(home_radius_m, "home_radius_m", error);
 }
 
-const SimDrivingEnvironment &SimTrajectoryOptions::For(
+const SimDrivingEnvironment& SimTrajectoryOptions::For(
     Environment environment) const {
   switch (environment) {
     case Environment::kHighway:
@@ -322,7 +322,7 @@ const SimDrivingEnvironment &SimTrajectoryOptions::For(
   return urban;
 }
 
-bool SimTrajectoryOptions::IsValid(std::string *error) const {
+bool SimTrajectoryOptions::IsValid(std::string* error) const {
   if (!(CheckPositive(path_step_m, "path_step_m", error) &&
         (path_step_m <= 5.0 || Fail(error, "path_step_m must be <= 5")) &&
         CheckPositive(max_accel_mps2, "max_accel_mps2", error) &&
@@ -359,19 +359,19 @@ bool SimTrajectoryOptions::IsValid(std::string *error) const {
         CheckNonNegative(underpass_depth_m, "underpass_depth_m", error))) {
     return false;
   }
-  const std::pair<const SimDrivingEnvironment *, const char *> envs[] = {
+  const std::pair<const SimDrivingEnvironment*, const char*> envs[] = {
       {&highway, "highway"},
       {&rural, "rural"},
       {&urban, "urban"},
       {&urban_canyon, "urban_canyon"}};
-  for (const auto &[e, name] : envs) {
+  for (const auto& [e, name] : envs) {
     std::string why;
     if (!e->IsValid(&why)) return Fail(error, std::string(name) + "." + why);
   }
   return true;
 }
 
-bool SimCanOptions::IsValid(std::string *error) const {
+bool SimCanOptions::IsValid(std::string* error) const {
   return CheckPositive(rate_hz, "can.rate_hz", error) &&
          CheckNonNegative(time_offset_s, "can.time_offset_s", error) &&
          (time_offset_s < 1.0 / rate_hz ||
@@ -395,7 +395,7 @@ bool SimCanOptions::IsValid(std::string *error) const {
                           "can.yaw_rate_resolution_radps", error);
 }
 
-bool SimGnssEnvironment::IsValid(std::string *error) const {
+bool SimGnssEnvironment::IsValid(std::string* error) const {
   return CheckNonNegative(white_sigma_m, "white_sigma_m", error) &&
          CheckNonNegative(multipath_rate_per_min, "multipath_rate_per_min",
                           error) &&
@@ -411,7 +411,7 @@ bool SimGnssEnvironment::IsValid(std::string *error) const {
           Fail(error, "satellites: min must be <= max"));
 }
 
-const SimGnssEnvironment &SimGnssOptions::For(Environment environment) const {
+const SimGnssEnvironment& SimGnssOptions::For(Environment environment) const {
   switch (environment) {
     case Environment::kHighway:
       return highway;
@@ -425,7 +425,7 @@ const SimGnssEnvironment &SimGnssOptions::For(Environment environment) const {
   return urban;
 }
 
-bool SimGnssOptions::IsValid(std::string *error) const {
+bool SimGnssOptions::IsValid(std::string* error) const {
   if (!(CheckPositive(period_s, "gnss.period_s", error) &&
         CheckNonNegative(slow_bias_sigma_m, "gnss.slow_bias_sigma_m", error) &&
         CheckPositive(slow_bias_tau_s, "gnss.slow_bias_tau_s", error) &&
@@ -456,12 +456,12 @@ bool SimGnssOptions::IsValid(std::string *error) const {
         CheckPositive(outlier_skew, "gnss.outlier_skew", error))) {
     return false;
   }
-  const std::pair<const SimGnssEnvironment *, const char *> envs[] = {
+  const std::pair<const SimGnssEnvironment*, const char*> envs[] = {
       {&highway, "highway"},
       {&rural, "rural"},
       {&urban, "urban"},
       {&urban_canyon, "urban_canyon"}};
-  for (const auto &[e, name] : envs) {
+  for (const auto& [e, name] : envs) {
     std::string why;
     if (!e->IsValid(&why)) {
       return Fail(error, std::string("gnss.") + name + "." + why);
@@ -470,13 +470,13 @@ bool SimGnssOptions::IsValid(std::string *error) const {
   return true;
 }
 
-bool SimRtkOptions::IsValid(std::string *error) const {
+bool SimRtkOptions::IsValid(std::string* error) const {
   return CheckPositive(period_s, "rtk.period_s", error) &&
          CheckNonNegative(sigma_m, "rtk.sigma_m", error) &&
          CheckNonNegative(alt_sigma_m, "rtk.alt_sigma_m", error);
 }
 
-bool SimVoOptions::IsValid(std::string *error) const {
+bool SimVoOptions::IsValid(std::string* error) const {
   auto finite_nn = [](double v) { return std::isfinite(v) && v >= 0.0; };
   if (!(rate_hz > 0.0 && rate_hz <= 1000.0)) {
     return Fail(error, "vo.rate_hz must be in (0, 1000]");
@@ -511,7 +511,7 @@ bool SimVoOptions::IsValid(std::string *error) const {
   return true;
 }
 
-bool SimOptions::IsValid(std::string *error) const {
+bool SimOptions::IsValid(std::string* error) const {
   if (!std::isfinite(start_time_s)) {
     return Fail(error, "start_time_s must be finite");
   }
@@ -523,11 +523,11 @@ bool SimOptions::IsValid(std::string *error) const {
 
 double DriveProfile::DurationS() const {
   double total = 0.0;
-  for (const auto &leg : legs) total += leg.duration_s;
+  for (const auto& leg : legs) total += leg.duration_s;
   return total;
 }
 
-bool DriveProfile::IsValid(std::string *error) const {
+bool DriveProfile::IsValid(std::string* error) const {
   if (name.empty()) return Fail(error, "drive profile has no name");
   for (char c : name) {
     if (c == '/' || c == '\\' || c == '\0' || c == '\n') {
@@ -540,7 +540,7 @@ bool DriveProfile::IsValid(std::string *error) const {
   }
   if (legs.empty())
     return Fail(error, "drive profile " + name + " has no legs");
-  for (const auto &leg : legs) {
+  for (const auto& leg : legs) {
     if (!(leg.duration_s > 0.0) || !std::isfinite(leg.duration_s)) {
       return Fail(error,
                   "drive profile " + name + ": leg duration_s must be > 0");
@@ -612,9 +612,9 @@ std::vector<DriveProfile> PaperSuite() {
 std::vector<DriveProfile> ShortSuite() {
   std::vector<DriveProfile> suite = PaperSuite();
   constexpr double kTargetS = 240.0;  // s, driving (+ ~40 s parked)
-  for (auto &p : suite) {
+  for (auto& p : suite) {
     const double f = kTargetS / p.DurationS();
-    for (auto &l : p.legs) {
+    for (auto& l : p.legs) {
       l.duration_s *= f;
       // Two highway underpasses at most: the outliers, without outages
       // eating much of a 4-minute drive.
@@ -634,8 +634,8 @@ uint64_t SuiteDriveSeed(uint64_t suite_seed, size_t index) {
   return DeriveSeed(suite_seed, 1000 + static_cast<uint64_t>(index));
 }
 
-StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
-                                                const SimOptions &options,
+StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
+                                                const SimOptions& options,
                                                 uint64_t seed) {
   std::string error;
   if (!profile.IsValid(&error)) return InvalidArgumentError(error);
@@ -659,16 +659,16 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
       GenerateTrajectory(profile, options.trajectory, origin.x(), origin.y(),
                          profile.start_alt_m, options.start_time_s, &path_rng);
   if (!traj_or.ok()) return traj_or.status();
-  const Trajectory &traj = *traj_or;
+  const Trajectory& traj = *traj_or;
   const double t0 = traj.start_time_s(), t1 = traj.end_time_s();
 
-  Drive &drive = out.drive;
+  Drive& drive = out.drive;
   drive.name = profile.name;
   drive.source = "pgloc sim";
   drive.utm_zone = ZoneWithBand(out.zone, profile.start_lat_deg);
 
   // --- CAN ---------------------------------------------------------------
-  const SimCanOptions &co = options.can;
+  const SimCanOptions& co = options.can;
   out.speed_scale = 1.0 + can_rng.Uniform(-co.speed_scale_error_max,
                                           co.speed_scale_error_max);
   double bias = can_rng.Gaussian(co.yaw_rate_bias_sigma_radps);
@@ -708,12 +708,12 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
   out.distance_m = traj.length_m();
 
   // --- GNSS --------------------------------------------------------------
-  const SimGnssOptions &go = options.gnss;
+  const SimGnssOptions& go = options.gnss;
   // Time spans under structures (the path is monotonic in time).
   {
     bool under = false;
     double t_in = 0.0;
-    for (const TrueState &st : out.can_truth) {
+    for (const TrueState& st : out.can_truth) {
       if (st.under_structure && !under) t_in = st.t_s;
       if (!st.under_structure && under)
         out.underpasses_s.emplace_back(t_in, st.t_s);
@@ -741,21 +741,21 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
     const double t = t0 + static_cast<double>(k) * go.period_s;
     if (t > t1) break;
     if (k > 0) {
-      for (auto &g : slow) g.Step(go.period_s, &gnss_rng);
-      for (auto &g : fast) g.Step(go.period_s, &gnss_rng);
+      for (auto& g : slow) g.Step(go.period_s, &gnss_rng);
+      for (auto& g : fast) g.Step(go.period_s, &gnss_rng);
       dop_z.Step(go.period_s, &gnss_rng);
     }
     double w[3], w2[2], jitter[3];
-    for (double &v : w) v = gnss_rng.Gaussian();
-    for (double &v : w2) v = gnss_rng.Gaussian();
-    for (double &v : jitter) v = gnss_rng.Gaussian();
+    for (double& v : w) v = gnss_rng.Gaussian();
+    for (double& v : w2) v = gnss_rng.Gaussian();
+    for (double& v : jitter) v = gnss_rng.Gaussian();
     const double u_missing = gnss_rng.Uniform();
     const double u_mode2 = gnss_rng.Uniform();
     const double u_multipath = gnss_rng.Uniform();
     ++out.gnss_epochs;
 
     const TrueState st = traj.At(t);
-    const SimGnssEnvironment &ge = go.For(st.environment);
+    const SimGnssEnvironment& ge = go.For(st.environment);
     // Underpasses: no fix below the structure and while re-acquiring; the
     // first fixes after that carry a large decaying reflection offset.
     if (st.under_structure) {
@@ -858,7 +858,7 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
   }
 
   // --- RTK truth -----------------------------------------------------------
-  const SimRtkOptions &ro = options.rtk;
+  const SimRtkOptions& ro = options.rtk;
   for (uint64_t k = 0;; ++k) {
     const double t = t0 + static_cast<double>(k) * ro.period_s;
     if (t > t1) break;
@@ -875,7 +875,7 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
   }
 
   // --- Visual odometry -----------------------------------------------------
-  const SimVoOptions &vo = options.vo;
+  const SimVoOptions& vo = options.vo;
   if (vo.enabled) {
     out.vo_scale =
         1.0 + vo_rng.Uniform(-vo.scale_error_max, vo.scale_error_max);
@@ -998,23 +998,23 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
   return out;
 }
 
-StatusOr<Drive> SimulateDrive(const DriveProfile &profile,
-                              const SimOptions &options, uint64_t seed) {
+StatusOr<Drive> SimulateDrive(const DriveProfile& profile,
+                              const SimOptions& options, uint64_t seed) {
   StatusOr<SimulatedDrive> sim = SimulateDriveWithTruth(profile, options, seed);
   if (!sim.ok()) return sim.status();
   return std::move(sim->drive);
 }
 
-Status WriteSuite(const std::vector<DriveProfile> &profiles,
-                  const SimOptions &options, uint64_t seed,
-                  const std::string &out_dir,
-                  std::vector<std::string> *drive_dirs) {
+Status WriteSuite(const std::vector<DriveProfile>& profiles,
+                  const SimOptions& options, uint64_t seed,
+                  const std::string& out_dir,
+                  std::vector<std::string>* drive_dirs) {
   std::string error;
   if (!options.IsValid(&error)) {
     return InvalidArgumentError("bad simulator option: " + error);
   }
   std::set<std::string> names;
-  for (const auto &p : profiles) {
+  for (const auto& p : profiles) {
     if (!p.IsValid(&error)) return InvalidArgumentError(error);
     if (!names.insert(p.name).second) {
       return InvalidArgumentError("two drive profiles are named " + p.name);

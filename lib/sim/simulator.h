@@ -37,7 +37,7 @@ enum class Environment {
 };
 constexpr int kNumEnvironments = 4;
 // "highway", "rural", "urban", "urban canyon".
-const char *EnvironmentName(Environment environment);
+const char* EnvironmentName(Environment environment);
 
 // How the vehicle drives in one environment (path geometry and speeds).
 struct SimDrivingEnvironment {
@@ -61,7 +61,7 @@ struct SimDrivingEnvironment {
 
   // Defaults per environment; values and reasons are in simulator.cc.
   static SimDrivingEnvironment Defaults(Environment environment);
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 struct SimTrajectoryOptions {
@@ -100,8 +100,8 @@ struct SimTrajectoryOptions {
   SimDrivingEnvironment urban_canyon =
       SimDrivingEnvironment::Defaults(Environment::kUrbanCanyon);
 
-  const SimDrivingEnvironment &For(Environment environment) const;
-  bool IsValid(std::string *error) const;
+  const SimDrivingEnvironment& For(Environment environment) const;
+  bool IsValid(std::string* error) const;
 };
 
 // In-vehicle speed and yaw-rate sensor errors (typical automotive ECU values).
@@ -124,7 +124,7 @@ struct SimCanOptions {
   double yaw_rate_noise_radps = 0.003;      // rad/s, white noise per sample
   double yaw_rate_resolution_radps = 1e-4;  // rad/s, CAN quantisation
 
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // GNSS error behaviour in one environment.
@@ -142,7 +142,7 @@ struct SimGnssEnvironment {
   int satellites_max = 20;                 // -
 
   static SimGnssEnvironment Defaults(Environment environment);
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // Automotive-grade (u-blox class, PPP) receiver error model. The error of a
@@ -181,8 +181,8 @@ struct SimGnssOptions {
   SimGnssEnvironment urban_canyon =
       SimGnssEnvironment::Defaults(Environment::kUrbanCanyon);
 
-  const SimGnssEnvironment &For(Environment environment) const;
-  bool IsValid(std::string *error) const;
+  const SimGnssEnvironment& For(Environment environment) const;
+  bool IsValid(std::string* error) const;
 };
 
 struct SimRtkOptions {
@@ -190,7 +190,7 @@ struct SimRtkOptions {
   double sigma_m = 0.015;     // m, per-axis noise of post-processed RTK
   double alt_sigma_m = 0.02;  // m, vertical noise
 
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // Stereo visual odometry (vo.csv; paper section 5.1): less drift than CAN,
@@ -227,7 +227,7 @@ struct SimVoOptions {
   int inliers_good = 180;  // -, typical inlier count when tracking well
   int inliers_failed = 4;  // -, when failing
 
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 struct SimOptions {
@@ -239,7 +239,7 @@ struct SimOptions {
   SimRtkOptions rtk;
   SimVoOptions vo;
 
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // One stretch of a drive in one environment.
@@ -260,7 +260,7 @@ struct DriveProfile {
                                  // (~20 m above NAP + ~45 m geoid)
 
   double DurationS() const;  // s, sum of the legs
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // The paper's eight drives (section 7: 30-50 min each, > 180 km, around
@@ -328,19 +328,19 @@ constexpr uint64_t kDefaultSuiteSeed = 1;
 // Per-drive seed of drive `index` of a suite simulated with `suite_seed`.
 uint64_t SuiteDriveSeed(uint64_t suite_seed, size_t index);
 
-StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile &profile,
-                                                const SimOptions &options,
+StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
+                                                const SimOptions& options,
                                                 uint64_t seed);
-StatusOr<Drive> SimulateDrive(const DriveProfile &profile,
-                              const SimOptions &options, uint64_t seed);
+StatusOr<Drive> SimulateDrive(const DriveProfile& profile,
+                              const SimOptions& options, uint64_t seed);
 
 // Simulates every profile (drive i with SuiteDriveSeed(seed, i)) and writes
 // it in the pgloc format to out_dir/<profile.name>/. drive_dirs (optional)
 // receives the folders in order.
-Status WriteSuite(const std::vector<DriveProfile> &profiles,
-                  const SimOptions &options, uint64_t seed,
-                  const std::string &out_dir,
-                  std::vector<std::string> *drive_dirs);
+Status WriteSuite(const std::vector<DriveProfile>& profiles,
+                  const SimOptions& options, uint64_t seed,
+                  const std::string& out_dir,
+                  std::vector<std::string>* drive_dirs);
 
 }  // namespace pgloc
 

@@ -4,13 +4,13 @@
 
 namespace pgloc {
 
-Eigen::Isometry3d VehicleMotion3d(const Eigen::Isometry3d &camera_prev_T_cur,
-                                  const Eigen::Isometry3d &vehicle_T_camera) {
+Eigen::Isometry3d VehicleMotion3d(const Eigen::Isometry3d& camera_prev_T_cur,
+                                  const Eigen::Isometry3d& vehicle_T_camera) {
   return vehicle_T_camera * camera_prev_T_cur * vehicle_T_camera.inverse();
 }
 
-Pose2 VehicleMotionSe2(const Eigen::Isometry3d &camera_prev_T_cur,
-                       const Eigen::Isometry3d &vehicle_T_camera) {
+Pose2 VehicleMotionSe2(const Eigen::Isometry3d& camera_prev_T_cur,
+                       const Eigen::Isometry3d& vehicle_T_camera) {
   const Eigen::Isometry3d m =
       VehicleMotion3d(camera_prev_T_cur, vehicle_T_camera);
   // Heading change: direction of the rotated x axis in the ground plane.

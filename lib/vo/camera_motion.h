@@ -12,12 +12,12 @@ namespace pgloc {
 // vehicle, projected to SE(2): vehicle motion = vehicle_T_camera *
 // camera motion * camera_T_vehicle; keep x, y and the yaw of the rotation's
 // projection on the vehicle's ground plane.
-Pose2 VehicleMotionSe2(const Eigen::Isometry3d &camera_prev_T_cur,
-                       const Eigen::Isometry3d &vehicle_T_camera);
+Pose2 VehicleMotionSe2(const Eigen::Isometry3d& camera_prev_T_cur,
+                       const Eigen::Isometry3d& vehicle_T_camera);
 
 // The full 3-D vehicle motion (before projection), for tests and logs.
-Eigen::Isometry3d VehicleMotion3d(const Eigen::Isometry3d &camera_prev_T_cur,
-                                  const Eigen::Isometry3d &vehicle_T_camera);
+Eigen::Isometry3d VehicleMotion3d(const Eigen::Isometry3d& camera_prev_T_cur,
+                                  const Eigen::Isometry3d& vehicle_T_camera);
 
 }  // namespace pgloc
 

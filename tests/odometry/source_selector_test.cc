@@ -136,8 +136,8 @@ TEST(SourceSelector, DisagreementSwitchesToCanAndHolds) {
   EXPECT_NE(report->switches[3].reason.find("failure"), std::string::npos);
   EXPECT_NEAR(report->switches[4].t_s, 8.45, 1e-9);
   EXPECT_EQ(report->rejected_disagree, 19);  // t0 = 3.05 ... 4.85
-  EXPECT_EQ(report->rejected_hold, 10);  // t0 = 4.95 ... 5.85
-  EXPECT_EQ(report->rejected_invalid, 4);  // t0 = 8.05 ... 8.35
+  EXPECT_EQ(report->rejected_hold, 10);      // t0 = 4.95 ... 5.85
+  EXPECT_EQ(report->rejected_invalid, 4);    // t0 = 8.05 ... 8.35
   // Edges inside the bad stretch keep the CAN measurement exactly.
   for (size_t k = 0; k < chain->edges.size(); ++k) {
     const double ta = chain->nodes[chain->edges[k].from].t_s;

@@ -68,6 +68,14 @@ uint64_t DriveFingerprint(const Drive& d) {
     f.Add(s.lon_deg);
     f.Add(s.alt_m);
   }
+  for (const auto& m : d.vo) {
+    f.Add(m.t0_s);
+    f.Add(m.t1_s);
+    f.Add(m.dx_m);
+    f.Add(m.dy_m);
+    f.Add(m.dyaw_rad);
+    f.Add(static_cast<uint64_t>(m.valid));
+  }
   for (const auto& n : d.notes) f.Add(n);
   return f.value();
 }

@@ -1,0 +1,51 @@
+// `pgloc vo`: stereo visual odometry over a drive's images (section 5.1),
+// written as vo.csv (dataset format) for --odometry svo+can.
+#ifndef PGLOC_PIPELINE_VO_COMMAND_H_
+#define PGLOC_PIPELINE_VO_COMMAND_H_
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "io/drive.h"
+#include "io/stereo_sequence.h"
+#include "vo/stereo_vo.h"
+
+namespace pgloc {
+
+struct VoCommandOptions {
+  std::string data;     // drive folder (stereo/), EuRoC (mav0/) or KITTI raw
+  std::string out_dir;  // vo.csv and vo_frames.csv go here
+  StereoVoOptions vo;
+  int max_frames = 0;  // 0 = all; else only the first N frames, count
+  bool overwrite = false;
+};
+
+// A stereo sequence from any supported layout: <data>/stereo/ (pgloc),
+// <data>/mav0 or <data>/cam0 (EuRoC/ASL), <data>/image_00 (KITTI raw).
+// `layout` receives "pgloc", "euroc" or "kitti".
+StatusOr<StereoSequence> ReadAnyStereo(const std::string& data,
+                                       std::string* layout,
+                                       std::vector<std::string>* notes);
+
+struct VoRunResult {
+  std::vector<VoMotion> motions;  // one per frame after the first
+  int frames = 0;
+  int valid = 0;
+  double seconds = 0.0;       // wall time of the VO alone, s
+  double mean_inliers = 0.0;  // over valid motions
+  std::string layout;
+};
+
+// Runs the VO over `seq` (rectifying a raw sequence) and projects each
+// camera motion to the vehicle's SE(2) with the calibrated mount.
+StatusOr<VoRunResult> RunStereoVo(const StereoSequence& seq,
+                                  const StereoVoOptions& options,
+                                  int max_frames, std::ostream* progress);
+
+Status VoCommand(const VoCommandOptions& options, std::ostream& log);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_PIPELINE_VO_COMMAND_H_
