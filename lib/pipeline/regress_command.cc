@@ -46,8 +46,14 @@ std::vector<MetricRecord> DriveRecords(const std::string& suite,
                                        const Drive& drive,
                                        const RunOptions& run, Status* status) {
   std::vector<MetricRecord> out;
-  const std::pair<std::string, RunOptions> configs[] = {
+  std::vector<std::pair<std::string, RunOptions>> configs = {
       {"g2", run}, {"g2-paper", PaperRunOptions()}};
+  if (!drive.vo.empty()) {
+    // GO2: stereo VO where it agrees with CAN (section 5.2).
+    RunOptions svo = run;
+    svo.odometry_source = OdometrySource::kSvoCan;
+    configs.push_back({"g2-svo", svo});
+  }
   bool first = true;
   for (const auto& [method, options] : configs) {
     auto r = RunDrive(drive, options);
