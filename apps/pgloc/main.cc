@@ -22,6 +22,7 @@
 #include "pipeline/sweep.h"
 #include "pipeline/vo_command.h"
 #include "sim/simulator.h"
+#include "sim/stereo_renderer.h"
 
 DEFINE_string(data, "",
               "drive: a pgloc v1 folder, a smartLoc folder or "
@@ -60,6 +61,10 @@ DEFINE_bool(hop_fix_start, pgloc::HoppingOptions().fix_start_node,
 DEFINE_int32(hop_fix_batch, pgloc::HoppingOptions().fix_batch,
              "hopping: also update at every k-th accepted fix (0 = paper: "
              "distance only)");
+DEFINE_string(hop_window_start, "copy",
+              "hopping: how a new window starts: copy (the paper: copy the "
+              "last l metres, fix the first node) | marginalize (prior from "
+              "the old window, nothing fixed)");
 DEFINE_int32(
     hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
     "hopping: Gauss-Newton iterations per update, at most (1 = paper)");
@@ -140,10 +145,20 @@ DEFINE_string(truth_columns, "", "column map for --truth");
 DEFINE_string(
     vo, "", "vo.csv to use instead of the drive's own (e.g. from `pgloc vo`)");
 DEFINE_int32(vo_threads, 2, "vo: threads of the stereo VO (1 or 2)");
-DEFINE_int32(vo_nms_px, pgloc::FeatureOptions().nms_n_px, "vo: non-maximum suppression block, px");
-DEFINE_int32(vo_feature_threshold, pgloc::FeatureOptions().response_threshold, "vo: feature response threshold, grey levels");
-DEFINE_int32(vo_bucket_px, pgloc::CircleMatcherOptions().bucket_size_px, "vo: match bucket size, px (0 = no bucketing)");
-DEFINE_int32(vo_bucket_max, pgloc::CircleMatcherOptions().max_matches_per_bucket, "vo: matches kept per bucket");
+DEFINE_int32(vo_nms_px, pgloc::FeatureOptions().nms_n_px,
+             "vo: non-maximum suppression block, px");
+DEFINE_int32(vo_feature_threshold, pgloc::FeatureOptions().response_threshold,
+             "vo: feature response threshold, grey levels");
+DEFINE_int32(vo_bucket_px, pgloc::CircleMatcherOptions().bucket_size_px,
+             "vo: match bucket size, px (0 = no bucketing)");
+DEFINE_int32(vo_bucket_max,
+             pgloc::CircleMatcherOptions().max_matches_per_bucket,
+             "vo: matches kept per bucket");
+DEFINE_double(render_duration_s, pgloc::StereoRenderOptions().drive_duration_s,
+              "render: driving time of the rendered drive, s");
+DEFINE_bool(render_truck, true,
+            "render: a lorry drives ahead during the middle of the drive");
+DEFINE_string(render_environment, "urban", "render: urban | rural | highway");
 DEFINE_int32(max_frames, 0, "vo: only the first N stereo frames (0 = all)");
 DEFINE_string(
     bad_rows, "stop",
@@ -266,6 +281,12 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.fix_batch = FLAGS_hop_fix_batch;
   r.hopping.fix_start_node = FLAGS_hop_fix_start;
   r.hopping.max_iterations_per_update = FLAGS_hop_iterations;
+  auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
+  if (!window_start.ok()) {
+    *error = window_start.status();
+    return false;
+  }
+  r.hopping.window_start = *window_start;
   r.graph.model = *model;
   o->table4 = FLAGS_table4;
   if (o->table4 && !FLAGS_models.empty()) {
@@ -346,6 +367,8 @@ constexpr char kUsage[] =
     "  sweep     --w 500,1000 --b 5,40 [--l 500] [--shard K/N] --out DIR D1 "
     "[D2 ...]\n"
     "  merge     --out DIR SHARD_DIR1 SHARD_DIR2 ...\n"
+    "  render    --out DIR [--seed N] [--render_duration_s 75] "
+    "[--render_truck]  (rendered stereo drive)\n"
     "  vo        --data DRIVE --out DIR   (stereo VO -> DIR/vo.csv; pgloc "
     "stereo/, EuRoC, KITTI raw)\n"
     "  bench     [--km 1,10,100] [--bench all|global|hopping]\n"
@@ -371,6 +394,30 @@ int main(int argc, char** argv) {
   char** a = args.data();
   gflags::ParseCommandLineFlags(&n, &a, true);
 
+  if (command == "render") {
+    if (FLAGS_out.empty())
+      return Fail(pgloc::InvalidArgumentError("render needs --out DIR"));
+    pgloc::StereoRenderOptions ro;
+    ro.drive_duration_s = FLAGS_render_duration_s;
+    ro.truck = FLAGS_render_truck;
+    if (FLAGS_render_environment == "urban") {
+      ro.environment = pgloc::Environment::kUrban;
+    } else if (FLAGS_render_environment == "rural") {
+      ro.environment = pgloc::Environment::kRural;
+    } else if (FLAGS_render_environment == "highway") {
+      ro.environment = pgloc::Environment::kHighway;
+    } else {
+      return Fail(pgloc::InvalidArgumentError(
+          "--render_environment must be urban, rural or highway"));
+    }
+    auto frames = pgloc::WriteRenderedDrive(ro, FLAGS_seed, FLAGS_out);
+    if (!frames.ok()) return Fail(frames.status());
+    int truck = 0;
+    for (const auto& f : *frames) truck += f.truck_active;
+    std::cout << "rendered " << frames->size() << " stereo pairs (" << truck
+              << " with the lorry ahead) into " << FLAGS_out << "/stereo/\n";
+    return 0;
+  }
   if (command == "vo") {
     pgloc::VoCommandOptions vo;
     vo.data = FLAGS_data;

@@ -91,6 +91,7 @@ StatusOr<SelectionReport> ApplySourceSelection(
 
   // 1. Per VO interval: agree with CAN over the same time?
   std::vector<char> accepted(vo.size(), 0);
+  report.vo_used.assign(vo.size(), false);
   double hold_until = -INFINITY;
   bool on_vo = false;
   for (size_t k = 0; k < vo.size(); ++k) {
@@ -131,6 +132,7 @@ StatusOr<SelectionReport> ApplySourceSelection(
       }
     }
     accepted[k] = reason.empty();
+    report.vo_used[k] = accepted[k];
     if (accepted[k]) ++report.vo_accepted;
     if (static_cast<bool>(accepted[k]) != on_vo) {
       on_vo = accepted[k];

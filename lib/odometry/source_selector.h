@@ -74,7 +74,8 @@ struct SelectionReport {
   double distance_can_m = 0.0;  // by CAN (standstill and gaps excluded), m
   int edges_vo = 0;             // edges with any VO share
   std::vector<SourceSwitch> switches;
-  double VoShare() const;  // distance_vo_m / (vo + can)
+  std::vector<bool> vo_used;  // per VO interval: accepted by the selector
+  double VoShare() const;     // distance_vo_m / (vo + can)
 };
 
 // Replaces, in `chain` (built from `can`), the measurement and information

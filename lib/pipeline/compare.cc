@@ -24,7 +24,8 @@ std::string F(double v, int d = 2) {
 
 }  // namespace
 
-StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive, const RunOptions& run,
+StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
+                                         const RunOptions& run,
                                          const EkfOptions& ekf) {
   std::string why;
   if (!ekf.IsValid(&why)) return InvalidArgumentError(why);
@@ -87,7 +88,8 @@ StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive, const RunOptions& r
     t.push_back(fixes[start].t);
     est.push_back(fixes[start].p);
     size_t k = 0;  // CAN interval index
-    while (k + 1 < drive.can.size() && drive.can[k + 1].t_s <= fixes[start].t) ++k;
+    while (k + 1 < drive.can.size() && drive.can[k + 1].t_s <= fixes[start].t)
+      ++k;
     double now = fixes[start].t;
     for (size_t i = start + 1; i < fixes.size(); ++i) {
       const auto t0 = Clock::now();
@@ -98,7 +100,8 @@ StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive, const RunOptions& r
         const double end = std::min(b.t_s, fixes[i].t);
         const bool gap = b.t_s - a.t_s > run.odometry.max_can_gap_s;
         const double v = gap ? 0.0 : 0.5 * (a.speed_mps + b.speed_mps);
-        const double w = gap ? 0.0 : 0.5 * (a.yaw_rate_radps + b.yaw_rate_radps);
+        const double w =
+            gap ? 0.0 : 0.5 * (a.yaw_rate_radps + b.yaw_rate_radps);
         if (end > now) filter.Predict(v, w, end - now);
         now = end;
         if (now >= b.t_s) ++k;
@@ -165,17 +168,26 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
       out.status = drive.status();
       return out;
     }
-    const double duration = drive->can.empty() ? 0.0
-                                               : drive->can.back().t_s - drive->can.front().t_s;
+    const double duration =
+        drive->can.empty() ? 0.0
+                           : drive->can.back().t_s - drive->can.front().t_s;
     RunOptions global = o.run;
     global.mode = BackEnd::kGlobal;
     RunOptions online = o.run;
     online.mode = BackEnd::kHopping;
     RunOptions paper = PaperRunOptions();
     paper.mode = BackEnd::kHopping;
+    // Issue 11: the old window carried as a marginalisation prior instead
+    // of copying and fixing the new window's first node.
+    RunOptions online_marg = online;
+    online_marg.hopping.window_start = WindowStart::kMarginalize;
+    RunOptions paper_marg = paper;
+    paper_marg.hopping.window_start = WindowStart::kMarginalize;
     const std::pair<std::string, RunOptions> runs[] = {
         {"online (pgloc defaults)", online},
+        {"online (pgloc defaults, marginalise)", online_marg},
         {"online (paper scheme)", paper},
+        {"online (paper scheme, marginalise)", paper_marg},
         {"global optimum", global}};
     bool first = true;
     for (const auto& [name, ro] : runs) {
@@ -201,14 +213,18 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
     }
     rows.push_back(*e);
   }
-  std::string md = "| drive | estimator | Max | Acc | Prec | RMSE | n | update p50 ms | update p99 ms | real-time factor |\n"
-                   "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::string csv = "drive,estimator,max_m,acc_m,prec_m,rmse_m,n,update_p50_ms,update_p99_ms,realtime_factor\n";
+  std::string md =
+      "| drive | estimator | Max | Acc | Prec | RMSE | n | update p50 ms | "
+      "update p99 ms | real-time factor |\n"
+      "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::string csv =
+      "drive,estimator,max_m,acc_m,prec_m,rmse_m,n,update_p50_ms,update_p99_ms,"
+      "realtime_factor\n";
   for (const auto& r : rows) {
     const bool online = r.update_p50_ms > 0;
-    md += "| " + r.drive + " | " + r.method + " | " + F(r.metrics.max_m) + " | " +
-          F(r.metrics.acc_m) + " | " + F(r.metrics.prec_m) + " | " + F(r.metrics.rmse_m) +
-          " | " + std::to_string(r.metrics.n) + " | " +
+    md += "| " + r.drive + " | " + r.method + " | " + F(r.metrics.max_m) +
+          " | " + F(r.metrics.acc_m) + " | " + F(r.metrics.prec_m) + " | " +
+          F(r.metrics.rmse_m) + " | " + std::to_string(r.metrics.n) + " | " +
           (online ? F(r.update_p50_ms, 3) : "") + " | " +
           (online ? F(r.update_p99_ms, 3) : "") + " | " +
           (r.realtime_factor > 0 ? F(r.realtime_factor, 0) : "") + " |\n";
@@ -218,11 +234,14 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
            F(r.update_p50_ms, 4) + "," + F(r.update_p99_ms, 4) + "," +
            F(r.realtime_factor, 1) + "\n";
   }
-  md += "\nOnline estimators output, at every GNSS epoch, the pose known at that "
-        "moment; the global optimum uses all data (for reference). Metres.\n";
+  md +=
+      "\nOnline estimators output, at every GNSS epoch, the pose known at that "
+      "moment; the global optimum uses all data (for reference). Metres.\n";
   out.status = MakeDirectories(o.out_dir);
-  if (out.status.ok()) out.status = WriteFileAtomic(o.out_dir + "/compare.md", md);
-  if (out.status.ok()) out.status = WriteFileAtomic(o.out_dir + "/compare.csv", csv);
+  if (out.status.ok())
+    out.status = WriteFileAtomic(o.out_dir + "/compare.md", md);
+  if (out.status.ok())
+    out.status = WriteFileAtomic(o.out_dir + "/compare.csv", csv);
   log << md;
   return out;
 }

@@ -5,10 +5,13 @@
 #include <filesystem>
 
 #include "io/atomic_file.h"
+#include "io/csv_table.h"
 #include "io/euroc_reader.h"
 #include "io/kitti_reader.h"
+#include "io/pgloc_reader.h"
 #include "io/pgloc_writer.h"
 #include "io/stereo_reader.h"
+#include "odometry/odometry.h"
 #include "vo/camera_motion.h"
 #include "vo/rectify.h"
 
@@ -97,6 +100,88 @@ StatusOr<VoRunResult> RunStereoVo(const StereoSequence& seq,
   return out;
 }
 
+StatusOr<std::vector<std::pair<double, Pose2>>> ReadFrameTruth(
+    const std::string& path) {
+  StatusOr<CsvReader> csv = CsvReader::Open(path);
+  if (!csv.ok()) return csv.status();
+  int cols[4];
+  const char* names[4] = {"t", "x", "y", "yaw"};
+  for (int i = 0; i < 4; ++i) {
+    StatusOr<int> c = csv->RequireColumn(names[i]);
+    if (!c.ok()) return c.status();
+    cols[i] = *c;
+  }
+  std::vector<std::pair<double, Pose2>> out;
+  Status status;
+  while (csv->Next(&status, nullptr)) {
+    double v[4];
+    for (int i = 0; i < 4; ++i) {
+      StatusOr<double> d = csv->Double(cols[i]);
+      if (!d.ok()) return d.status();
+      v[i] = *d;
+    }
+    out.emplace_back(v[0], Pose2(v[1], v[2], v[3]));
+  }
+  if (!status.ok()) return status;
+  return out;
+}
+
+StatusOr<VoDriftReport> EvaluateVoDrift(
+    const std::vector<VoMotion>& motions,
+    const std::vector<std::pair<double, Pose2>>& truth,
+    const std::vector<CanSample>& can, const SelectorOptions& selector,
+    const OdometryOptions& odometry) {
+  if (motions.empty() || truth.size() < motions.size() + 1) {
+    return DataError("VO drift: need a truth pose for every frame (" +
+                     std::to_string(truth.size()) + " for " +
+                     std::to_string(motions.size() + 1) + " frames)");
+  }
+  auto chain = BuildOdometryChain(can, {}, odometry);
+  if (!chain.ok()) return chain.status();
+  auto selection =
+      ApplySourceSelection(can, motions, selector, odometry, &*chain);
+  if (!selection.ok()) return selection.status();
+  VoDriftReport r;
+  std::vector<Pose2> vo(1), dr(1), sel(1), gt(1, truth[0].second);
+  int used = 0;
+  for (size_t k = 0; k < motions.size(); ++k) {
+    const VoMotion& m = motions[k];
+    if (std::abs(truth[k].first - m.t0_s) > 1e-3 ||
+        std::abs(truth[k + 1].first - m.t1_s) > 1e-3) {
+      return DataError("VO drift: truth times do not match the frames at " +
+                       std::to_string(m.t0_s) + " s");
+    }
+    Pose2 c;
+    if (!IntegrateCan(can, m.t0_s, m.t1_s, odometry, &c, nullptr)) {
+      break;  // past the CAN coverage
+    }
+    const Pose2 v = m.valid ? Pose2(m.dx_m, m.dy_m, m.dyaw_rad) : Pose2();
+    const bool use_vo = selection->vo_used[k];
+    used += use_vo;
+    vo.push_back(vo.back() * v);
+    dr.push_back(dr.back() * c);
+    sel.push_back(sel.back() * (use_vo ? v : c));
+    gt.push_back(truth[k + 1].second);
+  }
+  r.frames = static_cast<int>(gt.size());
+  r.vo_share =
+      motions.empty() ? 0.0 : static_cast<double>(used) / motions.size();
+  // Segments as long as the drive allows (KITTI: 100-800 m).
+  double length = 0.0;
+  for (size_t i = 1; i < gt.size(); ++i)
+    length += (gt[i].Translation() - gt[i - 1].Translation()).norm();
+  DriftOptions o;
+  o.segment_lengths_m.clear();
+  for (double l : {25.0, 50.0, 100.0, 200.0, 400.0, 800.0})
+    if (l <= 0.6 * length) o.segment_lengths_m.push_back(l);
+  o.step = 1;
+  r.segment_lengths_m = o.segment_lengths_m;
+  r.vo = ComputeDrift(vo, gt, o);
+  r.can = ComputeDrift(dr, gt, o);
+  r.selected = ComputeDrift(sel, gt, o);
+  return r;
+}
+
 Status VoCommand(const VoCommandOptions& o, std::ostream& log) {
   if (o.data.empty()) return InvalidArgumentError("vo needs --data DRIVE");
   if (o.out_dir.empty()) return InvalidArgumentError("vo needs --out DIR");
@@ -132,6 +217,42 @@ Status VoCommand(const VoCommandOptions& o, std::ostream& log) {
                 r->mean_inliers, ms, ms > 0 ? 1e3 / ms : 0.0, o.vo.num_threads,
                 o.vo.num_threads == 1 ? "" : "s");
   log << buf << "wrote " << o.out_dir << "/vo.csv\n";
+
+  // A rendered drive has the truth of every frame: report the drift.
+  const std::string truth_csv = o.data + "/stereo/truth.csv";
+  if (layout == "pgloc" && fs::exists(truth_csv, ec) &&
+      fs::exists(o.data + "/can.csv", ec)) {
+    auto truth = ReadFrameTruth(truth_csv);
+    if (!truth.ok()) return truth.status();
+    auto drive = ReadPglocDrive(o.data, PglocReadOptions());
+    if (!drive.ok()) return drive.status();
+    auto d =
+        EvaluateVoDrift(r->motions, *truth, drive->can, o.selector, o.odometry);
+    if (!d.ok()) return d.status();
+    std::string lengths;
+    for (double l : d->segment_lengths_m)
+      lengths +=
+          (lengths.empty() ? "" : ",") + std::to_string(static_cast<int>(l));
+    std::string table =
+        "source,translation_percent,rotation_deg_per_m,segments\n";
+    auto row = [&](const char* name, const DriftResult& x) {
+      std::snprintf(buf, sizeof(buf), "%s,%.4f,%.6f,%d\n", name,
+                    x.translation_percent, x.rotation_deg_per_m, x.segments);
+      table += buf;
+      std::snprintf(buf, sizeof(buf), "  drift %-9s %6.3f %%  %.5f deg/m\n",
+                    name, x.translation_percent, x.rotation_deg_per_m);
+      log << buf;
+    };
+    log << "drift against stereo/truth.csv (KITTI-style segments of " << lengths
+        << " m, " << d->frames << " frames):\n";
+    row("vo", d->vo);
+    row("can", d->can);
+    row("selected", d->selected);
+    std::snprintf(buf, sizeof(buf), "  selector: VO on %.1f %% of the frames\n",
+                  100.0 * d->vo_share);
+    log << buf;
+    PGLOC_RETURN_IF_ERROR(WriteFileAtomic(o.out_dir + "/vo_drift.csv", table));
+  }
   return Status::Ok();
 }
 

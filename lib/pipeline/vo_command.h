@@ -8,8 +8,10 @@
 #include <vector>
 
 #include "common/status.h"
+#include "eval/drift_metrics.h"
 #include "io/drive.h"
 #include "io/stereo_sequence.h"
+#include "odometry/source_selector.h"
 #include "vo/stereo_vo.h"
 
 namespace pgloc {
@@ -19,6 +21,8 @@ struct VoCommandOptions {
   std::string out_dir;  // vo.csv and vo_frames.csv go here
   StereoVoOptions vo;
   int max_frames = 0;  // 0 = all; else only the first N frames, count
+  SelectorOptions selector;  // for the drift report on rendered drives
+  OdometryOptions odometry;
   bool overwrite = false;
 };
 
@@ -43,6 +47,29 @@ struct VoRunResult {
 StatusOr<VoRunResult> RunStereoVo(const StereoSequence& seq,
                                   const StereoVoOptions& options,
                                   int max_frames, std::ostream* progress);
+
+// Drift of the VO against a frame-level truth (stereo/truth.csv of a
+// rendered drive: frame, t, x, y, yaw), KITTI-style, next to CAN dead
+// reckoning and the source selector's fused odometry over the same frames.
+struct VoDriftReport {
+  DriftResult vo;         // plain VO (a failed frame counts as no motion)
+  DriftResult can;        // CAN dead reckoning
+  DriftResult selected;   // VO where the selector accepts it, else CAN
+  double vo_share = 0.0;  // of the frames, selected from VO
+  int frames = 0;
+  std::vector<double> segment_lengths_m;
+};
+
+// truth.csv rows: frame, t, x, y, yaw (m, rad). Errors name file and line.
+StatusOr<std::vector<std::pair<double, Pose2>>> ReadFrameTruth(
+    const std::string& path);
+
+// motions[k] spans frames k and k + 1 of `truth`; `can` is the drive's.
+StatusOr<VoDriftReport> EvaluateVoDrift(
+    const std::vector<VoMotion>& motions,
+    const std::vector<std::pair<double, Pose2>>& truth,
+    const std::vector<CanSample>& can, const SelectorOptions& selector,
+    const OdometryOptions& odometry);
 
 Status VoCommand(const VoCommandOptions& options, std::ostream& log);
 

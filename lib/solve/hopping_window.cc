@@ -1,12 +1,28 @@
 #include "solve/hopping_window.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <unordered_map>
 
+#include "solve/marginalization.h"
+
 namespace pgloc {
+
+StatusOr<WindowStart> ParseWindowStart(const std::string& text) {
+  if (text == "copy" || text == "copy-and-fix") return WindowStart::kCopyAndFix;
+  if (text == "marginalize" || text == "marginalise")
+    return WindowStart::kMarginalize;
+  return InvalidArgumentError("unknown window start '" + text +
+                              "' (expected copy|marginalize)");
+}
+
+std::string WindowStartName(WindowStart start) {
+  return start == WindowStart::kCopyAndFix ? "copy" : "marginalize";
+}
 
 bool HoppingOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -16,10 +32,12 @@ bool HoppingOptions::IsValid(std::string* error) const {
   if (!(window_m > 0)) return fail("window (w) must be > 0 m");
   if (!(batch_m > 0)) return fail("batch (b) must be > 0 m");
   if (!(kept_m >= 0)) return fail("kept length (l) must be >= 0 m");
-  if (kept_m >= window_m) return fail("kept length (l) must be shorter than the window (w)");
+  if (kept_m >= window_m)
+    return fail("kept length (l) must be shorter than the window (w)");
   if (fix_batch < 0) return fail("fix_batch must be >= 0");
   if (max_window_nodes < 10) return fail("max_window_nodes must be >= 10");
-  if (max_iterations_per_update < 1) return fail("max_iterations_per_update must be >= 1");
+  if (max_iterations_per_update < 1)
+    return fail("max_iterations_per_update must be >= 1");
   return true;
 }
 
@@ -84,7 +102,7 @@ class HoppingWindow {
   void Start(int v, const Pose2& pose) {
     const auto t0 = Clock::now();
     estimate_[g_.vehicle_nodes[v]] = pose;
-    NewWindow({v});
+    NewWindow({v}, o_.fix_start_node);
     window_start_distance_ = g_.nodes[g_.vehicle_nodes[v]].distance_m;
     out_->window_info.back().start_distance_m = window_start_distance_;
     Record(v);
@@ -100,8 +118,23 @@ class HoppingWindow {
       const auto t0 = Clock::now();
       Retire();
       std::vector<int> kept(kept_.begin(), kept_.end());
-      NewWindow(kept);
-      window_start_distance_ = g_.nodes[g_.vehicle_nodes[kept.back()]].distance_m;
+      if (o_.window_start == WindowStart::kMarginalize) {
+        const PoseGraph old = std::move(win_);
+        const std::vector<int> old_global(
+            global_of_.begin(), global_of_.begin() + old.nodes.size());
+        std::vector<MarginalPrior> old_priors = std::move(priors_);
+        priors_.clear();
+        NewWindow(kept, /*fix_first=*/false);
+        if (!CarryPrior(old, old_global, old_priors)) {
+          ++out_->marginalization_failures;
+          priors_.clear();
+          win_.nodes[local_[g_.vehicle_nodes[kept.front()]]].fixed = true;
+        }
+      } else {
+        NewWindow(kept, /*fix_first=*/true);
+      }
+      window_start_distance_ =
+          g_.nodes[g_.vehicle_nodes[kept.back()]].distance_m;
       out_->window_info.back().start_distance_m = window_start_distance_;
       next_batch_ = 1;
       out_->recreation_s.push_back(Since(t0));
@@ -109,16 +142,18 @@ class HoppingWindow {
     const int gnss_before = gnss_edges_;
     AddVehicle(v, /*seeded=*/false);
     kept_.push_back(v);
-    while (kept_.size() > 1 &&
-           (d - g_.nodes[g_.vehicle_nodes[kept_.front()]].distance_m > o_.kept_m ||
-            static_cast<int>(kept_.size()) > o_.max_window_nodes / 3)) {
+    while (
+        kept_.size() > 1 &&
+        (d - g_.nodes[g_.vehicle_nodes[kept_.front()]].distance_m > o_.kept_m ||
+         static_cast<int>(kept_.size()) > o_.max_window_nodes / 3)) {
       kept_.pop_front();
     }
     // Batch manager: one Gauss-Newton iteration every batch_m (lines 11-13).
     bool update = false;
     if (d - window_start_distance_ >= next_batch_ * o_.batch_m) {
       update = true;
-      while (d - window_start_distance_ >= next_batch_ * o_.batch_m) ++next_batch_;
+      while (d - window_start_distance_ >= next_batch_ * o_.batch_m)
+        ++next_batch_;
     }
     if (o_.fix_batch > 0 && gnss_edges_ > gnss_before &&
         ++fixes_since_update_ >= o_.fix_batch) {
@@ -135,8 +170,8 @@ class HoppingWindow {
 
  private:
   // Builds a window holding `vehicles` (their current estimates), the first
-  // one fixed, with every edge among them.
-  void NewWindow(const std::vector<int>& vehicles) {
+  // one fixed if `fix_first`, with every edge among them.
+  void NewWindow(const std::vector<int>& vehicles, bool fix_first) {
     win_ = PoseGraph();
     local_.clear();
     window_vehicles_.clear();
@@ -145,7 +180,8 @@ class HoppingWindow {
       // The first node of every window is fixed (section 6.1); for the very
       // first window that is a raw fix and a heading from 20 m of noisy
       // fixes, so optionally it stays free (its GNSS edge anchors it).
-      if (k == 0 && (out_->windows > 0 || o_.fix_start_node)) {
+      // kMarginalize leaves later windows free: a prior anchors them.
+      if (k == 0 && fix_first) {
         win_.nodes[local_[g_.vehicle_nodes[vehicles[k]]]].fixed = true;
       }
     }
@@ -170,8 +206,8 @@ class HoppingWindow {
       n.world_T_node = estimate_[global_id];
       n.fixed = false;
     } else if (n.kind == NodeKind::kBias) {
-      n.value = has_estimate_[global_id] ? bias_estimate_[global_id]
-                                         : last_bias_;
+      n.value =
+          has_estimate_[global_id] ? bias_estimate_[global_id] : last_bias_;
     }
     const int id = win_.AddNode(n);
     local_[global_id] = id;
@@ -234,9 +270,41 @@ class HoppingWindow {
     }
   }
 
+  // kMarginalize: eliminates the nodes of the retired window `old` that
+  // the new one does not hold, with the factors (edges, priors) touching
+  // them, into a prior on the new window's nodes they touched.
+  bool CarryPrior(const PoseGraph& old, const std::vector<int>& old_global,
+                  const std::vector<MarginalPrior>& old_priors) {
+    std::vector<int> drop;
+    for (size_t id = 0; id < old.nodes.size(); ++id) {
+      if (!old.nodes[id].fixed && !local_.count(old_global[id]))
+        drop.push_back(static_cast<int>(id));
+    }
+    auto m = MarginalizeNodes(old, old_priors, drop, MarginalizationOptions());
+    if (!m.ok()) return false;
+    auto to_new = [&](MarginalPrior p) {
+      for (int& id : p.nodes) {
+        const auto it = local_.find(old_global[id]);
+        CHECK(it != local_.end()) << "prior node left the window";
+        id = it->second;
+      }
+      return p;
+    };
+    for (int i : m->kept_priors) priors_.push_back(to_new(old_priors[i]));
+    if (m->prior.sqrt_information.rows() > 0)
+      priors_.push_back(to_new(m->prior));
+    int dimension = 0;
+    for (const MarginalPrior& p : priors_) dimension += p.dimension();
+    out_->window_info.back().prior_dimension = dimension;
+    return true;
+  }
+
   void Iterate() {
     const auto t0 = Clock::now();
-    const SolverReport r = SolvePoseGraph(solver_, &win_);
+    const SolverReport r =
+        o_.window_start == WindowStart::kMarginalize
+            ? SolvePoseGraphWithPriors(solver_, priors_, &win_)
+            : SolvePoseGraph(solver_, &win_);
     out_->iteration_s.push_back(Since(t0));  // one update (>= 1 iteration)
     out_->iterations += std::max(1, r.iterations);
     out_->window_info.back().iterations += std::max(1, r.iterations);
@@ -260,7 +328,8 @@ class HoppingWindow {
         last_bias_ = win_.nodes[id].value;
       }
       if (win_.nodes[id].kind == NodeKind::kVehicle)
-        out_->window_final[win_.nodes[id].vehicle] = win_.nodes[id].world_T_node;
+        out_->window_final[win_.nodes[id].vehicle] =
+            win_.nodes[id].world_T_node;
     }
   }
 
@@ -269,16 +338,17 @@ class HoppingWindow {
   SolverOptions solver_;
   HoppingResult* out_;
   std::vector<std::vector<int>> arrivals_;
-  std::vector<int> prior_of_;  // bias node id -> its prior edge, -1 none
+  std::vector<int> prior_of_;    // bias node id -> its prior edge, -1 none
   std::vector<Pose2> estimate_;  // by global node id
   std::vector<bool> has_estimate_;
   std::vector<double> bias_estimate_;  // kBias nodes, rad/s
   double last_bias_ = 0.0;             // newest retired bias estimate
   PoseGraph win_;
+  std::vector<MarginalPrior> priors_;   // kMarginalize: on win_'s node ids
   std::unordered_map<int, int> local_;  // global id -> window id
   std::vector<int> global_of_;          // window id -> global id
   std::vector<int> window_vehicles_;
-  std::deque<int> kept_;                // s: vehicles of the last kept_m
+  std::deque<int> kept_;  // s: vehicles of the last kept_m
   double window_start_distance_ = 0.0;
   int next_batch_ = 1;
   int gnss_edges_ = 0;

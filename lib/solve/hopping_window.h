@@ -3,7 +3,9 @@
 // the edges (and GNSS nodes) that complete at it, as they would in the car.
 //   - Window manager (6.1): a new window every window_m of travel (new
 //     measurements only), seeded with the optimised nodes of the last
-//     kept_m of the previous window; the first node of every window is fixed.
+//     kept_m of the previous window; the first node of every window is fixed
+//     (or, with WindowStart::kMarginalize, the nodes leaving the window are
+//     marginalised into a prior on the new window's first node).
 //   - Batch manager (6.2): every batch_m of travel, exactly one Gauss-Newton
 //     iteration on the current window.
 // Online pose of a node = its estimate right after its arrival was
@@ -16,10 +18,26 @@
 #include <vector>
 
 #include "common/pose2.h"
+#include "common/status.h"
 #include "graph/pose_graph.h"
 #include "solve/solver.h"
 
 namespace pgloc {
+
+// How a new window starts from the previous one (issue 11).
+enum class WindowStart {
+  // The paper (section 6.1): copy the last kept_m of optimised nodes and
+  // fix the first of them; what the old window knew about it is lost.
+  kCopyAndFix,
+  // Copy the same nodes, but leave them all free and marginalise the nodes
+  // leaving the window into a dense Gaussian prior on the new window's
+  // first node and the bias states it shares with them (Merfels &
+  // Stachniss, the paper's ref. [21]; lib/solve/marginalization.h).
+  kMarginalize,
+};
+StatusOr<WindowStart> ParseWindowStart(
+    const std::string& text);  // copy|marginalize
+std::string WindowStartName(WindowStart start);
 
 struct HoppingOptions {
   double window_m = 1500.0;  // w: travel per window, m (paper's choice)
@@ -38,6 +56,7 @@ struct HoppingOptions {
   // Fix the first window's start node (the paper) or leave it free.
   bool fix_start_node = true;
   int max_iterations_per_update = 1;
+  WindowStart window_start = WindowStart::kCopyAndFix;  // the paper
   bool IsValid(std::string* error) const;
 };
 
@@ -48,8 +67,9 @@ struct TimingStats {
 TimingStats Summarise(std::vector<double> samples_s);
 
 struct WindowInfo {
-  int first_vehicle = -1;      // the fixed node
-  int seeded_vehicles = 0;     // vehicle nodes copied from the previous window
+  int first_vehicle = -1;   // the fixed node (kMarginalize: the prior's)
+  int prior_dimension = 0;  // kMarginalize: size of the carried prior
+  int seeded_vehicles = 0;  // vehicle nodes copied from the previous window
   double start_distance_m = 0.0;  // travel where its new measurements begin
   int iterations = 0;
 };
@@ -62,9 +82,12 @@ struct HoppingResult {
   std::vector<Pose2> window_final;
   std::vector<bool> in_graph;  // false: before the back end started
   int windows = 0;
-  int iterations = 0;   // Gauss-Newton iterations in all
-  int updates = 0;      // optimiser calls (paper: one iteration each)
+  int iterations = 0;           // Gauss-Newton iterations in all
+  int updates = 0;              // optimiser calls (paper: one iteration each)
   int unusable_iterations = 0;  // updates whose step was not applied
+  // kMarginalize: windows whose marginalisation failed (singular dropped
+  // block); they fall back to fixing the first node.
+  int marginalization_failures = 0;
   std::vector<double> iteration_s;   // compute time of each update
   std::vector<double> recreation_s;  // compute time of each window creation
   double total_s = 0.0;

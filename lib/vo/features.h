@@ -50,9 +50,13 @@ struct Feature {
 
 struct FeatureOptions {
   // n: an extremum must dominate its (2n+1) x (2n+1) neighbourhood, px.
-  int nms_n_px = 3;
+  // Measured default 5 (libviso2: 3 on half-resolution images): on the
+  // rendered urban drive (640 x 480, first 250 frames) n = 3 gives 1250
+  // inliers at 82 ms/frame, n = 5 with threshold 100 gives 540 at 19-32 ms
+  // with the same drift (0.15 %, 0.001 deg/m); EuRoC keeps ~1300 inliers.
+  int nms_n_px = 5;
   // Minimum |response| of the 5x5 masks on 8-bit images, grey levels.
-  int response_threshold = 50;
+  int response_threshold = 100;
   // Sobel (3x3) to descriptor byte: value * sobel_scale + 128, unitless.
   double sobel_scale = 0.25;
   // Bucketing to spread features: keep at most max_features_per_bucket of

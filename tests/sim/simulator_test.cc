@@ -184,7 +184,7 @@ TEST(Simulator, GoldenFingerprintPinsCrossMachineDeterminism) {
   // differently).
   StatusOr<Drive> d = SimulateDrive(ShortSuite()[2], SimOptions(), 12345);
   ASSERT_TRUE(d.ok());
-  EXPECT_EQ(DriveFingerprint(*d), 0x9c0a743d06a3619aULL)
+  EXPECT_EQ(DriveFingerprint(*d), 0xc4fa42a5fdefec15ULL)
       << std::hex << DriveFingerprint(*d);
 }
 

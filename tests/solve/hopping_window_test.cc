@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <random>
+
 namespace pgloc {
 namespace {
 
@@ -19,7 +23,8 @@ PoseGraph StraightDrive(GraphModel model, double length_m = 3000.0) {
                              Eigen::Matrix3d::Identity() * 100.0});
     }
     // Fixes 1 m north of the truth: the solution moves towards them.
-    in.gnss.push_back({i, Eigen::Vector2d(10.0 * i, 1.0), GnssInformation(2, 2)});
+    in.gnss.push_back(
+        {i, Eigen::Vector2d(10.0 * i, 1.0), GnssInformation(2, 2)});
   }
   GraphOptions go;
   go.model = model;
@@ -91,12 +96,137 @@ TEST(HoppingWindowTest, FixTriggeredUpdates) {
 
 TEST(HoppingWindowTest, NodesBeforeTheStartAreNotInTheGraph) {
   const PoseGraph g = StraightDrive(GraphModel::kG2, 500.0);
-  const HoppingResult r =
-      RunHoppingWindow(g, 5, Pose2(50.0, 0.0, 0.0), HoppingOptions(), SolverOptions());
+  const HoppingResult r = RunHoppingWindow(g, 5, Pose2(50.0, 0.0, 0.0),
+                                           HoppingOptions(), SolverOptions());
   EXPECT_FALSE(r.in_graph[4]);
   EXPECT_TRUE(r.in_graph[5]);
   EXPECT_TRUE(r.in_graph[50]);
   EXPECT_EQ(r.windows, 1);
+}
+
+// A seeded simulated drive: 4 km of curves at 10 m/s, a node every 5 m,
+// odometry with white noise and a planted 0.002 rad/s yaw-rate bias, a fix
+// (sigma 1.5 m) every second node. G2 with bias states (the defaults).
+struct SimulatedDrive {
+  PoseGraph graph;
+  std::vector<Pose2> truth;
+};
+
+SimulatedDrive SimulateCurvyDrive(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01;
+  GraphInputs in;
+  SimulatedDrive out;
+  Pose2 truth(500000.0, 4000000.0, 0.3);
+  const int n = 800;
+  const double dt = 0.5, step = 5.0, bias = 0.002;
+  for (int i = 0; i < n; ++i) {
+    out.truth.push_back(truth);
+    in.vehicle_t_s.push_back(dt * i);
+    in.vehicle_distance_m.push_back(step * i);
+    in.vehicle_initial.push_back(truth);
+    if (i % 2 == 0) {
+      const Eigen::Vector2d fix =
+          truth.Translation() + 1.5 * Eigen::Vector2d(n01(rng), n01(rng));
+      in.gnss.push_back({i, fix, GnssInformation(3.0, 3.0)});
+    }
+    const double yaw_rate =
+        0.06 * std::sin(0.01 * i) + 0.03 * std::sin(0.037 * i);
+    const Pose2 motion(step, 0.0, yaw_rate * dt);
+    if (i + 1 < n) {
+      const Pose2 measured(step + 0.02 * n01(rng), 0.01 * n01(rng),
+                           motion.yaw_rad + bias * dt + 0.002 * n01(rng));
+      in.odometry.push_back(
+          {i, i + 1, measured,
+           Eigen::DiagonalMatrix<double, 3>(2500.0, 1e4, 2.5e5).toDenseMatrix(),
+           dt, false});
+    }
+    truth = truth * motion;
+  }
+  out.graph = BuildPoseGraph(in, GraphOptions());
+  return out;
+}
+
+double OnlineRmse(const HoppingResult& r, const std::vector<Pose2>& truth) {
+  double sum = 0.0;
+  int count = 0;
+  for (size_t v = 0; v < truth.size(); ++v) {
+    if (!r.in_graph[v]) continue;
+    sum += (r.online[v].Translation() - truth[v].Translation()).squaredNorm();
+    ++count;
+  }
+  return std::sqrt(sum / std::max(count, 1));
+}
+
+TEST(HoppingWindowTest, MarginalizedWindowStartOnSimulatedDrive) {
+  const SimulatedDrive d = SimulateCurvyDrive(11);
+  HoppingOptions o;
+  o.window_m = 1000.0;
+  o.kept_m = 300.0;
+  const HoppingResult copy =
+      RunHoppingWindow(d.graph, 0, d.truth[0], o, SolverOptions());
+  o.window_start = WindowStart::kMarginalize;
+  const HoppingResult marg =
+      RunHoppingWindow(d.graph, 0, d.truth[0], o, SolverOptions());
+  // Smaller windows: marginalisation carries the information, copying loses
+  // more of it at every re-creation.
+  o.window_m = 300.0;
+  o.kept_m = 100.0;
+  const HoppingResult marg_small =
+      RunHoppingWindow(d.graph, 0, d.truth[0], o, SolverOptions());
+  o.window_start = WindowStart::kCopyAndFix;
+  const HoppingResult copy_small =
+      RunHoppingWindow(d.graph, 0, d.truth[0], o, SolverOptions());
+  for (const HoppingResult* r : {&copy, &marg, &marg_small, &copy_small}) {
+    EXPECT_EQ(r->unusable_iterations, 0);
+    EXPECT_EQ(r->marginalization_failures, 0);
+  }
+  ASSERT_GE(marg.windows, 4);
+  EXPECT_EQ(marg.windows, copy.windows);
+  EXPECT_EQ(marg.window_info[0].prior_dimension, 0);
+  for (size_t w = 1; w < marg.window_info.size(); ++w) {
+    // The first node's pose and at least one bias state.
+    EXPECT_GE(marg.window_info[w].prior_dimension, 4) << w;
+    EXPECT_EQ(marg.window_info[w].first_vehicle,
+              copy.window_info[w].first_vehicle);
+  }
+  const double rmse_copy = OnlineRmse(copy, d.truth);
+  const double rmse_marg = OnlineRmse(marg, d.truth);
+  const double rmse_copy_small = OnlineRmse(copy_small, d.truth);
+  const double rmse_marg_small = OnlineRmse(marg_small, d.truth);
+  std::printf(
+      "online RMSE, m: w 1000 copy %.3f marginalise %.3f | w 300 copy "
+      "%.3f marginalise %.3f\n",
+      rmse_copy, rmse_marg, rmse_copy_small, rmse_marg_small);
+  // Measured (seed 11): w 1000 copy 0.724, marginalise 0.705; w 300
+  // copy 0.795, marginalise 0.705 (independent of the window size).
+  EXPECT_LT(rmse_marg, 0.8);
+  EXPECT_LT(rmse_marg, rmse_copy);
+  EXPECT_LT(rmse_marg_small, 1.02 * rmse_marg);
+  EXPECT_LT(rmse_marg_small, 0.95 * rmse_copy_small);
+}
+
+TEST(HoppingWindowTest, MarginalizeWithOneWindowIsCopyAndFix) {
+  // No window re-creation: no prior, and the same solver path.
+  const PoseGraph g = StraightDrive(GraphModel::kG2, 900.0);
+  HoppingOptions o;
+  const HoppingResult a = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
+  o.window_start = WindowStart::kMarginalize;
+  const HoppingResult b = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
+  ASSERT_EQ(a.windows, 1);
+  ASSERT_EQ(b.windows, 1);
+  for (size_t v = 0; v < a.online.size(); ++v) {
+    EXPECT_EQ(a.online[v].x_m, b.online[v].x_m);
+    EXPECT_EQ(a.online[v].y_m, b.online[v].y_m);
+    EXPECT_EQ(a.online[v].yaw_rad, b.online[v].yaw_rad);
+  }
+}
+
+TEST(HoppingWindowTest, ParsesWindowStart) {
+  EXPECT_EQ(*ParseWindowStart("copy"), WindowStart::kCopyAndFix);
+  EXPECT_EQ(*ParseWindowStart("marginalize"), WindowStart::kMarginalize);
+  EXPECT_EQ(WindowStartName(WindowStart::kMarginalize), "marginalize");
+  EXPECT_FALSE(ParseWindowStart("fix").ok());
 }
 
 TEST(HoppingWindowTest, RejectsInvalidOptions) {

@@ -120,7 +120,11 @@ TEST(CircleMatcher, SubpixelDisparity) {
 }
 
 TEST(CircleMatcher, InconsistentMatchesDoNotCloseTheCircle) {
-  Quad q = MakeQuad(FeatureOptions());
+  // Dense features (the decoys must be reachable through a dense field).
+  FeatureOptions dense;
+  dense.nms_n_px = 3;
+  dense.response_threshold = 50;
+  Quad q = MakeQuad(dense);
   const CircleMatcher matcher{CircleMatcherOptions()};
   const std::vector<StereoMatch> clean =
       matcher.Match(q.prev_left, q.prev_right, q.cur_left, q.cur_right);

@@ -1,0 +1,113 @@
+// Marginalisation of pose-graph nodes into a dense Gaussian prior (beyond
+// the paper, issue 11; Merfels & Stachniss, the paper's ref. [21]).
+//
+// The factors that touch the nodes being dropped (D) are linearised at the
+// current estimate: cost(δ) ≈ c + g^T δ + 1/2 δ^T H δ over the tangent
+// deltas δ of D and of the free nodes those factors also touch (the Markov
+// blanket, K). Eliminating D gives the marginal on K,
+//
+//   H_m = H_kk - H_kd H_dd^-1 H_dk,   g_m = g_k - H_kd H_dd^-1 g_d,
+//
+// written as a residual r = S (x ⊟ x0) + r0 with S^T S = H_m and
+// S^T r0 = g_m (S = Λ^½ V^T from the eigen-decomposition of H_m; directions
+// with an eigenvalue below a floor carry no information and are dropped).
+// For SE(2) nodes x ⊟ x0 is Pose2Manifold::Minus (x, y additive, yaw
+// wrapped), the chart the solver steps in; bias nodes are 1-D.
+#ifndef PGLOC_SOLVE_MARGINALIZATION_H_
+#define PGLOC_SOLVE_MARGINALIZATION_H_
+
+#include <ceres/cost_function.h>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "graph/pose_graph.h"
+#include "solve/solver.h"
+
+namespace pgloc {
+
+struct MarginalizationOptions {
+  // Eigenvalues of the marginal information below this fraction of the
+  // largest one are clamped to zero (rank deficiency), unitless.
+  double relative_eigenvalue_floor = 1e-10;
+  bool IsValid(std::string* error) const;
+};
+
+// A dense Gaussian prior on some nodes of a graph:
+//   r = sqrt_information * (x ⊟ x0) + offset,
+// x stacked over `nodes` (3 values for a pose, 1 for a bias node, in order).
+struct MarginalPrior {
+  std::vector<int> nodes;  // node ids in the graph the prior belongs to
+  std::vector<int> sizes;  // per node: 3 (x_m, y_m, yaw_rad) or 1 (rad/s)
+  Eigen::VectorXd x0;      // linearisation point, stacked, absolute UTM
+  Eigen::MatrixXd sqrt_information;     // rows = residuals, cols = sum(sizes)
+  Eigen::VectorXd offset;               // r at x = x0
+  int dimension() const;                // sum(sizes)
+  Eigen::MatrixXd Information() const;  // S^T S
+  Eigen::VectorXd Gradient() const;     // S^T r0
+};
+
+// The information form of a Gaussian over stacked tangent deltas:
+// cost(δ) = const + gradient^T δ + 1/2 δ^T information δ.
+struct LinearSystem {
+  Eigen::MatrixXd information;
+  Eigen::VectorXd gradient;
+};
+
+// Dense Schur complement onto the indices `keep` (in the given order) of the
+// system (h, g); the other indices are eliminated. Their block must be
+// positive definite (CHECKed): a programmer error otherwise.
+LinearSystem SchurComplement(const Eigen::MatrixXd& h, const Eigen::VectorXd& g,
+                             const std::vector<int>& keep);
+
+// The same for a sparse h whose first `num_dropped` indices are eliminated
+// (sparse Cholesky of the dropped block, dense result on the rest). Fails
+// when the dropped block is not positive definite.
+StatusOr<LinearSystem> SchurComplementSparse(
+    const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& g,
+    int num_dropped);
+
+// S and r0 of the prior for the system (see the file comment).
+void FactorInformation(const LinearSystem& system,
+                       const MarginalizationOptions& options,
+                       Eigen::MatrixXd* sqrt_information,
+                       Eigen::VectorXd* offset);
+
+// Ceres cost of `prior`, one parameter block per node (ambient = tangent
+// size; pose blocks use Pose2Manifold). `shift_m` is subtracted from the
+// pose translations of x0, as the solver stores translations relative to a
+// shift (see solver.cc).
+ceres::CostFunction* MakeMarginalPriorCost(const MarginalPrior& prior,
+                                           const Eigen::Vector2d& shift_m);
+
+struct MarginalizationResult {
+  MarginalPrior prior;           // on the blanket (ids in `graph`); may be
+                                 // empty (no nodes) if nothing touches D
+  std::vector<int> kept_priors;  // indices of `priors` not touching D
+  int dropped_factors = 0;       // edges and priors eliminated
+};
+
+// Marginalises the free nodes `drop` of `graph` out of the edges and
+// `priors` that touch them, linearised at the nodes' current values.
+// Fixed nodes are constants. Fails (Status) when the linearised dropped
+// block is singular (e.g. an unobservable dropped node).
+StatusOr<MarginalizationResult> MarginalizeNodes(
+    const PoseGraph& graph, const std::vector<MarginalPrior>& priors,
+    const std::vector<int>& drop, const MarginalizationOptions& options);
+
+// SolvePoseGraph with extra dense priors on the graph's nodes: the same
+// problem (costs, shift, block order) and the same Gauss-Newton or
+// Levenberg-Marquardt; with no priors it gives SolvePoseGraph's result.
+// TODO(lead): fold into SolvePoseGraph as an optional argument (this is a
+// copy of its problem builder and Gauss-Newton loop; solver.cc was not ours
+// to edit).
+SolverReport SolvePoseGraphWithPriors(const SolverOptions& options,
+                                      const std::vector<MarginalPrior>& priors,
+                                      PoseGraph* graph);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_SOLVE_MARGINALIZATION_H_
