@@ -173,7 +173,7 @@ DEFINE_string(l, "500", "sweep: kept lengths l, m");
 DEFINE_int32(jobs, 0, "sweep: worker threads (0 = all cores)");
 DEFINE_string(shard, "1/1", "sweep: run the K-th of N slices, K/N");
 DEFINE_string(km, "1,10,100", "bench: simulated drive lengths, km");
-DEFINE_string(bench, "all", "bench: all | global | hopping");
+DEFINE_string(bench, "all", "bench: all | global | hopping | vo");
 DEFINE_string(reference, "results/reference", "regress: reference folder");
 DEFINE_string(datasets, "../shared/datasets",
               "regress: folder of the real drives");
@@ -371,7 +371,7 @@ constexpr char kUsage[] =
     "[--render_truck]  (rendered stereo drive)\n"
     "  vo        --data DRIVE --out DIR   (stereo VO -> DIR/vo.csv; pgloc "
     "stereo/, EuRoC, KITTI raw)\n"
-    "  bench     [--km 1,10,100] [--bench all|global|hopping]\n"
+    "  bench     [--km 1,10,100] [--bench all|global|hopping|vo]\n"
     "  compare   --out DIR D1 [D2 ...]   (online variants, EKF, global "
     "optimum)\n"
     "Run 'pgloc <command> --help' for all flags; "
@@ -498,8 +498,14 @@ int main(int argc, char** argv) {
   } else if (command == "bench") {
     pgloc::BenchOptions bo;
     if (!ParseDoubles("km", FLAGS_km, &bo.km, &error)) return Fail(error);
-    bo.global = FLAGS_bench != "hopping";
-    bo.hopping = FLAGS_bench != "global";
+    if (FLAGS_bench != "all" && FLAGS_bench != "global" &&
+        FLAGS_bench != "hopping" && FLAGS_bench != "vo") {
+      return Fail(pgloc::InvalidArgumentError(
+          "--bench must be all, global, hopping or vo"));
+    }
+    bo.global = FLAGS_bench == "all" || FLAGS_bench == "global";
+    bo.hopping = FLAGS_bench == "all" || FLAGS_bench == "hopping";
+    bo.vo = FLAGS_bench == "all" || FLAGS_bench == "vo";
     bo.seed = FLAGS_seed;
     result = pgloc::BenchCommand(bo, options.run, std::cout);
   } else if (command == "compare") {

@@ -1,13 +1,16 @@
 #include "pipeline/bench.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <algorithm>
 #include <fstream>
-#include <thread>
+#include <opencv2/core.hpp>
 #include <string>
+#include <thread>
 
 #include "sim/simulator.h"
+#include "sim/stereo_renderer.h"
+#include "vo/stereo_vo.h"
 
 namespace pgloc {
 
@@ -43,10 +46,77 @@ DriveProfile BenchProfile(double km) {
 
 }  // namespace
 
+// Stereo VO frames per second on rendered 640 x 480 pairs (an urban street
+// with a gentle curve), rendered first so only the VO is timed.
+Status BenchVo(const BenchOptions& o, std::ostream& log) {
+  StereoRenderOptions ro;
+  const StereoCalibration calib = ro.Calibration();
+  std::vector<Pose2> path(1, Pose2());
+  for (int i = 0; i < 400; ++i) {
+    path.push_back(path.back() *
+                   Pose2(1.0, 0.0, i > 150 && i < 200 ? 0.02 : 0.0));
+  }
+  auto scene = StereoScene::AlongPath(path, StereoSceneOptions(), o.seed);
+  if (!scene.ok()) return scene.status();
+  std::vector<std::pair<cv::Mat, cv::Mat>> pairs;
+  Pose2 pose(20.0, 0.0, 0.0);
+  for (int k = 0; k < o.vo_frames; ++k) {
+    // 10 Hz at 10 m/s along the path.
+    pose = scene->PathPoseAt(20.0 + 1.0 * k);
+    StereoPairOptions po;
+    po.noise_seed = static_cast<uint64_t>(k) + 1;
+    auto pair = scene->RenderPair(pose, calib, po);
+    if (!pair.ok()) return pair.status();
+    pairs.emplace_back(pair->left, pair->right);
+  }
+  char buf[256];
+  for (int threads : {1, 2}) {
+    StereoVoOptions vo_options;
+    vo_options.num_threads = threads;
+    StereoVo vo(calib, vo_options);
+    if (!vo.status().ok()) return vo.status();
+    std::vector<double> ms;
+    int valid = 0;
+    double inliers = 0.0;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const StereoVoResult r =
+          vo.Process(pairs[k].first, pairs[k].second, 0.1 * k);
+      ms.push_back(1e3 * std::chrono::duration<double>(
+                             std::chrono::steady_clock::now() - t0)
+                             .count());
+      if (r.valid) {
+        ++valid;
+        inliers += r.inliers;
+      }
+    }
+    double sum = 0.0;
+    for (double m : ms) sum += m;
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    const double mean = sum / ms.size();
+    std::snprintf(buf, sizeof(buf),
+                  "vo 640x480 %d thread%s: %zu frames, %.1f ms/frame mean "
+                  "(p50 %.1f, p99 %.1f) = %.1f frames/s; %d valid, %.0f "
+                  "inliers/frame\n",
+                  threads, threads == 1 ? " " : "s", ms.size(), mean,
+                  sorted[sorted.size() / 2],
+                  sorted[std::min(sorted.size() - 1, sorted.size() * 99 / 100)],
+                  1e3 / mean, valid, valid > 0 ? inliers / valid : 0.0);
+    log << buf;
+  }
+  return Status::Ok();
+}
+
 CommandResult BenchCommand(const BenchOptions& o, const RunOptions& run,
                            std::ostream& log) {
   CommandResult out;
   char buf[512];
+  if (o.vo) {
+    out.status = BenchVo(o, log);
+    if (!out.status.ok()) return out;
+    if (!o.global && !o.hopping) return out;
+  }
   log << "machine: " << std::thread::hardware_concurrency()
       << " hardware threads; solver threads " << run.solver.num_threads << "\n";
   for (double km : o.km) {
@@ -64,22 +134,24 @@ CommandResult BenchCommand(const BenchOptions& o, const RunOptions& run,
         const auto t0 = std::chrono::steady_clock::now();
         auto r = RunDrive(*drive, ro);
         const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                .count();
         if (!r.ok()) {
           out.status = r.status();
           return out;
         }
-        const double per_it = r->solver.time_s / std::max(1, r->solver.iterations);
-        std::snprintf(buf, sizeof(buf),
-                      "global %s %6.1f km: %7d vehicle nodes %7d graph nodes | solve %.3f s "
-                      "(%d it, %.2f ms/it, %.3f us/node/it) | front end + solve %.3f s | "
-                      "%s | peak RSS %.0f MiB\n",
-                      GraphModelName(m).c_str(), r->distance_m / 1000.0,
-                      r->vehicle_nodes, r->graph_nodes, r->solver.time_s,
-                      r->solver.iterations, 1e3 * per_it,
-                      1e6 * per_it / std::max(1, r->graph_nodes), wall,
-                      r->solver.converged ? "converged" : "NOT converged",
-                      PeakRssMiB());
+        const double per_it =
+            r->solver.time_s / std::max(1, r->solver.iterations);
+        std::snprintf(
+            buf, sizeof(buf),
+            "global %s %6.1f km: %7d vehicle nodes %7d graph nodes | solve "
+            "%.3f s "
+            "(%d it, %.2f ms/it, %.3f us/node/it) | front end + solve %.3f s | "
+            "%s | peak RSS %.0f MiB\n",
+            GraphModelName(m).c_str(), r->distance_m / 1000.0, r->vehicle_nodes,
+            r->graph_nodes, r->solver.time_s, r->solver.iterations,
+            1e3 * per_it, 1e6 * per_it / std::max(1, r->graph_nodes), wall,
+            r->solver.converged ? "converged" : "NOT converged", PeakRssMiB());
         log << buf;
       }
     }
@@ -93,18 +165,18 @@ CommandResult BenchCommand(const BenchOptions& o, const RunOptions& run,
       }
       const TimingStats it = Summarise(r->hopping.iteration_s);
       const TimingStats re = Summarise(r->hopping.recreation_s);
-      std::snprintf(buf, sizeof(buf),
-                    "hopping %s w%g b%g l%g %6.1f km: %d windows, %d iterations | "
-                    "iteration p50 %.2f ms p99 %.2f ms max %.2f ms (%.0f updates/s) | "
-                    "window re-creation p99 %.2f ms | replay %.3f s for %.0f s of "
-                    "driving = %.0fx real time | peak RSS %.0f MiB\n",
-                    GraphModelName(ro.graph.model).c_str(), ro.hopping.window_m,
-                    ro.hopping.batch_m, ro.hopping.kept_m, r->distance_m / 1000.0,
-                    r->hopping.windows, r->hopping.iterations, 1e3 * it.p50_s,
-                    1e3 * it.p99_s, 1e3 * it.max_s,
-                    it.mean_s > 0 ? 1.0 / it.mean_s : 0.0, 1e3 * re.p99_s,
-                    r->hopping.total_s, duration_s,
-                    duration_s / std::max(1e-9, r->hopping.total_s), PeakRssMiB());
+      std::snprintf(
+          buf, sizeof(buf),
+          "hopping %s w%g b%g l%g %6.1f km: %d windows, %d iterations | "
+          "iteration p50 %.2f ms p99 %.2f ms max %.2f ms (%.0f updates/s) | "
+          "window re-creation p99 %.2f ms | replay %.3f s for %.0f s of "
+          "driving = %.0fx real time | peak RSS %.0f MiB\n",
+          GraphModelName(ro.graph.model).c_str(), ro.hopping.window_m,
+          ro.hopping.batch_m, ro.hopping.kept_m, r->distance_m / 1000.0,
+          r->hopping.windows, r->hopping.iterations, 1e3 * it.p50_s,
+          1e3 * it.p99_s, 1e3 * it.max_s, it.mean_s > 0 ? 1.0 / it.mean_s : 0.0,
+          1e3 * re.p99_s, r->hopping.total_s, duration_s,
+          duration_s / std::max(1e-9, r->hopping.total_s), PeakRssMiB());
       log << buf;
     }
   }
