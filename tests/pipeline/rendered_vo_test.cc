@@ -97,6 +97,22 @@ TEST(RenderedVoTest, LorryAheadDragsPlainVoAndTheSelectorCatchesIt) {
   EXPECT_LT(d->selected.rotation_deg_per_m, d->can.rotation_deg_per_m);
   // And it uses VO wherever the lorry is not in the way.
   EXPECT_GT(d->vo_share, 0.4);
+
+  // Before the lorry pulls in, the VO itself meets the targets: < 2 % of
+  // distance and < 0.01 deg/m (KITTI-style segments).
+  size_t clear = 0;
+  while (clear < frames->size() && !(*frames)[clear].truck_active) ++clear;
+  ASSERT_GT(clear, 100u);
+  const std::vector<VoMotion> before(run->motions.begin(),
+                                     run->motions.begin() + (clear - 1));
+  auto b = EvaluateVoDrift(before, *truth, drive->can, SelectorOptions(),
+                           OdometryOptions());
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  std::printf("before the lorry (%d frames): VO %.3f %% %.5f deg/m\n",
+              b->frames, b->vo.translation_percent, b->vo.rotation_deg_per_m);
+  ASSERT_GT(b->vo.segments, 20);
+  EXPECT_LT(b->vo.translation_percent, 2.0);
+  EXPECT_LT(b->vo.rotation_deg_per_m, 0.01);
   std::filesystem::remove_all(dir);
 }
 
