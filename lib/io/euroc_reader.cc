@@ -43,6 +43,22 @@ std::string_view Trim(std::string_view s) {
   return s;
 }
 
+// A name from the file as it appears in messages: printable names of a
+// usable length as they are, anything else escaped and cut like a field
+// (QuoteForMessage without its quotes), so it never garbles a message.
+std::string NameForMessage(std::string_view name) {
+  bool plain = name.size() <= 255;
+  for (const char c : name) {
+    if (static_cast<unsigned char>(c) < 0x20 ||
+        static_cast<unsigned char>(c) >= 0x7f) {
+      plain = false;
+    }
+  }
+  if (plain) return std::string(name);
+  const std::string quoted = QuoteForMessage(name);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
 // Non-negative decimal integer that fits in int64.
 bool ParseNanoseconds(std::string_view s, int64_t* out) {
   if (s.empty() || s.size() > 19) return false;
@@ -116,8 +132,10 @@ Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
     row.file = std::string(file);
     const std::string image = Join(cam_dir, "data/" + row.file);
     if (!IsFile(image)) {
-      return DataError(
-          FormatLocation(path, n, "filename", "image not found: " + image));
+      return DataError(FormatLocation(
+          path, n, "filename",
+          "image not found: " +
+              Join(cam_dir, "data/" + NameForMessage(row.file))));
     }
     rows->push_back(std::move(row));
   }
@@ -266,6 +284,12 @@ StatusOr<StereoSequence> ReadEurocStereo(const std::string& dir,
   // cam0 coordinates -> body -> cam1 coordinates.
   seq.right_T_left =
       seq.right_raw.body_T_camera.inverse() * seq.left_raw.body_T_camera;
+  if (!seq.right_T_left.matrix().allFinite()) {
+    return DataError(
+        FormatLocation(Join(cam1, "sensor.yaml"), 0, "T_BS.data",
+                       "translation too large: right_T_left (with " +
+                           Join(cam0, "sensor.yaml") + ") is not finite"));
+  }
   // EuRoC has no vehicle: identity-forward mount (see the header).
   seq.calibration.mount = CameraMount();
 

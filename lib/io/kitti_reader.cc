@@ -61,6 +61,22 @@ std::string Index10(size_t i) {
   return buf;
 }
 
+// A name (key) from the file as it appears in messages: printable names of a
+// usable length as they are, anything else escaped and cut like a field
+// (QuoteForMessage without its quotes), so it never garbles a message.
+std::string NameForMessage(std::string_view name) {
+  bool plain = name.size() <= 255;
+  for (const char c : name) {
+    if (static_cast<unsigned char>(c) < 0x20 ||
+        static_cast<unsigned char>(c) >= 0x7f) {
+      plain = false;
+    }
+  }
+  if (plain) return std::string(name);
+  const std::string quoted = QuoteForMessage(name);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
 // Parses exactly `n` digits at s[*pos].
 bool Digits(std::string_view s, size_t* pos, size_t n, int64_t* out) {
   if (*pos + n > s.size()) return false;
@@ -110,7 +126,7 @@ class CalibFile {
       const auto [it, inserted] = file.entries_.emplace(
           key, Entry{n, std::string(std::string_view(line).substr(colon + 1))});
       if (!inserted) {
-        return DataError(FormatLocation(path, n, key,
+        return DataError(FormatLocation(path, n, NameForMessage(key),
                                         "duplicated key (also at line " +
                                             std::to_string(it->second.line) +
                                             ")"));
@@ -259,6 +275,11 @@ Status ReadCalibration(const std::string& drive_dir, KittiRaw* kitti) {
                       "at +x), got " +
                           FormatShortest(c.baseline_m) + " m");
   }
+  if (!std::isfinite(c.baseline_m)) {
+    return cam->Error("P_rect_01",
+                      "baseline -(P_rect_01[0][3] - P_rect_00[0][3]) / "
+                      "P_rect_01[0][0] is not a finite number");
+  }
   if (cam->Has("S_rect_00")) {
     StatusOr<std::vector<double>> s = cam->Numbers("S_rect_00", 2);
     if (!s.ok()) return s.status();
@@ -290,6 +311,12 @@ Status ReadCalibration(const std::string& drive_dir, KittiRaw* kitti) {
   kitti->velo_T_imu = *velo_T_imu;
   kitti->vehicle_T_camera =
       (kitti->rect_T_cam0 * kitti->cam0_T_velo * kitti->velo_T_imu).inverse();
+  if (!kitti->vehicle_T_camera.matrix().allFinite()) {
+    return imu->Error("T",
+                      "translation too large: the camera pose in the "
+                      "vehicle frame (with " +
+                          velo->path() + ") is not finite");
+  }
   c.mount = MountFromVehicleTCamera(kitti->vehicle_T_camera);
   return Status::Ok();
 }
@@ -384,7 +411,17 @@ Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
         path, n, "lon",
         "longitude outside [-180, 180]: " + QuoteForMessage(tokens[kLon])));
   }
-  return Status::Ok();
+  // One oxts record per file: anything after it is not silently dropped.
+  while (reader->Next(&line, &status)) {
+    if (!Trim(line).empty()) {
+      return DataError(FormatLocation(
+          path, reader->line_number(), "",
+          "expected one line of oxts values, got another line (the values "
+          "are at line " +
+              std::to_string(n) + "): " + QuoteForMessage(line)));
+    }
+  }
+  return status;
 }
 
 Status ReadOxts(const std::string& drive_dir, Drive* drive) {

@@ -459,6 +459,12 @@ Status ReadVoRows(const std::string& path, BadRowSink* bad_rows,
                               "inliers must be a count >= 0, got " +
                                   QuoteForMessage(csv->Field(inliers_col)));
         }
+        // An int holds it (a larger count is no RANSAC inlier count).
+        if (**f > 2147483647.0) {
+          return csv->ErrorAt(inliers_col,
+                              "inliers count too large for an int, got " +
+                                  QuoteForMessage(csv->Field(inliers_col)));
+        }
         m->inliers = static_cast<int>(**f);
       }
     }

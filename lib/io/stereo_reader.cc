@@ -27,6 +27,22 @@ std::string Join(const std::string& folder, const std::string& name) {
   return folder + "/" + name;
 }
 
+// A name from the file as it appears in messages: printable names of a
+// usable length as they are, anything else escaped and cut like a field
+// (QuoteForMessage without its quotes), so it never garbles a message.
+std::string NameForMessage(std::string_view name) {
+  bool plain = name.size() <= 255;
+  for (const char c : name) {
+    if (static_cast<unsigned char>(c) < 0x20 ||
+        static_cast<unsigned char>(c) >= 0x7f) {
+      plain = false;
+    }
+  }
+  if (plain) return std::string(name);
+  const std::string quoted = QuoteForMessage(name);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
 // Empty if `frame` can name an image file in left/ and right/, else why not.
 std::string FrameNameProblem(std::string_view frame) {
   if (frame.empty()) return "frame name is empty";
@@ -125,10 +141,16 @@ Status ReadTimes(const std::string& stereo_dir, StereoSequence* seq) {
     f.left_path = Join(stereo_dir, "left/" + f.frame + ".png");
     f.right_path = Join(stereo_dir, "right/" + f.frame + ".png");
     if (!IsFile(f.left_path)) {
-      return csv->ErrorAt(*frame_col, "left image not found: " + f.left_path);
+      return csv->ErrorAt(
+          *frame_col,
+          "left image not found: " +
+              Join(stereo_dir, "left/" + NameForMessage(f.frame) + ".png"));
     }
     if (!IsFile(f.right_path)) {
-      return csv->ErrorAt(*frame_col, "right image not found: " + f.right_path);
+      return csv->ErrorAt(
+          *frame_col,
+          "right image not found: " +
+              Join(stereo_dir, "right/" + NameForMessage(f.frame) + ".png"));
     }
     frame_lines.emplace(f.frame, csv->line());
     previous_line = csv->line();

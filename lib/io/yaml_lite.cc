@@ -91,6 +91,22 @@ bool ScalarValue(std::string_view raw, std::string* value,
   return true;
 }
 
+// A key from the file as it appears in messages: printable keys of a sane
+// length as they are, garbage escaped and cut like values (QuoteForMessage
+// without its quotes), so that it never garbles or bloats a message.
+std::string KeyForMessage(const std::string& key) {
+  bool plain = key.size() <= 100;
+  for (const char c : key) {
+    if (static_cast<unsigned char>(c) < 0x20 ||
+        static_cast<unsigned char>(c) >= 0x7f) {
+      plain = false;
+    }
+  }
+  if (plain) return key;
+  const std::string quoted = QuoteForMessage(key);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
 }  // namespace
 
 // Line-by-line parser; a friend of YamlLite to fill its entries.
@@ -145,7 +161,8 @@ class YamlLiteParser {
   };
 
   Status Error(int line, const std::string& key, const std::string& reason) {
-    return DataError(FormatLocation(yaml_->path_, line, key, reason));
+    return DataError(
+        FormatLocation(yaml_->path_, line, KeyForMessage(key), reason));
   }
 
   Status KeyLine(std::string_view content, int indent, int n) {
@@ -177,13 +194,13 @@ class YamlLiteParser {
       const Open& parent = stack_.back();
       if (!parent.container) {
         return Error(n, key,
-                     "unexpected indentation: key '" + parent.key +
-                         "' already has a value");
+                     "unexpected indentation: key '" +
+                         KeyForMessage(parent.key) + "' already has a value");
       }
       YamlEntry& p = yaml_->entries_[parent.key];
       if (p.kind == YamlEntry::Kind::kList) {
         return Error(n, key,
-                     "key under list '" + parent.key +
+                     "key under list '" + KeyForMessage(parent.key) +
                          "' (a list of "
                          "mappings is not supported)");
       }
