@@ -40,7 +40,8 @@ StatusOr<RawCamera> ReadEurocCameraYaml(const std::string& path);
 //   in seconds since the UNIX epoch (double: ~0.2 us resolution; the exact
 //   nanoseconds stay in the frame name for EuRoC's own naming), paths
 //   <mav0>/cam0|cam1/data/<file name>.
-// - right_T_left = inverse(T_BS cam1) * T_BS cam0 (cam0 -> body -> cam1).
+// - right_T_left = inverse(T_BS cam1) * T_BS cam0 (cam0 -> body -> cam1);
+//   a non-finite result (huge T_BS translations) is an error.
 // - calibration.mount is identity-forward (all zero): EuRoC is a drone in a
 //   machine hall with no vehicle frame; the mount only serves to run the VO
 //   front end, whose motion is then in "camera looking forward" axes.

@@ -59,8 +59,9 @@ struct KittiRaw {
 // |lon| > 180; a calibration key missing or with the wrong number of values
 // or a non-number; a rotation that is not orthonormal (1e-5) and proper; a
 // P_rect whose last row is not 0 0 1 0, with fx or fy <= 0, P_rect_01
-// intrinsics different from P_rect_00's, or a baseline <= 0; S_rect_00 not
-// two positive integers.
+// intrinsics different from P_rect_00's, or a baseline <= 0 or not finite;
+// a camera mount that is not finite; an oxts file with more than one
+// non-blank record; S_rect_00 not two positive integers.
 StatusOr<KittiRaw> ReadKittiRaw(const std::string& drive_dir);
 
 // Only the Drive of ReadKittiRaw (oxts/ and the folder name, same checks and

@@ -37,7 +37,8 @@ struct PglocReadOptions {
 //   gpsd_reader.h) is read instead; one of the two is required.
 // - rtk.csv (optional): t, lat, lon required, alt optional.
 // - vo.csv (optional): t0, t1, dx, dy, dyaw required, valid (0/1) and
-//   inliers optional; t0 strictly increasing, t1 > t0.
+//   inliers optional (a count in [0, 2^31 - 1]); t0 strictly increasing,
+//   t1 > t0, |dx|, |dy| <= 1 km, |dyaw| <= 2 pi.
 // Every file is checked; the first problem is returned as an error naming
 // file, line and column: a missing required file (NotFoundError), a missing
 // required column, a non-numeric / NaN / Inf value, time going backwards, a
