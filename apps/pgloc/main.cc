@@ -50,7 +50,11 @@ DEFINE_string(init_heading, "gnss_course",
               "start heading: gnss_course | odometry "
               "(the odometry frame's, i.e. east: a poor guess)");
 DEFINE_string(mode, "global",
-              "back end: global (offline) | hopping (online, Algorithm 2)");
+              "back end: global (offline) | hopping (online, Algorithm 2) | "
+              "ekf (filter baseline, chi-square gate)");
+DEFINE_double(ekf_gate_chi2, 9.21,
+              "ekf: chi-square gate on fix innovations (2 dof; 9.21 = 99 %, "
+              "0 = off)");
 DEFINE_double(window_m, pgloc::HoppingOptions().window_m,
               "hopping: window w, m");
 DEFINE_double(batch_m, pgloc::HoppingOptions().batch_m, "hopping: batch b, m");
@@ -281,6 +285,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.fix_batch = FLAGS_hop_fix_batch;
   r.hopping.fix_start_node = FLAGS_hop_fix_start;
   r.hopping.max_iterations_per_update = FLAGS_hop_iterations;
+  r.ekf.gate_chi2 = FLAGS_ekf_gate_chi2;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -20,7 +20,13 @@ struct EkfOptions {
   double initial_bias_sigma_radps = 0.01;    // prior on the bias
   double initial_position_sigma_m = 3.0;
   double initial_yaw_sigma_rad = 0.1;
-  double standstill_speed_mps = 1e-3;   // below: the car does not turn
+  double standstill_speed_mps = 1e-3;  // below: the car does not turn
+  // Chi-square gate on the fix innovation (2 dof; 9.21 = 99 %), the way
+  // robot_localization users reject outliers; 0 = no gate (every fix used).
+  double gate_chi2 = 0.0;
+  // After this many rejections in a row the next fix is used anyway, so a
+  // filter that has drifted off can recover instead of rejecting forever.
+  int max_consecutive_rejections = 10;
   bool IsValid(std::string* error) const;
 };
 
@@ -29,8 +35,11 @@ class Ekf {
   Ekf(const EkfOptions& options, const Pose2& start);
   // Integrates one CAN interval (speed m/s, measured yaw rate rad/s).
   void Predict(double speed_mps, double yaw_rate_radps, double dt_s);
-  // A position fix with its covariance (east, north), m^2.
-  void Update(const Eigen::Vector2d& utm_m, const Eigen::Matrix2d& covariance_m2);
+  // A position fix with its covariance (east, north), m^2. False if the
+  // gate rejected it (the state is then unchanged); *chi2 (optional) gets
+  // the innovation's squared Mahalanobis distance.
+  bool Update(const Eigen::Vector2d& utm_m,
+              const Eigen::Matrix2d& covariance_m2, double* chi2 = nullptr);
   Pose2 pose() const { return Pose2(x_(0), x_(1), x_(2)); }
   double bias_radps() const { return x_(3); }
   const Eigen::Matrix4d& covariance() const { return p_; }
@@ -39,6 +48,7 @@ class Ekf {
   EkfOptions o_;
   Eigen::Vector4d x_;
   Eigen::Matrix4d p_;
+  int rejected_in_a_row_ = 0;
 };
 
 }  // namespace pgloc

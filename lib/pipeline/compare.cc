@@ -26,7 +26,8 @@ std::string F(double v, int d = 2) {
 
 StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
                                          const RunOptions& run,
-                                         const EkfOptions& ekf) {
+                                         const EkfOptions& ekf,
+                                         EkfTrack* track) {
   std::string why;
   if (!ekf.IsValid(&why)) return InvalidArgumentError(why);
   if (drive.can.size() < 2) return DataError("EKF: fewer than 2 CAN samples");
@@ -57,6 +58,21 @@ StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
     r(0, 0) = ex * ex / 4.0;
     r(1, 1) = ey * ey / 4.0;
     fixes.push_back({g.t_s, utm.Forward(g.lat_deg, g.lon_deg), r});
+    if (track != nullptr) {
+      track->epx_m.push_back(ex);
+      track->epy_m.push_back(ey);
+    }
+  }
+  if (track != nullptr) {
+    track->zone = zone;
+    for (const Fix& f : fixes) {
+      track->t_s.push_back(f.t);
+      track->fix_utm_m.push_back(f.p);
+    }
+    track->world_T_vehicle.assign(fixes.size(), Pose2());
+    track->started.assign(fixes.size(), false);
+    track->accepted.assign(fixes.size(), false);
+    track->chi2.assign(fixes.size(), -1.0);
   }
   // Start: the first fix 20 m from an earlier one (within 120 s).
   size_t start = fixes.size();
@@ -87,6 +103,11 @@ StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
     Ekf filter(ekf, Pose2(fixes[start].p.x(), fixes[start].p.y(), heading));
     t.push_back(fixes[start].t);
     est.push_back(fixes[start].p);
+    if (track != nullptr) {
+      track->world_T_vehicle[start] = filter.pose();
+      track->started[start] = true;
+      track->accepted[start] = true;
+    }
     size_t k = 0;  // CAN interval index
     while (k + 1 < drive.can.size() && drive.can[k + 1].t_s <= fixes[start].t)
       ++k;
@@ -106,8 +127,15 @@ StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
         now = end;
         if (now >= b.t_s) ++k;
       }
-      filter.Update(fixes[i].p, fixes[i].r);
+      double chi2 = -1.0;
+      const bool used = filter.Update(fixes[i].p, fixes[i].r, &chi2);
       updates_s.push_back(Seconds(t0, Clock::now()));
+      if (track != nullptr) {
+        track->world_T_vehicle[i] = filter.pose();
+        track->started[i] = true;
+        track->accepted[i] = used;
+        track->chi2[i] = chi2;
+      }
       t.push_back(fixes[i].t);
       est.push_back(filter.pose().Translation());
     }
@@ -212,6 +240,15 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
       return out;
     }
     rows.push_back(*e);
+    EkfOptions gated;
+    gated.gate_chi2 = 9.21;  // 99 % of chi-square with 2 dof
+    auto eg = RunEkfBaseline(*drive, o.run, gated);
+    if (!eg.ok()) {
+      out.status = eg.status();
+      return out;
+    }
+    eg->method = "ekf, chi2 gate 99 %";
+    rows.push_back(*eg);
   }
   std::string md =
       "| drive | estimator | Max | Acc | Prec | RMSE | n | update p50 ms | "

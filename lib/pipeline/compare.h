@@ -21,10 +21,26 @@ struct EstimatorResult {
   double realtime_factor = 0.0;  // driving time / compute time
 };
 
-// The EKF on all fixes (no gate), started like the hopping window once two
-// fixes 20 m apart give the heading; before that the fix itself is scored.
-StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive, const RunOptions& run,
-                                         const EkfOptions& ekf);
+// Per fix epoch, what the EKF knew right after it (for `run --mode ekf`).
+struct EkfTrack {
+  std::vector<double> t_s;
+  std::vector<Pose2> world_T_vehicle;  // UTM
+  std::vector<bool> started;           // false: before the filter starts
+  std::vector<bool> accepted;          // fix used (false: gated out)
+  std::vector<double> chi2;            // innovation Mahalanobis^2, -1 = none
+  std::vector<Eigen::Vector2d> fix_utm_m;
+  std::vector<double> epx_m, epy_m;
+  UtmZone zone;
+};
+
+// The EKF on every fix (with ekf.gate_chi2 > 0, a chi-square gate), started
+// like the hopping window once two fixes 20 m apart give the heading; before
+// that the fix itself is scored. `track` (optional) receives the per-fix
+// states.
+StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
+                                         const RunOptions& run,
+                                         const EkfOptions& ekf,
+                                         EkfTrack* track = nullptr);
 
 CommandResult CompareCommand(const CommandOptions& options, std::ostream& log);
 

@@ -271,6 +271,7 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
 }
 
 std::string MethodLabel(const DriveResult& r, const RunOptions& o) {
+  if (r.mode == BackEnd::kEkf) return "ekf";
   return GraphModelName(o.graph.model) +
          (r.odometry_source == OdometrySource::kSvoCan ? "-svo" : "") +
          (r.mode == BackEnd::kHopping ? "-online" : "");

@@ -13,6 +13,7 @@
 #include "io/pgloc_reader.h"
 #include "io/rtklib_reader.h"
 #include "io/smartloc_reader.h"
+#include "pipeline/compare.h"
 
 namespace pgloc {
 
@@ -30,7 +31,8 @@ std::string InitModeName(InitMode mode) {
 
 bool RunOptions::IsValid(std::string* error) const {
   if (!odometry.IsValid(error) || !selector.IsValid(error) ||
-      !gate.IsValid(error) || !graph.IsValid(error) || !solver.IsValid(error)) {
+      !ekf.IsValid(error) || !gate.IsValid(error) || !graph.IsValid(error) ||
+      !solver.IsValid(error)) {
     return false;
   }
   if (!(default_epx_m > 0) || !(min_epx_m > 0)) {
@@ -48,12 +50,21 @@ bool RunOptions::IsValid(std::string* error) const {
 StatusOr<BackEnd> ParseBackEnd(const std::string& text) {
   if (text == "global") return BackEnd::kGlobal;
   if (text == "hopping") return BackEnd::kHopping;
+  if (text == "ekf") return BackEnd::kEkf;
   return InvalidArgumentError("unknown mode '" + text +
-                              "' (expected global|hopping)");
+                              "' (expected global|hopping|ekf)");
 }
 
 std::string BackEndName(BackEnd mode) {
-  return mode == BackEnd::kGlobal ? "global" : "hopping";
+  switch (mode) {
+    case BackEnd::kGlobal:
+      return "global";
+    case BackEnd::kHopping:
+      return "hopping";
+    case BackEnd::kEkf:
+      return "ekf";
+  }
+  return "?";
 }
 
 namespace {
@@ -365,6 +376,86 @@ void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
 
 }  // namespace
 
+namespace {
+
+// --mode ekf: the filter baseline through the same outputs as the graph.
+StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
+                                  DriveResult result) {
+  EkfTrack track;
+  auto e = RunEkfBaseline(drive, o, o.ekf, &track);
+  if (!e.ok()) return e.status();
+  result.mode = BackEnd::kEkf;
+  result.zone = track.zone;
+  result.solver.method = "ekf";
+  result.solver.converged = result.solver.usable = true;
+  result.solver.time_s = e->compute_s;
+  result.solver.message = "filter";
+  const double t_first = drive.can.front().t_s, t_last = drive.can.back().t_s;
+  for (size_t i = 0; i < track.t_s.size(); ++i) {
+    FixRecord f;
+    f.t_s = track.t_s[i];
+    f.utm_m = track.fix_utm_m[i];
+    f.epx_m = track.epx_m[i];
+    f.epy_m = track.epy_m[i];
+    const bool covered = f.t_s >= t_first && f.t_s <= t_last;
+    f.vehicle = covered ? static_cast<int>(result.t_s.size()) : -1;
+    f.gate.accepted = track.accepted[i] || !track.started[i];
+    if (track.started[i] && !track.accepted[i]) {
+      f.gate.reason = "EKF chi-square gate: " + std::to_string(track.chi2[i]) +
+                      " > " + std::to_string(o.ekf.gate_chi2);
+    }
+    if (f.gate.accepted)
+      ++result.accepted;
+    else
+      ++result.rejected;
+    if (covered) {
+      result.t_s.push_back(f.t_s);
+      result.world_T_vehicle.push_back(
+          track.started[i] ? track.world_T_vehicle[i]
+                           : Pose2(f.utm_m.x(), f.utm_m.y(), 0.0));
+      result.pose_valid.push_back(track.started[i]);
+    }
+    result.fixes.push_back(f);
+  }
+  for (size_t k = 0; k + 1 < drive.can.size(); ++k) {
+    result.distance_m +=
+        0.5 * std::abs(drive.can[k].speed_mps + drive.can[k + 1].speed_mps) *
+        (drive.can[k + 1].t_s - drive.can[k].t_s);
+  }
+  result.vehicle_nodes = static_cast<int>(result.t_s.size());
+  result.truth = drive.truth;
+  if (!drive.truth.empty()) {
+    result.has_truth = true;
+    const UtmProjector utm(result.zone);
+    const TruthInterpolator truth(drive.truth, utm);
+    std::vector<double> t;
+    std::vector<Eigen::Vector2d> raw, fused;
+    for (const FixRecord& f : result.fixes) {
+      if (f.vehicle < 0) continue;
+      t.push_back(f.t_s);
+      raw.push_back(f.utm_m);
+      const bool valid = result.pose_valid[f.vehicle];
+      if (!valid) ++result.uninitialised_epochs;
+      fused.push_back(valid ? result.world_T_vehicle[f.vehicle].Translation()
+                            : f.utm_m);
+    }
+    result.gnss = ScoreTrack(t, raw, truth);
+    result.fused = ScoreTrack(t, fused, truth);
+    if (result.fused.metrics.prec_m > result.gnss.metrics.prec_m ||
+        result.fused.metrics.max_m > result.gnss.metrics.max_m) {
+      result.warnings.push_back(
+          "the EKF is WORSE than the raw GNSS on this drive (Max " +
+          std::to_string(result.fused.metrics.max_m) + " vs " +
+          std::to_string(result.gnss.metrics.max_m) + " m, Prec " +
+          std::to_string(result.fused.metrics.prec_m) + " vs " +
+          std::to_string(result.gnss.metrics.prec_m) + " m)");
+    }
+  }
+  return result;
+}
+
+}  // namespace
+
 StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) return InvalidArgumentError(why);
@@ -397,6 +488,12 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   } else {
     return DataError(drive.source +
                      ": no GNSS fix and no truth: cannot place the drive");
+  }
+  if (o.mode == BackEnd::kEkf) {
+    if (drive.can.size() < 2) {
+      return DataError(drive.source + ": EKF needs at least 2 CAN samples");
+    }
+    return RunEkfDrive(drive, o, std::move(result));
   }
   const UtmProjector utm(result.zone);
 

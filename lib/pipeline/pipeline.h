@@ -10,6 +10,7 @@
 #include "common/pose2.h"
 #include "common/status.h"
 #include "eval/metrics.h"
+#include "filter/ekf.h"
 #include "geo/utm.h"
 #include "gnss/gate.h"
 #include "gnss/spp.h"
@@ -64,6 +65,8 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options);
 enum class BackEnd {
   kGlobal,   // all measurements, Gauss-Newton to convergence (offline)
   kHopping,  // Algorithm 2, online: window w, batch b, kept length l
+  kEkf,      // the filter baseline (lib/filter): CAN prediction, fixes with
+             // a chi-square gate; what robot_localization users run
 };
 StatusOr<BackEnd> ParseBackEnd(const std::string& text);
 std::string BackEndName(BackEnd mode);
@@ -71,6 +74,13 @@ std::string BackEndName(BackEnd mode);
 struct RunOptions {
   BackEnd mode = BackEnd::kGlobal;
   HoppingOptions hopping;
+  // --mode ekf. Gate on by default there (99 % of chi-square, 2 dof);
+  // `pgloc compare` also runs it without the gate.
+  EkfOptions ekf = [] {
+    EkfOptions e;
+    e.gate_chi2 = 9.21;
+    return e;
+  }();
   OdometryOptions odometry;
   // Odometry edges from CAN only (the paper's GO1/LO1) or from stereo VO
   // where it agrees with CAN (GO2/LO2, section 5.2; needs vo.csv).

@@ -80,9 +80,10 @@ std::vector<SuiteRecords> ComputeRegressSuites(const RegressOptions& o,
     SuiteRecords s;
     s.suite = "sim-short";
     const auto profiles = ShortSuite();
-    for (size_t i = 0; i < profiles.size() &&
-                       static_cast<int>(i) < o.max_sim_drives; ++i) {
-      auto drive = SimulateDrive(profiles[i], SimOptions(), SuiteDriveSeed(o.seed, i));
+    for (size_t i = 0;
+         i < profiles.size() && static_cast<int>(i) < o.max_sim_drives; ++i) {
+      auto drive =
+          SimulateDrive(profiles[i], SimOptions(), SuiteDriveSeed(o.seed, i));
       if (!drive.ok()) {
         *status = drive.status();
         return {};
@@ -153,7 +154,8 @@ CommandResult RegressCommand(const RegressOptions& o, std::ostream& log,
       if (!out.status.ok()) return out;
       out.status = WriteReferenceCsv(path, s.records);
       if (!out.status.ok()) return out;
-      log << "regress: updated " << path << "\n" << FormatReferenceDiff(old, s.records);
+      log << "regress: updated " << path << "\n"
+          << FormatReferenceDiff(old, s.records);
       ++compared_suites;
       continue;
     }
@@ -171,8 +173,10 @@ CommandResult RegressCommand(const RegressOptions& o, std::ostream& log,
       out.status = DataError(path + ": the reference holds no metric");
       return out;
     }
-    const RegressReport report = CompareToReference(*ref, s.records, o.tolerance);
-    log << "== suite " << s.suite << " (" << path << ")\n" << FormatReport(report);
+    const RegressReport report =
+        CompareToReference(*ref, s.records, o.tolerance);
+    log << "== suite " << s.suite << " (" << path << ")\n"
+        << FormatReport(report);
     all_ok = all_ok && report.passed();
     ++compared_suites;
   }

@@ -23,11 +23,12 @@ RunOptions PaperRunOptions();
 
 struct RegressOptions {
   std::string reference_dir = "results/reference";
-  std::string datasets_dir = "../shared/datasets";  // real drives; may be absent
-  bool update = false;          // rewrite the reference files, print the diff
-  uint64_t seed = 1;            // simulated suite seed
-  int max_sim_drives = 8;       // drives of the short suite used (CI budget)
-  RunOptions run;               // the "g2" configuration under test
+  std::string datasets_dir =
+      "../shared/datasets";  // real drives; may be absent
+  bool update = false;       // rewrite the reference files, print the diff
+  uint64_t seed = 1;         // simulated suite seed
+  int max_sim_drives = 8;    // drives of the short suite used (CI budget)
+  RunOptions run;            // the "g2" configuration under test
   LoadOptions load;
   // Positioning metrics: the 1 % / 2 cm; counts exact, except
   // solver iterations, which move by one or two when round-off moves a
@@ -42,8 +43,7 @@ struct RegressOptions {
 // Records of one drive: GNSS and both configurations.
 std::vector<MetricRecord> DriveRecords(const std::string& suite,
                                        const Drive& drive,
-                                       const RunOptions& run,
-                                       Status* status);
+                                       const RunOptions& run, Status* status);
 
 struct SuiteRecords {
   std::string suite;

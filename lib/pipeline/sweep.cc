@@ -22,9 +22,12 @@ bool SweepOptions::IsValid(std::string* error) const {
   };
   if (window_m.empty() || batch_m.empty() || kept_m.empty())
     return fail("sweep needs at least one w, b and l");
-  for (double v : window_m) if (!(v > 0)) return fail("w must be > 0");
-  for (double v : batch_m) if (!(v > 0)) return fail("b must be > 0");
-  for (double v : kept_m) if (!(v >= 0)) return fail("l must be >= 0");
+  for (double v : window_m)
+    if (!(v > 0)) return fail("w must be > 0");
+  for (double v : batch_m)
+    if (!(v > 0)) return fail("b must be > 0");
+  for (double v : kept_m)
+    if (!(v >= 0)) return fail("l must be >= 0");
   if (jobs < 0) return fail("jobs must be >= 0");
   if (shard_count < 1 || shard_index < 1 || shard_index > shard_count)
     return fail("--shard K/N needs 1 <= K <= N");
@@ -44,9 +47,9 @@ std::string Row(const SweepRow& r) {
   std::snprintf(buf, sizeof(buf),
                 "%s,%g,%g,%g,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,"
                 "%.6f,%.4f,%.4f,%.4f,%.4f,%.2f\n",
-                r.drive.c_str(), r.window_m, r.batch_m, r.kept_m, r.online.max_m,
-                r.online.acc_m, r.online.prec_m, r.online.rmse_m,
-                r.window_final.max_m, r.window_final.acc_m,
+                r.drive.c_str(), r.window_m, r.batch_m, r.kept_m,
+                r.online.max_m, r.online.acc_m, r.online.prec_m,
+                r.online.rmse_m, r.window_final.max_m, r.window_final.acc_m,
                 r.window_final.prec_m, r.window_final.rmse_m, r.online.n,
                 r.windows, r.iterations, r.total_s, r.iteration_mean_ms,
                 r.iteration_p50_ms, r.iteration_p99_ms, r.iteration_max_ms,
@@ -55,11 +58,14 @@ std::string Row(const SweepRow& r) {
 }
 
 using Key = std::tuple<std::string, double, double, double>;
-Key KeyOf(const SweepRow& r) { return {r.drive, r.window_m, r.batch_m, r.kept_m}; }
+Key KeyOf(const SweepRow& r) {
+  return {r.drive, r.window_m, r.batch_m, r.kept_m};
+}
 
 void SortRows(std::vector<SweepRow>* rows) {
-  std::sort(rows->begin(), rows->end(),
-            [](const SweepRow& a, const SweepRow& b) { return KeyOf(a) < KeyOf(b); });
+  std::sort(
+      rows->begin(), rows->end(),
+      [](const SweepRow& a, const SweepRow& b) { return KeyOf(a) < KeyOf(b); });
 }
 
 }  // namespace
@@ -71,8 +77,10 @@ std::string SweepCsv(const std::vector<SweepRow>& rows) {
 }
 
 std::string SweepAverageCsv(const std::vector<SweepRow>& rows) {
-  std::map<std::tuple<double, double, double>, std::vector<const SweepRow*>> groups;
-  for (const auto& r : rows) groups[{r.window_m, r.batch_m, r.kept_m}].push_back(&r);
+  std::map<std::tuple<double, double, double>, std::vector<const SweepRow*>>
+      groups;
+  for (const auto& r : rows)
+    groups[{r.window_m, r.batch_m, r.kept_m}].push_back(&r);
   std::string s = kHeader;
   for (const auto& [k, g] : groups) {
     SweepRow a;
@@ -96,7 +104,8 @@ std::string SweepAverageCsv(const std::vector<SweepRow>& rows) {
       a.iteration_p99_ms = std::max(a.iteration_p99_ms, r->iteration_p99_ms);
       a.iteration_max_ms = std::max(a.iteration_max_ms, r->iteration_max_ms);
     }
-    a.update_rate_hz = a.iteration_mean_ms > 0 ? 1e3 / a.iteration_mean_ms : 0.0;
+    a.update_rate_hz =
+        a.iteration_mean_ms > 0 ? 1e3 / a.iteration_mean_ms : 0.0;
     s += Row(a);
   }
   return s;
@@ -105,11 +114,27 @@ std::string SweepAverageCsv(const std::vector<SweepRow>& rows) {
 StatusOr<std::vector<SweepRow>> ReadSweepCsv(const std::string& path) {
   auto csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
-  std::vector<std::string> names = {"drive", "w_m", "b_m", "l_m",
-      "online_max_m", "online_acc_m", "online_prec_m", "online_rmse_m",
-      "final_max_m", "final_acc_m", "final_prec_m", "final_rmse_m", "n",
-      "windows", "iterations", "total_s", "iteration_mean_ms",
-      "iteration_p50_ms", "iteration_p99_ms", "iteration_max_ms", "update_rate_hz"};
+  std::vector<std::string> names = {"drive",
+                                    "w_m",
+                                    "b_m",
+                                    "l_m",
+                                    "online_max_m",
+                                    "online_acc_m",
+                                    "online_prec_m",
+                                    "online_rmse_m",
+                                    "final_max_m",
+                                    "final_acc_m",
+                                    "final_prec_m",
+                                    "final_rmse_m",
+                                    "n",
+                                    "windows",
+                                    "iterations",
+                                    "total_s",
+                                    "iteration_mean_ms",
+                                    "iteration_p50_ms",
+                                    "iteration_p99_ms",
+                                    "iteration_max_ms",
+                                    "update_rate_hz"};
   std::vector<int> col;
   for (const auto& n : names) {
     auto c = csv->RequireColumn(n);
@@ -121,10 +146,17 @@ StatusOr<std::vector<SweepRow>> ReadSweepCsv(const std::string& path) {
   while (csv->Next(&st)) {
     SweepRow r;
     r.drive = std::string(csv->Field(col[0]));
-    double* d[] = {&r.window_m, &r.batch_m, &r.kept_m, &r.online.max_m,
-                   &r.online.acc_m, &r.online.prec_m, &r.online.rmse_m,
-                   &r.window_final.max_m, &r.window_final.acc_m,
-                   &r.window_final.prec_m, &r.window_final.rmse_m};
+    double* d[] = {&r.window_m,
+                   &r.batch_m,
+                   &r.kept_m,
+                   &r.online.max_m,
+                   &r.online.acc_m,
+                   &r.online.prec_m,
+                   &r.online.rmse_m,
+                   &r.window_final.max_m,
+                   &r.window_final.acc_m,
+                   &r.window_final.prec_m,
+                   &r.window_final.rmse_m};
     for (int i = 0; i < 11; ++i) {
       auto v = csv->Double(col[i + 1]);
       if (!v.ok()) return v.status();
@@ -136,8 +168,9 @@ StatusOr<std::vector<SweepRow>> ReadSweepCsv(const std::string& path) {
       if (!v.ok()) return v.status();
       *n[i] = *v;
     }
-    double* t[] = {&r.total_s, &r.iteration_mean_ms, &r.iteration_p50_ms,
-                   &r.iteration_p99_ms, &r.iteration_max_ms, &r.update_rate_hz};
+    double* t[] = {&r.total_s,          &r.iteration_mean_ms,
+                   &r.iteration_p50_ms, &r.iteration_p99_ms,
+                   &r.iteration_max_ms, &r.update_rate_hz};
     for (int i = 0; i < 6; ++i) {
       auto v = csv->Double(col[15 + i]);
       if (!v.ok()) return v.status();
@@ -212,8 +245,8 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
   log << "sweep: " << jobs.size() << " configurations in this shard, "
       << (jobs.size() - todo.size()) << " already done\n";
 
-  const int threads = sw.jobs > 0 ? sw.jobs
-                                  : std::max(1u, std::thread::hardware_concurrency());
+  const int threads =
+      sw.jobs > 0 ? sw.jobs : std::max(1u, std::thread::hardware_concurrency());
   std::atomic<size_t> next{0};
   std::mutex mu;
   const auto start = std::chrono::steady_clock::now();
@@ -259,11 +292,13 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
       const Status ws = WriteFileAtomic(csv_path, SweepCsv(snapshot));
       if (!ws.ok() && first_error.ok()) first_error = ws;
       if (sw.progress) {
-        const double el =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double el = std::chrono::duration<double>(
+                              std::chrono::steady_clock::now() - start)
+                              .count();
         const double rate = finished / std::max(el, 1e-9);
-        std::fprintf(stderr, "\rsweep %zu/%zu  %.2f configs/s  ETA %.0f s   ", finished,
-                     todo.size(), rate, (todo.size() - finished) / std::max(rate, 1e-9));
+        std::fprintf(stderr, "\rsweep %zu/%zu  %.2f configs/s  ETA %.0f s   ",
+                     finished, todo.size(), rate,
+                     (todo.size() - finished) / std::max(rate, 1e-9));
         if (finished == todo.size()) std::fprintf(stderr, "\n");
       }
     }
@@ -274,7 +309,9 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
   SortRows(&rows);
   // Written even after an error, so what finished is kept for a resume.
   Status ws = WriteFileAtomic(csv_path, SweepCsv(rows));
-  if (ws.ok()) ws = WriteFileAtomic(o.out_dir + "/sweep_average.csv", SweepAverageCsv(rows));
+  if (ws.ok())
+    ws = WriteFileAtomic(o.out_dir + "/sweep_average.csv",
+                         SweepAverageCsv(rows));
   out.status = first_error.ok() ? ws : first_error;
   log << "sweep: " << rows.size() << " rows in " << csv_path << "\n";
   if (sw.cancel != nullptr && sw.cancel->load() && out.status.ok()) {
@@ -291,7 +328,8 @@ CommandResult MergeCommand(const std::vector<std::string>& shard_dirs,
                            const std::string& out_dir, std::ostream& log) {
   CommandResult out;
   if (shard_dirs.empty() || out_dir.empty()) {
-    out.status = InvalidArgumentError("merge needs shard folders and --out DIR");
+    out.status =
+        InvalidArgumentError("merge needs shard folders and --out DIR");
     return out;
   }
   std::map<Key, SweepRow> merged;
@@ -306,10 +344,13 @@ CommandResult MergeCommand(const std::vector<std::string>& shard_dirs,
   std::vector<SweepRow> rows;
   for (auto& [k, r] : merged) rows.push_back(r);
   out.status = MakeDirectories(out_dir);
-  if (out.status.ok()) out.status = WriteFileAtomic(out_dir + "/sweep.csv", SweepCsv(rows));
   if (out.status.ok())
-    out.status = WriteFileAtomic(out_dir + "/sweep_average.csv", SweepAverageCsv(rows));
-  log << "merge: " << rows.size() << " rows from " << shard_dirs.size() << " shards\n";
+    out.status = WriteFileAtomic(out_dir + "/sweep.csv", SweepCsv(rows));
+  if (out.status.ok())
+    out.status =
+        WriteFileAtomic(out_dir + "/sweep_average.csv", SweepAverageCsv(rows));
+  log << "merge: " << rows.size() << " rows from " << shard_dirs.size()
+      << " shards\n";
   return out;
 }
 

@@ -16,12 +16,12 @@ namespace pgloc {
 
 struct SweepOptions {
   std::vector<double> window_m = {500, 1000, 1500, 2000, 2500};  // w, m
-  std::vector<double> batch_m = {5,   10,  20,  25,  40,  50,  66,  100,
-                                 111, 125, 142, 166, 200, 250, 333, 500};  // b, m
+  std::vector<double> batch_m = {5,   10,  20,  25,  40,  50,  66, 100, 111,
+                                 125, 142, 166, 200, 250, 333, 500};  // b, m
   std::vector<double> kept_m = {500};  // l, m (w <= l is skipped)
-  int jobs = 0;         // worker threads; 0 = all cores
-  int shard_index = 1;  // K of K/N, 1-based
-  int shard_count = 1;  // N
+  int jobs = 0;                        // worker threads; 0 = all cores
+  int shard_index = 1;                 // K of K/N, 1-based
+  int shard_count = 1;                 // N
   // Progress line with rate and ETA on stderr (the app sets it only when
   // stderr is a terminal, so pipes and CI stay quiet).
   bool progress = false;

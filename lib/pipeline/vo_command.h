@@ -20,7 +20,7 @@ struct VoCommandOptions {
   std::string data;     // drive folder (stereo/), EuRoC (mav0/) or KITTI raw
   std::string out_dir;  // vo.csv and vo_frames.csv go here
   StereoVoOptions vo;
-  int max_frames = 0;  // 0 = all; else only the first N frames, count
+  int max_frames = 0;        // 0 = all; else only the first N frames, count
   SelectorOptions selector;  // for the drift report on rendered drives
   OdometryOptions odometry;
   bool overwrite = false;
