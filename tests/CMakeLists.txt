@@ -36,3 +36,9 @@ add_test(NAME scripts_plot_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_test.sh)
 set_tests_properties(scripts_plot_test PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:"
                      TIMEOUT 120)
+
+# SIGINT during a run: exit 130, earlier results untouched (issue 6).
+add_test(NAME scripts_interrupt_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/interrupt_test.sh
+                 $<TARGET_FILE:pgloc>)
+set_tests_properties(scripts_interrupt_test PROPERTIES TIMEOUT 120)

@@ -193,6 +193,19 @@ namespace {
 std::atomic<bool> g_cancel{false};
 extern "C" void OnSignal(int) { g_cancel = true; }
 
+// run, eval, compare, vo, ...: outputs are written to a temporary name and
+// renamed, so an interrupted command leaves every earlier result intact and
+// no half-written file; say so and stop (async-signal-safe: write + _exit).
+extern "C" void OnInterrupt(int sig) {
+  static const char kMsg[] =
+      "\npgloc: interrupted: stopped before finishing; files already in "
+      "place are complete (earlier results untouched), nothing half-written "
+      "was left under an output name\n";
+  ssize_t ignored = ::write(STDERR_FILENO, kMsg, sizeof(kMsg) - 1);
+  (void)ignored;
+  ::_exit(128 + sig);
+}
+
 std::vector<std::string> SplitCommas(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
@@ -392,6 +405,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::string command = argv[1];
+  if (command != "sweep") {
+    std::signal(SIGINT, OnInterrupt);
+    std::signal(SIGTERM, OnInterrupt);
+  }
   // Drop the sub-command so gflags sees only flags and operands.
   std::vector<char*> args(argv, argv + argc);
   args.erase(args.begin() + 1);
