@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <unordered_map>
 
+#include "solve/gauss_newton.h"
 #include "solve/marginalization.h"
 
 namespace pgloc {
@@ -173,6 +175,7 @@ class HoppingWindow {
   // one fixed if `fix_first`, with every edge among them.
   void NewWindow(const std::vector<int>& vehicles, bool fix_first) {
     win_ = PoseGraph();
+    gn_.reset();
     local_.clear();
     window_vehicles_.clear();
     for (size_t k = 0; k < vehicles.size(); ++k) {
@@ -301,10 +304,20 @@ class HoppingWindow {
 
   void Iterate() {
     const auto t0 = Clock::now();
-    const SolverReport r =
-        o_.window_start == WindowStart::kMarginalize
-            ? SolvePoseGraphWithPriors(solver_, priors_, &win_)
-            : SolvePoseGraph(solver_, &win_);
+    SolverReport r;
+    if (solver_.method == SolverMethod::kGaussNewton) {
+      // One problem per window, extended as nodes arrive: no per-update
+      // rebuild, and CHOLMOD re-analyses only when the pattern grew.
+      if (gn_ == nullptr) {
+        gn_ =
+            std::make_unique<GaussNewtonSolver>(GaussNewtonOrdering::kArrival);
+        gn_->Extend(win_);
+        for (const MarginalPrior& p : priors_) gn_->AddPrior(p);
+      }
+      r = gn_->Solve(solver_, &win_);
+    } else {
+      r = SolvePoseGraph(solver_, priors_, &win_);
+    }
     out_->iteration_s.push_back(Since(t0));  // one update (>= 1 iteration)
     out_->iterations += std::max(1, r.iterations);
     out_->window_info.back().iterations += std::max(1, r.iterations);
@@ -344,6 +357,8 @@ class HoppingWindow {
   std::vector<double> bias_estimate_;  // kBias nodes, rad/s
   double last_bias_ = 0.0;             // newest retired bias estimate
   PoseGraph win_;
+  // Gauss-Newton on win_, created at the window's first update.
+  std::unique_ptr<GaussNewtonSolver> gn_;
   std::vector<MarginalPrior> priors_;   // kMarginalize: on win_'s node ids
   std::unordered_map<int, int> local_;  // global id -> window id
   std::vector<int> global_of_;          // window id -> global id

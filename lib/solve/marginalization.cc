@@ -3,19 +3,14 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
-#include <array>
-#include <chrono>
 #include <cmath>
 #include <limits>
-#include <memory>
 
 #include "common/angles.h"
-#include "solve/pose2_manifold.h"
-#include "solve/relative_pose_error.h"
+#include "solve/ceres_problem.h"
 
 namespace pgloc {
 
@@ -210,248 +205,6 @@ class MarginalPriorCost : public ceres::CostFunction {
   const Eigen::VectorXd offset_;
 };
 
-using Clock = std::chrono::steady_clock;
-
-// Mirrors solver.cc's ProblemState/BuildProblem exactly (same shift, costs,
-// losses and block order), so that a solve with no priors is SolvePoseGraph.
-struct ProblemState {
-  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
-  std::vector<std::array<double, 3>> blocks;
-  std::vector<double*> free_blocks;
-  std::vector<int> free_sizes;  // 3 (pose) or 1 (bias)
-  std::vector<int> free_nodes;
-};
-
-ceres::LossFunction* MakeLoss(const Edge& e) {
-  switch (e.loss) {
-    case LossKind::kNone:
-      return nullptr;
-    case LossKind::kHuber:
-      return new ceres::HuberLoss(e.loss_scale);
-    case LossKind::kCauchy:
-      return new ceres::CauchyLoss(e.loss_scale);
-  }
-  return nullptr;
-}
-
-void InitBlocks(const PoseGraph& graph, ProblemState* state) {
-  state->blocks.resize(graph.nodes.size());
-  for (const Node& n : graph.nodes) {
-    if (!n.fixed && n.kind != NodeKind::kBias) {
-      state->shift = n.world_T_node.Translation();
-      break;
-    }
-  }
-  for (size_t i = 0; i < graph.nodes.size(); ++i) {
-    const Node& n = graph.nodes[i];
-    const Pose2& p = n.world_T_node;
-    state->blocks[i] =
-        n.kind == NodeKind::kBias
-            ? std::array<double, 3>{n.value, 0.0, 0.0}
-            : std::array<double, 3>{p.x_m - state->shift.x(),
-                                    p.y_m - state->shift.y(), p.yaw_rad};
-  }
-}
-
-void AddEdgeCost(const PoseGraph& graph, const Edge& e, ProblemState* state,
-                 ceres::Problem* problem) {
-  auto block = [&](int id) { return state->blocks[id].data(); };
-  auto fixed_pose = [&](int id) {
-    return Pose2(state->blocks[id][0], state->blocks[id][1],
-                 state->blocks[id][2]);
-  };
-  const bool from_fixed = graph.nodes[e.from].fixed;
-  const bool to_fixed = graph.nodes[e.to].fixed;
-  if (e.kind == EdgeKind::kBiasPrior) {
-    problem->AddResidualBlock(
-        ScalarPriorCost::Create(e.from_T_to.x_m, e.information(0, 0)), nullptr,
-        block(e.to));
-    return;
-  }
-  if (e.kind == EdgeKind::kBiasWalk) {
-    problem->AddResidualBlock(
-        ScalarDifferenceCost::Create(0.0, e.information(0, 0)), nullptr,
-        block(e.from), block(e.to));
-    return;
-  }
-  if (e.bias >= 0) {
-    problem->AddResidualBlock(
-        OdometryWithBiasCost::Create(e.from_T_to, e.duration_s, e.information),
-        nullptr, block(e.from), block(e.to), block(e.bias));
-    if (from_fixed) problem->SetParameterBlockConstant(block(e.from));
-    if (to_fixed) problem->SetParameterBlockConstant(block(e.to));
-    return;
-  }
-  if (to_fixed && from_fixed) return;
-  if (from_fixed) {
-    problem->AddResidualBlock(
-        RelativePoseFromFixedCost::Create(fixed_pose(e.from), e.from_T_to,
-                                          e.information),
-        MakeLoss(e), block(e.to));
-  } else {
-    problem->AddResidualBlock(
-        RelativePoseCost::Create(e.from_T_to, e.information), MakeLoss(e),
-        block(e.from), block(e.to));
-    if (to_fixed) problem->SetParameterBlockConstant(block(e.to));
-  }
-}
-
-void AddPriorCost(const PoseGraph& graph, const MarginalPrior& prior,
-                  ProblemState* state, ceres::Problem* problem) {
-  if (prior.sqrt_information.rows() == 0) return;
-  std::vector<double*> blocks;
-  for (size_t k = 0; k < prior.nodes.size(); ++k) {
-    const int id = prior.nodes[k];
-    CHECK(id >= 0 && id < static_cast<int>(graph.nodes.size()));
-    CHECK_EQ(prior.sizes[k], graph.nodes[id].kind == NodeKind::kBias ? 1 : 3);
-    blocks.push_back(state->blocks[id].data());
-  }
-  problem->AddResidualBlock(MakeMarginalPriorCost(prior, state->shift), nullptr,
-                            blocks);
-  for (int id : prior.nodes)
-    if (graph.nodes[id].fixed)
-      problem->SetParameterBlockConstant(state->blocks[id].data());
-}
-
-// Manifolds, and the free blocks in node order.
-void FinishProblem(const PoseGraph& graph, ProblemState* state,
-                   ceres::Problem* problem) {
-  for (size_t i = 0; i < graph.nodes.size(); ++i) {
-    double* b = state->blocks[i].data();
-    if (!problem->HasParameterBlock(b)) continue;
-    const bool scalar = graph.nodes[i].kind == NodeKind::kBias;
-    if (!scalar) problem->SetManifold(b, new Pose2Manifold);
-    if (!graph.nodes[i].fixed) {
-      state->free_blocks.push_back(b);
-      state->free_sizes.push_back(scalar ? 1 : 3);
-      state->free_nodes.push_back(static_cast<int>(i));
-    }
-  }
-}
-
-bool AllFinite(const ProblemState& s) {
-  for (size_t i = 0; i < s.free_blocks.size(); ++i)
-    for (int k = 0; k < s.free_sizes[i]; ++k)
-      if (!std::isfinite(s.free_blocks[i][k])) return false;
-  return true;
-}
-
-// A copy of solver.cc's Gauss-Newton (see the TODO in the header).
-void GaussNewton(const SolverOptions& o, ceres::Problem* problem,
-                 ProblemState* state, SolverReport* report) {
-  ceres::Problem::EvaluateOptions eval;
-  eval.parameter_blocks = state->free_blocks;
-  eval.num_threads = o.num_threads;
-  Pose2Manifold manifold;
-  Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>> llt;
-  bool analysed = false;
-  double cost = 0.0;
-  std::vector<double> residuals;
-  ceres::CRSMatrix crs;
-  problem->Evaluate(eval, &cost, &residuals, nullptr, &crs);
-  report->initial_cost = cost;
-  report->final_cost = cost;
-  for (int it = 0; it < o.max_iterations; ++it) {
-    Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> jac(
-        crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()),
-        crs.rows.data(), crs.cols.data(), crs.values.data());
-    const Eigen::SparseMatrix<double> jt = jac.transpose();
-    const Eigen::SparseMatrix<double> h = jt * jac;
-    const Eigen::VectorXd g =
-        jt * Eigen::Map<const Eigen::VectorXd>(
-                 residuals.data(), static_cast<int>(residuals.size()));
-    if (!analysed) {
-      llt.analyzePattern(h);
-      analysed = true;
-    }
-    llt.factorize(h);
-    if (llt.info() != Eigen::Success) {
-      report->message = "normal equations are singular (rank-deficient graph)";
-      return;
-    }
-    const Eigen::VectorXd dx = llt.solve(-g);
-    double step_max = 0.0;
-    int offset = 0;
-    for (size_t b = 0; b < state->free_blocks.size(); ++b) {
-      double* x = state->free_blocks[b];
-      const int size = state->free_sizes[b];
-      double next[3];
-      if (size == 3) {
-        manifold.Plus(x, dx.data() + offset, next);
-      } else {
-        next[0] = x[0] + dx[offset];
-      }
-      for (int k = 0; k < size; ++k) {
-        step_max = std::max(step_max, std::abs(dx[offset + k]));
-        x[k] = next[k];
-      }
-      offset += size;
-    }
-    ++report->iterations;
-    if (!AllFinite(*state)) {
-      report->diverged = true;
-      report->message = "state became non-finite";
-      return;
-    }
-    if (it + 1 == o.max_iterations && !o.evaluate_final_cost) {
-      report->final_cost = std::numeric_limits<double>::quiet_NaN();
-      report->message = "reached max_iterations (final cost not evaluated)";
-      return;
-    }
-    const double previous = cost;
-    problem->Evaluate(eval, &cost, &residuals, nullptr, &crs);
-    report->final_cost = cost;
-    if (!std::isfinite(cost) || !AllFinite(*state)) {
-      report->diverged = true;
-      report->message = "cost or state became non-finite";
-      return;
-    }
-    if (cost > o.divergence_factor * std::max(report->initial_cost, 1e-12)) {
-      report->diverged = true;
-      report->message = "cost grew beyond the divergence factor";
-      return;
-    }
-    const double decrease = (previous - cost) / std::max(previous, 1e-300);
-    if (step_max < o.step_tolerance ||
-        (decrease >= 0.0 && decrease < o.function_tolerance)) {
-      report->converged = true;
-      report->message = step_max < o.step_tolerance
-                            ? "step below step_tolerance"
-                            : "cost decrease below function_tolerance";
-      return;
-    }
-  }
-  report->message = "reached max_iterations";
-}
-
-void LevenbergMarquardt(const SolverOptions& o, ceres::Problem* problem,
-                        SolverReport* report) {
-  ceres::Solver::Options so;
-  so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = o.function_tolerance;
-  so.parameter_tolerance = o.step_tolerance;
-  so.num_threads = o.num_threads;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, problem, &summary);
-  report->initial_cost = summary.initial_cost;
-  report->final_cost = summary.final_cost;
-  report->iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report->converged = summary.termination_type == ceres::CONVERGENCE;
-  report->usable = summary.IsSolutionUsable();
-  report->message = summary.message;
-}
-
-ceres::Problem::Options ProblemOptions() {
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::TAKE_OWNERSHIP;
-  return po;
-}
-
 }  // namespace
 
 ceres::CostFunction* MakeMarginalPriorCost(const MarginalPrior& prior,
@@ -472,13 +225,13 @@ StatusOr<MarginalizationResult> MarginalizeNodes(
     dropped[id] = true;
   }
   MarginalizationResult out;
-  ProblemState state;
-  InitBlocks(graph, &state);
-  ceres::Problem problem(ProblemOptions());
+  CeresProblemState state;
+  InitCeresBlocks(graph, &state);
+  ceres::Problem problem(CeresProblemOptions());
   for (const Edge& e : graph.edges) {
     if (!dropped[e.from] && !dropped[e.to] && !(e.bias >= 0 && dropped[e.bias]))
       continue;
-    AddEdgeCost(graph, e, &state, &problem);
+    AddEdgeResidual(graph, e, &state, &problem);
     ++out.dropped_factors;
   }
   for (size_t i = 0; i < priors.size(); ++i) {
@@ -488,11 +241,11 @@ StatusOr<MarginalizationResult> MarginalizeNodes(
       out.kept_priors.push_back(static_cast<int>(i));
       continue;
     }
-    AddPriorCost(graph, priors[i], &state, &problem);
+    AddPriorResidual(graph, priors[i], &state, &problem);
     ++out.dropped_factors;
   }
   if (problem.NumResidualBlocks() == 0) return out;
-  FinishProblem(graph, &state, &problem);
+  FinishCeresProblem(graph, &state, &problem);
   // Columns: the dropped nodes first, then the blanket, each in node order.
   std::vector<double*> order;
   int num_dropped = 0;
@@ -548,50 +301,7 @@ StatusOr<MarginalizationResult> MarginalizeNodes(
 SolverReport SolvePoseGraphWithPriors(const SolverOptions& options,
                                       const std::vector<MarginalPrior>& priors,
                                       PoseGraph* graph) {
-  SolverReport report;
-  report.method = SolverMethodName(options.method);
-  std::string why;
-  if (!options.IsValid(&why)) {
-    report.message = "invalid solver options: " + why;
-    return report;
-  }
-  const auto start = Clock::now();
-  ceres::Problem problem(ProblemOptions());
-  ProblemState state;
-  InitBlocks(*graph, &state);
-  for (const Edge& e : graph->edges) AddEdgeCost(*graph, e, &state, &problem);
-  for (const MarginalPrior& p : priors)
-    AddPriorCost(*graph, p, &state, &problem);
-  FinishProblem(*graph, &state, &problem);
-  report.num_parameters = 0;
-  for (int size : state.free_sizes) report.num_parameters += size;
-  report.num_residuals = problem.NumResiduals();
-  if (state.free_blocks.empty()) {
-    report.message = "nothing to optimise";
-    report.converged = report.usable = true;
-    return report;
-  }
-  if (options.method == SolverMethod::kGaussNewton) {
-    GaussNewton(options, &problem, &state, &report);
-    report.usable = !report.diverged && AllFinite(state) &&
-                    report.message.rfind("normal equations", 0) != 0;
-  } else {
-    LevenbergMarquardt(options, &problem, &report);
-  }
-  if (report.usable) {
-    for (size_t k = 0; k < state.free_nodes.size(); ++k) {
-      const double* b = state.free_blocks[k];
-      Node& n = graph->nodes[state.free_nodes[k]];
-      if (n.kind == NodeKind::kBias) {
-        n.value = b[0];
-      } else {
-        n.world_T_node =
-            Pose2(b[0] + state.shift.x(), b[1] + state.shift.y(), b[2]);
-      }
-    }
-  }
-  report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
-  return report;
+  return SolvePoseGraph(options, priors, graph);
 }
 
 }  // namespace pgloc

@@ -25,6 +25,7 @@
 
 #include "common/status.h"
 #include "graph/pose_graph.h"
+#include "solve/marginal_prior.h"
 #include "solve/solver.h"
 
 namespace pgloc {
@@ -36,19 +37,7 @@ struct MarginalizationOptions {
   bool IsValid(std::string* error) const;
 };
 
-// A dense Gaussian prior on some nodes of a graph:
-//   r = sqrt_information * (x ⊟ x0) + offset,
-// x stacked over `nodes` (3 values for a pose, 1 for a bias node, in order).
-struct MarginalPrior {
-  std::vector<int> nodes;  // node ids in the graph the prior belongs to
-  std::vector<int> sizes;  // per node: 3 (x_m, y_m, yaw_rad) or 1 (rad/s)
-  Eigen::VectorXd x0;      // linearisation point, stacked, absolute UTM
-  Eigen::MatrixXd sqrt_information;     // rows = residuals, cols = sum(sizes)
-  Eigen::VectorXd offset;               // r at x = x0
-  int dimension() const;                // sum(sizes)
-  Eigen::MatrixXd Information() const;  // S^T S
-  Eigen::VectorXd Gradient() const;     // S^T r0
-};
+// The prior itself, MarginalPrior, is in solve/marginal_prior.h.
 
 // The information form of a Gaussian over stacked tangent deltas:
 // cost(δ) = const + gradient^T δ + 1/2 δ^T information δ.
@@ -98,12 +87,8 @@ StatusOr<MarginalizationResult> MarginalizeNodes(
     const PoseGraph& graph, const std::vector<MarginalPrior>& priors,
     const std::vector<int>& drop, const MarginalizationOptions& options);
 
-// SolvePoseGraph with extra dense priors on the graph's nodes: the same
-// problem (costs, shift, block order) and the same Gauss-Newton or
-// Levenberg-Marquardt; with no priors it gives SolvePoseGraph's result.
-// TODO(lead): fold into SolvePoseGraph as an optional argument (this is a
-// copy of its problem builder and Gauss-Newton loop; solver.cc was not ours
-// to edit).
+// SolvePoseGraph with extra dense priors on the graph's nodes (now the
+// priors overload of SolvePoseGraph, solver.h; kept for its callers).
 SolverReport SolvePoseGraphWithPriors(const SolverOptions& options,
                                       const std::vector<MarginalPrior>& priors,
                                       PoseGraph* graph);

@@ -1,9 +1,9 @@
 #include "solve/pose2_manifold.h"
 
+#include <Eigen/Eigenvalues>
+
 #include "common/angles.h"
 #include "solve/relative_pose_error.h"
-
-#include <Eigen/Eigenvalues>
 
 namespace pgloc {
 

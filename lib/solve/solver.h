@@ -5,9 +5,11 @@
 #define PGLOC_SOLVE_SOLVER_H_
 
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "graph/pose_graph.h"
+#include "solve/marginal_prior.h"
 
 namespace pgloc {
 
@@ -25,7 +27,7 @@ std::string SolverMethodName(SolverMethod method);
 
 struct SolverOptions {
   SolverMethod method = SolverMethod::kGaussNewton;  // the paper's
-  int max_iterations = 100;          // iterations
+  int max_iterations = 100;                          // iterations
   // Converged when the relative cost decrease of an iteration is below this.
   double function_tolerance = 1e-9;  // relative, unitless
   // ... or the largest step component is below this (m or rad).
@@ -53,8 +55,16 @@ struct SolverReport {
   int num_residuals = 0;
 };
 
-// Optimises every non-fixed node of `graph` in place.
+// Optimises every non-fixed node of `graph` in place. Gauss-Newton runs on
+// lib/solve/gauss_newton.h (analytic Jacobians, CHOLMOD); Levenberg-
+// Marquardt on ceres::Solve.
 SolverReport SolvePoseGraph(const SolverOptions& options, PoseGraph* graph);
+
+// The same with extra dense priors on the graph's nodes (the hopping
+// window's marginalisation prior, lib/solve/marginalization.h).
+SolverReport SolvePoseGraph(const SolverOptions& options,
+                            const std::vector<MarginalPrior>& priors,
+                            PoseGraph* graph);
 
 }  // namespace pgloc
 

@@ -1,8 +1,10 @@
 // `pgloc run --mode ekf`: the filter baseline through the same pipeline and
 // outputs as the pose graph, on a seeded simulated drive.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <string>
 
 #include "pipeline/outputs.h"
 #include "pipeline/pipeline.h"
@@ -32,7 +34,9 @@ TEST(EkfModeTest, RunsScoresAndWritesARunFolder) {
   ASSERT_TRUE(global.ok());
   EXPECT_LT(global->fused.metrics.prec_m, ekf->fused.metrics.prec_m);
   const std::string dir =
-      (std::filesystem::temp_directory_path() / "pgloc_ekf_mode_test").string();
+      (std::filesystem::temp_directory_path() /
+       ("pgloc_ekf_mode_test." + std::to_string(::getpid())))
+          .string();
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(WriteRunOutputs(*ekf, o, dir).ok());
   EXPECT_TRUE(std::filesystem::exists(dir + "/trajectory.csv"));

@@ -3,10 +3,12 @@
 // a lorry ahead, where plain VO is dragged off and the source selector keeps
 // the fused odometry within CAN-only drift (issue 5).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "common/angles.h"
 #include "io/pgloc_reader.h"
@@ -55,7 +57,8 @@ TEST(RenderedVoTest, RecoversAKnownMotionToMillimetres) {
 
 TEST(RenderedVoTest, LorryAheadDragsPlainVoAndTheSelectorCatchesIt) {
   const std::string dir =
-      (std::filesystem::temp_directory_path() / "pgloc_rendered_vo_test")
+      (std::filesystem::temp_directory_path() /
+       ("pgloc_rendered_vo_test." + std::to_string(::getpid())))
           .string();
   std::filesystem::remove_all(dir);
   StereoRenderOptions ro;

@@ -5,10 +5,12 @@
 #include "pipeline/vo_command.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <string>
 
 #include "io/drive.h"
 #include "io/pgloc_reader.h"
@@ -54,7 +56,8 @@ TEST(VoCommandTest, WritesVoCsvThatTheReaderTakesBack) {
     GTEST_SKIP() << "SKIP: " << kEuroc << " not found";
   }
   const std::string out =
-      (std::filesystem::temp_directory_path() / "pgloc_vo_command_test")
+      (std::filesystem::temp_directory_path() /
+       ("pgloc_vo_command_test." + std::to_string(::getpid())))
           .string();
   std::filesystem::remove_all(out);
   VoCommandOptions o;
@@ -78,8 +81,9 @@ TEST(VoCommandTest, WritesVoCsvThatTheReaderTakesBack) {
 }
 
 TEST(VoCommandTest, NoStereoIsAClearError) {
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "pgloc_vo_nothing").string();
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("pgloc_vo_nothing." + std::to_string(::getpid())))
+                              .string();
   std::filesystem::create_directories(dir);
   VoCommandOptions o;
   o.data = dir;

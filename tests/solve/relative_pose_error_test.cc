@@ -63,8 +63,9 @@ TEST(RelativePoseErrorTest, JacobiansMatchNumericDifferentiation) {
   std::unique_ptr<ceres::CostFunction> cost(RelativePoseCost::Create(z, info));
   std::unique_ptr<ceres::CostFunction> fixed(
       RelativePoseFromFixedCost::Create(Pose2(2.0, 1.0, -3.0), z, info));
-  for (const auto& [a, b] : {std::pair<Pose2, Pose2>{{0.1, 0.2, 0.3}, {1.5, -0.1, 1.2}},
-                             {{5.0, -2.0, 3.1}, {6.0, -1.0, -3.0}}}) {
+  for (const auto& [a, b] :
+       {std::pair<Pose2, Pose2>{{0.1, 0.2, 0.3}, {1.5, -0.1, 1.2}},
+        {{5.0, -2.0, 3.1}, {6.0, -1.0, -3.0}}}) {
     double xi[3] = {a.x_m, a.y_m, a.yaw_rad}, xj[3] = {b.x_m, b.y_m, b.yaw_rad};
     const double* params[2] = {xi, xj};
     double r[3], ji[9], jj[9];
@@ -81,7 +82,8 @@ TEST(RelativePoseErrorTest, JacobiansMatchNumericDifferentiation) {
         cost->Evaluate(params, rm, nullptr);
         x[k] = saved;
         for (int row = 0; row < 3; ++row) {
-          EXPECT_NEAR(jac[blk][row * 3 + k], (rp[row] - rm[row]) / (2 * h), 1e-6)
+          EXPECT_NEAR(jac[blk][row * 3 + k], (rp[row] - rm[row]) / (2 * h),
+                      1e-6)
               << "block " << blk << " row " << row << " col " << k;
         }
       }
@@ -124,8 +126,10 @@ PoseGraph TwoNodeGraph(GraphModel model, double yaw0) {
   in.odometry.push_back({0, 1, Pose2(10.0, 0.0, 0.0), odo});
   // Fixes at x = 100 and 112 (σ = 1 m): odometry says 10 m apart, so the
   // LS solution splits the 2 m disagreement: x0 = 101, x1 = 111 (σ_odo -> 0).
-  in.gnss.push_back({0, Eigen::Vector2d(100.0, 200.0), GnssInformation(2.0, 2.0)});
-  in.gnss.push_back({1, Eigen::Vector2d(112.0, 200.0), GnssInformation(2.0, 2.0)});
+  in.gnss.push_back(
+      {0, Eigen::Vector2d(100.0, 200.0), GnssInformation(2.0, 2.0)});
+  in.gnss.push_back(
+      {1, Eigen::Vector2d(112.0, 200.0), GnssInformation(2.0, 2.0)});
   GraphOptions go;
   go.model = model;
   return BuildPoseGraph(in, go);
@@ -133,7 +137,8 @@ PoseGraph TwoNodeGraph(GraphModel model, double yaw0) {
 
 TEST(SolverTest, ClosedFormTwoNodeSolutionForEveryModelAndSolver) {
   for (GraphModel model : {GraphModel::kG1, GraphModel::kG2, GraphModel::kG3}) {
-    for (SolverMethod method : {SolverMethod::kGaussNewton, SolverMethod::kLevenbergMarquardt}) {
+    for (SolverMethod method :
+         {SolverMethod::kGaussNewton, SolverMethod::kLevenbergMarquardt}) {
       PoseGraph g = TwoNodeGraph(model, 0.05);
       SolverOptions so;
       so.method = method;

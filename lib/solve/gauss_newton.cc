@@ -1,0 +1,1004 @@
+#include "solve/gauss_newton.h"
+
+#include <ceres/loss_function.h>
+#include <cholmod.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "common/angles.h"
+#include "solve/relative_pose_error.h"
+
+namespace pgloc {
+namespace {
+
+// e = RelativePoseError(pose_i, pose_j, z) (the same operations in the same
+// order, so the same values; cz, sz = cos, sin of z's yaw) and, if not null,
+// the row-major 3x3 Jacobians de/dpose_i, de/dpose_j. With
+// l = R(θi)^T (tj - ti) and A = R(θz)^T R(θi)^T: de_xy/dt_j = A = -de_xy/dt_i,
+// de_xy/dθi = R(θz)^T dl/dθi, de_θ/dθj = 1 = -de_θ/dθi.
+inline void ErrorAndJacobians(const double* pose_i, const double* pose_j,
+                              const double* z, double cz, double sz, double* e,
+                              double* de_di, double* de_dj) {
+  const double dx = pose_j[0] - pose_i[0];
+  const double dy = pose_j[1] - pose_i[1];
+  const double ci = std::cos(pose_i[2]), si = std::sin(pose_i[2]);
+  const double lx = ci * dx + si * dy - z[0];
+  const double ly = -si * dx + ci * dy - z[1];
+  e[0] = cz * lx + sz * ly;
+  e[1] = -sz * lx + cz * ly;
+  e[2] = WrapAngle(pose_j[2] - pose_i[2] - z[2]);
+  if (de_di == nullptr && de_dj == nullptr) return;
+  const double a00 = cz * ci - sz * si, a01 = cz * si + sz * ci;
+  const double a10 = -sz * ci - cz * si, a11 = -sz * si + cz * ci;
+  if (de_dj != nullptr) {
+    const double j[9] = {a00, a01, 0.0, a10, a11, 0.0, 0.0, 0.0, 1.0};
+    std::copy(j, j + 9, de_dj);
+  }
+  if (de_di != nullptr) {
+    const double u = -si * dx + ci * dy, w = -ci * dx - si * dy;
+    const double j[9] = {-a00, -a01, cz * u + sz * w,   //
+                         -a10, -a11, -sz * u + cz * w,  //
+                         0.0,  0.0,  -1.0};
+    std::copy(j, j + 9, de_di);
+  }
+}
+
+// out = S * in for row-major 3 x cols `in`.
+void Whiten3(const Eigen::Matrix3d& s, const double* in, int cols,
+             double* out) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      out[r * cols + c] =
+          s(r, 0) * in[c] + s(r, 1) * in[cols + c] + s(r, 2) * in[2 * cols + c];
+    }
+  }
+}
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+void RelativePoseResidual(const double* pose_i, const double* pose_j,
+                          const double* z, const Eigen::Matrix3d& sqrt_info,
+                          double* residual, double* jacobian_i,
+                          double* jacobian_j) {
+  RelativePoseResidual(pose_i, pose_j, z, std::cos(z[2]), std::sin(z[2]),
+                       sqrt_info, residual, jacobian_i, jacobian_j);
+}
+
+void RelativePoseResidual(const double* pose_i, const double* pose_j,
+                          const double* z, double cos_z, double sin_z,
+                          const Eigen::Matrix3d& sqrt_info, double* residual,
+                          double* jacobian_i, double* jacobian_j) {
+  double e[3], ei[9], ej[9];
+  ErrorAndJacobians(pose_i, pose_j, z, cos_z, sin_z, e,
+                    jacobian_i ? ei : nullptr, jacobian_j ? ej : nullptr);
+  Whiten(sqrt_info, e, residual);
+  if (jacobian_i != nullptr) Whiten3(sqrt_info, ei, 3, jacobian_i);
+  if (jacobian_j != nullptr) Whiten3(sqrt_info, ej, 3, jacobian_j);
+}
+
+void OdometryWithBiasResidual(const double* pose_i, const double* pose_j,
+                              double bias, const Pose2& z, double duration_s,
+                              const Eigen::Matrix3d& sqrt_info,
+                              double* residual, double* jacobian_i,
+                              double* jacobian_j, double* jacobian_b) {
+  double zc[3];
+  CorrectForYawRateBias(z, duration_s, bias, zc);
+  const double cz = std::cos(zc[2]), sz = std::sin(zc[2]);
+  double e[3], ei[9], ej[9];
+  ErrorAndJacobians(pose_i, pose_j, zc, cz, sz, e, jacobian_i ? ei : nullptr,
+                    jacobian_j ? ej : nullptr);
+  Whiten(sqrt_info, e, residual);
+  if (jacobian_i != nullptr) Whiten3(sqrt_info, ei, 3, jacobian_i);
+  if (jacobian_j != nullptr) Whiten3(sqrt_info, ej, 3, jacobian_j);
+  if (jacobian_b != nullptr) {
+    // z(b): translation rotated by a = -b dt / 2, heading - b dt, so
+    // dz_xy/db = (z_y, -z_x) dt / 2 and dz_θ/db = -dt; e_xy = R(z_θ)^T
+    // (l - z_xy) gives de_xy/dz_θ = (e_y, -e_x), de_θ/dz_θ = -1.
+    const double vx = 0.5 * duration_s * zc[1];
+    const double vy = -0.5 * duration_s * zc[0];
+    const double eb[3] = {-(cz * vx + sz * vy) - duration_s * e[1],
+                          -(-sz * vx + cz * vy) + duration_s * e[0],
+                          duration_s};
+    Whiten3(sqrt_info, eb, 1, jacobian_b);
+  }
+}
+
+namespace {
+
+enum class FactorType {
+  kRelativePose,      // nodes i, j
+  kOdometryWithBias,  // nodes i, j, bias
+  kScalarPrior,       // node b
+  kScalarDifference,  // nodes b_i, b_j
+  kDensePrior,        // the prior's nodes
+};
+
+struct Factor {
+  FactorType type = FactorType::kRelativePose;
+  int num_residuals = 3;
+  int num_nodes = 0;
+  std::array<int, 3> nodes = {-1, -1, -1};  // not for kDensePrior
+  int prior = -1;                           // kDensePrior: into priors_
+  double z[3] = {0.0, 0.0, 0.0};            // measurement
+  double cos_z = 1.0, sin_z = 0.0;          // of z[2]
+  Pose2 odometry;                           // kOdometryWithBias
+  double duration_s = 0.0;
+  Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Zero();
+  double mean = 0.0, sqrt_scalar = 0.0;  // scalar factors
+  const ceres::LossFunction* loss = nullptr;
+  int first_slot = 0;  // into slots_: its pair records
+  int num_pairs = 0;
+  // Into node_column/node_size: per node its column in H (-1: fixed) and
+  // its size, set with the slots.
+  int first_node = 0;
+};
+
+// Where one pair of a factor's nodes lands in the upper triangle of H: the
+// factor-local node indices (row block k, column block l) and, per scalar
+// column j of l, the value index of the block's first row.
+struct PairSlot {
+  int k = 0, l = 0;
+  int column_block = 0;  // l's block
+  std::array<int, 3> base = {0, 0, 0};
+};
+
+struct DensePrior {
+  std::vector<int> nodes, sizes;
+  Eigen::VectorXd x0;  // translations relative to the shift
+  Eigen::MatrixXd sqrt_information;
+  Eigen::VectorXd offset;
+};
+
+}  // namespace
+
+struct GaussNewtonSolver::Impl {
+  explicit Impl(GaussNewtonOrdering o) : ordering(o) {
+    cholmod_start(&common);
+    // As Eigen's CholmodSimplicialLLT: on these chain-like graphs the
+    // simplicial factorisation beats the supernodal one (README).
+    common.final_asis = 0;
+    common.final_ll = 1;
+    common.supernodal = CHOLMOD_SIMPLICIAL;
+  }
+  ~Impl() {
+    if (factor != nullptr) cholmod_free_factor(&factor, &common);
+    if (x_dense != nullptr) cholmod_free_dense(&x_dense, &common);
+    if (y_dense != nullptr) cholmod_free_dense(&y_dense, &common);
+    if (e_dense != nullptr) cholmod_free_dense(&e_dense, &common);
+    cholmod_finish(&common);
+  }
+
+  void Extend(const PoseGraph& graph);
+  void AddPrior(const MarginalPrior& prior);
+  void AddFactor(Factor f);
+  void UpdatePattern();
+  void ComputeSlots(Factor* f);
+  int EvaluateFactor(const Factor& f, bool jacobians);
+  double Linearize(bool jacobians);
+  bool AnalyseAndFactorize(std::string* message);
+  void LdlSymbolic();
+  bool LdlNumeric();
+  void SolveStep();  // dx for -gradient, into `step`
+  void Step(const Eigen::VectorXd& dx, double* step_max);
+  bool AllFinite() const;
+  void WriteBack(PoseGraph* graph) const;
+  void Reload(const PoseGraph& graph);
+  int FactorNode(const Factor& f, int k) const {
+    return f.type == FactorType::kDensePrior ? priors[f.prior].nodes[k]
+                                             : f.nodes[k];
+  }
+
+  const GaussNewtonOrdering ordering;
+  // Nodes, by graph node id.
+  bool have_shift = false;
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  std::vector<std::array<double, 3>> values;
+  std::vector<bool> fixed, scalar;
+  std::vector<int> block_of;  // -1: no column (fixed or not referenced)
+  size_t edges_taken = 0;
+  // Column blocks (free nodes) in the order they were first referenced
+  // (block ids). H is stored in reverse block order, newest first: block b
+  // holds the columns from block_offset[b] on. The upper triangle then
+  // keeps, in block b's columns, the rows of the blocks a >= b it meets.
+  std::vector<int> block_node, block_offset, block_size;
+  std::vector<std::vector<int>> lower_blocks;  // sorted blocks a >= b met
+  // Per block, parallel to lower_blocks: rows above that block's in the
+  // column (the sizes of the newer blocks), set by the layout.
+  std::vector<std::vector<int>> rows_before;
+  int num_columns = 0;
+  // Factors.
+  std::vector<Factor> factors;
+  std::vector<DensePrior> priors;
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  std::vector<PairSlot> slots;
+  std::vector<int> node_column, node_size;  // per factor node, flat
+  int num_residuals = 0;
+  size_t factors_slotted = 0;  // factors whose slots are current
+  // H's upper triangle (CSC) and the gradient, both in column order.
+  std::vector<int> col_ptr = {0}, row_index;
+  std::vector<double> values_h;
+  bool pattern_changed = true;
+  // The layout's blocks, and whether a pair of two of them was added since
+  // (otherwise new rows only enter old columns at their top, and the old
+  // factors' slots move by a known shift).
+  int laid_out_blocks = 0;
+  bool old_pairs_added = false;
+  std::vector<int> old_col_ptr, inserted_rows;
+  Eigen::VectorXd gradient;
+  // Per-factor scratch: residuals and Jacobians (row-major m x size).
+  std::vector<double> residual, jacobian;
+  std::vector<int> jacobian_offset;
+  // kArrival: H is stored in elimination order, so an up-looking sparse
+  // LDL^T needs no permutation, and its symbolic step (elimination tree,
+  // column counts) is linear in nnz(L). CHOLMOD would permute (two
+  // transposes per factorisation of an upper triangle) and redo its general
+  // analysis at every pattern change, i.e. at nearly every update.
+  std::vector<int> ldl_parent, ldl_count, ldl_lp, ldl_li, ldl_flag, ldl_pattern;
+  std::vector<double> ldl_lx, ldl_d, ldl_y;
+  Eigen::VectorXd step;
+  // kCholmod.
+  cholmod_common common;
+  cholmod_factor* factor = nullptr;
+  cholmod_dense *x_dense = nullptr, *y_dense = nullptr, *e_dense = nullptr;
+};
+
+void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
+  const size_t first_new = values.size();
+  if (!have_shift) {
+    // As the Ceres builder: the first free pose node (ceres_problem.h).
+    for (const Node& n : graph.nodes) {
+      if (!n.fixed && n.kind != NodeKind::kBias) {
+        shift = n.world_T_node.Translation();
+        break;
+      }
+    }
+    have_shift = true;
+  }
+  CHECK_GE(graph.nodes.size(), first_new) << "the graph shrank";
+  for (size_t i = first_new; i < graph.nodes.size(); ++i) {
+    const Node& n = graph.nodes[i];
+    const Pose2& p = n.world_T_node;
+    values.push_back(n.kind == NodeKind::kBias
+                         ? std::array<double, 3>{n.value, 0.0, 0.0}
+                         : std::array<double, 3>{p.x_m - shift.x(),
+                                                 p.y_m - shift.y(), p.yaw_rad});
+    fixed.push_back(n.fixed);
+    scalar.push_back(n.kind == NodeKind::kBias);
+    block_of.push_back(-1);
+  }
+  CHECK_GE(graph.edges.size(), edges_taken) << "the graph lost edges";
+  for (; edges_taken < graph.edges.size(); ++edges_taken) {
+    const Edge& e = graph.edges[edges_taken];
+    // The same residual blocks as AddEdgeResidual (ceres_problem.cc).
+    Factor f;
+    if (e.kind == EdgeKind::kBiasPrior) {
+      f.type = FactorType::kScalarPrior;
+      f.num_residuals = 1;
+      f.num_nodes = 1;
+      f.nodes[0] = e.to;
+      f.mean = e.from_T_to.x_m;
+      f.sqrt_scalar = std::sqrt(e.information(0, 0));
+    } else if (e.kind == EdgeKind::kBiasWalk) {
+      f.type = FactorType::kScalarDifference;
+      f.num_residuals = 1;
+      f.num_nodes = 2;
+      f.nodes = {e.from, e.to, -1};
+      f.mean = 0.0;
+      f.sqrt_scalar = std::sqrt(e.information(0, 0));
+    } else if (e.bias >= 0) {
+      f.type = FactorType::kOdometryWithBias;
+      f.num_nodes = 3;
+      f.nodes = {e.from, e.to, e.bias};
+      f.odometry = e.from_T_to;
+      f.duration_s = e.duration_s;
+      f.sqrt_information = SqrtInformation(e.information);
+    } else {
+      if (fixed[e.from] && fixed[e.to]) continue;  // nothing to optimise
+      f.type = FactorType::kRelativePose;
+      f.num_nodes = 2;
+      f.nodes = {e.from, e.to, -1};
+      f.z[0] = e.from_T_to.x_m;
+      f.z[1] = e.from_T_to.y_m;
+      f.z[2] = e.from_T_to.yaw_rad;
+      f.cos_z = std::cos(f.z[2]);
+      f.sin_z = std::sin(f.z[2]);
+      f.sqrt_information = SqrtInformation(e.information);
+      if (e.loss == LossKind::kHuber) {
+        losses.push_back(std::make_unique<ceres::HuberLoss>(e.loss_scale));
+      } else if (e.loss == LossKind::kCauchy) {
+        losses.push_back(std::make_unique<ceres::CauchyLoss>(e.loss_scale));
+      }
+      if (e.loss != LossKind::kNone) f.loss = losses.back().get();
+    }
+    AddFactor(f);
+  }
+  UpdatePattern();
+}
+
+void GaussNewtonSolver::Impl::AddPrior(const MarginalPrior& prior) {
+  if (prior.sqrt_information.rows() == 0) return;
+  CHECK_EQ(prior.x0.size(), prior.dimension());
+  CHECK_EQ(prior.sqrt_information.cols(), prior.dimension());
+  CHECK_EQ(prior.offset.size(), prior.sqrt_information.rows());
+  DensePrior p;
+  p.nodes = prior.nodes;
+  p.sizes = prior.sizes;
+  p.x0 = prior.x0;
+  p.sqrt_information = prior.sqrt_information;
+  p.offset = prior.offset;
+  int o = 0;
+  for (size_t k = 0; k < p.nodes.size(); ++k) {
+    const int id = p.nodes[k];
+    CHECK(id >= 0 && id < static_cast<int>(values.size()))
+        << "prior on node " << id << " not taken in";
+    CHECK_EQ(p.sizes[k], scalar[id] ? 1 : 3);
+    if (p.sizes[k] == 3) {
+      p.x0[o] -= shift.x();
+      p.x0[o + 1] -= shift.y();
+    }
+    o += p.sizes[k];
+  }
+  priors.push_back(std::move(p));
+  Factor f;
+  f.type = FactorType::kDensePrior;
+  f.prior = static_cast<int>(priors.size()) - 1;
+  f.num_residuals = static_cast<int>(prior.sqrt_information.rows());
+  f.num_nodes = static_cast<int>(prior.nodes.size());
+  AddFactor(f);
+  UpdatePattern();
+}
+
+void GaussNewtonSolver::Impl::AddFactor(Factor f) {
+  num_residuals += f.num_residuals;
+  // Columns for free nodes met for the first time; then the pairs.
+  std::vector<int> blocks;
+  for (int k = 0; k < f.num_nodes; ++k) {
+    const int id = FactorNode(f, k);
+    if (fixed[id]) continue;
+    if (block_of[id] < 0) {
+      block_of[id] = static_cast<int>(block_node.size());
+      block_node.push_back(id);
+      block_size.push_back(scalar[id] ? 1 : 3);
+      num_columns += block_size.back();
+      lower_blocks.emplace_back();
+      rows_before.emplace_back();
+    }
+    blocks.push_back(block_of[id]);
+  }
+  for (int a : blocks) {
+    for (int b : blocks) {
+      if (a < b) continue;
+      std::vector<int>& rows = lower_blocks[b];
+      const auto it = std::lower_bound(rows.begin(), rows.end(), a);
+      if (it != rows.end() && *it == a) continue;
+      rows.insert(it, a);
+      pattern_changed = true;
+      if (a < laid_out_blocks) old_pairs_added = true;
+    }
+  }
+  // Scratch for the largest factor.
+  int jac_size = 0;
+  for (int k = 0; k < f.num_nodes; ++k)
+    jac_size += f.num_residuals * (scalar[FactorNode(f, k)] ? 1 : 3);
+  if (static_cast<int>(residual.size()) < f.num_residuals)
+    residual.resize(f.num_residuals);
+  if (static_cast<int>(jacobian.size()) < jac_size) jacobian.resize(jac_size);
+  if (static_cast<int>(jacobian_offset.size()) < f.num_nodes)
+    jacobian_offset.resize(f.num_nodes);
+  factors.push_back(f);
+}
+
+void GaussNewtonSolver::Impl::UpdatePattern() {
+  if (!pattern_changed && factors_slotted == factors.size()) return;
+  if (pattern_changed) {
+    // Every new block moves all columns: lay H out again, newest block
+    // first; in block b's columns the rows of the blocks a >= b met, the
+    // newest first, ending on the diagonal block.
+    const int num_blocks = static_cast<int>(block_node.size());
+    const int old_blocks = laid_out_blocks;
+    const int delta =
+        old_blocks > 0 ? num_columns - static_cast<int>(col_ptr.size() - 1) : 0;
+    old_col_ptr.swap(col_ptr);
+    block_offset.resize(num_blocks);
+    int offset = 0;
+    for (int b = num_blocks - 1; b >= 0; --b) {
+      block_offset[b] = offset;
+      offset += block_size[b];
+    }
+    col_ptr.resize(num_columns + 1);
+    inserted_rows.assign(old_blocks, 0);
+    int nnz = 0;
+    for (int b = num_blocks - 1; b >= 0; --b) {
+      const std::vector<int>& rows = lower_blocks[b];
+      std::vector<int>& before = rows_before[b];
+      before.resize(rows.size());
+      int above = 0;  // rows of the blocks newer than rows[i]
+      for (size_t i = rows.size(); i-- > 0;) {
+        before[i] = above;
+        above += block_size[rows[i]];
+        if (b < old_blocks && rows[i] >= old_blocks)
+          inserted_rows[b] += block_size[rows[i]];
+      }
+      // Column j of the block: the newer blocks' rows, then j + 1 of its own.
+      const int first = block_offset[b];
+      for (int j = 0; j < block_size[b]; ++j) {
+        col_ptr[first + j] = nnz;
+        nnz += above - block_size[b] + j + 1;
+      }
+    }
+    col_ptr[num_columns] = nnz;
+    row_index.resize(nnz);
+    for (int b = num_blocks - 1; b >= 0; --b) {
+      const std::vector<int>& rows = lower_blocks[b];
+      for (int j = 0; j < block_size[b]; ++j) {
+        int* out = row_index.data() + col_ptr[block_offset[b] + j];
+        for (auto it = rows.rbegin(); it != rows.rend(); ++it) {
+          const int a = *it;
+          const int n = a == b ? j + 1 : block_size[a];
+          for (int r = 0; r < n; ++r) *out++ = block_offset[a] + r;
+        }
+      }
+    }
+    values_h.resize(row_index.size());
+    gradient.resize(num_columns);
+    if (old_pairs_added) {
+      slots.clear();
+      node_column.clear();
+      node_size.clear();
+      factors_slotted = 0;
+    } else {
+      // Old blocks all moved right by delta columns, and their columns
+      // gained the new blocks' rows at the top.
+      for (PairSlot& slot : slots) {
+        const int first = block_offset[slot.column_block] - delta;
+        for (int j = 0; j < block_size[slot.column_block]; ++j) {
+          slot.base[j] += col_ptr[first + delta + j] - old_col_ptr[first + j] +
+                          inserted_rows[slot.column_block];
+        }
+      }
+      for (int& c : node_column)
+        if (c >= 0) c += delta;
+    }
+    laid_out_blocks = num_blocks;
+    old_pairs_added = false;
+  }
+  for (; factors_slotted < factors.size(); ++factors_slotted)
+    ComputeSlots(&factors[factors_slotted]);
+}
+
+void GaussNewtonSolver::Impl::ComputeSlots(Factor* f) {
+  f->first_slot = static_cast<int>(slots.size());
+  f->num_pairs = 0;
+  f->first_node = static_cast<int>(node_column.size());
+  for (int k = 0; k < f->num_nodes; ++k) {
+    const int id = FactorNode(*f, k);
+    node_column.push_back(fixed[id] ? -1 : block_offset[block_of[id]]);
+    node_size.push_back(scalar[id] ? 1 : 3);
+  }
+  for (int k = 0; k < f->num_nodes; ++k) {
+    if (fixed[FactorNode(*f, k)]) continue;
+    const int bk = block_of[FactorNode(*f, k)];
+    for (int l = 0; l < f->num_nodes; ++l) {
+      if (fixed[FactorNode(*f, l)]) continue;
+      const int bl = block_of[FactorNode(*f, l)];
+      if (bk < bl) continue;
+      // Row block bk (the newer) in the columns of block bl.
+      PairSlot s;
+      s.k = k;
+      s.l = l;
+      s.column_block = bl;
+      const std::vector<int>& rows = lower_blocks[bl];
+      const int prefix =
+          rows_before[bl][std::lower_bound(rows.begin(), rows.end(), bk) -
+                          rows.begin()];
+      for (int j = 0; j < block_size[bl]; ++j)
+        s.base[j] = col_ptr[block_offset[bl] + j] + prefix;
+      slots.push_back(s);
+      ++f->num_pairs;
+    }
+  }
+}
+
+// Residuals into `residual`; with `jacobians`, the Jacobian of every free
+// node k into jacobian + jacobian_offset[k] (row-major m x size).
+int GaussNewtonSolver::Impl::EvaluateFactor(const Factor& f, bool jacobians) {
+  double* r = residual.data();
+  int offset = 0;
+  double* jac[3] = {nullptr, nullptr, nullptr};
+  if (jacobians) {
+    for (int k = 0; k < f.num_nodes; ++k) {
+      const int id = FactorNode(f, k);
+      jacobian_offset[k] = offset;
+      if (f.type != FactorType::kDensePrior && !fixed[id])
+        jac[k] = jacobian.data() + offset;
+      offset += f.num_residuals * (scalar[id] ? 1 : 3);
+    }
+  }
+  switch (f.type) {
+    case FactorType::kRelativePose:
+      RelativePoseResidual(values[f.nodes[0]].data(), values[f.nodes[1]].data(),
+                           f.z, f.cos_z, f.sin_z, f.sqrt_information, r, jac[0],
+                           jac[1]);
+      break;
+    case FactorType::kOdometryWithBias:
+      OdometryWithBiasResidual(values[f.nodes[0]].data(),
+                               values[f.nodes[1]].data(), values[f.nodes[2]][0],
+                               f.odometry, f.duration_s, f.sqrt_information, r,
+                               jac[0], jac[1], jac[2]);
+      break;
+    case FactorType::kScalarPrior:
+      r[0] = f.sqrt_scalar * (values[f.nodes[0]][0] - f.mean);
+      if (jac[0]) jac[0][0] = f.sqrt_scalar;
+      break;
+    case FactorType::kScalarDifference:
+      r[0] = f.sqrt_scalar *
+             (values[f.nodes[1]][0] - values[f.nodes[0]][0] - f.mean);
+      if (jac[0]) jac[0][0] = -f.sqrt_scalar;
+      if (jac[1]) jac[1][0] = f.sqrt_scalar;
+      break;
+    case FactorType::kDensePrior: {
+      // r = S (x ⊟ x0) + r0, as MarginalPriorCost (marginalization.cc).
+      const DensePrior& p = priors[f.prior];
+      Eigen::VectorXd delta(p.x0.size());
+      int o = 0;
+      for (size_t k = 0; k < p.nodes.size(); ++k) {
+        for (int i = 0; i < p.sizes[k]; ++i)
+          delta[o + i] = values[p.nodes[k]][i] - p.x0[o + i];
+        if (p.sizes[k] == 3) delta[o + 2] = WrapAngle(delta[o + 2]);
+        o += p.sizes[k];
+      }
+      const int m = f.num_residuals;
+      Eigen::Map<Eigen::VectorXd>(r, m) = p.sqrt_information * delta + p.offset;
+      if (jacobians) {
+        o = 0;
+        for (size_t k = 0; k < p.nodes.size(); ++k) {
+          Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                   Eigen::RowMajor>>(
+              jacobian.data() + jacobian_offset[k], m, p.sizes[k]) =
+              p.sqrt_information.middleCols(o, p.sizes[k]);
+          o += p.sizes[k];
+        }
+      }
+      break;
+    }
+  }
+  return f.num_residuals;
+}
+
+namespace {
+
+// H(row block, column block) += J_k^T J_l for one pair of a factor's nodes
+// (SK, SL: their sizes; M residuals, 0 = m at run time); on a diagonal
+// block only its upper triangle.
+template <int SK, int SL, int M>
+inline void AddPair(const double* jk, const double* jl, int m,
+                    const std::array<int, 3>& base, bool diagonal, double* h) {
+  const int rows_m = M > 0 ? M : m;
+  for (int c = 0; c < SL; ++c) {
+    double* column = h + base[c];
+    const int rows = diagonal ? c + 1 : SK;
+    for (int a = 0; a < rows; ++a) {
+      double v = 0.0;
+      for (int i = 0; i < rows_m; ++i) v += jk[i * SK + a] * jl[i * SL + c];
+      column[a] += v;
+    }
+  }
+}
+
+// One factor's share of the gradient J^T r and of H.
+template <int M>
+inline void Accumulate(const Factor& f, const PairSlot* slots,
+                       const int* column, const int* size, int m,
+                       const double* r, const double* jacobian,
+                       const int* jacobian_offset, double* h, double* g) {
+  const int rows_m = M > 0 ? M : m;
+  for (int k = 0; k < f.num_nodes; ++k) {
+    if (column[k] < 0) continue;
+    const double* j = jacobian + jacobian_offset[k];
+    for (int c = 0; c < size[k]; ++c) {
+      double s = 0.0;
+      for (int i = 0; i < rows_m; ++i) s += j[i * size[k] + c] * r[i];
+      g[column[k] + c] += s;
+    }
+  }
+  for (int p = 0; p < f.num_pairs; ++p) {
+    const PairSlot& s = slots[p];
+    const double* jk = jacobian + jacobian_offset[s.k];
+    const double* jl = jacobian + jacobian_offset[s.l];
+    const bool diagonal = s.k == s.l;
+    switch (size[s.k] * 4 + size[s.l]) {
+      case 15:
+        AddPair<3, 3, M>(jk, jl, m, s.base, diagonal, h);
+        break;
+      case 13:
+        AddPair<3, 1, M>(jk, jl, m, s.base, diagonal, h);
+        break;
+      case 7:
+        AddPair<1, 3, M>(jk, jl, m, s.base, diagonal, h);
+        break;
+      default:
+        AddPair<1, 1, M>(jk, jl, m, s.base, diagonal, h);
+        break;
+    }
+  }
+}
+
+}  // namespace
+
+// The cost 1/2 sum rho(|r|^2) and, with `jacobians`, H = J^T J (upper) and
+// gradient = J^T r. Robust losses as Ceres' Corrector (residual_block.cc).
+double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
+  double cost = 0.0;
+  if (jacobians) {
+    std::fill(values_h.begin(), values_h.end(), 0.0);
+    gradient.setZero();
+  }
+  for (const Factor& f : factors) {
+    const int m = EvaluateFactor(f, jacobians);
+    double* r = residual.data();
+    double sq = 0.0;
+    for (int i = 0; i < m; ++i) sq += r[i] * r[i];
+    if (f.loss == nullptr) {
+      cost += 0.5 * sq;
+    } else {
+      double rho[3];
+      f.loss->Evaluate(sq, rho);
+      cost += 0.5 * rho[0];
+      const double sqrt_rho1 = std::sqrt(rho[1]);
+      double residual_scaling = sqrt_rho1, alpha_sq_norm = 0.0;
+      if (sq != 0.0 && rho[2] > 0.0) {
+        const double d = 1.0 + 2.0 * sq * rho[2] / rho[1];
+        const double alpha = 1.0 - std::sqrt(d);
+        residual_scaling = sqrt_rho1 / (1 - alpha);
+        alpha_sq_norm = alpha / sq;
+      }
+      if (jacobians) {
+        for (int k = 0; k < f.num_nodes; ++k) {
+          if (node_column[f.first_node + k] < 0) continue;
+          const int size = node_size[f.first_node + k];
+          double* j = jacobian.data() + jacobian_offset[k];
+          for (int c = 0; c < size; ++c) {
+            double rj = 0.0;
+            for (int i = 0; i < m; ++i) rj += r[i] * j[i * size + c];
+            for (int i = 0; i < m; ++i)
+              j[i * size + c] =
+                  sqrt_rho1 * (j[i * size + c] - alpha_sq_norm * r[i] * rj);
+          }
+        }
+      }
+      for (int i = 0; i < m; ++i) r[i] *= residual_scaling;
+    }
+    if (!jacobians) continue;
+    const PairSlot* s = slots.data() + f.first_slot;
+    const int* column = node_column.data() + f.first_node;
+    const int* size = node_size.data() + f.first_node;
+    if (m == 3) {
+      Accumulate<3>(f, s, column, size, m, r, jacobian.data(),
+                    jacobian_offset.data(), values_h.data(), gradient.data());
+    } else if (m == 1) {
+      Accumulate<1>(f, s, column, size, m, r, jacobian.data(),
+                    jacobian_offset.data(), values_h.data(), gradient.data());
+    } else {
+      Accumulate<0>(f, s, column, size, m, r, jacobian.data(),
+                    jacobian_offset.data(), values_h.data(), gradient.data());
+    }
+  }
+  return cost;
+}
+
+// Elimination tree and the column counts of L (strictly below the
+// diagonal) from the upper triangle by columns: row k of L reaches, from
+// each A(i, k), up the tree to the first node already marked for k.
+void GaussNewtonSolver::Impl::LdlSymbolic() {
+  const int n = num_columns;
+  ldl_parent.assign(n, -1);
+  ldl_flag.assign(n, -1);
+  std::vector<int>& count = ldl_count;
+  count.assign(n, 0);
+  for (int k = 0; k < n; ++k) {
+    ldl_flag[k] = k;
+    for (int p = col_ptr[k]; p < col_ptr[k + 1]; ++p) {
+      for (int i = row_index[p]; ldl_flag[i] != k; i = ldl_parent[i]) {
+        if (ldl_parent[i] < 0) ldl_parent[i] = k;
+        ++count[i];
+        ldl_flag[i] = k;
+      }
+    }
+  }
+  ldl_lp.resize(n + 1);
+  ldl_lp[0] = 0;
+  for (int k = 0; k < n; ++k) ldl_lp[k + 1] = ldl_lp[k] + count[k];
+  ldl_li.resize(ldl_lp[n]);
+  ldl_lx.resize(ldl_lp[n]);
+  ldl_d.resize(n);
+  ldl_y.assign(n, 0.0);
+  ldl_pattern.resize(n);
+}
+
+// H = L D L^T row by row: row k of L solves L(0:k, 0:k) y = H(0:k, k) over
+// the pattern the tree gives. False when a pivot is not positive (H not
+// positive definite), as CHOLMOD's LL^T.
+bool GaussNewtonSolver::Impl::LdlNumeric() {
+  const int n = num_columns;
+  std::vector<int>& filled = ldl_count;  // entries of each column so far
+  for (int k = 0; k < n; ++k) {
+    filled[k] = 0;
+    int top = n;
+    ldl_flag[k] = k;
+    for (int p = col_ptr[k]; p < col_ptr[k + 1]; ++p) {
+      int i = row_index[p];
+      ldl_y[i] += values_h[p];
+      int len = 0;
+      for (; ldl_flag[i] != k; i = ldl_parent[i]) {
+        ldl_pattern[len++] = i;
+        ldl_flag[i] = k;
+      }
+      while (len > 0) ldl_pattern[--top] = ldl_pattern[--len];
+    }
+    double d = ldl_y[k];
+    ldl_y[k] = 0.0;
+    for (; top < n; ++top) {
+      const int i = ldl_pattern[top];
+      const double yi = ldl_y[i];
+      ldl_y[i] = 0.0;
+      const int end = ldl_lp[i] + filled[i];
+      for (int p = ldl_lp[i]; p < end; ++p) ldl_y[ldl_li[p]] -= ldl_lx[p] * yi;
+      const double l_ki = yi / ldl_d[i];
+      d -= l_ki * yi;
+      ldl_li[end] = k;
+      ldl_lx[end] = l_ki;
+      ++filled[i];
+    }
+    if (!(d > 0.0)) {
+      // Clear the scratch for the next factorisation.
+      std::fill(ldl_y.begin(), ldl_y.end(), 0.0);
+      return false;
+    }
+    ldl_d[k] = d;
+  }
+  return true;
+}
+
+void GaussNewtonSolver::Impl::SolveStep() {
+  step = -gradient;
+  if (ordering == GaussNewtonOrdering::kArrival) {
+    const int n = num_columns;
+    double* x = step.data();
+    for (int j = 0; j < n; ++j) {  // L y = b
+      const double xj = x[j];
+      for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
+        x[ldl_li[p]] -= ldl_lx[p] * xj;
+    }
+    for (int j = 0; j < n; ++j) x[j] /= ldl_d[j];
+    for (int j = n - 1; j >= 0; --j) {  // L^T x = z
+      double xj = x[j];
+      for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
+        xj -= ldl_lx[p] * x[ldl_li[p]];
+      x[j] = xj;
+    }
+    return;
+  }
+  cholmod_dense b;
+  b.nrow = num_columns;
+  b.ncol = 1;
+  b.nzmax = b.d = num_columns;
+  b.x = step.data();
+  b.z = nullptr;
+  b.xtype = CHOLMOD_REAL;
+  b.dtype = CHOLMOD_DOUBLE;
+  cholmod_solve2(CHOLMOD_A, factor, &b, nullptr, &x_dense, nullptr, &y_dense,
+                 &e_dense, &common);
+  CHECK(x_dense != nullptr) << "CHOLMOD solve failed: " << common.status;
+  std::copy_n(static_cast<const double*>(x_dense->x), num_columns, step.data());
+}
+
+bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message) {
+  cholmod_sparse a;
+  a.nrow = a.ncol = num_columns;
+  a.nzmax = values_h.size();
+  a.p = col_ptr.data();
+  a.i = row_index.data();
+  a.nz = nullptr;
+  a.x = values_h.data();
+  a.z = nullptr;
+  a.stype = 1;  // upper triangle
+  a.itype = CHOLMOD_INT;
+  a.xtype = CHOLMOD_REAL;
+  a.dtype = CHOLMOD_DOUBLE;
+  a.sorted = 1;
+  a.packed = 1;
+  if (ordering == GaussNewtonOrdering::kArrival) {
+    if (pattern_changed ||
+        ldl_lp.size() != static_cast<size_t>(num_columns) + 1) {
+      LdlSymbolic();
+      pattern_changed = false;
+    }
+    if (!LdlNumeric()) {
+      *message = "normal equations are singular (rank-deficient graph)";
+      return false;
+    }
+    return true;
+  }
+  if (pattern_changed || factor == nullptr) {
+    if (factor != nullptr) cholmod_free_factor(&factor, &common);
+    factor = cholmod_analyze(&a, &common);
+    CHECK(factor != nullptr) << "CHOLMOD analysis failed: " << common.status;
+    pattern_changed = false;
+  }
+  cholmod_factorize(&a, factor, &common);
+  if (factor->minor != factor->n) {
+    *message = "normal equations are singular (rank-deficient graph)";
+    return false;
+  }
+  return true;
+}
+
+void GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
+                                   double* step_max) {
+  *step_max = 0.0;
+  for (size_t b = 0; b < block_node.size(); ++b) {
+    double* x = values[block_node[b]].data();
+    const double* d = dx.data() + block_offset[b];
+    if (block_size[b] == 3) {
+      // Pose2Manifold::Plus.
+      x[0] += d[0];
+      x[1] += d[1];
+      x[2] = WrapAngle(x[2] + d[2]);
+    } else {
+      x[0] += d[0];
+    }
+    for (int k = 0; k < block_size[b]; ++k)
+      *step_max = std::max(*step_max, std::abs(d[k]));
+  }
+}
+
+bool GaussNewtonSolver::Impl::AllFinite() const {
+  for (size_t b = 0; b < block_node.size(); ++b)
+    for (int k = 0; k < block_size[b]; ++k)
+      if (!std::isfinite(values[block_node[b]][k])) return false;
+  return true;
+}
+
+void GaussNewtonSolver::Impl::WriteBack(PoseGraph* graph) const {
+  for (int id : block_node) {
+    Node& n = graph->nodes[id];
+    const std::array<double, 3>& b = values[id];
+    if (n.kind == NodeKind::kBias) {
+      n.value = b[0];
+    } else {
+      n.world_T_node = Pose2(b[0] + shift.x(), b[1] + shift.y(), b[2]);
+    }
+  }
+}
+
+void GaussNewtonSolver::Impl::Reload(const PoseGraph& graph) {
+  for (int id : block_node) {
+    const Node& n = graph.nodes[id];
+    const Pose2& p = n.world_T_node;
+    values[id] = n.kind == NodeKind::kBias
+                     ? std::array<double, 3>{n.value, 0.0, 0.0}
+                     : std::array<double, 3>{p.x_m - shift.x(),
+                                             p.y_m - shift.y(), p.yaw_rad};
+  }
+}
+
+GaussNewtonSolver::GaussNewtonSolver(GaussNewtonOrdering ordering)
+    : impl_(std::make_unique<Impl>(ordering)) {}
+
+GaussNewtonSolver::~GaussNewtonSolver() = default;
+
+void GaussNewtonSolver::Extend(const PoseGraph& graph) { impl_->Extend(graph); }
+
+void GaussNewtonSolver::AddPrior(const MarginalPrior& prior) {
+  impl_->AddPrior(prior);
+}
+
+int GaussNewtonSolver::num_parameters() const { return impl_->num_columns; }
+
+int GaussNewtonSolver::num_residuals() const { return impl_->num_residuals; }
+
+void GaussNewtonSolver::Linearization(Eigen::MatrixXd* h, Eigen::VectorXd* g,
+                                      double* cost,
+                                      std::vector<int>* column_nodes) {
+  *cost = impl_->Linearize(true);
+  const int n = impl_->num_columns;
+  h->setZero(n, n);
+  for (int c = 0; c < n; ++c) {
+    for (int k = impl_->col_ptr[c]; k < impl_->col_ptr[c + 1]; ++k) {
+      const int r = impl_->row_index[k];
+      (*h)(r, c) = (*h)(c, r) = impl_->values_h[k];
+    }
+  }
+  *g = impl_->gradient;
+  column_nodes->assign(impl_->block_node.rbegin(), impl_->block_node.rend());
+}
+
+SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
+                                      PoseGraph* graph) {
+  SolverReport report;
+  report.method = SolverMethodName(SolverMethod::kGaussNewton);
+  std::string why;
+  if (!o.IsValid(&why)) {
+    report.message = "invalid solver options: " + why;
+    return report;
+  }
+  const auto start = Clock::now();
+  Impl& s = *impl_;
+  s.Extend(*graph);
+  report.num_parameters = s.num_columns;
+  report.num_residuals = s.num_residuals;
+  auto finish = [&]() {
+    report.usable = !report.diverged && s.AllFinite() &&
+                    report.message.rfind("normal equations", 0) != 0;
+    if (report.usable) {
+      s.WriteBack(graph);
+    } else {
+      s.Reload(*graph);
+    }
+    report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+    return report;
+  };
+  if (s.num_columns == 0) {
+    report.message = "nothing to optimise";
+    report.converged = report.usable = true;
+    report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+    return report;
+  }
+  double cost = s.Linearize(true);
+  report.initial_cost = cost;
+  report.final_cost = cost;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    if (!s.AnalyseAndFactorize(&report.message)) return finish();
+    s.SolveStep();
+    const Eigen::VectorXd& dx = s.step;
+    double step_max = 0.0;
+    s.Step(dx, &step_max);
+    ++report.iterations;
+    if (!s.AllFinite()) {
+      report.diverged = true;
+      report.message = "state became non-finite";
+      return finish();
+    }
+    const bool last = it + 1 == o.max_iterations;
+    if (last && !o.evaluate_final_cost) {
+      report.final_cost = std::numeric_limits<double>::quiet_NaN();
+      report.message = "reached max_iterations (final cost not evaluated)";
+      return finish();
+    }
+    const double previous = cost;
+    // The last iteration needs only the cost.
+    cost = s.Linearize(/*jacobians=*/!last);
+    report.final_cost = cost;
+    if (!std::isfinite(cost) || !s.AllFinite()) {
+      report.diverged = true;
+      report.message = "cost or state became non-finite";
+      return finish();
+    }
+    if (cost > o.divergence_factor * std::max(report.initial_cost, 1e-12)) {
+      report.diverged = true;
+      report.message = "cost grew beyond the divergence factor";
+      return finish();
+    }
+    const double decrease = (previous - cost) / std::max(previous, 1e-300);
+    if (step_max < o.step_tolerance ||
+        (decrease >= 0.0 && decrease < o.function_tolerance)) {
+      report.converged = true;
+      report.message = step_max < o.step_tolerance
+                           ? "step below step_tolerance"
+                           : "cost decrease below function_tolerance";
+      return finish();
+    }
+  }
+  report.message = "reached max_iterations";
+  return finish();
+}
+
+}  // namespace pgloc

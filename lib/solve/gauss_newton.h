@@ -1,0 +1,102 @@
+// Undamped Gauss-Newton on a pose graph (the paper's solver, as in g2o),
+// the one implementation behind SolvePoseGraph (with or without dense
+// priors) and the hopping window.
+//
+// Residuals are those of relative_pose_error.h (the same functions give the
+// values) with analytic Jacobians (tests/solve/gauss_newton_test.cc checks
+// them against the autodiff functors). The normal equations J^T J dx = -J^T r
+// are assembled in place into a fixed sparse pattern (upper triangle, every
+// factor knows where its blocks go) and solved by sparse Cholesky: CHOLMOD's
+// simplicial LL^T with its own ordering, or (GaussNewtonOrdering::kArrival)
+// an up-looking LDL^T on H stored in its elimination order. The problem
+// persists across solves: a graph that only grows (the hopping window adds
+// nodes and edges between updates) is extended in place, and the layout and
+// the symbolic factorisation are redone only when the pattern changed (new
+// variables or new pairs of them).
+#ifndef PGLOC_SOLVE_GAUSS_NEWTON_H_
+#define PGLOC_SOLVE_GAUSS_NEWTON_H_
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <vector>
+
+#include "graph/pose_graph.h"
+#include "solve/marginal_prior.h"
+#include "solve/solver.h"
+
+namespace pgloc {
+
+// Fill-reducing ordering of the normal equations.
+enum class GaussNewtonOrdering {
+  // CHOLMOD's choice (AMD): for a graph solved once.
+  kCholmod,
+  // Newest variable first (the reverse of the order they were first met),
+  // H stored in that order and factorised without permutation (LDL^T). On the
+  // hopping window's time-ordered graphs this is a chain elimination:
+  // a GNSS node goes before its vehicle node, a bias state after the
+  // vehicle nodes of its segment, and the fill stays linear.
+  kArrival,
+};
+
+class GaussNewtonSolver {
+ public:
+  explicit GaussNewtonSolver(
+      GaussNewtonOrdering ordering = GaussNewtonOrdering::kCholmod);
+  ~GaussNewtonSolver();
+  GaussNewtonSolver(const GaussNewtonSolver&) = delete;
+  GaussNewtonSolver& operator=(const GaussNewtonSolver&) = delete;
+
+  // Takes in the nodes and edges of `graph` added since the last call (all
+  // of them on the first). Between calls the graph may only grow: existing
+  // nodes keep their kind and fixed flag, existing edges stay, and existing
+  // nodes' values are not re-read (the solver's state is the newer one).
+  void Extend(const PoseGraph& graph);
+  // A dense prior on nodes already taken in (ids in that graph).
+  void AddPrior(const MarginalPrior& prior);
+
+  // Gauss-Newton from the current state (the graph's values when they were
+  // taken in, or the last solve's). On a usable result the free nodes are
+  // written back into `graph`; otherwise the state is reset to the graph's
+  // values. Extends with `graph` first.
+  SolverReport Solve(const SolverOptions& options, PoseGraph* graph);
+
+  int num_parameters() const;
+  int num_residuals() const;
+
+  // For tests: the normal equations at the current state, dense, over the
+  // free nodes in `column_nodes` order (3 columns per pose, 1 per bias).
+  void Linearization(Eigen::MatrixXd* h, Eigen::VectorXd* g, double* cost,
+                     std::vector<int>* column_nodes);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The relative-pose residual r = S e (relative_pose_error.h) and its
+// Jacobians (3x3, row-major) with respect to pose_i and pose_j; `z` is the
+// measurement (x_m, y_m, yaw_rad). Null Jacobians are skipped.
+void RelativePoseResidual(const double* pose_i, const double* pose_j,
+                          const double* z, const Eigen::Matrix3d& sqrt_info,
+                          double* residual, double* jacobian_i,
+                          double* jacobian_j);
+
+// The same with cos and sin of z's yaw given.
+void RelativePoseResidual(const double* pose_i, const double* pose_j,
+                          const double* z, double cos_z, double sin_z,
+                          const Eigen::Matrix3d& sqrt_info, double* residual,
+                          double* jacobian_i, double* jacobian_j);
+
+// The same for an odometry edge with a yaw-rate bias state b (rad/s):
+// the measurement is CorrectForYawRateBias(z, duration_s, b); jacobian_b is
+// 3x1.
+void OdometryWithBiasResidual(const double* pose_i, const double* pose_j,
+                              double bias, const Pose2& z, double duration_s,
+                              const Eigen::Matrix3d& sqrt_info,
+                              double* residual, double* jacobian_i,
+                              double* jacobian_j, double* jacobian_b);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_SOLVE_GAUSS_NEWTON_H_

@@ -1,0 +1,284 @@
+#include "solve/gauss_newton.h"
+
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <memory>
+#include <random>
+
+#include "solve/ceres_problem.h"
+#include "solve/relative_pose_error.h"
+
+namespace pgloc {
+namespace {
+
+// Analytic Jacobians of the two pose residuals against Ceres' autodiff
+// functors, away from and across the ±pi wrap.
+TEST(GaussNewtonTest, AnalyticJacobiansMatchAutodiff) {
+  Eigen::Matrix3d info;
+  info << 9, 1, 0.2, 1, 4, 0.1, 0.2, 0.1, 25;
+  const Eigen::Matrix3d s = SqrtInformation(info);
+  const Pose2 z(1.3, -0.4, 0.7);
+  const double zz[3] = {z.x_m, z.y_m, z.yaw_rad};
+  std::unique_ptr<ceres::CostFunction> relative(
+      RelativePoseCost::Create(z, info));
+  std::unique_ptr<ceres::CostFunction> biased(
+      OdometryWithBiasCost::Create(z, 0.8, info));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-3.1, 3.1);
+  for (int trial = 0; trial < 50; ++trial) {
+    double xi[3] = {u(rng) * 10, u(rng) * 10, u(rng)};
+    double xj[3] = {u(rng) * 10, u(rng) * 10, u(rng)};
+    double bias[1] = {0.01 * u(rng)};
+    double r_ad[3], ji_ad[9], jj_ad[9], jb_ad[3];
+    double r[3], ji[9], jj[9], jb[3];
+    {
+      const double* params[2] = {xi, xj};
+      double* jac[2] = {ji_ad, jj_ad};
+      ASSERT_TRUE(relative->Evaluate(params, r_ad, jac));
+      RelativePoseResidual(xi, xj, zz, s, r, ji, jj);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(r[k], r_ad[k]);
+      for (int k = 0; k < 9; ++k) {
+        EXPECT_NEAR(ji[k], ji_ad[k], 1e-12 * (1 + std::abs(ji_ad[k]))) << k;
+        EXPECT_NEAR(jj[k], jj_ad[k], 1e-12 * (1 + std::abs(jj_ad[k]))) << k;
+      }
+    }
+    {
+      const double* params[3] = {xi, xj, bias};
+      double* jac[3] = {ji_ad, jj_ad, jb_ad};
+      ASSERT_TRUE(biased->Evaluate(params, r_ad, jac));
+      OdometryWithBiasResidual(xi, xj, bias[0], z, 0.8, s, r, ji, jj, jb);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(r[k], r_ad[k]);
+      for (int k = 0; k < 9; ++k) {
+        EXPECT_NEAR(ji[k], ji_ad[k], 1e-12 * (1 + std::abs(ji_ad[k]))) << k;
+        EXPECT_NEAR(jj[k], jj_ad[k], 1e-12 * (1 + std::abs(jj_ad[k]))) << k;
+      }
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(jb[k], jb_ad[k], 1e-12 * (1 + std::abs(jb_ad[k]))) << k;
+    }
+  }
+}
+
+// A curvy G2 drive with bias states, fixes (some far off, so that a Huber
+// loss is active) and the start node fixed.
+PoseGraph CurvyGraph(int n, LossKind loss, unsigned seed = 5) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01;
+  GraphInputs in;
+  Pose2 truth(500000.0, 4000000.0, 2.9);
+  for (int i = 0; i < n; ++i) {
+    in.vehicle_t_s.push_back(0.5 * i);
+    in.vehicle_distance_m.push_back(5.0 * i);
+    in.vehicle_initial.push_back(
+        truth * Pose2(0.3 * n01(rng), 0.3 * n01(rng), 0.01 * n01(rng)));
+    if (i % 2 == 0) {
+      const double off = i % 10 == 0 ? 20.0 : 1.5;
+      in.gnss.push_back(
+          {i, truth.Translation() + off * Eigen::Vector2d(n01(rng), n01(rng)),
+           GnssInformation(3.0, 3.0)});
+    }
+    const Pose2 motion(5.0, 0.0, 0.08 * std::sin(0.05 * i));
+    if (i + 1 < n) {
+      in.odometry.push_back(
+          {i, i + 1,
+           Pose2(5.0 + 0.02 * n01(rng), 0.01 * n01(rng),
+                 motion.yaw_rad + 0.002 * n01(rng)),
+           Eigen::DiagonalMatrix<double, 3>(2500.0, 1e4, 2.5e5).toDenseMatrix(),
+           0.5, false});
+    }
+    truth = truth * motion;
+  }
+  GraphOptions go;
+  go.gnss_loss = loss;
+  go.gnss_loss_scale = 2.0;
+  go.bias_segment_s = 20.0;
+  PoseGraph g = BuildPoseGraph(in, go);
+  g.nodes[g.vehicle_nodes[0]].fixed = true;
+  return g;
+}
+
+// Ceres' Jacobian (autodiff, Problem::Evaluate) -> J^T J, J^T r, cost, over
+// the nodes in `order`.
+void CeresLinearization(const PoseGraph& g,
+                        const std::vector<MarginalPrior>& priors,
+                        const std::vector<int>& order, Eigen::MatrixXd* h,
+                        Eigen::VectorXd* grad, double* cost) {
+  ceres::Problem problem(CeresProblemOptions());
+  CeresProblemState state;
+  InitCeresBlocks(g, &state);
+  for (const Edge& e : g.edges) AddEdgeResidual(g, e, &state, &problem);
+  for (const MarginalPrior& p : priors)
+    AddPriorResidual(g, p, &state, &problem);
+  FinishCeresProblem(g, &state, &problem);
+  ceres::Problem::EvaluateOptions eval;
+  for (int id : order) eval.parameter_blocks.push_back(state.blocks[id].data());
+  std::vector<double> r;
+  ceres::CRSMatrix crs;
+  ASSERT_TRUE(problem.Evaluate(eval, cost, &r, nullptr, &crs));
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row)
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
+      j(row, crs.cols[k]) = crs.values[k];
+  const Eigen::Map<const Eigen::VectorXd> rv(r.data(), r.size());
+  *h = j.transpose() * j;
+  *grad = j.transpose() * rv;
+}
+
+MarginalPrior PriorOn(const PoseGraph& g, int pose_node, int bias_node) {
+  MarginalPrior p;
+  p.nodes = {pose_node, bias_node};
+  p.sizes = {3, 1};
+  const Pose2& x = g.nodes[pose_node].world_T_node;
+  p.x0.resize(4);
+  p.x0 << x.x_m + 0.3, x.y_m - 0.2, x.yaw_rad + 0.01, 0.001;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Random(4, 4);
+  p.sqrt_information = a + 4 * Eigen::MatrixXd::Identity(4, 4);
+  p.offset = Eigen::VectorXd::Random(4);
+  return p;
+}
+
+// The assembled normal equations equal Ceres' autodiff J^T J, J^T r and
+// cost, with a robust loss, bias states, a fixed node and a dense prior.
+TEST(GaussNewtonTest, NormalEquationsMatchCeres) {
+  for (LossKind loss : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
+    const PoseGraph g = CurvyGraph(60, loss);
+    int bias_node = -1;
+    for (size_t i = 0; i < g.nodes.size(); ++i)
+      if (g.nodes[i].kind == NodeKind::kBias) bias_node = static_cast<int>(i);
+    ASSERT_GE(bias_node, 0);
+    const std::vector<MarginalPrior> priors = {
+        PriorOn(g, g.vehicle_nodes[5], bias_node)};
+    GaussNewtonSolver gn(GaussNewtonOrdering::kArrival);
+    gn.Extend(g);
+    gn.AddPrior(priors[0]);
+    Eigen::MatrixXd h, h_ceres;
+    Eigen::VectorXd grad, grad_ceres;
+    double cost = 0, cost_ceres = 0;
+    std::vector<int> order;
+    gn.Linearization(&h, &grad, &cost, &order);
+    CeresLinearization(g, priors, order, &h_ceres, &grad_ceres, &cost_ceres);
+    ASSERT_EQ(h.rows(), h_ceres.rows());
+    EXPECT_NEAR(cost, cost_ceres, 1e-10 * cost_ceres) << LossKindName(loss);
+    EXPECT_LT((h - h_ceres).cwiseAbs().maxCoeff(),
+              1e-9 * h_ceres.cwiseAbs().maxCoeff())
+        << LossKindName(loss);
+    EXPECT_LT((grad - grad_ceres).cwiseAbs().maxCoeff(),
+              1e-9 * grad_ceres.cwiseAbs().maxCoeff())
+        << LossKindName(loss);
+  }
+}
+
+// The graph's first `k` nodes and the edges among them, edges ordered by
+// their last node so that every prefix extends the previous one.
+PoseGraph Prefix(const PoseGraph& full, int k) {
+  PoseGraph p;
+  p.nodes.assign(full.nodes.begin(), full.nodes.begin() + k);
+  std::vector<Edge> edges = full.edges;
+  auto last = [](const Edge& e) { return std::max({e.from, e.to, e.bias}); };
+  std::stable_sort(
+      edges.begin(), edges.end(),
+      [&](const Edge& a, const Edge& b) { return last(a) < last(b); });
+  for (const Edge& e : edges)
+    if (last(e) < k) p.edges.push_back(e);
+  return p;
+}
+
+// A persistent solver extended between updates gives what a fresh solve of
+// the same graph gives (one iteration per update, as the hopping window).
+TEST(GaussNewtonTest, ExtendedProblemEqualsFreshSolve) {
+  const PoseGraph full = CurvyGraph(200, LossKind::kHuber);
+  const int n = static_cast<int>(full.nodes.size());
+  SolverOptions so;
+  so.max_iterations = 1;
+  so.evaluate_final_cost = false;
+  GaussNewtonSolver gn(GaussNewtonOrdering::kArrival);
+  PoseGraph work = Prefix(full, 20);
+  for (int k = 20; k <= n; k += 7) {
+    const PoseGraph stage = Prefix(full, std::min(k, n));
+    // New nodes at their initial values; old ones keep the solved ones.
+    for (size_t i = work.nodes.size(); i < stage.nodes.size(); ++i)
+      work.nodes.push_back(stage.nodes[i]);
+    work.edges = stage.edges;
+    PoseGraph fresh = work;
+    const SolverReport a = gn.Solve(so, &work);
+    const SolverReport b = SolvePoseGraph(so, &fresh);
+    ASSERT_TRUE(a.usable) << a.message;
+    ASSERT_TRUE(b.usable) << b.message;
+    EXPECT_EQ(a.num_parameters, b.num_parameters);
+    EXPECT_EQ(a.num_residuals, b.num_residuals);
+    for (size_t i = 0; i < work.nodes.size(); ++i) {
+      const Pose2& p = work.nodes[i].world_T_node;
+      const Pose2& q = fresh.nodes[i].world_T_node;
+      // Rounding only (UTM-sized values, a different shift and ordering),
+      // carried through ~30 chained updates.
+      ASSERT_NEAR(p.x_m, q.x_m, 1e-6) << i;
+      ASSERT_NEAR(p.y_m, q.y_m, 1e-6) << i;
+      ASSERT_NEAR(p.yaw_rad, q.yaw_rad, 1e-8) << i;
+      ASSERT_NEAR(work.nodes[i].value, fresh.nodes[i].value, 1e-9) << i;
+    }
+  }
+  // The normal equations the grown (re-laid-out) problem assembles are
+  // those of the final graph.
+  Eigen::MatrixXd h, h_ceres;
+  Eigen::VectorXd grad, grad_ceres;
+  double cost = 0, cost_ceres = 0;
+  std::vector<int> order;
+  gn.Linearization(&h, &grad, &cost, &order);
+  CeresLinearization(work, {}, order, &h_ceres, &grad_ceres, &cost_ceres);
+  ASSERT_EQ(h.rows(), h_ceres.rows());
+  EXPECT_LT((h - h_ceres).cwiseAbs().maxCoeff(),
+            1e-8 * h_ceres.cwiseAbs().maxCoeff());
+  EXPECT_LT((grad - grad_ceres).cwiseAbs().maxCoeff(),
+            1e-6 * grad_ceres.cwiseAbs().maxCoeff());
+}
+
+// Gauss-Newton and Levenberg-Marquardt (Ceres) reach the same optimum (to
+// LM's looser stopping point).
+TEST(GaussNewtonTest, ConvergesToTheLevenbergMarquardtOptimum) {
+  PoseGraph gn = CurvyGraph(120, LossKind::kNone);
+  PoseGraph lm = gn;
+  SolverOptions so;
+  const SolverReport a = SolvePoseGraph(so, &gn);
+  so.method = SolverMethod::kLevenbergMarquardt;
+  const SolverReport b = SolvePoseGraph(so, &lm);
+  ASSERT_TRUE(a.usable && a.converged) << a.message;
+  ASSERT_TRUE(b.usable) << b.message;
+  EXPECT_NEAR(a.final_cost, b.final_cost, 1e-6 * b.final_cost);
+  for (size_t i = 0; i < gn.nodes.size(); ++i) {
+    EXPECT_NEAR(gn.nodes[i].world_T_node.x_m, lm.nodes[i].world_T_node.x_m,
+                1e-3);
+    EXPECT_NEAR(gn.nodes[i].world_T_node.y_m, lm.nodes[i].world_T_node.y_m,
+                1e-3);
+  }
+}
+
+// A rank-deficient problem is not usable and leaves the graph as it was,
+// also for a persistent solver (its state is reset to the graph's).
+TEST(GaussNewtonTest, SingularProblemLeavesTheGraphUnchanged) {
+  PoseGraph g;
+  Node a;
+  a.world_T_node = Pose2(10.0, 20.0, 0.1);
+  g.AddNode(a);
+  a.world_T_node = Pose2(15.0, 21.0, 0.2);
+  g.AddNode(a);
+  Eigen::Matrix3d info = Eigen::Matrix3d::Identity();
+  g.AddEdge({EdgeKind::kOdometry, 0, 1, Pose2(5.0, 0.0, 0.0), info});
+  const PoseGraph before = g;
+  for (GaussNewtonOrdering o :
+       {GaussNewtonOrdering::kCholmod, GaussNewtonOrdering::kArrival}) {
+    GaussNewtonSolver gn(o);
+    const SolverReport r = gn.Solve(SolverOptions(), &g);
+    EXPECT_FALSE(r.usable);
+    EXPECT_NE(r.message.find("singular"), std::string::npos);
+    for (size_t i = 0; i < g.nodes.size(); ++i) {
+      EXPECT_EQ(g.nodes[i].world_T_node.x_m, before.nodes[i].world_T_node.x_m);
+      EXPECT_EQ(g.nodes[i].world_T_node.yaw_rad,
+                before.nodes[i].world_T_node.yaw_rad);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pgloc
