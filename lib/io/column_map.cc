@@ -96,14 +96,6 @@ std::string FieldList(bool can, bool gnss) {
   return out;
 }
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t'))
-    s.remove_suffix(1);
-  return s;
-}
-
 ColumnBinding MakeBinding(std::string column, Unit unit, bool negate) {
   ColumnBinding b;
   b.column = std::move(column);
@@ -215,7 +207,7 @@ ColumnBinding ColumnMap::Get(const std::string& field) const {
 StatusOr<ColumnMap> ParseColumnMap(const std::string& spec) {
   ColumnMap map;
   const std::string_view all(spec);
-  if (Trim(all).empty()) {
+  if (TrimBlanks(all).empty()) {
     return InvalidArgumentError(
         "column map is empty (expected e.g. "
         "'t=timestamp:ms,speed=vel:km/h')");
@@ -224,7 +216,7 @@ StatusOr<ColumnMap> ParseColumnMap(const std::string& spec) {
   while (start <= all.size()) {
     const size_t comma = all.find(',', start);
     const size_t stop = comma == std::string_view::npos ? all.size() : comma;
-    const std::string_view entry = Trim(all.substr(start, stop - start));
+    const std::string_view entry = TrimBlanks(all.substr(start, stop - start));
     const std::string quoted = QuoteForMessage(entry);
     auto error = [&](const std::string& why) {
       return InvalidArgumentError("column map entry " + quoted + ": " + why);
@@ -234,8 +226,8 @@ StatusOr<ColumnMap> ParseColumnMap(const std::string& spec) {
     if (eq == std::string_view::npos) {
       return error("expected field=column[:unit]");
     }
-    const std::string field(Trim(entry.substr(0, eq)));
-    std::string_view rest = Trim(entry.substr(eq + 1));
+    const std::string field(TrimBlanks(entry.substr(0, eq)));
+    std::string_view rest = TrimBlanks(entry.substr(eq + 1));
     const FieldInfo* f = FindField(field);
     if (f == nullptr) {
       return error("unknown field '" + field +
@@ -250,14 +242,14 @@ StatusOr<ColumnMap> ParseColumnMap(const std::string& spec) {
     std::string_view unit_text;
     const size_t colon = rest.rfind(':');
     if (colon != std::string_view::npos) {
-      column = Trim(rest.substr(0, colon));
-      unit_text = Trim(rest.substr(colon + 1));
+      column = TrimBlanks(rest.substr(0, colon));
+      unit_text = TrimBlanks(rest.substr(colon + 1));
       if (unit_text.empty()) return error("empty unit after ':'");
     }
     bool negate = false;
     if (!column.empty() && column.front() == '-') {
       negate = true;
-      column = Trim(column.substr(1));
+      column = TrimBlanks(column.substr(1));
     }
     if (column.empty()) return error("empty column name");
     Unit unit = f->default_unit;

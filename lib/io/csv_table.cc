@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "io/format_util.h"
+
 namespace pgloc {
 namespace {
 
@@ -15,12 +17,6 @@ constexpr size_t kBufferBytes = 64 * 1024;
 constexpr size_t kMaxQuotedChars = 40;
 
 bool IsSpace(char c) { return c == ' ' || c == '\t'; }
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && IsSpace(s.front())) s.remove_prefix(1);
-  while (!s.empty() && IsSpace(s.back())) s.remove_suffix(1);
-  return s;
-}
 
 bool LooksLikeNanOrInf(std::string_view s) {
   std::string lower;
@@ -56,6 +52,19 @@ std::string QuoteForMessage(std::string_view text) {
   return out;
 }
 
+std::string NameForMessage(std::string_view name, size_t max_plain) {
+  bool plain = name.size() <= max_plain;
+  for (const char c : name) {
+    if (static_cast<unsigned char>(c) < 0x20 ||
+        static_cast<unsigned char>(c) >= 0x7f) {
+      plain = false;
+    }
+  }
+  if (plain) return std::string(name);
+  const std::string quoted = QuoteForMessage(name);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
 namespace {
 
 // A header name as it appears in messages ("column 'name'"): names from the
@@ -70,7 +79,7 @@ std::string ColumnForMessage(std::string_view name) {
 
 bool ParseFiniteDouble(std::string_view text, double* value,
                        std::string* reason) {
-  const std::string_view s = Trim(text);
+  const std::string_view s = TrimBlanks(text);
   if (s.empty()) {
     *reason = "empty field";
     return false;
@@ -103,7 +112,7 @@ bool ParseFiniteDouble(std::string_view text, double* value,
 }
 
 bool ParseInt(std::string_view text, int* value, std::string* reason) {
-  const std::string_view s = Trim(text);
+  const std::string_view s = TrimBlanks(text);
   if (s.empty()) {
     *reason = "empty field";
     return false;
@@ -183,9 +192,9 @@ bool LineReader::Next(std::string* line, Status* status) {
     }
     if (!got_any && line_number_ == INT_MAX) {
       // Line numbers are ints; a file of 2^31 (blank) lines is not a drive.
-      *status = DataError(FormatLocation(
-          path_, line_number_, "",
-          "more than " + std::to_string(INT_MAX) + " lines"));
+      *status = DataError(
+          FormatLocation(path_, line_number_, "",
+                         "more than " + std::to_string(INT_MAX) + " lines"));
       return false;
     }
     got_any = true;
@@ -222,7 +231,7 @@ bool LineReader::Next(std::string* line, Status* status) {
 namespace {
 
 bool IsBlankOrComment(const std::string& line) {
-  const std::string_view s = Trim(line);
+  const std::string_view s = TrimBlanks(line);
   return s.empty() || s.front() == '#';
 }
 

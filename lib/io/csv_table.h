@@ -44,6 +44,11 @@ namespace pgloc {
 // become \xNN, and long fields are cut, so garbage never garbles a message.
 std::string QuoteForMessage(std::string_view text);
 
+// A name or key read from a file, for a message: a printable one of at most
+// max_plain characters as it is, anything else escaped and cut like a field
+// (QuoteForMessage without its quotes), so it never garbles a message.
+std::string NameForMessage(std::string_view name, size_t max_plain = 255);
+
 // Parses a whole field as a finite decimal number. Leading and trailing
 // spaces/tabs are allowed; anything else around the number ("1.5x"), hex
 // ("0x10"), and NaN/Inf literals or overflow are rejected. On failure

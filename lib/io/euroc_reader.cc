@@ -18,47 +18,6 @@ namespace fs = std::filesystem;
 
 constexpr double kMaxOrthonormalityError = 1e-6;
 
-bool IsDir(const std::string& path) {
-  std::error_code ec;
-  return fs::is_directory(path, ec);
-}
-
-bool IsFile(const std::string& path) {
-  std::error_code ec;
-  return fs::is_regular_file(path, ec);
-}
-
-std::string Join(const std::string& folder, const std::string& name) {
-  if (folder.empty() || folder.back() == '/') return folder + name;
-  return folder + "/" + name;
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) {
-    s.remove_prefix(1);
-  }
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) {
-    s.remove_suffix(1);
-  }
-  return s;
-}
-
-// A name from the file as it appears in messages: printable names of a
-// usable length as they are, anything else escaped and cut like a field
-// (QuoteForMessage without its quotes), so it never garbles a message.
-std::string NameForMessage(std::string_view name) {
-  bool plain = name.size() <= 255;
-  for (const char c : name) {
-    if (static_cast<unsigned char>(c) < 0x20 ||
-        static_cast<unsigned char>(c) >= 0x7f) {
-      plain = false;
-    }
-  }
-  if (plain) return std::string(name);
-  const std::string quoted = QuoteForMessage(name);
-  return quoted.substr(1, quoted.size() - 2);
-}
-
 // Non-negative decimal integer that fits in int64.
 bool ParseNanoseconds(std::string_view s, int64_t* out) {
   if (s.empty() || s.size() > 19) return false;
@@ -81,7 +40,7 @@ struct CamRow {
 
 // Reads <cam_dir>/data.csv and checks that every image exists.
 Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
-  const std::string path = Join(cam_dir, "data.csv");
+  const std::string path = JoinPath(cam_dir, "data.csv");
   // EuRoC's header is a '#' comment, so CsvReader (which takes the first
   // non-comment line as the header) does not fit; the fixed two columns are
   // split here.
@@ -91,7 +50,7 @@ Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
   Status status;
   while (reader->Next(&line, &status)) {
     const int n = reader->line_number();
-    const std::string_view text = Trim(line);
+    const std::string_view text = TrimBlanks(line);
     if (text.empty() || text.front() == '#') continue;
     const size_t comma = text.find(',');
     if (comma == std::string_view::npos ||
@@ -101,8 +60,8 @@ Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
                          "expected 2 fields 'timestamp,filename', got " +
                              QuoteForMessage(text)));
     }
-    const std::string_view ts = Trim(text.substr(0, comma));
-    const std::string_view file = Trim(text.substr(comma + 1));
+    const std::string_view ts = TrimBlanks(text.substr(0, comma));
+    const std::string_view file = TrimBlanks(text.substr(comma + 1));
     CamRow row;
     row.line = n;
     if (!ParseNanoseconds(ts, &row.ns)) {
@@ -130,12 +89,12 @@ Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
                          "not a plain file name: " + QuoteForMessage(file)));
     }
     row.file = std::string(file);
-    const std::string image = Join(cam_dir, "data/" + row.file);
-    if (!IsFile(image)) {
+    const std::string image = JoinPath(cam_dir, "data/" + row.file);
+    if (!IsRegularFile(image)) {
       return DataError(FormatLocation(
           path, n, "filename",
           "image not found: " +
-              Join(cam_dir, "data/" + NameForMessage(row.file))));
+              JoinPath(cam_dir, "data/" + NameForMessage(row.file))));
     }
     rows->push_back(std::move(row));
   }
@@ -259,25 +218,27 @@ StatusOr<RawCamera> ReadEurocCameraYaml(const std::string& path) {
 StatusOr<StereoSequence> ReadEurocStereo(const std::string& dir,
                                          std::vector<std::string>* notes) {
   std::string mav0;
-  if (IsDir(Join(dir, "mav0"))) {
-    mav0 = Join(dir, "mav0");
-  } else if (IsDir(Join(dir, "cam0"))) {
+  if (IsDirectory(JoinPath(dir, "mav0"))) {
+    mav0 = JoinPath(dir, "mav0");
+  } else if (IsDirectory(JoinPath(dir, "cam0"))) {
     mav0 = dir;
   } else {
     return NotFoundError(dir +
                          ": not an EuRoC dataset (neither mav0/ nor "
                          "cam0/ found)");
   }
-  const std::string cam0 = Join(mav0, "cam0");
-  const std::string cam1 = Join(mav0, "cam1");
-  if (!IsDir(cam1)) return NotFoundError(cam1 + ": right camera not found");
+  const std::string cam0 = JoinPath(mav0, "cam0");
+  const std::string cam1 = JoinPath(mav0, "cam1");
+  if (!IsDirectory(cam1))
+    return NotFoundError(cam1 + ": right camera not found");
 
   StereoSequence seq;
   seq.source = mav0;
   seq.rectified = false;
-  StatusOr<RawCamera> left = ReadEurocCameraYaml(Join(cam0, "sensor.yaml"));
+  StatusOr<RawCamera> left = ReadEurocCameraYaml(JoinPath(cam0, "sensor.yaml"));
   if (!left.ok()) return left.status();
-  StatusOr<RawCamera> right = ReadEurocCameraYaml(Join(cam1, "sensor.yaml"));
+  StatusOr<RawCamera> right =
+      ReadEurocCameraYaml(JoinPath(cam1, "sensor.yaml"));
   if (!right.ok()) return right.status();
   seq.left_raw = *left;
   seq.right_raw = *right;
@@ -286,9 +247,9 @@ StatusOr<StereoSequence> ReadEurocStereo(const std::string& dir,
       seq.right_raw.body_T_camera.inverse() * seq.left_raw.body_T_camera;
   if (!seq.right_T_left.matrix().allFinite()) {
     return DataError(
-        FormatLocation(Join(cam1, "sensor.yaml"), 0, "T_BS.data",
+        FormatLocation(JoinPath(cam1, "sensor.yaml"), 0, "T_BS.data",
                        "translation too large: right_T_left (with " +
-                           Join(cam0, "sensor.yaml") + ") is not finite"));
+                           JoinPath(cam0, "sensor.yaml") + ") is not finite"));
   }
   // EuRoC has no vehicle: identity-forward mount (see the header).
   seq.calibration.mount = CameraMount();
@@ -315,8 +276,8 @@ StatusOr<StereoSequence> ReadEurocStereo(const std::string& dir,
       f.frame =
           dot == std::string::npos || dot == 0 ? file : file.substr(0, dot);
       f.t_s = EurocNsToSeconds(rows0[i].ns);
-      f.left_path = Join(cam0, "data/" + file);
-      f.right_path = Join(cam1, "data/" + rows1[j].file);
+      f.left_path = JoinPath(cam0, "data/" + file);
+      f.right_path = JoinPath(cam1, "data/" + rows1[j].file);
       seq.frames.push_back(std::move(f));
       ++i;
       ++j;
@@ -325,17 +286,18 @@ StatusOr<StereoSequence> ReadEurocStereo(const std::string& dir,
   unmatched0 += rows0.size() - i;
   unmatched1 += rows1.size() - j;
   if (seq.frames.empty()) {
-    return DataError(Join(cam0, "data.csv") + " and " + Join(cam1, "data.csv") +
+    return DataError(JoinPath(cam0, "data.csv") + " and " +
+                     JoinPath(cam1, "data.csv") +
                      ": no stereo pair (no timestamp is in both files)");
   }
   if (notes != nullptr) {
     if (unmatched0 > 0) {
-      notes->push_back(Join(cam0, "data.csv") + ": skipped " +
+      notes->push_back(JoinPath(cam0, "data.csv") + ": skipped " +
                        std::to_string(unmatched0) +
                        " frames without a cam1 frame of the same timestamp");
     }
     if (unmatched1 > 0) {
-      notes->push_back(Join(cam1, "data.csv") + ": skipped " +
+      notes->push_back(JoinPath(cam1, "data.csv") + ": skipped " +
                        std::to_string(unmatched1) +
                        " frames without a cam0 frame of the same timestamp");
     }

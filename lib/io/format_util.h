@@ -27,6 +27,16 @@ std::string FormatFixed(double v, int decimals);
 // Splits on spaces and tabs, dropping empty tokens.
 std::vector<std::string_view> SplitWhitespace(std::string_view text);
 
+// Without leading and trailing blanks (spaces and tabs).
+std::string_view TrimBlanks(std::string_view s);
+
+// Filesystem queries that never throw (false on any error).
+bool IsDirectory(const std::string& path);
+bool IsRegularFile(const std::string& path);
+
+// folder + "/" + name (no doubled slash; an empty folder gives name).
+std::string JoinPath(const std::string& folder, const std::string& name);
+
 // Days since 1970-01-01 of a proleptic Gregorian date (any year).
 int64_t DaysFromCivil(int64_t year, int month, int day);
 bool IsValidCivilDate(int64_t year, int month, int day);

@@ -30,51 +30,10 @@ const char* const kOxtsNames[kOxtsFields] = {
     "vel_accuracy", "navstat", "numsats", "posmode", "velmode", "orimode"};
 enum OxtsField { kLat = 0, kLon = 1, kAlt = 2, kVf = 8, kWu = 22 };
 
-bool IsDir(const std::string& path) {
-  std::error_code ec;
-  return fs::is_directory(path, ec);
-}
-
-bool IsFile(const std::string& path) {
-  std::error_code ec;
-  return fs::is_regular_file(path, ec);
-}
-
-std::string Join(const std::string& folder, const std::string& name) {
-  if (folder.empty() || folder.back() == '/') return folder + name;
-  return folder + "/" + name;
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) {
-    s.remove_prefix(1);
-  }
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) {
-    s.remove_suffix(1);
-  }
-  return s;
-}
-
 std::string Index10(size_t i) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%010zu", i);
   return buf;
-}
-
-// A name (key) from the file as it appears in messages: printable names of a
-// usable length as they are, anything else escaped and cut like a field
-// (QuoteForMessage without its quotes), so it never garbles a message.
-std::string NameForMessage(std::string_view name) {
-  bool plain = name.size() <= 255;
-  for (const char c : name) {
-    if (static_cast<unsigned char>(c) < 0x20 ||
-        static_cast<unsigned char>(c) >= 0x7f) {
-      plain = false;
-    }
-  }
-  if (plain) return std::string(name);
-  const std::string quoted = QuoteForMessage(name);
-  return quoted.substr(1, quoted.size() - 2);
 }
 
 // Parses exactly `n` digits at s[*pos].
@@ -115,14 +74,15 @@ class CalibFile {
         return DataError(
             FormatLocation(path, n, "", "NUL byte: not a text file"));
       }
-      if (Trim(line).empty()) continue;
+      if (TrimBlanks(line).empty()) continue;
       const size_t colon = line.find(':');
       if (colon == std::string::npos) {
         return DataError(FormatLocation(
             path, n, "",
             "expected 'key: values', got " + QuoteForMessage(line)));
       }
-      const std::string key(Trim(std::string_view(line).substr(0, colon)));
+      const std::string key(
+          TrimBlanks(std::string_view(line).substr(0, colon)));
       const auto [it, inserted] = file.entries_.emplace(
           key, Entry{n, std::string(std::string_view(line).substr(colon + 1))});
       if (!inserted) {
@@ -233,13 +193,13 @@ StatusOr<Eigen::Matrix<double, 3, 4>> Projection(const CalibFile& file,
 // The calibration file `name` in the drive folder, else in its parent.
 StatusOr<CalibFile> FindCalib(const std::string& drive_dir,
                               const std::string& name) {
-  const std::string here = Join(drive_dir, name);
-  if (IsFile(here)) return CalibFile::Read(here);
+  const std::string here = JoinPath(drive_dir, name);
+  if (IsRegularFile(here)) return CalibFile::Read(here);
   std::error_code ec;
   fs::path p = fs::absolute(fs::path(drive_dir), ec).lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
   const std::string parent = (p.parent_path() / name).string();
-  if (IsFile(parent)) return CalibFile::Read(parent);
+  if (IsRegularFile(parent)) return CalibFile::Read(parent);
   return NotFoundError(here + ": calibration file not found (nor " + parent +
                        ")");
 }
@@ -339,7 +299,7 @@ Status ReadTimestamps(const std::string& path, bool strict,
   Status status;
   while (reader->Next(&line, &status)) {
     const int n = reader->line_number();
-    if (Trim(line).empty()) {
+    if (TrimBlanks(line).empty()) {
       return DataError(FormatLocation(
           path, n, "timestamp",
           "blank line (line k must be the time of data file k - 1)"));
@@ -359,8 +319,8 @@ Status ReadTimestamps(const std::string& path, bool strict,
             path, n, "timestamp",
             std::string(strict ? "time not strictly increasing"
                                : "time goes backwards") +
-                ": " + QuoteForMessage(Trim(line)) + " is not after line " +
-                std::to_string(prev.line)));
+                ": " + QuoteForMessage(TrimBlanks(line)) +
+                " is not after line " + std::to_string(prev.line)));
       }
     }
     out->push_back(s);
@@ -379,7 +339,7 @@ Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
   Status status;
   bool found = false;
   while (reader->Next(&line, &status)) {
-    if (!Trim(line).empty()) {
+    if (!TrimBlanks(line).empty()) {
       found = true;
       break;
     }
@@ -413,7 +373,7 @@ Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
   }
   // One oxts record per file: anything after it is not silently dropped.
   while (reader->Next(&line, &status)) {
-    if (!Trim(line).empty()) {
+    if (!TrimBlanks(line).empty()) {
       return DataError(FormatLocation(
           path, reader->line_number(), "",
           "expected one line of oxts values, got another line (the values "
@@ -425,14 +385,14 @@ Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
 }
 
 Status ReadOxts(const std::string& drive_dir, Drive* drive) {
-  const std::string dir = Join(drive_dir, "oxts");
+  const std::string dir = JoinPath(drive_dir, "oxts");
   std::vector<Stamp> stamps;
   PGLOC_RETURN_IF_ERROR(
-      ReadTimestamps(Join(dir, "timestamps.txt"), false, &stamps));
+      ReadTimestamps(JoinPath(dir, "timestamps.txt"), false, &stamps));
   for (size_t i = 0; i < stamps.size(); ++i) {
-    const std::string file = Join(dir, "data/" + Index10(i) + ".txt");
-    if (!IsFile(file)) {
-      return NotFoundError(FormatLocation(Join(dir, "timestamps.txt"),
+    const std::string file = JoinPath(dir, "data/" + Index10(i) + ".txt");
+    if (!IsRegularFile(file)) {
+      return NotFoundError(FormatLocation(JoinPath(dir, "timestamps.txt"),
                                           stamps[i].line, "",
                                           "oxts file not found: " + file));
     }
@@ -455,12 +415,12 @@ Status ReadOxts(const std::string& drive_dir, Drive* drive) {
 
 Status ReadImages(const std::string& drive_dir, const char* camera,
                   std::vector<Stamp>* stamps) {
-  const std::string dir = Join(drive_dir, camera);
-  const std::string ts = Join(dir, "timestamps.txt");
+  const std::string dir = JoinPath(drive_dir, camera);
+  const std::string ts = JoinPath(dir, "timestamps.txt");
   PGLOC_RETURN_IF_ERROR(ReadTimestamps(ts, true, stamps));
   for (size_t i = 0; i < stamps->size(); ++i) {
-    const std::string image = Join(dir, "data/" + Index10(i) + ".png");
-    if (!IsFile(image)) {
+    const std::string image = JoinPath(dir, "data/" + Index10(i) + ".png");
+    if (!IsRegularFile(image)) {
       return NotFoundError(FormatLocation(ts, (*stamps)[i].line, "",
                                           "image not found: " + image));
     }
@@ -471,7 +431,7 @@ Status ReadImages(const std::string& drive_dir, const char* camera,
 }  // namespace
 
 bool ParseKittiTimestamp(std::string_view text, double* seconds) {
-  const std::string_view s = Trim(text);
+  const std::string_view s = TrimBlanks(text);
   size_t pos = 0;
   int64_t year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0;
   if (!Digits(s, &pos, 4, &year) || !Expect(s, &pos, '-') ||
@@ -505,7 +465,7 @@ bool ParseKittiTimestamp(std::string_view text, double* seconds) {
 }
 
 StatusOr<Drive> ReadKittiOxtsDrive(const std::string& drive_dir) {
-  if (!IsDir(drive_dir)) {
+  if (!IsDirectory(drive_dir)) {
     return NotFoundError(drive_dir + ": KITTI drive folder not found");
   }
   Drive drive;
@@ -516,14 +476,14 @@ StatusOr<Drive> ReadKittiOxtsDrive(const std::string& drive_dir) {
   drive.name = p.filename().string();
   PGLOC_RETURN_IF_ERROR(ReadOxts(drive_dir, &drive));
   drive.notes.push_back(
-      Join(drive_dir, "oxts") +
+      JoinPath(drive_dir, "oxts") +
       ": KITTI's oxts is the RTK/INS solution, used as truth and for CAN "
       "(speed = vf, yaw rate = wu); the drive has no GNSS fixes");
   return drive;
 }
 
 StatusOr<KittiRaw> ReadKittiRaw(const std::string& drive_dir) {
-  if (!IsDir(drive_dir)) {
+  if (!IsDirectory(drive_dir)) {
     return NotFoundError(drive_dir + ": KITTI drive folder not found");
   }
   KittiRaw kitti;
@@ -537,9 +497,9 @@ StatusOr<KittiRaw> ReadKittiRaw(const std::string& drive_dir) {
   PGLOC_RETURN_IF_ERROR(ReadImages(drive_dir, "image_00", &left));
   PGLOC_RETURN_IF_ERROR(ReadImages(drive_dir, "image_01", &right));
   if (left.size() != right.size()) {
-    return DataError(Join(drive_dir, "image_00/timestamps.txt") + " has " +
+    return DataError(JoinPath(drive_dir, "image_00/timestamps.txt") + " has " +
                      std::to_string(left.size()) + " frames but " +
-                     Join(drive_dir, "image_01/timestamps.txt") + " has " +
+                     JoinPath(drive_dir, "image_01/timestamps.txt") + " has " +
                      std::to_string(right.size()) +
                      ": not a synced drive (the _sync download)");
   }
@@ -547,8 +507,8 @@ StatusOr<KittiRaw> ReadKittiRaw(const std::string& drive_dir) {
     StereoFrame f;
     f.frame = Index10(i);
     f.t_s = left[i].t_s;
-    f.left_path = Join(drive_dir, "image_00/data/" + f.frame + ".png");
-    f.right_path = Join(drive_dir, "image_01/data/" + f.frame + ".png");
+    f.left_path = JoinPath(drive_dir, "image_00/data/" + f.frame + ".png");
+    f.right_path = JoinPath(drive_dir, "image_01/data/" + f.frame + ".png");
     seq.frames.push_back(std::move(f));
   }
 

@@ -11,6 +11,7 @@
 
 #include "geo/utm.h"
 #include "io/csv_table.h"
+#include "io/format_util.h"
 #include "io/gpsd_reader.h"
 
 namespace pgloc {
@@ -30,16 +31,6 @@ std::string FormatNumber(double v) {
   return buf;
 }
 
-bool FileExists(const std::string& path) {
-  std::error_code ec;
-  return fs::is_regular_file(path, ec);
-}
-
-std::string JoinPath(const std::string& folder, const char* file) {
-  if (folder.empty() || folder.back() == '/') return folder + file;
-  return folder + "/" + file;
-}
-
 std::string FolderBaseName(const std::string& folder) {
   std::error_code ec;
   fs::path p = fs::absolute(fs::path(folder), ec).lexically_normal();
@@ -48,20 +39,10 @@ std::string FolderBaseName(const std::string& folder) {
   return p.filename().string();
 }
 
-std::string_view TrimSpaces(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) {
-    s.remove_prefix(1);
-  }
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) {
-    s.remove_suffix(1);
-  }
-  return s;
-}
-
 // Value of a simple YAML scalar: quoted ('...' or "...") or plain with an
 // optional " # comment". Returns false for an unterminated quote.
 bool YamlScalar(std::string_view raw, std::string* value) {
-  raw = TrimSpaces(raw);
+  raw = TrimBlanks(raw);
   if (!raw.empty() && (raw.front() == '"' || raw.front() == '\'')) {
     const size_t close = raw.find(raw.front(), 1);
     if (close == std::string_view::npos) return false;
@@ -70,7 +51,7 @@ bool YamlScalar(std::string_view raw, std::string* value) {
   }
   const size_t comment = raw.find(" #");
   if (comment != std::string_view::npos) raw = raw.substr(0, comment);
-  *value = std::string(TrimSpaces(raw));
+  *value = std::string(TrimBlanks(raw));
   return true;
 }
 
@@ -81,7 +62,7 @@ Status ReadDatasetYaml(const std::string& path, Drive* drive) {
   // True if the value after the colon is not quoted.
   auto raw_is_plain = [](const std::string& text, size_t colon) {
     const std::string_view v =
-        TrimSpaces(std::string_view(text).substr(colon + 1));
+        TrimBlanks(std::string_view(text).substr(colon + 1));
     return v.empty() || (v.front() != '"' && v.front() != '\'');
   };
   std::string line;
@@ -100,7 +81,7 @@ Status ReadDatasetYaml(const std::string& path, Drive* drive) {
     }
     const size_t colon = line.find(':');
     if (colon == std::string::npos) continue;
-    const std::string key(TrimSpaces(std::string_view(line).substr(0, colon)));
+    const std::string key(TrimBlanks(std::string_view(line).substr(0, colon)));
     if (key != "name" && key != "utm_zone") continue;
     std::string value;
     if (!YamlScalar(std::string_view(line).substr(colon + 1), &value)) {
@@ -179,6 +160,11 @@ Status FinishFile(const CsvReader& csv, const BadRowSink& bad_rows, bool empty,
   return Status::Ok();
 }
 
+// The time a row is ordered by: t of a sample, t0 of a VO interval.
+inline double RowTime(const CanSample& s) { return s.t_s; }
+inline double RowTime(const TruthSample& s) { return s.t_s; }
+inline double RowTime(const VoMotion& m) { return m.t0_s; }
+
 // Reads every row with parse_row; a bad row stops the read or, with
 // --bad_rows=skip, is skipped without moving the time order.
 template <typename T, typename Parse>
@@ -193,7 +179,7 @@ Status ReadRows(CsvReader* csv, BadRowSink* bad_rows, TimeOrder* order,
       PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
       continue;
     }
-    order->Keep(s.t_s, csv->line());
+    order->Keep(RowTime(s), csv->line());
     out->push_back(s);
   }
   if (!status.ok()) return status;
@@ -470,26 +456,14 @@ Status ReadVoRows(const std::string& path, BadRowSink* bad_rows,
     }
     return Status::Ok();
   };
-  Status status;
-  while (csv->Next(&status, bad_rows)) {
-    VoMotion m;
-    const Status row = parse_row(&m);
-    if (!row.ok()) {
-      PGLOC_RETURN_IF_ERROR(bad_rows->Reject(row));
-      continue;
-    }
-    order.Keep(m.t0_s, csv->line());
-    out->push_back(m);
-  }
-  if (!status.ok()) return status;
-  return FinishFile(*csv, *bad_rows, out->empty(), notes);
+  return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
 }
 
 }  // namespace
 
 Status ReadVoCsv(const std::string& path, const BadRowPolicy& policy,
                  Drive* drive) {
-  if (!FileExists(path)) return NotFoundError(path + ": vo file not found");
+  if (!IsRegularFile(path)) return NotFoundError(path + ": vo file not found");
   drive->vo.clear();
   BadRowSink bad_rows(policy, &drive->skipped);
   return ReadVoRows(path, &bad_rows, &drive->vo, &drive->notes);
@@ -523,11 +497,11 @@ StatusOr<Drive> ReadPglocDrive(const std::string& folder,
   Drive drive;
   drive.source = folder;
   const std::string yaml = JoinPath(folder, "dataset.yaml");
-  if (FileExists(yaml)) PGLOC_RETURN_IF_ERROR(ReadDatasetYaml(yaml, &drive));
+  if (IsRegularFile(yaml)) PGLOC_RETURN_IF_ERROR(ReadDatasetYaml(yaml, &drive));
   if (drive.name.empty()) drive.name = FolderBaseName(folder);
 
   const std::string can = JoinPath(folder, "can.csv");
-  if (!FileExists(can)) {
+  if (!IsRegularFile(can)) {
     return NotFoundError(can + ": required file can.csv not found");
   }
   BadRowSink can_bad_rows(options.bad_rows, &drive.skipped);
@@ -536,15 +510,15 @@ StatusOr<Drive> ReadPglocDrive(const std::string& folder,
   const std::string gnss_csv = JoinPath(folder, "gnss.csv");
   const std::string gnss_json = JoinPath(folder, "gnss.json");
   std::string gnss_file;
-  if (FileExists(gnss_csv)) {
+  if (IsRegularFile(gnss_csv)) {
     gnss_file = gnss_csv;
     BadRowSink gnss_bad_rows(options.bad_rows, &drive.skipped);
     PGLOC_RETURN_IF_ERROR(
         ReadGnssCsv(gnss_csv, &gnss_bad_rows, &drive.gnss, &drive.notes));
-    if (FileExists(gnss_json)) {
+    if (IsRegularFile(gnss_json)) {
       drive.notes.push_back(gnss_json + ": ignored, gnss.csv is used");
     }
-  } else if (FileExists(gnss_json)) {
+  } else if (IsRegularFile(gnss_json)) {
     gnss_file = gnss_json;
     PGLOC_RETURN_IF_ERROR(ReadGpsdJson(gnss_json, &drive.gnss, &drive.notes,
                                        options.bad_rows, &drive.skipped));
@@ -575,13 +549,13 @@ StatusOr<Drive> ReadPglocDrive(const std::string& folder,
   }
 
   const std::string rtk = JoinPath(folder, "rtk.csv");
-  if (FileExists(rtk)) {
+  if (IsRegularFile(rtk)) {
     BadRowSink rtk_bad_rows(options.bad_rows, &drive.skipped);
     PGLOC_RETURN_IF_ERROR(
         ReadRtk(rtk, &rtk_bad_rows, &drive.truth, &drive.notes));
   }
   const std::string vo = JoinPath(folder, "vo.csv");
-  if (FileExists(vo)) {
+  if (IsRegularFile(vo)) {
     BadRowSink vo_bad_rows(options.bad_rows, &drive.skipped);
     PGLOC_RETURN_IF_ERROR(
         ReadVoRows(vo, &vo_bad_rows, &drive.vo, &drive.notes));

@@ -17,32 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool IsFile(const std::string& path) {
-  std::error_code ec;
-  return fs::is_regular_file(path, ec);
-}
-
-std::string Join(const std::string& folder, const std::string& name) {
-  if (folder.empty() || folder.back() == '/') return folder + name;
-  return folder + "/" + name;
-}
-
-// A name from the file as it appears in messages: printable names of a
-// usable length as they are, anything else escaped and cut like a field
-// (QuoteForMessage without its quotes), so it never garbles a message.
-std::string NameForMessage(std::string_view name) {
-  bool plain = name.size() <= 255;
-  for (const char c : name) {
-    if (static_cast<unsigned char>(c) < 0x20 ||
-        static_cast<unsigned char>(c) >= 0x7f) {
-      plain = false;
-    }
-  }
-  if (plain) return std::string(name);
-  const std::string quoted = QuoteForMessage(name);
-  return quoted.substr(1, quoted.size() - 2);
-}
-
 // Empty if `frame` can name an image file in left/ and right/, else why not.
 std::string FrameNameProblem(std::string_view frame) {
   if (frame.empty()) return "frame name is empty";
@@ -104,7 +78,7 @@ std::optional<CalibProblem> CheckCalibration(const StereoCalibration& c) {
 }
 
 Status ReadTimes(const std::string& stereo_dir, StereoSequence* seq) {
-  const std::string path = Join(stereo_dir, "times.csv");
+  const std::string path = JoinPath(stereo_dir, "times.csv");
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
   StatusOr<int> frame_col = csv->RequireColumn("frame");
@@ -138,19 +112,20 @@ Status ReadTimes(const std::string& stereo_dir, StereoSequence* seq) {
     StereoFrame f;
     f.frame = std::string(frame);
     f.t_s = *t;
-    f.left_path = Join(stereo_dir, "left/" + f.frame + ".png");
-    f.right_path = Join(stereo_dir, "right/" + f.frame + ".png");
-    if (!IsFile(f.left_path)) {
+    f.left_path = JoinPath(stereo_dir, "left/" + f.frame + ".png");
+    f.right_path = JoinPath(stereo_dir, "right/" + f.frame + ".png");
+    if (!IsRegularFile(f.left_path)) {
       return csv->ErrorAt(
           *frame_col,
           "left image not found: " +
-              Join(stereo_dir, "left/" + NameForMessage(f.frame) + ".png"));
+              JoinPath(stereo_dir, "left/" + NameForMessage(f.frame) + ".png"));
     }
-    if (!IsFile(f.right_path)) {
+    if (!IsRegularFile(f.right_path)) {
       return csv->ErrorAt(
           *frame_col,
           "right image not found: " +
-              Join(stereo_dir, "right/" + NameForMessage(f.frame) + ".png"));
+              JoinPath(stereo_dir,
+                       "right/" + NameForMessage(f.frame) + ".png"));
     }
     frame_lines.emplace(f.frame, csv->line());
     previous_line = csv->line();
@@ -227,7 +202,7 @@ StatusOr<StereoCalibration> ReadStereoCalibYaml(const std::string& path) {
 }
 
 StatusOr<StereoSequence> ReadPglocStereo(const std::string& drive_dir) {
-  const std::string stereo_dir = Join(drive_dir, "stereo");
+  const std::string stereo_dir = JoinPath(drive_dir, "stereo");
   std::error_code ec;
   if (!fs::is_directory(stereo_dir, ec)) {
     return NotFoundError(stereo_dir + ": stereo folder not found");
@@ -237,15 +212,15 @@ StatusOr<StereoSequence> ReadPglocStereo(const std::string& drive_dir) {
   seq.rectified = true;
   // calib.yaml first: a sequence without a usable calibration is useless,
   // and its errors are cheaper than checking every image.
-  const std::string calib = Join(stereo_dir, "calib.yaml");
-  if (!IsFile(calib)) {
+  const std::string calib = JoinPath(stereo_dir, "calib.yaml");
+  if (!IsRegularFile(calib)) {
     return NotFoundError(calib + ": required file calib.yaml not found");
   }
   StatusOr<StereoCalibration> c = ReadStereoCalibYaml(calib);
   if (!c.ok()) return c.status();
   seq.calibration = *c;
-  const std::string times = Join(stereo_dir, "times.csv");
-  if (!IsFile(times)) {
+  const std::string times = JoinPath(stereo_dir, "times.csv");
+  if (!IsRegularFile(times)) {
     return NotFoundError(times + ": required file times.csv not found");
   }
   PGLOC_RETURN_IF_ERROR(ReadTimes(stereo_dir, &seq));

@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "io/csv_table.h"
+#include "io/format_util.h"
 
 namespace pgloc {
 namespace {
@@ -13,12 +14,6 @@ namespace {
 namespace fs = std::filesystem;
 
 bool IsSpace(char c) { return c == ' ' || c == '\t'; }
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && IsSpace(s.front())) s.remove_prefix(1);
-  while (!s.empty() && IsSpace(s.back())) s.remove_suffix(1);
-  return s;
-}
 
 // A quote opens a quoted scalar only where a scalar may start.
 bool QuoteMayOpen(std::string_view line, size_t i) {
@@ -51,7 +46,7 @@ bool StripComment(std::string_view line, std::string_view* out) {
 // a construct outside the subset.
 bool ScalarValue(std::string_view raw, std::string* value,
                  std::string* reason) {
-  raw = Trim(raw);
+  raw = TrimBlanks(raw);
   if (raw.empty()) {
     value->clear();
     return true;
@@ -63,7 +58,7 @@ bool ScalarValue(std::string_view raw, std::string* value,
       *reason = "unterminated quote";
       return false;
     }
-    if (!Trim(raw.substr(close + 1)).empty()) {
+    if (!TrimBlanks(raw.substr(close + 1)).empty()) {
       *reason = "text after the closing quote: " + QuoteForMessage(raw);
       return false;
     }
@@ -91,22 +86,6 @@ bool ScalarValue(std::string_view raw, std::string* value,
   return true;
 }
 
-// A key from the file as it appears in messages: printable keys of a sane
-// length as they are, garbage escaped and cut like values (QuoteForMessage
-// without its quotes), so that it never garbles or bloats a message.
-std::string KeyForMessage(const std::string& key) {
-  bool plain = key.size() <= 100;
-  for (const char c : key) {
-    if (static_cast<unsigned char>(c) < 0x20 ||
-        static_cast<unsigned char>(c) >= 0x7f) {
-      plain = false;
-    }
-  }
-  if (plain) return key;
-  const std::string quoted = QuoteForMessage(key);
-  return quoted.substr(1, quoted.size() - 2);
-}
-
 }  // namespace
 
 // Line-by-line parser; a friend of YamlLite to fill its entries.
@@ -123,9 +102,9 @@ class YamlLiteParser {
     // in a quoted item is not a comment).
     if (list_ != nullptr) return ContinueList(raw, n);
     if (!StripComment(raw, &line)) return Error(n, "", "unterminated quote");
-    if (Trim(line).empty()) return Status::Ok();
+    if (TrimBlanks(line).empty()) return Status::Ok();
     if (line.front() == '%') return Status::Ok();  // directive
-    const std::string_view trimmed = Trim(line);
+    const std::string_view trimmed = TrimBlanks(line);
     if (line.front() != ' ' && (trimmed == "---" || trimmed == "...")) {
       return Status::Ok();
     }
@@ -162,7 +141,7 @@ class YamlLiteParser {
 
   Status Error(int line, const std::string& key, const std::string& reason) {
     return DataError(
-        FormatLocation(yaml_->path_, line, KeyForMessage(key), reason));
+        FormatLocation(yaml_->path_, line, NameForMessage(key, 100), reason));
   }
 
   Status KeyLine(std::string_view content, int indent, int n) {
@@ -181,7 +160,7 @@ class YamlLiteParser {
     }
     std::string key;
     std::string reason;
-    const std::string_view raw_key = Trim(content.substr(0, colon));
+    const std::string_view raw_key = TrimBlanks(content.substr(0, colon));
     if (raw_key.empty()) return Error(n, "", "empty key");
     if (raw_key.front() == '[' || raw_key.front() == '{' ||
         raw_key.front() == '?') {
@@ -195,12 +174,13 @@ class YamlLiteParser {
       if (!parent.container) {
         return Error(n, key,
                      "unexpected indentation: key '" +
-                         KeyForMessage(parent.key) + "' already has a value");
+                         NameForMessage(parent.key, 100) +
+                         "' already has a value");
       }
       YamlEntry& p = yaml_->entries_[parent.key];
       if (p.kind == YamlEntry::Kind::kList) {
         return Error(n, key,
-                     "key under list '" + KeyForMessage(parent.key) +
+                     "key under list '" + NameForMessage(parent.key, 100) +
                          "' (a list of "
                          "mappings is not supported)");
       }
@@ -215,7 +195,7 @@ class YamlLiteParser {
     }
     YamlEntry& entry = it->second;
     entry.line = n;
-    const std::string_view value = Trim(content.substr(colon + 1));
+    const std::string_view value = TrimBlanks(content.substr(colon + 1));
     stack_.push_back(Open{indent, full, value.empty()});
     if (value.empty()) return Status::Ok();
     if (value.front() == '[') {
@@ -246,7 +226,7 @@ class YamlLiteParser {
     }
     std::string value;
     std::string reason;
-    const std::string_view item = Trim(rest);
+    const std::string_view item = TrimBlanks(rest);
     if (item.empty()) return Error(n, key, "empty list item");
     const bool quoted = item.front() == '\'' || item.front() == '"';
     if (!quoted &&
@@ -273,12 +253,12 @@ class YamlLiteParser {
         continue;
       }
       if (c == '#' && (i == 0 || IsSpace(text[i - 1]))) break;  // comment
-      if ((c == '\'' || c == '"') && Trim(item_).empty()) {
+      if ((c == '\'' || c == '"') && TrimBlanks(item_).empty()) {
         quote_ = c;
         item_line_ = n;
         item_ += c;
       } else if (c == ',' || c == ']') {
-        const std::string_view item = Trim(item_);
+        const std::string_view item = TrimBlanks(item_);
         if (item.empty()) {
           // "[]" is an empty list; any other empty item is an error.
           if (!(c == ']' && list_->items.empty())) {
@@ -298,10 +278,10 @@ class YamlLiteParser {
           list_ = nullptr;
           std::string_view after;
           if (!StripComment(text.substr(i + 1), &after) ||
-              !Trim(after).empty()) {
+              !TrimBlanks(after).empty()) {
             return Error(n, list_key_,
                          "text after the closing ']': " +
-                             QuoteForMessage(Trim(text.substr(i + 1))));
+                             QuoteForMessage(TrimBlanks(text.substr(i + 1))));
           }
           return Status::Ok();
         }
@@ -310,7 +290,7 @@ class YamlLiteParser {
                      "nested lists and mappings in lists are "
                      "not supported");
       } else {
-        if (Trim(item_).empty() && !IsSpace(c)) item_line_ = n;
+        if (TrimBlanks(item_).empty() && !IsSpace(c)) item_line_ = n;
         item_ += c;
       }
     }
@@ -377,7 +357,7 @@ StatusOr<std::string> YamlLite::String(const std::string& key) const {
     case YamlEntry::Kind::kMapping:
       return ErrorAt(key, "expected a single value, got a mapping");
   }
-  if (Trim(entry->scalar).empty()) {
+  if (TrimBlanks(entry->scalar).empty()) {
     return ErrorAt(key, "required value is empty");
   }
   return entry->scalar;

@@ -378,6 +378,57 @@ void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
 
 namespace {
 
+// The raw fixes and the fused poses scored on the same PPS epochs
+// (section 7.2), for every back end; a fused track worse than the raw one
+// is reported, never silent.
+void ScoreAtFixEpochs(const Drive& drive, const UtmProjector& utm,
+                      DriveResult* result) {
+  result->has_truth = true;
+  const TruthInterpolator truth(drive.truth, utm);
+  std::vector<double> t;
+  std::vector<Eigen::Vector2d> raw, fused;
+  int no_odometry = 0;
+  std::vector<Eigen::Vector2d> final_poses;
+  for (const FixRecord& f : result->fixes) {
+    if (f.vehicle < 0) {
+      ++no_odometry;
+      continue;
+    }
+    t.push_back(f.t_s);
+    raw.push_back(f.utm_m);
+    // Before the online estimator starts, the car has only the fix.
+    const bool valid = result->pose_valid[f.vehicle];
+    if (!valid) ++result->uninitialised_epochs;
+    fused.push_back(valid ? result->world_T_vehicle[f.vehicle].Translation()
+                          : f.utm_m);
+    if (result->mode == BackEnd::kHopping) {
+      final_poses.push_back(
+          valid ? result->window_final_T_vehicle[f.vehicle].Translation()
+                : f.utm_m);
+    }
+  }
+  if (result->mode == BackEnd::kHopping) {
+    result->window_final = ScoreTrack(t, final_poses, truth);
+  }
+  result->gnss = ScoreTrack(t, raw, truth);
+  result->fused = ScoreTrack(t, fused, truth);
+  // Fusion must never degrade a drive silently.
+  if (result->fused.metrics.prec_m > result->gnss.metrics.prec_m ||
+      result->fused.metrics.max_m > result->gnss.metrics.max_m) {
+    result->warnings.push_back(
+        "fusion is WORSE than the raw GNSS on this drive (Max " +
+        std::to_string(result->fused.metrics.max_m) + " vs " +
+        std::to_string(result->gnss.metrics.max_m) + " m, Prec " +
+        std::to_string(result->fused.metrics.prec_m) + " vs " +
+        std::to_string(result->gnss.metrics.prec_m) + " m)");
+  }
+  if (no_odometry > 0) {
+    result->warnings.push_back(std::to_string(no_odometry) +
+                               " fixes lie outside the CAN coverage and are "
+                               "not scored");
+  }
+}
+
 // --mode ekf: the filter baseline through the same outputs as the graph.
 StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
                                   DriveResult result) {
@@ -425,31 +476,7 @@ StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
   result.vehicle_nodes = static_cast<int>(result.t_s.size());
   result.truth = drive.truth;
   if (!drive.truth.empty()) {
-    result.has_truth = true;
-    const UtmProjector utm(result.zone);
-    const TruthInterpolator truth(drive.truth, utm);
-    std::vector<double> t;
-    std::vector<Eigen::Vector2d> raw, fused;
-    for (const FixRecord& f : result.fixes) {
-      if (f.vehicle < 0) continue;
-      t.push_back(f.t_s);
-      raw.push_back(f.utm_m);
-      const bool valid = result.pose_valid[f.vehicle];
-      if (!valid) ++result.uninitialised_epochs;
-      fused.push_back(valid ? result.world_T_vehicle[f.vehicle].Translation()
-                            : f.utm_m);
-    }
-    result.gnss = ScoreTrack(t, raw, truth);
-    result.fused = ScoreTrack(t, fused, truth);
-    if (result.fused.metrics.prec_m > result.gnss.metrics.prec_m ||
-        result.fused.metrics.max_m > result.gnss.metrics.max_m) {
-      result.warnings.push_back(
-          "the EKF is WORSE than the raw GNSS on this drive (Max " +
-          std::to_string(result.fused.metrics.max_m) + " vs " +
-          std::to_string(result.gnss.metrics.max_m) + " m, Prec " +
-          std::to_string(result.fused.metrics.prec_m) + " vs " +
-          std::to_string(result.gnss.metrics.prec_m) + " m)");
-    }
+    ScoreAtFixEpochs(drive, UtmProjector(result.zone), &result);
   }
   return result;
 }
@@ -634,54 +661,8 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   }
   result.graph = std::move(graph);
 
-  // Evaluation at the PPS epochs (section 7.2): the raw fixes and the fused
-  // poses on the same epochs.
-  if (!drive.truth.empty()) {
-    result.has_truth = true;
-    const TruthInterpolator truth(drive.truth, utm);
-    std::vector<double> t;
-    std::vector<Eigen::Vector2d> raw, fused;
-    int no_odometry = 0;
-    std::vector<Eigen::Vector2d> final_poses;
-    for (const FixRecord& f : result.fixes) {
-      if (f.vehicle < 0) {
-        ++no_odometry;
-        continue;
-      }
-      t.push_back(f.t_s);
-      raw.push_back(f.utm_m);
-      // Before the online estimator starts, the car has only the fix.
-      const bool valid = result.pose_valid[f.vehicle];
-      if (!valid) ++result.uninitialised_epochs;
-      fused.push_back(valid ? result.world_T_vehicle[f.vehicle].Translation()
-                            : f.utm_m);
-      if (o.mode == BackEnd::kHopping) {
-        final_poses.push_back(
-            valid ? result.window_final_T_vehicle[f.vehicle].Translation()
-                  : f.utm_m);
-      }
-    }
-    if (o.mode == BackEnd::kHopping) {
-      result.window_final = ScoreTrack(t, final_poses, truth);
-    }
-    result.gnss = ScoreTrack(t, raw, truth);
-    result.fused = ScoreTrack(t, fused, truth);
-    // Fusion must never degrade a drive silently.
-    if (result.fused.metrics.prec_m > result.gnss.metrics.prec_m ||
-        result.fused.metrics.max_m > result.gnss.metrics.max_m) {
-      result.warnings.push_back(
-          "fusion is WORSE than the raw GNSS on this drive (Max " +
-          std::to_string(result.fused.metrics.max_m) + " vs " +
-          std::to_string(result.gnss.metrics.max_m) + " m, Prec " +
-          std::to_string(result.fused.metrics.prec_m) + " vs " +
-          std::to_string(result.gnss.metrics.prec_m) + " m)");
-    }
-    if (no_odometry > 0) {
-      result.warnings.push_back(std::to_string(no_odometry) +
-                                " fixes lie outside the CAN coverage and are "
-                                "not scored");
-    }
-  }
+  // Evaluation at the PPS epochs (section 7.2).
+  if (!drive.truth.empty()) ScoreAtFixEpochs(drive, utm, &result);
   return result;
 }
 
