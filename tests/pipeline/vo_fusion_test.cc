@@ -59,16 +59,8 @@ TEST(VoFusionTest, SilentFailuresAreCaughtAndDoNotDragTheSolution) {
   // Silent frames while moving fast enough to show: those VO reports at
   // least 5 cm too little must all be rejected.
   int accepted_silent = 0, visible = 0;
-  // Rebuild the per-interval decisions from the report's switch log.
-  const auto& sw = go2->selection.switches;
-  auto on_vo = [&](double t0) {
-    bool state = false;
-    for (const SourceSwitch& s : sw) {
-      if (s.t_s > t0) break;
-      state = s.to_vo;
-    }
-    return state;
-  };
+  const std::vector<bool>& used = go2->selection.vo_used;
+  ASSERT_EQ(used.size(), d.vo.size());
   for (size_t k = 0; k < d.vo.size(); ++k) {
     if (sim->vo_failure[k] != 1) continue;
     Pose2 can;
@@ -81,7 +73,7 @@ TEST(VoFusionTest, SilentFailuresAreCaughtAndDoNotDragTheSolution) {
         std::hypot(d.vo[k].dx_m - can.x_m, d.vo[k].dy_m - can.y_m);
     if (missing < 0.05 + 0.1 * dist) continue;
     ++visible;
-    if (on_vo(d.vo[k].t0_s)) ++accepted_silent;
+    if (used[k]) ++accepted_silent;
   }
   ASSERT_GT(visible, 100);
   EXPECT_EQ(accepted_silent, 0);
