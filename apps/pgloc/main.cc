@@ -19,6 +19,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/compare.h"
 #include "pipeline/regress_command.h"
+#include "pipeline/stream_run.h"
 #include "pipeline/sweep.h"
 #include "pipeline/vo_command.h"
 #include "sim/simulator.h"
@@ -49,6 +50,9 @@ DEFINE_double(bias_segment_s, pgloc::GraphOptions().bias_segment_s,
 DEFINE_string(init_heading, "gnss_course",
               "start heading: gnss_course | odometry "
               "(the odometry frame's, i.e. east: a poor guess)");
+DEFINE_bool(stream, false,
+            "run --mode hopping: stream the drive (memory bounded by the "
+            "window; pgloc v1 folders; docs/memory.md)");
 DEFINE_string(mode, "global",
               "back end: global (offline) | hopping (online, Algorithm 2) | "
               "ekf (filter baseline, chi-square gate)");
@@ -168,7 +172,9 @@ DEFINE_string(
     bad_rows, "stop",
     "a bad input row: stop (error naming file, line, "
     "column; exit 2) | skip (count and list it in the run's warnings)");
-DEFINE_string(suite, "short", "simulate: paper (8 drives, ~180 km) | short");
+DEFINE_string(suite, "short",
+              "simulate: paper (8 drives, ~180 km) | short | km (one drive "
+              "per --km length)");
 DEFINE_uint64(seed, 1, "simulate, regress: suite seed");
 DEFINE_string(w, "500,1000,1500,2000,2500", "sweep: window sizes w, m");
 DEFINE_string(b, "5,10,20,25,40,50,66,100,111,125,142,166,200,250,333,500",
@@ -176,7 +182,8 @@ DEFINE_string(b, "5,10,20,25,40,50,66,100,111,125,142,166,200,250,333,500",
 DEFINE_string(l, "500", "sweep: kept lengths l, m");
 DEFINE_int32(jobs, 0, "sweep: worker threads (0 = all cores)");
 DEFINE_string(shard, "1/1", "sweep: run the K-th of N slices, K/N");
-DEFINE_string(km, "1,10,100", "bench: simulated drive lengths, km");
+DEFINE_string(km, "1,10,100",
+              "bench, simulate --suite km: simulated drive lengths, km");
 DEFINE_string(bench, "all", "bench: all | global | hopping | vo");
 DEFINE_string(reference, "results/reference", "regress: reference folder");
 DEFINE_string(datasets, "../shared/datasets",
@@ -464,6 +471,11 @@ int main(int argc, char** argv) {
       suite = pgloc::PaperSuite();
     } else if (FLAGS_suite == "short") {
       suite = pgloc::ShortSuite();
+    } else if (FLAGS_suite == "km") {  // one drive per --km length
+      std::vector<double> km;
+      pgloc::Status error;
+      if (!ParseDoubles("km", FLAGS_km, &km, &error)) return Fail(error);
+      for (double k : km) suite.push_back(pgloc::KmDriveProfile(k));
     } else {
       return Fail(
           pgloc::InvalidArgumentError("unknown --suite " + FLAGS_suite));
@@ -480,7 +492,8 @@ int main(int argc, char** argv) {
   if (!FillOptions(n, a, &options, &error)) return Fail(error);
   pgloc::CommandResult result;
   if (command == "run") {
-    result = pgloc::RunCommand(options, std::cout);
+    result = FLAGS_stream ? pgloc::StreamRunCommand(options, std::cout)
+                          : pgloc::RunCommand(options, std::cout);
   } else if (command == "regress") {
     pgloc::RegressOptions ro;
     ro.reference_dir = FLAGS_reference;

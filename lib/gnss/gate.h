@@ -62,6 +62,19 @@ struct GateDecision {
   std::string reason;                // why rejected, empty if accepted
 };
 
+// GateFixes one fix at a time (the gate is causal: fix k needs fixes k-1
+// and k-2 only), for the streamed front end. Next(fix) equals GateFixes'
+// decision k for the k-th fix passed in.
+class GateStream {
+ public:
+  explicit GateStream(const GateOptions& options) : o_(options) {}
+  GateDecision Next(const GateInput& fix);
+
+ private:
+  GateOptions o_;
+  std::optional<GateInput> k1_, k2_;  // the previous two fixes
+};
+
 std::vector<GateDecision> GateFixes(const std::vector<GateInput>& fixes,
                                     const GateOptions& options);
 

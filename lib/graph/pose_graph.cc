@@ -69,110 +69,161 @@ Eigen::Matrix2d GnssInformation(double epx_m, double epy_m) {
   return info;
 }
 
-PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
-  PoseGraph g;
+PoseGraphBuilder::PoseGraphBuilder(const GraphOptions& options)
+    : options_(options) {
   Node origin;
   origin.kind = NodeKind::kOrigin;
   origin.fixed = true;
-  g.AddNode(origin);
+  AddNode(origin);
+}
+
+int PoseGraphBuilder::AddNode(const Node& node) {
+  return first_id_ + new_.AddNode(node);
+}
+
+const PoseGraphBuilder::Vehicle& PoseGraphBuilder::VehicleAt(
+    int vehicle) const {
+  return vehicles_.at(static_cast<size_t>(vehicle - first_vehicle_));
+}
+
+int PoseGraphBuilder::AddVehicle(double t_s, double distance_m,
+                                 const Pose2& initial) {
+  Node n;
+  n.kind = NodeKind::kVehicle;
+  n.world_T_node = initial;
+  n.t_s = t_s;
+  n.vehicle = num_vehicles_;
+  n.distance_m = distance_m;
+  const int id = AddNode(n);
+  new_.vehicle_nodes.push_back(id);
+  if (num_vehicles_ == 0) t0_s_ = t_s;
+  vehicles_.push_back({id, t_s, distance_m, initial});
+  return num_vehicles_++;
+}
+
+void PoseGraphBuilder::ForgetVehiclesBefore(int vehicle) {
+  while (!vehicles_.empty() && first_vehicle_ < vehicle) {
+    vehicles_.pop_front();
+    ++first_vehicle_;
+  }
+}
+
+PoseGraph PoseGraphBuilder::TakeNew(int* first_id) {
+  *first_id = first_id_;
+  first_id_ += static_cast<int>(new_.nodes.size());
+  edges_taken_ += static_cast<int>(new_.edges.size());
+  PoseGraph out = std::move(new_);
+  new_ = PoseGraph();
+  return out;
+}
+
+// Yaw-rate bias states: one per bias_segment_s, created when the first
+// odometry edge of the segment arrives.
+int PoseGraphBuilder::BiasNode(int vehicle) {
+  const GraphOptions& options = options_;
+  const double t = VehicleAt(vehicle).t_s;
+  const int seg =
+      static_cast<int>(std::floor((t - t0_s_) / options.bias_segment_s));
+  while (static_cast<int>(bias_of_segment_.size()) <= seg) {
+    Node b;
+    b.kind = NodeKind::kBias;
+    b.vehicle = vehicle;
+    b.t_s = t;
+    const int id = AddNode(b);
+    // Every state gets the weak prior (sensor spec, around 0), so a window
+    // that holds a few states without their predecessors, or a standstill
+    // where odometry says nothing about the bias, is never singular; the
+    // random walk links consecutive states.
+    Eigen::Matrix3d prior = Eigen::Matrix3d::Zero();
+    prior(0, 0) =
+        1.0 / (options.bias_prior_sigma_radps * options.bias_prior_sigma_radps);
+    new_.AddEdge({EdgeKind::kBiasPrior, 0, id, Pose2(), prior});
+    if (!bias_of_segment_.empty()) {
+      Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+      info(0, 0) =
+          1.0 / (options.bias_walk_radps_per_sqrt_s *
+                 options.bias_walk_radps_per_sqrt_s * options.bias_segment_s);
+      new_.AddEdge(
+          {EdgeKind::kBiasWalk, bias_of_segment_.back(), id, Pose2(), info});
+    }
+    bias_of_segment_.push_back(id);
+  }
+  return bias_of_segment_[seg];
+}
+
+void PoseGraphBuilder::AddOdometry(const GraphInputs::Odometry& o) {
+  Edge e{EdgeKind::kOdometry, VehicleAt(o.from).id, VehicleAt(o.to).id,
+         o.from_T_to, o.information};
+  if (options_.estimate_yaw_rate_bias && !o.bias_free) {
+    e.bias = BiasNode(o.from);
+    e.duration_s = o.duration_s;
+  }
+  new_.AddEdge(e);
+}
+
+void PoseGraphBuilder::AddGnss(const GraphInputs::Gnss& f) {
+  const GraphOptions& options = options_;
+  // A GNSS reading is a position in the world (UTM) frame; its heading
+  // component carries no information, so the measured heading is 0 and its
+  // information row is zero. With a yaw-0 reference the residual's
+  // translation is then plain east/north, as epx/epy are.
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  info.topLeftCorner<2, 2>() = f.information;
+  const Pose2 z(f.utm_m.x(), f.utm_m.y(), 0.0);
+  const Vehicle& v = VehicleAt(f.vehicle);
+  const int vehicle = v.id;
+  switch (options.model) {
+    case GraphModel::kG1:
+      // Section 4.1: edge from the fixed origin straight to the vehicle.
+      new_.AddEdge({EdgeKind::kGnss, 0, vehicle, z, info, options.gnss_loss,
+                    options.gnss_loss_scale});
+      break;
+    case GraphModel::kG2: {
+      // Section 4.2: optimisable GNSS node, strong identity edge.
+      Node n;
+      n.kind = NodeKind::kGnss;
+      n.world_T_node = v.initial;
+      n.t_s = v.t_s;
+      n.vehicle = f.vehicle;
+      n.distance_m = v.distance_m;
+      const int gnss = AddNode(n);
+      new_.AddEdge({EdgeKind::kGnss, 0, gnss, z, info, options.gnss_loss,
+                    options.gnss_loss_scale});
+      new_.AddEdge(
+          {EdgeKind::kIdentity, gnss, vehicle, Pose2(),
+           Eigen::Matrix3d::Identity() * options.identity_information});
+      break;
+    }
+    case GraphModel::kG3: {
+      // Section 4.3: GNSS node fixed at the reading; the identity edge
+      // carries the GNSS uncertainty.
+      Node n;
+      n.kind = NodeKind::kGnss;
+      n.world_T_node = z;
+      n.fixed = true;
+      n.t_s = v.t_s;
+      n.vehicle = f.vehicle;
+      n.distance_m = v.distance_m;
+      const int gnss = AddNode(n);
+      new_.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(), info,
+                    options.gnss_loss, options.gnss_loss_scale});
+      break;
+    }
+  }
+}
+
+PoseGraph BuildPoseGraph(const GraphInputs& in, const GraphOptions& options) {
+  PoseGraphBuilder b(options);
   for (size_t i = 0; i < in.vehicle_initial.size(); ++i) {
-    Node n;
-    n.kind = NodeKind::kVehicle;
-    n.world_T_node = in.vehicle_initial[i];
-    n.t_s = in.vehicle_t_s[i];
-    n.vehicle = static_cast<int>(i);
-    if (i < in.vehicle_distance_m.size()) n.distance_m = in.vehicle_distance_m[i];
-    g.vehicle_nodes.push_back(g.AddNode(n));
+    b.AddVehicle(
+        in.vehicle_t_s[i],
+        i < in.vehicle_distance_m.size() ? in.vehicle_distance_m[i] : 0.0,
+        in.vehicle_initial[i]);
   }
-  // Yaw-rate bias states: one per bias_segment_s, created when the first
-  // odometry edge of the segment arrives.
-  std::vector<int> bias_of_segment;
-  const double t0 = in.vehicle_t_s.empty() ? 0.0 : in.vehicle_t_s.front();
-  auto bias_node = [&](int vehicle) {
-    const int seg = static_cast<int>(
-        std::floor((in.vehicle_t_s[vehicle] - t0) / options.bias_segment_s));
-    while (static_cast<int>(bias_of_segment.size()) <= seg) {
-      Node b;
-      b.kind = NodeKind::kBias;
-      b.vehicle = vehicle;
-      b.t_s = in.vehicle_t_s[vehicle];
-      const int id = g.AddNode(b);
-      // Every state gets the weak prior (sensor spec, around 0), so a window
-      // that holds a few states without their predecessors, or a standstill
-      // where odometry says nothing about the bias, is never singular; the
-      // random walk links consecutive states.
-      Eigen::Matrix3d prior = Eigen::Matrix3d::Zero();
-      prior(0, 0) = 1.0 / (options.bias_prior_sigma_radps *
-                           options.bias_prior_sigma_radps);
-      g.AddEdge({EdgeKind::kBiasPrior, 0, id, Pose2(), prior});
-      if (!bias_of_segment.empty()) {
-        Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-        info(0, 0) = 1.0 / (options.bias_walk_radps_per_sqrt_s *
-                            options.bias_walk_radps_per_sqrt_s *
-                            options.bias_segment_s);
-        g.AddEdge({EdgeKind::kBiasWalk, bias_of_segment.back(), id, Pose2(), info});
-      }
-      bias_of_segment.push_back(id);
-    }
-    return bias_of_segment[seg];
-  };
-  for (const auto& o : in.odometry) {
-    Edge e{EdgeKind::kOdometry, g.vehicle_nodes[o.from], g.vehicle_nodes[o.to],
-           o.from_T_to, o.information};
-    if (options.estimate_yaw_rate_bias && !o.bias_free) {
-      e.bias = bias_node(o.from);
-      e.duration_s = o.duration_s;
-    }
-    g.AddEdge(e);
-  }
-  for (const auto& f : in.gnss) {
-    // A GNSS reading is a position in the world (UTM) frame; its heading
-    // component carries no information, so the measured heading is 0 and its
-    // information row is zero. With a yaw-0 reference the residual's
-    // translation is then plain east/north, as epx/epy are.
-    Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-    info.topLeftCorner<2, 2>() = f.information;
-    const Pose2 z(f.utm_m.x(), f.utm_m.y(), 0.0);
-    const int vehicle = g.vehicle_nodes[f.vehicle];
-    switch (options.model) {
-      case GraphModel::kG1:
-        // Section 4.1: edge from the fixed origin straight to the vehicle.
-        g.AddEdge({EdgeKind::kGnss, 0, vehicle, z, info, options.gnss_loss,
-                   options.gnss_loss_scale});
-        break;
-      case GraphModel::kG2: {
-        // Section 4.2: optimisable GNSS node, strong identity edge.
-        Node n;
-        n.kind = NodeKind::kGnss;
-        n.world_T_node = g.nodes[vehicle].world_T_node;
-        n.t_s = g.nodes[vehicle].t_s;
-        n.vehicle = f.vehicle;
-        n.distance_m = g.nodes[vehicle].distance_m;
-        const int gnss = g.AddNode(n);
-        g.AddEdge({EdgeKind::kGnss, 0, gnss, z, info, options.gnss_loss,
-                   options.gnss_loss_scale});
-        g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(),
-                   Eigen::Matrix3d::Identity() * options.identity_information});
-        break;
-      }
-      case GraphModel::kG3: {
-        // Section 4.3: GNSS node fixed at the reading; the identity edge
-        // carries the GNSS uncertainty.
-        Node n;
-        n.kind = NodeKind::kGnss;
-        n.world_T_node = z;
-        n.fixed = true;
-        n.t_s = g.nodes[vehicle].t_s;
-        n.vehicle = f.vehicle;
-        n.distance_m = g.nodes[vehicle].distance_m;
-        const int gnss = g.AddNode(n);
-        g.AddEdge({EdgeKind::kIdentity, gnss, vehicle, Pose2(), info,
-                   options.gnss_loss, options.gnss_loss_scale});
-        break;
-      }
-    }
-  }
-  return g;
+  for (const auto& o : in.odometry) b.AddOdometry(o);
+  for (const auto& f : in.gnss) b.AddGnss(f);
+  int first_id = 0;
+  return b.TakeNew(&first_id);
 }
 
 }  // namespace pgloc

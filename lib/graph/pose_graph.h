@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -121,6 +122,58 @@ struct GraphOptions {
   // Random walk of the bias between segments, rad/s per sqrt(s).
   double bias_walk_radps_per_sqrt_s = 2e-5;
   bool IsValid(std::string* error) const;
+};
+
+// The model assembly of BuildPoseGraph, one front-end item at a time (the
+// streamed front end): BuildPoseGraph is this builder fed all vehicles,
+// then all odometry, then all GNSS items. Node ids are stable: the k-th
+// node assembled has id k, whether or not earlier ones were taken out.
+// Items may be interleaved (vehicle v, odometry v-1 -> v, GNSS of v, ...):
+// a vehicle must be added before any item referring to it.
+class PoseGraphBuilder {
+ public:
+  // Assembles the origin (id 0).
+  explicit PoseGraphBuilder(const GraphOptions& options);
+
+  // Returns the vehicle index (0, 1, ...).
+  int AddVehicle(double t_s, double distance_m, const Pose2& initial);
+  void AddOdometry(const GraphInputs::Odometry& odometry);
+  void AddGnss(const GraphInputs::Gnss& gnss);
+
+  // The nodes and edges assembled since the last call (vehicle_nodes: the
+  // new vehicles' ids); the first node's id in *first_id.
+  PoseGraph TakeNew(int* first_id);
+  // Vehicles below `vehicle` will not be referred to again: their records
+  // are dropped (bounded memory).
+  void ForgetVehiclesBefore(int vehicle);
+
+  int num_nodes() const {
+    return first_id_ + static_cast<int>(new_.nodes.size());
+  }
+  int num_edges() const {
+    return edges_taken_ + static_cast<int>(new_.edges.size());
+  }
+
+ private:
+  struct Vehicle {
+    int id;
+    double t_s;
+    double distance_m;
+    Pose2 initial;
+  };
+  const Vehicle& VehicleAt(int vehicle) const;
+  int AddNode(const Node& node);
+  int BiasNode(int vehicle);
+
+  GraphOptions options_;
+  PoseGraph new_;     // assembled, not yet taken
+  int first_id_ = 0;  // id of new_.nodes[0]
+  int edges_taken_ = 0;
+  std::deque<Vehicle> vehicles_;
+  int first_vehicle_ = 0;  // index of vehicles_.front()
+  int num_vehicles_ = 0;
+  double t0_s_ = 0.0;  // first vehicle's time
+  std::vector<int> bias_of_segment_;
 };
 
 // Assembles the chosen model. Node 0 is the fixed UTM tile origin; vehicle

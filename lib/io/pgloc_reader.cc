@@ -212,106 +212,147 @@ Status OptionalPositive(const CsvReader& csv, int col, double* out) {
   return Status::Ok();
 }
 
+// can.csv's columns and row checks, shared by ReadCan and the row stream.
+struct CanColumns {
+  int t = -1, speed = -1, yaw = -1;
+};
+
+Status FindCanColumns(const CsvReader& csv, CanColumns* c) {
+  StatusOr<int> t_col = csv.RequireColumn("t");
+  if (!t_col.ok()) return t_col.status();
+  StatusOr<int> speed_col = csv.RequireColumn("speed");
+  if (!speed_col.ok()) return speed_col.status();
+  StatusOr<int> yaw_col = csv.RequireColumn("yaw_rate");
+  if (!yaw_col.ok()) return yaw_col.status();
+  *c = {*t_col, *speed_col, *yaw_col};
+  return Status::Ok();
+}
+
+Status ParseCanRow(const CsvReader& csv, const CanColumns& c,
+                   const TimeOrder& order, CanSample* s) {
+  StatusOr<double> t = csv.Double(c.t);
+  if (!t.ok()) return t.status();
+  PGLOC_RETURN_IF_ERROR(order.Check(csv, c.t, *t, false));
+  StatusOr<double> speed = csv.Double(c.speed);
+  if (!speed.ok()) return speed.status();
+  if (*speed < kMinSpeedMps || *speed > kMaxSpeedMps) {
+    return csv.ErrorAt(c.speed, "speed outside [-20, 100] m/s: " +
+                                    QuoteForMessage(csv.Field(c.speed)));
+  }
+  StatusOr<double> yaw = csv.Double(c.yaw);
+  if (!yaw.ok()) return yaw.status();
+  if (std::fabs(*yaw) > kMaxYawRateRadps) {
+    return csv.ErrorAt(c.yaw, "yaw rate outside [-5, 5] rad/s: " +
+                                  QuoteForMessage(csv.Field(c.yaw)));
+  }
+  s->t_s = *t;
+  s->speed_mps = *speed;
+  s->yaw_rate_radps = *yaw;
+  return Status::Ok();
+}
+
 Status ReadCan(const std::string& path, BadRowSink* bad_rows,
                std::vector<CanSample>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
-  StatusOr<int> t_col = csv->RequireColumn("t");
-  if (!t_col.ok()) return t_col.status();
-  StatusOr<int> speed_col = csv->RequireColumn("speed");
-  if (!speed_col.ok()) return speed_col.status();
-  StatusOr<int> yaw_col = csv->RequireColumn("yaw_rate");
-  if (!yaw_col.ok()) return yaw_col.status();
-
+  CanColumns cols;
+  PGLOC_RETURN_IF_ERROR(FindCanColumns(*csv, &cols));
   TimeOrder order;
   auto parse_row = [&](CanSample* s) -> Status {
-    StatusOr<double> t = csv->Double(*t_col);
-    if (!t.ok()) return t.status();
-    PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, false));
-    StatusOr<double> speed = csv->Double(*speed_col);
-    if (!speed.ok()) return speed.status();
-    if (*speed < kMinSpeedMps || *speed > kMaxSpeedMps) {
-      return csv->ErrorAt(*speed_col,
-                          "speed outside [-20, 100] m/s: " +
-                              QuoteForMessage(csv->Field(*speed_col)));
-    }
-    StatusOr<double> yaw = csv->Double(*yaw_col);
-    if (!yaw.ok()) return yaw.status();
-    if (std::fabs(*yaw) > kMaxYawRateRadps) {
-      return csv->ErrorAt(*yaw_col, "yaw rate outside [-5, 5] rad/s: " +
-                                        QuoteForMessage(csv->Field(*yaw_col)));
-    }
-    s->t_s = *t;
-    s->speed_mps = *speed;
-    s->yaw_rate_radps = *yaw;
-    return Status::Ok();
+    return ParseCanRow(*csv, cols, order, s);
   };
   return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
+}
+
+// gnss.csv's columns and row checks, shared by ReadGnssCsv and the row
+// stream.
+struct GnssColumns {
+  int t = -1, lat = -1, lon = -1;
+  int alt = -1, epx = -1, epy = -1, epv = -1, mode = -1, ns = -1;
+};
+
+Status FindGnssColumns(const CsvReader& csv, GnssColumns* c) {
+  StatusOr<int> t_col = csv.RequireColumn("t");
+  if (!t_col.ok()) return t_col.status();
+  StatusOr<int> lat_col = csv.RequireColumn("lat");
+  if (!lat_col.ok()) return lat_col.status();
+  StatusOr<int> lon_col = csv.RequireColumn("lon");
+  if (!lon_col.ok()) return lon_col.status();
+  c->t = *t_col;
+  c->lat = *lat_col;
+  c->lon = *lon_col;
+  c->alt = csv.ColumnIndex("alt");
+  c->epx = csv.ColumnIndex("epx");
+  c->epy = csv.ColumnIndex("epy");
+  c->epv = csv.ColumnIndex("epv");
+  c->mode = csv.ColumnIndex("mode");
+  c->ns = csv.ColumnIndex("ns");
+  return Status::Ok();
+}
+
+// Reads the current row into *fix; *is_fix false for a row with mode < 2.
+Status ParseGnssRow(const CsvReader& csv_ref, const GnssColumns& c,
+                    const TimeOrder& order, GnssFix* fix, bool* is_fix) {
+  // The names of ReadGnssCsv's former lambda, so its body reads as before.
+  const CsvReader* csv = &csv_ref;
+  const int* t_col = &c.t;
+  const int* lat_col = &c.lat;
+  const int* lon_col = &c.lon;
+  const int alt_col = c.alt, epx_col = c.epx, epy_col = c.epy, epv_col = c.epv,
+            mode_col = c.mode, ns_col = c.ns;
+  StatusOr<double> t = csv->Double(*t_col);
+  if (!t.ok()) return t.status();
+  PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, true));
+  fix->t_s = *t;
+  *is_fix = true;
+  StatusOr<std::optional<int>> mode = csv->OptionalInt(mode_col);
+  if (!mode.ok()) return mode.status();
+  if (mode->has_value()) {
+    if (**mode < 0 || **mode > 3) {
+      return csv->ErrorAt(mode_col, "gpsd mode must be 0, 1, 2 or 3, got " +
+                                        QuoteForMessage(csv->Field(mode_col)));
+    }
+    fix->mode = **mode;
+    if (fix->mode < 2) {  // not a fix; lat/lon may be empty
+      *is_fix = false;
+      return Status::Ok();
+    }
+  }
+  StatusOr<double> lat = csv->Double(*lat_col);
+  if (!lat.ok()) return lat.status();
+  StatusOr<double> lon = csv->Double(*lon_col);
+  if (!lon.ok()) return lon.status();
+  PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
+  fix->lat_deg = *lat;
+  fix->lon_deg = *lon;
+  StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
+  if (!alt.ok()) return alt.status();
+  if (alt->has_value()) fix->alt_m = **alt;
+  PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epx_col, &fix->epx_m));
+  PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epy_col, &fix->epy_m));
+  PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epv_col, &fix->epv_m));
+  StatusOr<std::optional<int>> ns = csv->OptionalInt(ns_col);
+  if (!ns.ok()) return ns.status();
+  if (ns->has_value()) {
+    if (**ns < 0) {
+      return csv->ErrorAt(ns_col, "number of satellites must be >= 0, got " +
+                                      QuoteForMessage(csv->Field(ns_col)));
+    }
+    fix->num_satellites = **ns;
+  }
+  return Status::Ok();
 }
 
 Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
                    std::vector<GnssFix>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
-  StatusOr<int> t_col = csv->RequireColumn("t");
-  if (!t_col.ok()) return t_col.status();
-  StatusOr<int> lat_col = csv->RequireColumn("lat");
-  if (!lat_col.ok()) return lat_col.status();
-  StatusOr<int> lon_col = csv->RequireColumn("lon");
-  if (!lon_col.ok()) return lon_col.status();
-  const int alt_col = csv->ColumnIndex("alt");
-  const int epx_col = csv->ColumnIndex("epx");
-  const int epy_col = csv->ColumnIndex("epy");
-  const int epv_col = csv->ColumnIndex("epv");
-  const int mode_col = csv->ColumnIndex("mode");
-  const int ns_col = csv->ColumnIndex("ns");
-
+  GnssColumns cols;
+  PGLOC_RETURN_IF_ERROR(FindGnssColumns(*csv, &cols));
   TimeOrder order;
   int no_fix_rows = 0;
-  // Reads the current row into *fix; *is_fix false for a row with mode < 2.
   auto parse_row = [&](GnssFix* fix, bool* is_fix) -> Status {
-    StatusOr<double> t = csv->Double(*t_col);
-    if (!t.ok()) return t.status();
-    PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, true));
-    fix->t_s = *t;
-    *is_fix = true;
-    StatusOr<std::optional<int>> mode = csv->OptionalInt(mode_col);
-    if (!mode.ok()) return mode.status();
-    if (mode->has_value()) {
-      if (**mode < 0 || **mode > 3) {
-        return csv->ErrorAt(mode_col,
-                            "gpsd mode must be 0, 1, 2 or 3, got " +
-                                QuoteForMessage(csv->Field(mode_col)));
-      }
-      fix->mode = **mode;
-      if (fix->mode < 2) {  // not a fix; lat/lon may be empty
-        *is_fix = false;
-        return Status::Ok();
-      }
-    }
-    StatusOr<double> lat = csv->Double(*lat_col);
-    if (!lat.ok()) return lat.status();
-    StatusOr<double> lon = csv->Double(*lon_col);
-    if (!lon.ok()) return lon.status();
-    PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
-    fix->lat_deg = *lat;
-    fix->lon_deg = *lon;
-    StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
-    if (!alt.ok()) return alt.status();
-    if (alt->has_value()) fix->alt_m = **alt;
-    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epx_col, &fix->epx_m));
-    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epy_col, &fix->epy_m));
-    PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epv_col, &fix->epv_m));
-    StatusOr<std::optional<int>> ns = csv->OptionalInt(ns_col);
-    if (!ns.ok()) return ns.status();
-    if (ns->has_value()) {
-      if (**ns < 0) {
-        return csv->ErrorAt(ns_col, "number of satellites must be >= 0, got " +
-                                        QuoteForMessage(csv->Field(ns_col)));
-      }
-      fix->num_satellites = **ns;
-    }
-    return Status::Ok();
+    return ParseGnssRow(*csv, cols, order, fix, is_fix);
   };
   Status status;
   while (csv->Next(&status, bad_rows)) {
@@ -351,35 +392,50 @@ Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
   return Status::Ok();
 }
 
+// rtk.csv's columns and row checks, shared by ReadRtk and the row stream.
+struct TruthColumns {
+  int t = -1, lat = -1, lon = -1, alt = -1;
+};
+
+Status FindTruthColumns(const CsvReader& csv, TruthColumns* c) {
+  StatusOr<int> t_col = csv.RequireColumn("t");
+  if (!t_col.ok()) return t_col.status();
+  StatusOr<int> lat_col = csv.RequireColumn("lat");
+  if (!lat_col.ok()) return lat_col.status();
+  StatusOr<int> lon_col = csv.RequireColumn("lon");
+  if (!lon_col.ok()) return lon_col.status();
+  *c = {*t_col, *lat_col, *lon_col, csv.ColumnIndex("alt")};
+  return Status::Ok();
+}
+
+Status ParseTruthRow(const CsvReader& csv, const TruthColumns& c,
+                     const TimeOrder& order, TruthSample* s) {
+  StatusOr<double> t = csv.Double(c.t);
+  if (!t.ok()) return t.status();
+  PGLOC_RETURN_IF_ERROR(order.Check(csv, c.t, *t, false));
+  StatusOr<double> lat = csv.Double(c.lat);
+  if (!lat.ok()) return lat.status();
+  StatusOr<double> lon = csv.Double(c.lon);
+  if (!lon.ok()) return lon.status();
+  PGLOC_RETURN_IF_ERROR(CheckLatLon(csv, c.lat, *lat, c.lon, *lon));
+  StatusOr<std::optional<double>> alt = csv.OptionalDouble(c.alt);
+  if (!alt.ok()) return alt.status();
+  s->t_s = *t;
+  s->lat_deg = *lat;
+  s->lon_deg = *lon;
+  if (alt->has_value()) s->alt_m = **alt;
+  return Status::Ok();
+}
+
 Status ReadRtk(const std::string& path, BadRowSink* bad_rows,
                std::vector<TruthSample>* out, std::vector<std::string>* notes) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   if (!csv.ok()) return csv.status();
-  StatusOr<int> t_col = csv->RequireColumn("t");
-  if (!t_col.ok()) return t_col.status();
-  StatusOr<int> lat_col = csv->RequireColumn("lat");
-  if (!lat_col.ok()) return lat_col.status();
-  StatusOr<int> lon_col = csv->RequireColumn("lon");
-  if (!lon_col.ok()) return lon_col.status();
-  const int alt_col = csv->ColumnIndex("alt");
-
+  TruthColumns cols;
+  PGLOC_RETURN_IF_ERROR(FindTruthColumns(*csv, &cols));
   TimeOrder order;
   auto parse_row = [&](TruthSample* s) -> Status {
-    StatusOr<double> t = csv->Double(*t_col);
-    if (!t.ok()) return t.status();
-    PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, false));
-    StatusOr<double> lat = csv->Double(*lat_col);
-    if (!lat.ok()) return lat.status();
-    StatusOr<double> lon = csv->Double(*lon_col);
-    if (!lon.ok()) return lon.status();
-    PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
-    StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
-    if (!alt.ok()) return alt.status();
-    s->t_s = *t;
-    s->lat_deg = *lat;
-    s->lon_deg = *lon;
-    if (alt->has_value()) s->alt_m = **alt;
-    return Status::Ok();
+    return ParseTruthRow(*csv, cols, order, s);
   };
   return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
 }
@@ -561,6 +617,235 @@ StatusOr<Drive> ReadPglocDrive(const std::string& folder,
         ReadVoRows(vo, &vo_bad_rows, &drive.vo, &drive.notes));
   }
   return drive;
+}
+
+// One CSV file of a drive read row by row with a row parser (ReadRows'
+// loop, one row per call).
+struct PglocDriveStream::Impl {
+  struct File {
+    std::optional<CsvReader> csv;
+    SkippedRows skipped;
+    std::unique_ptr<BadRowSink> bad_rows;
+    TimeOrder order;
+    std::vector<std::string> notes;
+    int rows = 0;
+    bool done = false;
+  };
+  Drive info;  // name, source, utm_zone (and dataset.yaml's notes)
+  PglocReadOptions options;
+  File can, gnss, rtk;
+  CanColumns can_cols;
+  GnssColumns gnss_cols;
+  TruthColumns rtk_cols;
+  std::string gnss_file;
+  bool gnss_json_ignored = false;
+  bool has_truth = false;
+  int no_fix_rows = 0;
+  int defaulted = 0;
+
+  Status OpenFile(const std::string& path, File* f) {
+    StatusOr<CsvReader> csv = CsvReader::Open(path);
+    if (!csv.ok()) return csv.status();
+    f->csv.emplace(std::move(*csv));
+    f->bad_rows = std::make_unique<BadRowSink>(options.bad_rows, &f->skipped);
+    return Status::Ok();
+  }
+
+  // ReadRows for one row: false at the end (FinishFile's checks in
+  // *status) or on an error.
+  template <typename T, typename Parse>
+  bool Next(File* f, const Parse& parse_row, T* out, Status* status) {
+    *status = Status::Ok();
+    if (f->done) return false;
+    while (f->csv->Next(status, f->bad_rows.get())) {
+      const Status row = parse_row(out);
+      if (!row.ok()) {
+        *status = f->bad_rows->Reject(row);
+        if (!status->ok()) return false;
+        continue;
+      }
+      f->order.Keep(RowTime(*out), f->csv->line());
+      ++f->rows;
+      return true;
+    }
+    f->done = true;
+    if (!status->ok()) return false;
+    *status = FinishFile(*f->csv, *f->bad_rows, f->rows == 0, &f->notes);
+    return false;
+  }
+};
+
+PglocDriveStream::PglocDriveStream() : impl_(std::make_unique<Impl>()) {}
+PglocDriveStream::~PglocDriveStream() = default;
+
+StatusOr<std::unique_ptr<PglocDriveStream>> PglocDriveStream::Open(
+    const std::string& folder, const PglocReadOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgumentError(why);
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    return NotFoundError(folder + ": drive folder not found");
+  }
+  std::unique_ptr<PglocDriveStream> s(new PglocDriveStream());
+  Impl& m = *s->impl_;
+  m.options = options;
+  m.info.source = folder;
+  const std::string yaml = JoinPath(folder, "dataset.yaml");
+  if (IsRegularFile(yaml))
+    PGLOC_RETURN_IF_ERROR(ReadDatasetYaml(yaml, &m.info));
+  if (m.info.name.empty()) m.info.name = FolderBaseName(folder);
+
+  const std::string can = JoinPath(folder, "can.csv");
+  if (!IsRegularFile(can)) {
+    return NotFoundError(can + ": required file can.csv not found");
+  }
+  PGLOC_RETURN_IF_ERROR(m.OpenFile(can, &m.can));
+  PGLOC_RETURN_IF_ERROR(FindCanColumns(*m.can.csv, &m.can_cols));
+
+  const std::string gnss_csv = JoinPath(folder, "gnss.csv");
+  const std::string gnss_json = JoinPath(folder, "gnss.json");
+  if (IsRegularFile(gnss_csv)) {
+    m.gnss_file = gnss_csv;
+    PGLOC_RETURN_IF_ERROR(m.OpenFile(gnss_csv, &m.gnss));
+    PGLOC_RETURN_IF_ERROR(FindGnssColumns(*m.gnss.csv, &m.gnss_cols));
+    m.gnss_json_ignored = IsRegularFile(gnss_json);
+  } else if (IsRegularFile(gnss_json)) {
+    return InvalidArgumentError(gnss_json +
+                                ": gpsd logs are not streamed; convert to "
+                                "gnss.csv or run without --stream");
+  } else {
+    return NotFoundError(gnss_csv +
+                         ": required file gnss.csv (or gnss.json) not found");
+  }
+  const std::string rtk = JoinPath(folder, "rtk.csv");
+  if (IsRegularFile(rtk)) {
+    m.has_truth = true;
+    PGLOC_RETURN_IF_ERROR(m.OpenFile(rtk, &m.rtk));
+    PGLOC_RETURN_IF_ERROR(FindTruthColumns(*m.rtk.csv, &m.rtk_cols));
+  }
+  return s;
+}
+
+const std::string& PglocDriveStream::name() const { return impl_->info.name; }
+const std::string& PglocDriveStream::source() const {
+  return impl_->info.source;
+}
+const std::optional<std::string>& PglocDriveStream::utm_zone() const {
+  return impl_->info.utm_zone;
+}
+bool PglocDriveStream::has_truth() const { return impl_->has_truth; }
+
+bool PglocDriveStream::NextCan(CanSample* sample, Status* status) {
+  Impl& m = *impl_;
+  auto parse = [&](CanSample* s) {
+    return ParseCanRow(*m.can.csv, m.can_cols, m.can.order, s);
+  };
+  return m.Next(&m.can, parse, sample, status);
+}
+
+bool PglocDriveStream::NextFix(GnssFix* fix, Status* status) {
+  Impl& m = *impl_;
+  *status = Status::Ok();
+  Impl::File& f = m.gnss;
+  if (f.done) return false;
+  // ReadGnssCsv's loop, one fix per call.
+  while (f.csv->Next(status, f.bad_rows.get())) {
+    GnssFix row_fix;
+    bool is_fix = true;
+    const Status row =
+        ParseGnssRow(*f.csv, m.gnss_cols, f.order, &row_fix, &is_fix);
+    if (!row.ok()) {
+      *status = f.bad_rows->Reject(row);
+      if (!status->ok()) return false;
+      continue;
+    }
+    f.order.Keep(row_fix.t_s, f.csv->line());
+    if (!is_fix) {
+      ++m.no_fix_rows;
+      continue;
+    }
+    ++f.rows;
+    // ReadPglocDrive's defaults for a fix without epx / epy.
+    bool used_default = false;
+    if (std::isnan(row_fix.epx_m)) {
+      row_fix.epx_m = m.options.default_epx_m;
+      used_default = true;
+    }
+    if (std::isnan(row_fix.epy_m)) {
+      row_fix.epy_m = m.options.default_epy_m;
+      used_default = true;
+    }
+    if (used_default) ++m.defaulted;
+    *fix = row_fix;
+    return true;
+  }
+  f.done = true;
+  if (!status->ok()) return false;
+  const std::string& path = m.gnss_file;
+  if (f.rows == 0 && m.no_fix_rows == 0) {
+    *status = FinishFile(*f.csv, *f.bad_rows, true, &f.notes);
+    return false;
+  }
+  if (f.rows == 0) {
+    *status = DataError(FormatLocation(
+        path, 0, "mode",
+        "file has no fixes: all " + std::to_string(m.no_fix_rows) +
+            " rows have mode < 2" +
+            (f.bad_rows->count() > 0
+                 ? " (and " + std::to_string(f.bad_rows->count()) +
+                       " bad rows were skipped)"
+                 : std::string())));
+    return false;
+  }
+  *status = FinishFile(*f.csv, *f.bad_rows, false, &f.notes);
+  if (!status->ok()) return false;
+  if (m.no_fix_rows > 0) {
+    f.notes.push_back(path + ": skipped " + std::to_string(m.no_fix_rows) +
+                      " rows with mode < 2 (no fix)");
+  }
+  return false;
+}
+
+bool PglocDriveStream::NextTruth(TruthSample* sample, Status* status) {
+  Impl& m = *impl_;
+  if (!m.has_truth) {
+    *status = Status::Ok();
+    return false;
+  }
+  auto parse = [&](TruthSample* s) {
+    return ParseTruthRow(*m.rtk.csv, m.rtk_cols, m.rtk.order, s);
+  };
+  return m.Next(&m.rtk, parse, sample, status);
+}
+
+void PglocDriveStream::Finish(std::vector<std::string>* notes,
+                              SkippedRows* skipped) const {
+  const Impl& m = *impl_;
+  for (const auto& n : m.info.notes) notes->push_back(n);
+  for (const auto& n : m.can.notes) notes->push_back(n);
+  for (const auto& n : m.gnss.notes) notes->push_back(n);
+  if (m.gnss_json_ignored) {
+    notes->push_back(JoinPath(m.info.source, "gnss.json") +
+                     ": ignored, gnss.csv is used");
+  }
+  if (m.defaulted > 0) {
+    notes->push_back(
+        m.gnss_file + ": epx/epy not given for " + std::to_string(m.defaulted) +
+        " of " + std::to_string(m.gnss.rows) + " fixes; using the default " +
+        FormatNumber(m.options.default_epx_m) + " m east / " +
+        FormatNumber(m.options.default_epy_m) + " m north (95 %)");
+  }
+  if (m.has_truth)
+    for (const auto& n : m.rtk.notes) notes->push_back(n);
+  // One list over the files in ReadPglocDrive's reading order, with its cap.
+  for (const Impl::File* f : {&m.can, &m.gnss, &m.rtk}) {
+    skipped->count += f->skipped.count;
+    for (const auto& row : f->skipped.listed) {
+      if (static_cast<int>(skipped->listed.size()) <
+          m.options.bad_rows.max_listed)
+        skipped->listed.push_back(row);
+    }
+  }
 }
 
 }  // namespace pgloc

@@ -4,7 +4,10 @@
 #ifndef PGLOC_IO_PGLOC_READER_H_
 #define PGLOC_IO_PGLOC_READER_H_
 
+#include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "io/bad_rows.h"
@@ -53,6 +56,41 @@ struct PglocReadOptions {
 // dataset.yaml problems, a file with no usable row.
 StatusOr<Drive> ReadPglocDrive(const std::string& folder,
                                const PglocReadOptions& options);
+
+// The same drive read row by row (the streamed front end,
+// lib/pipeline/stream_run.h): dataset.yaml, can.csv, gnss.csv and rtk.csv
+// with exactly ReadPglocDrive's checks and messages, one row of each in
+// memory at a time. gnss.json is not streamed (Open fails with
+// InvalidArgumentError naming the file); vo.csv is not read.
+// Each Next*() returns false at the end of its file or on an error (then
+// *status is set; at the end it holds the end-of-file checks, e.g. a file
+// without rows). Rows come as ReadPglocDrive would store them (mode < 2
+// rows skipped, epx/epy defaulted).
+class PglocDriveStream {
+ public:
+  static StatusOr<std::unique_ptr<PglocDriveStream>> Open(
+      const std::string& folder, const PglocReadOptions& options);
+  ~PglocDriveStream();
+
+  const std::string& name() const;
+  const std::string& source() const;
+  const std::optional<std::string>& utm_zone() const;
+  bool has_truth() const;  // rtk.csv exists
+
+  bool NextCan(CanSample* sample, Status* status);
+  bool NextFix(GnssFix* fix, Status* status);
+  bool NextTruth(TruthSample* sample, Status* status);
+
+  // After every file was read to its end: the notes and skipped rows
+  // ReadPglocDrive would have put in Drive::notes and Drive::skipped, in
+  // its order.
+  void Finish(std::vector<std::string>* notes, SkippedRows* skipped) const;
+
+ private:
+  PglocDriveStream();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Reads a vo.csv (same rules as above) into drive->vo, replacing it; bad
 // rows per `policy` (skipped ones land in drive->skipped and a note).

@@ -263,4 +263,164 @@ StatusOr<OdometryChain> BuildOdometryChain(
   return chain;
 }
 
+OdometryStream::OdometryStream(const OdometryOptions& options) : o_(options) {
+  std::string why;
+  if (!o_.IsValid(&why)) status_ = InvalidArgumentError("odometry: " + why);
+}
+
+int OdometryStream::AddRequest(double t_s) {
+  pending_.push_back({t_s, next_request_});
+  return next_request_++;
+}
+
+void OdometryStream::TakeEvents(std::vector<Event>* events) {
+  events->clear();
+  events->swap(events_);
+}
+
+void OdometryStream::Resolve(int node) {
+  Event e;
+  e.edge.information.setZero();
+  e.kind = Event::Kind::kRequest;
+  e.request = pending_.front().index;
+  e.node = node;
+  pending_.pop_front();
+  events_.push_back(e);
+}
+
+// ChainBuilder::Advance, on the stream's state.
+void OdometryStream::Advance(double v, double w, double dt, bool gap) {
+  const Pose2 step = Arc(v, w, dt);
+  since_node_ = since_node_ * step;
+  dist_since_node_ += std::abs(v) * dt;
+  yaw_since_node_ += w * dt;
+  if (std::abs(v) > o_.standstill_speed_mps || gap) moving_ = true;
+  if (gap) gap_ = true;
+  pose_ = pose_ * step;
+  distance_ += std::abs(v) * dt;
+}
+
+// ChainBuilder::Start (nodes_ == 0) and ChainBuilder::EmitNode.
+int OdometryStream::EmitNode(double t_s) {
+  Event ev;
+  ev.edge.information.setZero();
+  ev.kind = Event::Kind::kNode;
+  ev.node = nodes_;
+  if (nodes_ > 0) {
+    OdometryEdge& e = ev.edge;
+    e.from = nodes_ - 1;
+    e.to = nodes_;
+    const double duration = t_s - last_node_t_;
+    if (gap_) {
+      e.from_T_to = since_node_;
+      e.information = Eigen::Matrix3d::Identity() * o_.gap_information;
+      e.across_gap = true;
+      ++gap_edges_;
+    } else if (!moving_) {
+      e.from_T_to = Pose2();
+      e.information = Eigen::Matrix3d::Identity() * o_.standstill_information;
+      e.standstill = true;
+      ++standstill_edges_;
+      pose_ = last_node_pose_;
+    } else {
+      e.from_T_to = since_node_;
+      e.information =
+          OdometryInformation(dist_since_node_, yaw_since_node_, duration, o_);
+    }
+  }
+  ev.value = {t_s, pose_, nodes_ > 0 ? distance_ : 0.0};
+  last_node_pose_ = pose_;
+  events_.push_back(ev);
+  since_node_ = Pose2();
+  dist_since_node_ = 0.0;
+  yaw_since_node_ = 0.0;
+  moving_ = false;
+  gap_ = false;
+  last_node_t_ = t_s;
+  return nodes_++;
+}
+
+Status OdometryStream::AddSample(const CanSample& c) {
+  if (!status_.ok()) return status_;
+  if (samples_++ == 0) {
+    previous_ = c;
+    EmitNode(c.t_s);
+    // Requests before the first sample have no odometry; one exactly at it
+    // gets the first node.
+    while (!pending_.empty() && pending_.front().t_s < c.t_s) Resolve(-1);
+    while (!pending_.empty() && pending_.front().t_s == c.t_s) Resolve(0);
+    return Status::Ok();
+  }
+  const CanSample a = previous_;
+  previous_ = c;
+  // The loop body of BuildOdometryChain, request r = pending_.front().
+  const double dt_total = c.t_s - a.t_s;
+  if (dt_total < 0) {
+    status_ = DataError("odometry: CAN time goes backwards at t=" +
+                        std::to_string(c.t_s));
+    return status_;
+  }
+  const bool gap = dt_total > o_.max_can_gap_s;
+  const double v = gap ? 0.0 : 0.5 * (a.speed_mps + c.speed_mps);
+  const double w = gap || std::abs(v) <= o_.standstill_speed_mps
+                       ? 0.0
+                       : 0.5 * (a.yaw_rate_radps + c.yaw_rate_radps);
+  double t = a.t_s;
+  while (true) {
+    double t_next = c.t_s;
+    bool threshold = false;
+    if (!gap) {
+      if (std::abs(v) > 0.0) {
+        const double t_d =
+            t + (o_.node_distance_m - dist_since_node_) / std::abs(v);
+        if (t_d < t_next) {
+          t_next = std::max(t_d, t);
+          threshold = true;
+        }
+      }
+      if (std::abs(w) > 0.0) {
+        const double t_a =
+            t + (DegToRad(o_.node_heading_deg) - std::abs(yaw_since_node_)) /
+                    std::abs(w);
+        if (t_a < t_next) {
+          t_next = std::max(t_a, t);
+          threshold = true;
+        }
+      }
+    }
+    if (!pending_.empty() && pending_.front().t_s <= t_next) {
+      const double tr = pending_.front().t_s;
+      if (gap) {
+        Resolve(-1);  // inside a gap: no node, no pose
+        continue;
+      }
+      if (tr > t) Advance(v, w, tr - t, false);
+      t = std::max(t, tr);
+      Resolve((tr == last_node_t_ && nodes_ > 1) ? nodes_ - 1 : EmitNode(tr));
+      continue;
+    }
+    if (t_next > t) Advance(v, w, t_next - t, gap);
+    t = t_next;
+    if (threshold) {
+      EmitNode(t);
+      continue;
+    }
+    if (gap) EmitNode(t);
+    break;
+  }
+  return Status::Ok();
+}
+
+Status OdometryStream::Finish() {
+  if (!status_.ok()) return status_;
+  if (samples_ < 2) {
+    status_ = DataError("odometry: need at least 2 CAN samples, have " +
+                        std::to_string(samples_));
+    return status_;
+  }
+  if (previous_.t_s > last_node_t_) EmitNode(previous_.t_s);
+  while (!pending_.empty()) Resolve(-1);
+  return Status::Ok();
+}
+
 }  // namespace pgloc

@@ -7,6 +7,7 @@
 #define PGLOC_ODOMETRY_ODOMETRY_H_
 
 #include <Eigen/Core>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,78 @@ struct OdometryChain {
 StatusOr<OdometryChain> BuildOdometryChain(
     const std::vector<CanSample>& can,
     const std::vector<double>& request_times_s, const OdometryOptions& options);
+
+// BuildOdometryChain fed one CAN sample and one requested time at a time
+// (the streamed front end, lib/pipeline/stream_run.h): the same node rules,
+// the same arithmetic in the same order, so the same nodes and edges, but
+// only the state since the last node is held, never the chain.
+//
+// Contract: requests come in non-decreasing time order, and every request at
+// or before a sample's time is added before that sample (a time-ordered
+// merge of the GNSS and CAN streams does this). Results come out as events,
+// in the order BuildOdometryChain decides them: a node (with the edge from
+// the previous node) as soon as it exists; a request as soon as it is
+// resolved (to the newest node, or -1 outside the CAN coverage).
+class OdometryStream {
+ public:
+  struct Event {
+    enum class Kind { kNode, kRequest };
+    Kind kind = Kind::kNode;
+    int node = -1;       // kNode: index of the new node; kRequest: its node, -1
+    int request = -1;    // kRequest: index of the request (order of AddRequest)
+    OdometryNode value;  // kNode
+    OdometryEdge edge;   // kNode with node > 0: edge node - 1 -> node
+  };
+
+  explicit OdometryStream(const OdometryOptions& options);
+
+  // Index of the request (0, 1, ...).
+  int AddRequest(double t_s);
+  // Data error if the options are invalid or CAN time goes backwards.
+  Status AddSample(const CanSample& sample);
+  // Closes the chain at the last sample; requests still pending lie after
+  // the CAN coverage and resolve to -1. Data error with fewer than 2
+  // samples (as BuildOdometryChain).
+  Status Finish();
+
+  // Moves the events since the last call into *events (cleared first).
+  void TakeEvents(std::vector<Event>* events);
+
+  int nodes() const { return nodes_; }
+  int standstill_edges() const { return standstill_edges_; }
+  int gap_edges() const { return gap_edges_; }
+  double distance_m() const { return distance_; }
+
+ private:
+  void Advance(double v, double w, double dt, bool gap);
+  int EmitNode(double t_s);
+  void Resolve(int node);
+
+  OdometryOptions o_;
+  Status status_;
+  struct Request {
+    double t_s;
+    int index;
+  };
+  std::deque<Request> pending_;
+  int next_request_ = 0;
+  std::vector<Event> events_;
+  int samples_ = 0;
+  CanSample previous_;
+  // ChainBuilder's state (odometry.cc).
+  int nodes_ = 0;
+  Pose2 last_node_pose_;
+  Pose2 pose_;
+  Pose2 since_node_;
+  double dist_since_node_ = 0.0;
+  double yaw_since_node_ = 0.0;
+  double distance_ = 0.0;
+  double last_node_t_ = 0.0;
+  bool moving_ = false;
+  bool gap_ = false;
+  int standstill_edges_ = 0;
+  int gap_edges_ = 0;
+};
 
 // The CAN motion integrated over [t0_s, t1_s] exactly as BuildOdometryChain
 // integrates it (trapezoidal speed per sample interval, arcs, no turning at

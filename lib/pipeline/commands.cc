@@ -5,7 +5,9 @@
 #include <sstream>
 
 #include "io/atomic_file.h"
+#include "io/pgloc_reader.h"
 #include "pipeline/outputs.h"
+#include "pipeline/stream_run.h"
 
 namespace pgloc {
 namespace {
@@ -105,6 +107,57 @@ CommandResult RunCommand(const CommandOptions& options, std::ostream& log) {
   }
   log << text.str();
   if (out.status.ok()) log << "\nwrote " << o.out_dir << "/\n";
+  return out;
+}
+
+// `pgloc run --stream`: the streamed hopping run (stream_run.h); the
+// small files are written as RunCommand writes them.
+CommandResult StreamRunCommand(const CommandOptions& options,
+                               std::ostream& log) {
+  CommandResult out;
+  if (options.data.size() != 1) {
+    out.status = InvalidArgumentError("run takes exactly one --data drive");
+    return out;
+  }
+  CommandOptions o = options;
+  if (o.out_dir.empty()) {
+    // Without --out a run goes to results/<drive>/, as RunCommand's.
+    PglocReadOptions ro;
+    ro.default_epx_m = o.load.default_epx_m;
+    ro.bad_rows = o.load.bad_rows;
+    auto in = PglocDriveStream::Open(o.data[0], ro);
+    if (!in.ok()) {
+      out.status = in.status();
+      return out;
+    }
+    o.out_dir = "results/" + (*in)->name();
+  }
+  out.status = CheckOutDir(o);
+  if (!out.status.ok()) return out;
+  auto r = StreamHoppingRun(o.data[0], o.load, o.run, o.out_dir);
+  if (!r.ok()) {
+    out.status = r.status();
+    return out;
+  }
+  std::ostringstream text;  // shown and kept as run.log
+  text << Summary(*r);
+  for (const auto& w : r->warnings) text << "  note: " << w << "\n";
+  out.all_converged = r->solver.usable && r->solver.converged;
+  out.status =
+      WriteFileAtomic(o.out_dir + "/metrics.json", MetricsJson(*r, o.run));
+  MetricTable t;
+  t.rows.push_back(ToTableRow(*r, MethodLabel(*r, o.run)));
+  if (out.status.ok()) {
+    out.status =
+        WriteFileAtomic(o.out_dir + "/table.md", TableMarkdown(t, r->name));
+  }
+  if (out.status.ok()) out.status = WriteConfig(o, o.out_dir);
+  if (out.status.ok()) {
+    text << "\n" << TableMarkdown(t, r->name);
+    out.status = WriteFileAtomic(o.out_dir + "/run.log", text.str());
+  }
+  log << text.str();
+  if (out.status.ok()) log << "\nwrote " << o.out_dir << "/ (streamed)\n";
   return out;
 }
 

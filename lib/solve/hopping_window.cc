@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <unordered_map>
 
 #include "solve/gauss_newton.h"
@@ -67,59 +69,118 @@ double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-class HoppingWindow {
- public:
-  HoppingWindow(const PoseGraph& g, const HoppingOptions& o,
-                const SolverOptions& s, HoppingResult* out)
-      : g_(g), o_(o), solver_(s), out_(out) {
+}  // namespace
+
+struct HoppingWindowStream::Impl {
+  // A node of the global graph still held, with what the window knows of
+  // it between windows.
+  struct NodeRecord {
+    Node node;
+    Pose2 estimate;
+    bool has_estimate = false;
+    double bias_estimate = 0.0;  // kBias, rad/s
+    std::optional<Edge> prior;   // kBias: its prior edge
+  };
+  struct VehicleRecord {
+    int node_id = -1;
+    std::vector<Edge> arrivals;  // edges that complete at this vehicle
+    std::vector<int> owned;      // node ids dropped with it
+  };
+
+  Impl(const HoppingOptions& o, const SolverOptions& s, PoseCallback online,
+       PoseCallback final)
+      : o_(o),
+        solver_(s),
+        online_(std::move(online)),
+        final_(std::move(final)),
+        out_(&stats_) {
     solver_.max_iterations = o.max_iterations_per_update;  // paper: 1
     solver_.evaluate_final_cost = o.max_iterations_per_update > 1;
     // Iterating online stops at millimetre steps: finer is invisible in a
     // car and costs update latency.
     if (o.max_iterations_per_update > 1)
       solver_.step_tolerance = std::max(solver_.step_tolerance, 1e-3);
-    const int nv = static_cast<int>(g.vehicle_nodes.size());
-    arrivals_.resize(nv);
+  }
+
+  NodeRecord& Rec(int id) {
+    auto it = nodes_.find(id);
+    CHECK(it != nodes_.end())
+        << "hopping window: node " << id << " was dropped or never added";
+    return it->second;
+  }
+  VehicleRecord& Vehicle(int v) {
+    CHECK(v >= first_vehicle_ &&
+          v < first_vehicle_ + static_cast<int>(vehicles_.size()))
+        << "hopping window: vehicle " << v << " not held";
+    return vehicles_[static_cast<size_t>(v - first_vehicle_)];
+  }
+  int VehicleNode(int v) { return Vehicle(v).node_id; }
+  double Distance(int v) { return Rec(VehicleNode(v)).node.distance_m; }
+
+  void AddNode(int id, const Node& node) {
+    nodes_[id].node = node;
+    if (node.kind == NodeKind::kVehicle) {
+      CHECK_EQ(node.vehicle,
+               first_vehicle_ + static_cast<int>(vehicles_.size()))
+          << "hopping window: vehicle nodes must come in order";
+      VehicleRecord v;
+      v.node_id = id;
+      v.owned.push_back(id);
+      vehicles_.push_back(std::move(v));
+    } else if (node.kind == NodeKind::kGnss && node.vehicle >= 0) {
+      Vehicle(node.vehicle).owned.push_back(id);
+    }
+  }
+
+  void AddEdge(const Edge& e) {
     // Each edge arrives with the latest vehicle node it needs; a bias
     // state's prior arrives with the state itself (see Local).
-    prior_of_.assign(g.nodes.size(), -1);
-    for (size_t e = 0; e < g.edges.size(); ++e) {
-      if (g.edges[e].kind == EdgeKind::kBiasPrior) {
-        prior_of_[g.edges[e].to] = static_cast<int>(e);
-        continue;
-      }
-      const int a = g.nodes[g.edges[e].from].vehicle;
-      const int b = g.nodes[g.edges[e].to].vehicle;
-      const int v = std::max(a, b);
-      if (v >= 0) arrivals_[v].push_back(static_cast<int>(e));
+    if (e.kind == EdgeKind::kBiasPrior) {
+      NodeRecord& b = Rec(e.to);
+      b.prior = e;
+      return;
     }
-    estimate_.assign(g.nodes.size(), Pose2());
-    has_estimate_.assign(g.nodes.size(), false);
-    bias_estimate_.assign(g.nodes.size(), 0.0);
-    out_->online.assign(nv, Pose2());
-    out_->window_final.assign(nv, Pose2());
-    out_->in_graph.assign(nv, false);
+    const auto from = nodes_.find(e.from), to = nodes_.find(e.to);
+    // An end that was dropped left for good: the edge can never enter a
+    // window (RunHoppingWindow would skip it as unavailable).
+    if (from == nodes_.end() || to == nodes_.end()) return;
+    const int v = std::max(from->second.node.vehicle, to->second.node.vehicle);
+    if (v < 0) return;
+    VehicleRecord& rec = Vehicle(v);
+    rec.arrivals.push_back(e);
+    // No edge completing after the new state's first vehicle refers to the
+    // state before it.
+    if (e.kind == EdgeKind::kBiasWalk) rec.owned.push_back(e.from);
+  }
+
+  // Vehicles leave in order: the oldest held one.
+  void DropVehicle(int v) {
+    CHECK_EQ(v, first_vehicle_) << "hopping window: vehicles leave in order";
+    for (int id : vehicles_.front().owned) nodes_.erase(id);
+    vehicles_.pop_front();
+    ++first_vehicle_;
   }
 
   void Start(int v, const Pose2& pose) {
     const auto t0 = Clock::now();
-    estimate_[g_.vehicle_nodes[v]] = pose;
+    started_ = true;
+    Rec(VehicleNode(v)).estimate = pose;
     NewWindow({v}, o_.fix_start_node);
-    window_start_distance_ = g_.nodes[g_.vehicle_nodes[v]].distance_m;
+    window_start_distance_ = Distance(v);
     out_->window_info.back().start_distance_m = window_start_distance_;
     Record(v);
     out_->recreation_s.push_back(Since(t0));
   }
 
   void Arrive(int v) {
-    const double d = g_.nodes[g_.vehicle_nodes[v]].distance_m;
+    const double d = Distance(v);
     if (d - window_start_distance_ > o_.window_m ||
         static_cast<int>(window_vehicles_.size()) >= o_.max_window_nodes) {
       // Window manager: a new window from the kept nodes (Algorithm 2,
       // lines 15-17); the arriving node is the first new measurement.
       const auto t0 = Clock::now();
-      Retire();
       std::vector<int> kept(kept_.begin(), kept_.end());
+      Retire(/*finish=*/false);
       if (o_.window_start == WindowStart::kMarginalize) {
         const PoseGraph old = std::move(win_);
         const std::vector<int> old_global(
@@ -130,13 +191,12 @@ class HoppingWindow {
         if (!CarryPrior(old, old_global, old_priors)) {
           ++out_->marginalization_failures;
           priors_.clear();
-          win_.nodes[local_[g_.vehicle_nodes[kept.front()]]].fixed = true;
+          win_.nodes[local_[VehicleNode(kept.front())]].fixed = true;
         }
       } else {
         NewWindow(kept, /*fix_first=*/true);
       }
-      window_start_distance_ =
-          g_.nodes[g_.vehicle_nodes[kept.back()]].distance_m;
+      window_start_distance_ = Distance(kept.back());
       out_->window_info.back().start_distance_m = window_start_distance_;
       next_batch_ = 1;
       out_->recreation_s.push_back(Since(t0));
@@ -144,10 +204,9 @@ class HoppingWindow {
     const int gnss_before = gnss_edges_;
     AddVehicle(v, /*seeded=*/false);
     kept_.push_back(v);
-    while (
-        kept_.size() > 1 &&
-        (d - g_.nodes[g_.vehicle_nodes[kept_.front()]].distance_m > o_.kept_m ||
-         static_cast<int>(kept_.size()) > o_.max_window_nodes / 3)) {
+    while (kept_.size() > 1 &&
+           (d - Distance(kept_.front()) > o_.kept_m ||
+            static_cast<int>(kept_.size()) > o_.max_window_nodes / 3)) {
       kept_.pop_front();
     }
     // Batch manager: one Gauss-Newton iteration every batch_m (lines 11-13).
@@ -168,9 +227,10 @@ class HoppingWindow {
     Record(v);
   }
 
-  void Finish() { Retire(); }
+  void Finish() {
+    if (started_) Retire(/*finish=*/true);
+  }
 
- private:
   // Builds a window holding `vehicles` (their current estimates), the first
   // one fixed if `fix_first`, with every edge among them.
   void NewWindow(const std::vector<int>& vehicles, bool fix_first) {
@@ -185,7 +245,7 @@ class HoppingWindow {
       // fixes, so optionally it stays free (its GNSS edge anchors it).
       // kMarginalize leaves later windows free: a prior anchors them.
       if (k == 0 && fix_first) {
-        win_.nodes[local_[g_.vehicle_nodes[vehicles[k]]]].fixed = true;
+        win_.nodes[local_[VehicleNode(vehicles[k])]].fixed = true;
       }
     }
     ++out_->windows;
@@ -198,26 +258,26 @@ class HoppingWindow {
   int Local(int global_id) {
     auto it = local_.find(global_id);
     if (it != local_.end()) return it->second;
-    Node n = g_.nodes[global_id];
+    const NodeRecord& r = Rec(global_id);
+    Node n = r.node;
     if (n.kind == NodeKind::kGnss && !n.fixed) {
       // G2: an optimised GNSS node keeps its estimate from the previous
       // window, or starts at its vehicle node's estimate.
-      n.world_T_node = has_estimate_[global_id]
-                           ? estimate_[global_id]
-                           : estimate_[g_.vehicle_nodes[n.vehicle]];
+      n.world_T_node =
+          r.has_estimate ? r.estimate : Rec(VehicleNode(n.vehicle)).estimate;
     } else if (n.kind == NodeKind::kVehicle) {
-      n.world_T_node = estimate_[global_id];
+      n.world_T_node = r.estimate;
       n.fixed = false;
     } else if (n.kind == NodeKind::kBias) {
-      n.value =
-          has_estimate_[global_id] ? bias_estimate_[global_id] : last_bias_;
+      n.value = r.has_estimate ? r.bias_estimate : last_bias_;
     }
+    const std::optional<Edge> prior_edge = r.prior;
     const int id = win_.AddNode(n);
     local_[global_id] = id;
     global_of_.resize(std::max<size_t>(global_of_.size(), id + 1));
     global_of_[id] = global_id;
-    if (n.kind == NodeKind::kBias && prior_of_[global_id] >= 0) {
-      Edge prior = g_.edges[prior_of_[global_id]];
+    if (n.kind == NodeKind::kBias && prior_edge) {
+      Edge prior = *prior_edge;
       prior.from = Local(prior.from);  // the origin
       prior.to = id;
       win_.AddEdge(prior);
@@ -226,11 +286,11 @@ class HoppingWindow {
   }
 
   void AddVehicle(int v, bool seeded) {
-    const int gid = g_.vehicle_nodes[v];
+    const int gid = VehicleNode(v);
+    const std::vector<Edge>& arrivals = Vehicle(v).arrivals;
     if (!seeded) {
       // Initial value: previous node's current estimate plus odometry.
-      for (int e : arrivals_[v]) {
-        const Edge& edge = g_.edges[e];
+      for (const Edge& edge : arrivals) {
         if (edge.kind == EdgeKind::kOdometry && edge.to == gid &&
             local_.count(edge.from)) {
           Pose2 z = edge.from_T_to;
@@ -243,26 +303,28 @@ class HoppingWindow {
             CorrectForYawRateBias(edge.from_T_to, edge.duration_s, b, c);
             z = Pose2(c[0], c[1], c[2]);
           }
-          estimate_[gid] = win_.nodes[local_[edge.from]].world_T_node * z;
+          Rec(gid).estimate = win_.nodes[local_[edge.from]].world_T_node * z;
           break;
         }
       }
     }
     Local(gid);
     window_vehicles_.push_back(v);
-    out_->in_graph[v] = true;
-    for (int e : arrivals_[v]) {
-      const Edge& edge = g_.edges[e];
+    for (const Edge& edge : arrivals) {
       // Both ends must be in this window (or be fixed anchors: the origin,
-      // G3's GNSS nodes, or a G2 GNSS node of this vehicle).
+      // G3's GNSS nodes, or a G2 GNSS node of this vehicle). A node no
+      // longer held is a vehicle that left for good.
       auto available = [&](int id) {
-        const Node& n = g_.nodes[id];
-        return local_.count(id) || n.kind == NodeKind::kOrigin ||
-               n.kind == NodeKind::kGnss || n.kind == NodeKind::kBias;
+        if (local_.count(id)) return true;
+        const auto r = nodes_.find(id);
+        if (r == nodes_.end()) return false;
+        const NodeKind k = r->second.node.kind;
+        return k == NodeKind::kOrigin || k == NodeKind::kGnss ||
+               k == NodeKind::kBias;
       };
       if (!available(edge.from) || !available(edge.to)) continue;
       if (edge.kind == EdgeKind::kGnss ||
-          (edge.kind == EdgeKind::kIdentity && g_.nodes[edge.from].fixed)) {
+          (edge.kind == EdgeKind::kIdentity && Rec(edge.from).node.fixed)) {
         ++gnss_edges_;  // a GNSS measurement entered the window
       }
       Edge copy = edge;
@@ -326,36 +388,58 @@ class HoppingWindow {
   }
 
   void Record(int v) {
-    out_->online[v] = win_.nodes[local_[g_.vehicle_nodes[v]]].world_T_node;
+    online_pending_.emplace_back(
+        v, win_.nodes[local_[VehicleNode(v)]].world_T_node);
   }
 
   // Copies the window's estimates out (they seed the next window and are
-  // each node's window-final pose).
-  void Retire() {
+  // each node's window-final pose). The vehicles before the kept ones (all,
+  // at the finish) will not be in another window: their window-final
+  // poses are reported and they are dropped.
+  void Retire(bool finish) {
+    const int kept_front = finish || kept_.empty()
+                               ? std::numeric_limits<int>::max()
+                               : kept_.front();
     for (size_t id = 0; id < win_.nodes.size(); ++id) {
-      const int gid = global_of_[id];
-      estimate_[gid] = win_.nodes[id].world_T_node;
-      has_estimate_[gid] = true;
+      NodeRecord& r = Rec(global_of_[id]);
+      r.estimate = win_.nodes[id].world_T_node;
+      r.has_estimate = true;
       if (win_.nodes[id].kind == NodeKind::kBias) {
-        bias_estimate_[gid] = win_.nodes[id].value;
+        r.bias_estimate = win_.nodes[id].value;
         last_bias_ = win_.nodes[id].value;
       }
-      if (win_.nodes[id].kind == NodeKind::kVehicle)
-        out_->window_final[win_.nodes[id].vehicle] =
-            win_.nodes[id].world_T_node;
+      if (win_.nodes[id].kind == NodeKind::kVehicle &&
+          win_.nodes[id].vehicle < kept_front) {
+        finals_.emplace_back(win_.nodes[id].vehicle,
+                             win_.nodes[id].world_T_node);
+      }
     }
+    for (int v : window_vehicles_)
+      if (v < kept_front) DropVehicle(v);
   }
 
-  const PoseGraph& g_;
   const HoppingOptions o_;
   SolverOptions solver_;
+  PoseCallback online_, final_;
+  // Poses of the last call, reported after its timing (the caller's work,
+  // e.g. writing them out, is not the window's).
+  std::vector<std::pair<int, Pose2>> finals_, online_pending_;
+
+  void Report() {
+    if (final_)
+      for (const auto& [v, p] : finals_) final_(v, p);
+    finals_.clear();
+    if (online_)
+      for (const auto& [v, p] : online_pending_) online_(v, p);
+    online_pending_.clear();
+  }
+  HoppingResult stats_;
   HoppingResult* out_;
-  std::vector<std::vector<int>> arrivals_;
-  std::vector<int> prior_of_;    // bias node id -> its prior edge, -1 none
-  std::vector<Pose2> estimate_;  // by global node id
-  std::vector<bool> has_estimate_;
-  std::vector<double> bias_estimate_;  // kBias nodes, rad/s
-  double last_bias_ = 0.0;             // newest retired bias estimate
+  bool started_ = false;
+  std::unordered_map<int, NodeRecord> nodes_;  // by global (stable) id
+  std::deque<VehicleRecord> vehicles_;
+  int first_vehicle_ = 0;   // vehicle index of vehicles_.front()
+  double last_bias_ = 0.0;  // newest retired bias estimate
   PoseGraph win_;
   // Gauss-Newton on win_, created at the window's first update.
   std::unique_ptr<GaussNewtonSolver> gn_;
@@ -370,7 +454,47 @@ class HoppingWindow {
   int fixes_since_update_ = 0;
 };
 
-}  // namespace
+HoppingWindowStream::HoppingWindowStream(const HoppingOptions& options,
+                                         const SolverOptions& solver,
+                                         PoseCallback online,
+                                         PoseCallback window_final)
+    : impl_(std::make_unique<Impl>(options, solver, std::move(online),
+                                   std::move(window_final))) {}
+HoppingWindowStream::~HoppingWindowStream() = default;
+
+void HoppingWindowStream::AddNode(int id, const Node& node) {
+  impl_->AddNode(id, node);
+}
+void HoppingWindowStream::AddEdge(const Edge& edge) { impl_->AddEdge(edge); }
+void HoppingWindowStream::Skip(int vehicle) { impl_->DropVehicle(vehicle); }
+void HoppingWindowStream::Start(int vehicle, const Pose2& pose) {
+  const auto t0 = Clock::now();
+  impl_->Start(vehicle, pose);
+  impl_->stats_.total_s += Since(t0);
+  impl_->Report();
+}
+void HoppingWindowStream::Arrive(int vehicle) {
+  const auto t0 = Clock::now();
+  impl_->Arrive(vehicle);
+  impl_->stats_.total_s += Since(t0);
+  impl_->Report();
+}
+void HoppingWindowStream::Finish() {
+  const auto t0 = Clock::now();
+  impl_->Finish();
+  impl_->stats_.total_s += Since(t0);
+  impl_->Report();
+}
+bool HoppingWindowStream::started() const { return impl_->started_; }
+const HoppingResult& HoppingWindowStream::stats() const {
+  return impl_->stats_;
+}
+int HoppingWindowStream::held_nodes() const {
+  return static_cast<int>(impl_->nodes_.size());
+}
+int HoppingWindowStream::held_vehicles() const {
+  return static_cast<int>(impl_->vehicles_.size());
+}
 
 HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
                                const Pose2& start_pose,
@@ -378,12 +502,80 @@ HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
                                const SolverOptions& solver) {
   HoppingResult out;
   const auto t0 = Clock::now();
-  HoppingWindow h(graph, options, solver, &out);
   const int nv = static_cast<int>(graph.vehicle_nodes.size());
+  out.online.assign(nv, Pose2());
+  out.window_final.assign(nv, Pose2());
+  out.in_graph.assign(nv, false);
   if (start_vehicle < 0 || start_vehicle >= nv) return out;
-  h.Start(start_vehicle, start_pose);
-  for (int v = start_vehicle + 1; v < nv; ++v) h.Arrive(v);
+  HoppingWindowStream h(
+      options, solver,
+      [&out](int v, const Pose2& p) {
+        out.online[v] = p;
+        out.in_graph[v] = true;
+      },
+      [&out](int v, const Pose2& p) { out.window_final[v] = p; });
+  // Fed as the streamed front end feeds it, so the window holds a window's
+  // worth, not a second copy of the graph: each vehicle's nodes and the
+  // edges completing at it (in graph order, as arrivals), then the vehicle
+  // before it handed over.
+  std::vector<std::vector<int>> arrivals(nv);
+  std::vector<std::vector<int>> owned_nodes(nv);  // GNSS nodes by vehicle
+  std::vector<int> prior_of(graph.nodes.size(), -1);
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    const Edge& edge = graph.edges[e];
+    if (edge.kind == EdgeKind::kBiasPrior) {
+      prior_of[edge.to] = static_cast<int>(e);
+      continue;
+    }
+    const int v =
+        std::max(graph.nodes[edge.from].vehicle, graph.nodes[edge.to].vehicle);
+    if (v >= 0) arrivals[v].push_back(static_cast<int>(e));
+  }
+  for (size_t id = 0; id < graph.nodes.size(); ++id) {
+    const Node& n = graph.nodes[id];
+    if (n.kind == NodeKind::kGnss && n.vehicle >= 0)
+      owned_nodes[n.vehicle].push_back(static_cast<int>(id));
+  }
+  std::vector<bool> added(graph.nodes.size(), false);
+  auto add_node = [&](int id) {
+    if (id < 0 || added[id]) return;
+    added[id] = true;
+    h.AddNode(id, graph.nodes[id]);
+    if (prior_of[id] >= 0) h.AddEdge(graph.edges[prior_of[id]]);
+  };
+  auto hand_over = [&](int v) {
+    if (v < start_vehicle) {
+      h.Skip(v);
+    } else if (v == start_vehicle) {
+      h.Start(v, start_pose);
+    } else {
+      h.Arrive(v);
+    }
+  };
+  for (size_t id = 0; id < graph.nodes.size(); ++id)
+    if (graph.nodes[id].kind == NodeKind::kOrigin)
+      add_node(static_cast<int>(id));
+  for (int v = 0; v < nv; ++v) {
+    add_node(graph.vehicle_nodes[v]);
+    for (int id : owned_nodes[v]) add_node(id);
+    for (int e : arrivals[v]) {
+      const Edge& edge = graph.edges[e];
+      add_node(edge.from);
+      add_node(edge.to);
+      add_node(edge.bias);
+      h.AddEdge(edge);
+    }
+    if (v > 0) hand_over(v - 1);
+  }
+  hand_over(nv - 1);
   h.Finish();
+  std::vector<Pose2> online = std::move(out.online);
+  std::vector<Pose2> window_final = std::move(out.window_final);
+  std::vector<bool> in_graph = std::move(out.in_graph);
+  out = h.stats();
+  out.online = std::move(online);
+  out.window_final = std::move(window_final);
+  out.in_graph = std::move(in_graph);
   out.total_s = Since(t0);
   return out;
 }

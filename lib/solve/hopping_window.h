@@ -14,6 +14,8 @@
 #ifndef PGLOC_SOLVE_HOPPING_WINDOW_H_
 #define PGLOC_SOLVE_HOPPING_WINDOW_H_
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -91,6 +93,60 @@ struct HoppingResult {
   std::vector<double> iteration_s;   // compute time of each update
   std::vector<double> recreation_s;  // compute time of each window creation
   double total_s = 0.0;
+};
+
+// The hopping window fed as the front end assembles the graph (the
+// streamed back end, lib/pipeline/stream_run.h): nodes and edges with their
+// stable ids (PoseGraphBuilder's), then each vehicle handed over once every
+// edge that completes at it is in: Skip (before the start, never in the
+// graph), Start (the first, fixed at a pose), Arrive (every later one), and
+// Finish. RunHoppingWindow is this class fed a whole graph; the results are
+// bit-identical.
+//
+// An edge "completes at" the latest vehicle it needs (a bias node's vehicle
+// is the first of its segment, a GNSS node's the vehicle of its fix): a
+// bias random walk completes at the first vehicle of the new segment, so a
+// vehicle is complete only once the odometry edge leaving it is in (it
+// decides whether a new bias state starts there).
+//
+// Memory: a vehicle that leaves a window without being kept for the next
+// can no longer change; its window-final pose is reported then, and its
+// node, its GNSS nodes, the edges completing at it (and a bias state whose
+// successor started at it) are dropped. What is held is bounded by the
+// window (w, max_window_nodes), not by the drive.
+class HoppingWindowStream {
+ public:
+  using PoseCallback = std::function<void(int vehicle, const Pose2& pose)>;
+  // `online` is called once per vehicle from Start on, in vehicle order,
+  // with its online pose; `window_final` once per such vehicle, in vehicle
+  // order, when its estimate can no longer change.
+  HoppingWindowStream(const HoppingOptions& options,
+                      const SolverOptions& solver, PoseCallback online,
+                      PoseCallback window_final);
+  ~HoppingWindowStream();
+  HoppingWindowStream(const HoppingWindowStream&) = delete;
+  HoppingWindowStream& operator=(const HoppingWindowStream&) = delete;
+
+  // Vehicle nodes in vehicle order (node.vehicle = 0, 1, ...); a node
+  // before any edge that refers to it.
+  void AddNode(int id, const Node& node);
+  void AddEdge(const Edge& edge);
+  // Vehicles in order, each once: Skip*, Start, Arrive*, then Finish.
+  void Skip(int vehicle);
+  void Start(int vehicle, const Pose2& pose);
+  void Arrive(int vehicle);
+  void Finish();
+
+  bool started() const;
+  // Counters and timings; online, window_final and in_graph stay empty.
+  const HoppingResult& stats() const;
+  // Nodes and vehicles held (tests: bounded by the window).
+  int held_nodes() const;
+  int held_vehicles() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Replays `graph` (assembled by BuildPoseGraph for any model; its initial

@@ -237,5 +237,190 @@ TEST(HoppingWindowTest, RejectsInvalidOptions) {
   EXPECT_NE(why.find("kept length"), std::string::npos);
 }
 
+// A chain with noisy odometry, turns, standstills (bias-free edges), a CAN
+// gap, fixes at most nodes (some missing), yaw-rate bias states every
+// 20 s: what the front end emits, as GraphInputs.
+GraphInputs RandomFrontEnd(unsigned seed, int n) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  GraphInputs in;
+  Pose2 truth;
+  double t = 0.0, d = 0.0;
+  for (int i = 0; i < n; ++i) {
+    in.vehicle_t_s.push_back(t);
+    in.vehicle_distance_m.push_back(d);
+    in.vehicle_initial.push_back(truth);
+    if (i > 0 && u(rng) < 0.8) {
+      in.gnss.push_back({i,
+                         Eigen::Vector2d(truth.x_m + 2.0 * noise(rng),
+                                         truth.y_m + 2.0 * noise(rng)),
+                         GnssInformation(4.0, 4.0)});
+    }
+    const bool stand = (i % 300) > 280;
+    const double step = stand ? 0.0 : 8.0 + 4.0 * u(rng);
+    const double turn = stand ? 0.0 : 0.05 * std::sin(0.01 * i);
+    const Pose2 z(step, 0.0, turn);
+    truth = truth * z;
+    t += 1.0;
+    d += step;
+    if (i + 1 < n) {
+      const Pose2 measured(step * (1.0 + 0.01 * noise(rng)), 0.05 * noise(rng),
+                           turn + 0.002 * noise(rng));
+      Eigen::Matrix3d info = Eigen::Matrix3d::Identity() * 100.0;
+      info(2, 2) = 1e5;
+      in.odometry.push_back(
+          {i, i + 1, stand ? Pose2() : measured, info, 1.0, stand});
+    }
+  }
+  return in;
+}
+
+GraphOptions BiasEvery20s(GraphModel model) {
+  GraphOptions go;
+  go.model = model;
+  go.estimate_yaw_rate_bias = true;
+  go.bias_segment_s = 20.0;
+  return go;
+}
+
+// Feeds `in` the way the streamed front end does (lib/pipeline/
+// stream_run.cc): vehicle v, the edge v-1 -> v, the fixes of v-1, then
+// vehicle v-1 handed over; ids from an interleaved PoseGraphBuilder, so
+// they differ from BuildPoseGraph's.
+struct StreamedReplay {
+  std::vector<Pose2> online, window_final;
+  std::vector<bool> in_graph;
+  HoppingResult stats;
+  int max_held_vehicles = 0;
+  int max_held_nodes = 0;
+};
+
+StreamedReplay ReplayStreamed(const GraphInputs& in, const GraphOptions& go,
+                              int start, const Pose2& start_pose,
+                              const HoppingOptions& o) {
+  const int n = static_cast<int>(in.vehicle_initial.size());
+  StreamedReplay r;
+  r.online.assign(n, Pose2());
+  r.window_final.assign(n, Pose2());
+  r.in_graph.assign(n, false);
+  HoppingWindowStream h(
+      o, SolverOptions(),
+      [&](int v, const Pose2& p) {
+        r.online[v] = p;
+        r.in_graph[v] = true;
+      },
+      [&](int v, const Pose2& p) { r.window_final[v] = p; });
+  PoseGraphBuilder b(go);
+  auto feed = [&] {
+    int first = 0;
+    const PoseGraph g = b.TakeNew(&first);
+    for (size_t k = 0; k < g.nodes.size(); ++k)
+      h.AddNode(first + static_cast<int>(k), g.nodes[k]);
+    for (const Edge& e : g.edges) h.AddEdge(e);
+  };
+  auto complete = [&](int v) {
+    if (v < start) {
+      h.Skip(v);
+    } else if (v == start) {
+      h.Start(v, start_pose);
+    } else {
+      h.Arrive(v);
+    }
+    b.ForgetVehiclesBefore(v + 1);
+    r.max_held_vehicles = std::max(r.max_held_vehicles, h.held_vehicles());
+    r.max_held_nodes = std::max(r.max_held_nodes, h.held_nodes());
+  };
+  size_t next_gnss = 0;
+  auto add_gnss_of = [&](int v) {
+    while (next_gnss < in.gnss.size() && in.gnss[next_gnss].vehicle == v)
+      b.AddGnss(in.gnss[next_gnss++]);
+  };
+  for (int v = 0; v < n; ++v) {
+    b.AddVehicle(in.vehicle_t_s[v], in.vehicle_distance_m[v],
+                 in.vehicle_initial[v]);
+    if (v > 0) {
+      b.AddOdometry(in.odometry[v - 1]);
+      add_gnss_of(v - 1);
+    }
+    feed();
+    if (v > 0) complete(v - 1);
+  }
+  add_gnss_of(n - 1);
+  feed();
+  complete(n - 1);
+  h.Finish();
+  r.stats = h.stats();
+  return r;
+}
+
+void ExpectBitIdentical(const Pose2& a, const Pose2& b, int v) {
+  EXPECT_EQ(a.x_m, b.x_m) << "vehicle " << v;
+  EXPECT_EQ(a.y_m, b.y_m) << "vehicle " << v;
+  EXPECT_EQ(a.yaw_rad, b.yaw_rad) << "vehicle " << v;
+}
+
+TEST(HoppingWindowStreamTest, StreamedFeedIsBitIdenticalToRunHoppingWindow) {
+  for (GraphModel model : {GraphModel::kG1, GraphModel::kG2, GraphModel::kG3}) {
+    for (WindowStart ws :
+         {WindowStart::kCopyAndFix, WindowStart::kMarginalize}) {
+      SCOPED_TRACE(GraphModelName(model) + " " + WindowStartName(ws));
+      const GraphInputs in = RandomFrontEnd(7, 900);
+      const GraphOptions go = BiasEvery20s(model);
+      HoppingOptions o;
+      o.window_m = 1000.0;
+      o.batch_m = 40.0;
+      o.kept_m = 300.0;
+      o.window_start = ws;
+      const int start = 5;
+      const Pose2 start_pose = in.vehicle_initial[start];
+      const PoseGraph g = BuildPoseGraph(in, go);
+      const HoppingResult batch =
+          RunHoppingWindow(g, start, start_pose, o, SolverOptions());
+      const StreamedReplay s = ReplayStreamed(in, go, start, start_pose, o);
+      ASSERT_GT(batch.windows, 5);
+      EXPECT_EQ(batch.windows, s.stats.windows);
+      EXPECT_EQ(batch.iterations, s.stats.iterations);
+      EXPECT_EQ(batch.updates, s.stats.updates);
+      EXPECT_EQ(batch.unusable_iterations, s.stats.unusable_iterations);
+      EXPECT_EQ(batch.marginalization_failures,
+                s.stats.marginalization_failures);
+      ASSERT_EQ(batch.window_info.size(), s.stats.window_info.size());
+      for (size_t w = 0; w < batch.window_info.size(); ++w) {
+        EXPECT_EQ(batch.window_info[w].first_vehicle,
+                  s.stats.window_info[w].first_vehicle);
+        EXPECT_EQ(batch.window_info[w].prior_dimension,
+                  s.stats.window_info[w].prior_dimension);
+      }
+      for (size_t v = 0; v < in.vehicle_initial.size(); ++v) {
+        ASSERT_EQ(batch.in_graph[v], s.in_graph[v]) << v;
+        ExpectBitIdentical(batch.online[v], s.online[v], static_cast<int>(v));
+        ExpectBitIdentical(batch.window_final[v], s.window_final[v],
+                           static_cast<int>(v));
+      }
+      // Bounded by the window (about 100 nodes of 10 m per 1000 m, plus
+      // the kept 300 m), not by the 900-node drive.
+      EXPECT_LT(s.max_held_vehicles, 200);
+      EXPECT_LT(s.max_held_nodes, 2 * 200 + 20);
+    }
+  }
+}
+
+TEST(HoppingWindowStreamTest, HeldNodesDoNotGrowWithTheDrive) {
+  HoppingOptions o;
+  o.window_m = 500.0;
+  o.kept_m = 100.0;
+  const GraphOptions go = BiasEvery20s(GraphModel::kG2);
+  const GraphInputs short_drive = RandomFrontEnd(3, 400);
+  const GraphInputs long_drive = RandomFrontEnd(3, 4000);
+  const StreamedReplay a =
+      ReplayStreamed(short_drive, go, 0, short_drive.vehicle_initial[0], o);
+  const StreamedReplay b =
+      ReplayStreamed(long_drive, go, 0, long_drive.vehicle_initial[0], o);
+  EXPECT_GT(b.stats.windows, 5 * a.stats.windows);
+  EXPECT_LE(b.max_held_nodes, a.max_held_nodes + 20);
+  EXPECT_LE(b.max_held_vehicles, a.max_held_vehicles + 10);
+}
+
 }  // namespace
 }  // namespace pgloc

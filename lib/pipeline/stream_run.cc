@@ -1,0 +1,717 @@
+#include "pipeline/stream_run.h"
+
+#include <glog/logging.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "common/angles.h"
+#include "io/atomic_file.h"
+#include "io/pgloc_reader.h"
+
+namespace pgloc {
+namespace {
+
+std::string Num(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+
+// A text file written as it is produced under a temporary name beside the
+// target; Commit renames it over the target, and a file never committed
+// (a failed run) is removed, so no half-written output is left.
+class StreamedFile {
+ public:
+  StreamedFile() = default;
+  StreamedFile(const StreamedFile&) = delete;
+  StreamedFile& operator=(const StreamedFile&) = delete;
+  ~StreamedFile() {
+    if (f_ != nullptr) {
+      std::fclose(f_);
+      std::remove(tmp_.c_str());
+    }
+  }
+
+  Status Open(const std::string& path) {
+    path_ = path;
+    tmp_ = path + ".tmp." + std::to_string(::getpid());
+    f_ = std::fopen(tmp_.c_str(), "wb");
+    if (f_ == nullptr) {
+      return IoError("cannot write " + tmp_ + ": " + std::strerror(errno));
+    }
+    return Status::Ok();
+  }
+  void Write(const std::string& s) {
+    if (std::fwrite(s.data(), 1, s.size(), f_) != s.size()) failed_ = true;
+  }
+  Status Commit() {
+    const bool flushed = std::fflush(f_) == 0 && ::fsync(::fileno(f_)) == 0;
+    const bool closed = std::fclose(f_) == 0;
+    f_ = nullptr;
+    if (failed_ || !flushed || !closed) {
+      std::remove(tmp_.c_str());
+      return IoError("cannot write " + tmp_ + ": " + std::strerror(errno));
+    }
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+      const std::string why = std::strerror(errno);
+      std::remove(tmp_.c_str());
+      return IoError("cannot rename " + tmp_ + " to " + path_ + ": " + why);
+    }
+    return Status::Ok();
+  }
+
+ private:
+  std::string path_, tmp_;
+  std::FILE* f_ = nullptr;
+  bool failed_ = false;
+};
+
+// ComputeMetrics in one pass. n, the mean, Max and RMSE come from the same
+// sums in the same order, so they are bit-identical; Prec needs the sum of
+// squared distances to the mean, taken here from sums shifted by the first
+// error (no cancellation when the mean is far from 0), equal to the
+// two-pass value to rounding (~1e-12 relative).
+class RunningMetrics {
+ public:
+  void Add(const Eigen::Vector2d& e) {
+    if (n_ == 0) shift_ = e;
+    ++n_;
+    sum_ += e;
+    max_ = std::max(max_, e.norm());
+    sum_sq_ += e.squaredNorm();
+    const Eigen::Vector2d d = e - shift_;
+    sum_shifted_ += d;
+    sum_shifted_sq_ += d.squaredNorm();
+  }
+  Metrics Get() const {
+    Metrics m;
+    m.n = n_;
+    if (n_ == 0) return m;
+    const Eigen::Vector2d mean = sum_ / n_;
+    m.max_m = max_;
+    m.mean_east_m = mean.x();
+    m.mean_north_m = mean.y();
+    m.acc_m = mean.norm();
+    m.rmse_m = std::sqrt(sum_sq_ / n_);
+    if (n_ >= 2) {
+      const double d2 = sum_shifted_sq_ -
+                        sum_shifted_.squaredNorm() / static_cast<double>(n_);
+      m.prec_m = std::sqrt(std::max(0.0, d2) / (n_ - 1));
+    }
+    return m;
+  }
+
+ private:
+  int n_ = 0;
+  Eigen::Vector2d shift_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d sum_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d sum_shifted_ = Eigen::Vector2d::Zero();
+  double max_ = 0.0, sum_sq_ = 0.0, sum_shifted_sq_ = 0.0;
+};
+
+// TruthInterpolator::At over rtk.csv read row by row, for non-decreasing
+// query times: only the samples on either side of the last query are held.
+class TruthStream {
+ public:
+  TruthStream(PglocDriveStream* in, const UtmProjector& utm,
+              double max_gap_s = 1.5)
+      : in_(in), utm_(utm), max_gap_s_(max_gap_s) {}
+
+  // False if t is outside the truth or inside a gap (or on a read error,
+  // then *status is set).
+  bool At(double t_s, Eigen::Vector2d* utm_m, Status* status) {
+    *status = Status::Ok();
+    while (!(next_ && next_->t_s >= t_s)) {
+      if (eof_) return false;  // after the last sample
+      if (next_) prev_ = next_;
+      TruthSample s;
+      if (!in_->NextTruth(&s, status)) {
+        eof_ = true;
+        next_.reset();
+        return false;
+      }
+      next_ = Sample{s.t_s, utm_.Forward(s.lat_deg, s.lon_deg)};
+    }
+    if (next_->t_s == t_s) {
+      *utm_m = next_->utm_m;
+      return true;
+    }
+    if (!prev_) return false;  // before the first sample
+    const double dt = next_->t_s - prev_->t_s;
+    if (dt > max_gap_s_ || dt <= 0.0) return false;
+    const double f = (t_s - prev_->t_s) / dt;
+    *utm_m = prev_->utm_m + f * (next_->utm_m - prev_->utm_m);
+    return true;
+  }
+
+  // Reads (and so checks) the rest of rtk.csv, as the batch reader does.
+  Status Drain() {
+    Status status;
+    TruthSample s;
+    while (!eof_ && in_->NextTruth(&s, &status)) {
+    }
+    eof_ = true;
+    return status;
+  }
+
+ private:
+  struct Sample {
+    double t_s;
+    Eigen::Vector2d utm_m;
+  };
+  PglocDriveStream* in_;
+  UtmProjector utm_;
+  double max_gap_s_;
+  std::optional<Sample> prev_, next_;
+  bool eof_ = false;
+};
+
+double Heading(const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); }
+
+// An accepted fix with the dead reckoning of its vehicle (pipeline.cc's
+// PairRotation needs both).
+struct AcceptedFix {
+  double t_s;
+  Eigen::Vector2d utm_m;
+  Pose2 dr;
+};
+
+// pipeline.cc's PairRotation.
+bool PairRotation(const AcceptedFix& fa, const AcceptedFix& fb,
+                  double distance_m, double* rotation_rad) {
+  const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
+  const Eigen::Vector2d dd = fb.dr.Translation() - fa.dr.Translation();
+  if (dg.norm() < distance_m || dd.norm() < distance_m) return false;
+  *rotation_rad = WrapAngle(Heading(dg) - Heading(dd));
+  return true;
+}
+
+// One PPS epoch (a fix with odometry) waiting for its vehicle's online or
+// window-final pose.
+struct Epoch {
+  int vehicle;
+  Eigen::Vector2d fix_utm_m;
+  bool has_truth;
+  Eigen::Vector2d truth_utm_m;
+};
+
+class StreamRun {
+ public:
+  StreamRun(const RunOptions& o, PglocDriveStream* in, const UtmZone& zone,
+            DriveResult* result)
+      : o_(o),
+        in_(in),
+        utm_(zone),
+        result_(result),
+        odo_(o.odometry),
+        gate_(o.gate),
+        builder_(o.graph),
+        window_(
+            o.hopping, o.solver,
+            [this](int v, const Pose2& p) { OnOnline(v, p); },
+            [this](int v, const Pose2& p) { OnFinal(v, p); }),
+        truth_(in, utm_) {}
+
+  Status Run(const std::string& out_dir) {
+    const std::string zone = utm_.zone().ToString() + " (EPSG:" +
+                             std::to_string(utm_.zone().EpsgCode()) +
+                             "); yaw in rad, counter-clockwise from grid "
+                             "east\nt,lat,lon,utm_x,utm_y,yaw\n";
+    PGLOC_RETURN_IF_ERROR(trajectory_.Open(out_dir + "/trajectory.csv"));
+    PGLOC_RETURN_IF_ERROR(
+        final_file_.Open(out_dir + "/trajectory_window_final.csv"));
+    PGLOC_RETURN_IF_ERROR(fixes_file_.Open(out_dir + "/fixes.csv"));
+    trajectory_.Write(
+        "# pgloc online trajectory (pose known at each node's time), UTM "
+        "zone " +
+        zone);
+    final_file_.Write(
+        "# pgloc window-final trajectory (each node's last window "
+        "estimate), UTM zone " +
+        zone);
+    fixes_file_.Write(
+        "t,utm_x,utm_y,epx,epy,accepted,translation_diff_m,heading_diff_deg,"
+        "reason\n");
+
+    // The time-ordered merge: every fix at or before a CAN sample goes to
+    // the odometry before that sample.
+    std::optional<GnssFix> next_fix;
+    bool fixes_done = false;
+    auto peek_fix = [&]() -> Status {
+      if (next_fix || fixes_done) return Status::Ok();
+      GnssFix f;
+      Status st;
+      if (in_->NextFix(&f, &st)) {
+        next_fix = f;
+      } else {
+        fixes_done = true;
+      }
+      return st;
+    };
+    CanSample sample;
+    Status st;
+    while (in_->NextCan(&sample, &st)) {
+      PGLOC_RETURN_IF_ERROR(peek_fix());
+      while (next_fix && next_fix->t_s <= sample.t_s) {
+        AddFix(*next_fix);
+        next_fix.reset();
+        PGLOC_RETURN_IF_ERROR(peek_fix());
+      }
+      PGLOC_RETURN_IF_ERROR(odo_.AddSample(sample));
+      PGLOC_RETURN_IF_ERROR(HandleEvents());
+    }
+    PGLOC_RETURN_IF_ERROR(st);
+    // Fixes after the CAN coverage.
+    PGLOC_RETURN_IF_ERROR(peek_fix());
+    while (next_fix) {
+      AddFix(*next_fix);
+      next_fix.reset();
+      PGLOC_RETURN_IF_ERROR(peek_fix());
+    }
+    PGLOC_RETURN_IF_ERROR(odo_.Finish());
+    PGLOC_RETURN_IF_ERROR(HandleEvents());
+    if (newest_ >= 0) {
+      // The last vehicle has no edge leaving it: complete now.
+      AddPendingGnss();
+      FeedWindow();
+      CompleteVehicle(newest_);
+    }
+    window_.Finish();
+    if (has_truth_) PGLOC_RETURN_IF_ERROR(truth_.Drain());
+    PGLOC_RETURN_IF_ERROR(Summarise());
+    PGLOC_RETURN_IF_ERROR(trajectory_.Commit());
+    PGLOC_RETURN_IF_ERROR(final_file_.Commit());
+    return fixes_file_.Commit();
+  }
+
+  void set_has_truth(bool v) { has_truth_ = v; }
+
+ private:
+  // RunDrive's FixRecord of a fix, as a request to the odometry.
+  void AddFix(const GnssFix& g) {
+    FixRecord f;
+    f.t_s = g.t_s;
+    f.utm_m = utm_.Forward(g.lat_deg, g.lon_deg);
+    f.epx_m = g.epx_m;
+    f.epy_m = g.epy_m;
+    if (!std::isfinite(f.epx_m) || !std::isfinite(f.epy_m)) {
+      f.epx_m = f.epy_m = o_.default_epx_m;
+      defaulted_ = true;
+    }
+    f.epx_m = std::max(f.epx_m, o_.min_epx_m);
+    f.epy_m = std::max(f.epy_m, o_.min_epx_m);
+    pending_fixes_.push_back(f);
+    odo_.AddRequest(f.t_s);
+  }
+
+  Status HandleEvents() {
+    odo_.TakeEvents(&events_);
+    for (const OdometryStream::Event& e : events_) {
+      if (e.kind == OdometryStream::Event::Kind::kNode) {
+        OnNode(e);
+      } else {
+        PGLOC_RETURN_IF_ERROR(OnRequest(e));
+      }
+    }
+    return Status::Ok();
+  }
+
+  void OnNode(const OdometryStream::Event& e) {
+    const int v = builder_.AddVehicle(e.value.t_s, e.value.distance_m,
+                                      e.value.world_T_vehicle);
+    CHECK_EQ(v, e.node);
+    if (v > 0) {
+      // RunDrive's odometry item: a yaw-rate bias acts only on the
+      // CAN-integrated part of an edge.
+      const OdometryEdge& oe = e.edge;
+      const double duration = oe.can_duration_s >= 0.0
+                                  ? oe.can_duration_s
+                                  : e.value.t_s - newest_t_s_;
+      builder_.AddOdometry({oe.from, oe.to, oe.from_T_to, oe.information,
+                            duration,
+                            oe.standstill || oe.across_gap || duration <= 0.0});
+      // The vehicle before is complete: its GNSS items go after the edge
+      // leaving it, as in BuildPoseGraph.
+      AddPendingGnss();
+    }
+    FeedWindow();
+    vehicle_t_s_.push_back(e.value.t_s);
+    if (v > 0) CompleteVehicle(v - 1);
+    newest_ = v;
+    newest_t_s_ = e.value.t_s;
+    newest_dr_ = e.value.world_T_vehicle;
+  }
+
+  Status OnRequest(const OdometryStream::Event& e) {
+    FixRecord f = pending_fixes_.front();
+    pending_fixes_.pop_front();
+    f.vehicle = e.node;
+    GateInput in;
+    in.t_s = f.t_s;
+    in.utm_m = f.utm_m;
+    if (f.vehicle >= 0) {
+      CHECK_EQ(f.vehicle, newest_) << "a fix resolves to the newest node";
+      in.odometry = newest_dr_;
+    }
+    f.gate = gate_.Next(in);
+    if (f.gate.accepted) {
+      ++result_->accepted;
+    } else {
+      ++result_->rejected;
+    }
+    fixes_file_.Write(Num(f.t_s, 3) + "," + Num(f.utm_m.x(), 3) + "," +
+                      Num(f.utm_m.y(), 3) + "," + Num(f.epx_m, 3) + "," +
+                      Num(f.epy_m, 3) + "," + (f.gate.accepted ? "1" : "0") +
+                      "," + Num(f.gate.translation_diff_m, 3) + "," +
+                      Num(f.gate.heading_diff_deg, 3) + ",\"" + f.gate.reason +
+                      "\"\n");
+    if (f.vehicle >= 0 && !first_covered_) first_covered_ = true;
+    if (f.gate.accepted) {
+      pending_gnss_.push_back(
+          {f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
+      OnAccepted({f.t_s, f.utm_m, newest_dr_});
+    }
+    if (!has_truth_) return Status::Ok();
+    if (f.vehicle < 0) {
+      ++no_odometry_;
+      return Status::Ok();
+    }
+    Epoch ep{f.vehicle, f.utm_m, false, Eigen::Vector2d::Zero()};
+    Status st;
+    ep.has_truth = truth_.At(f.t_s, &ep.truth_utm_m, &st);
+    PGLOC_RETURN_IF_ERROR(st);
+    if (ep.has_truth) {
+      gnss_.Add(f.utm_m - ep.truth_utm_m);
+    } else {
+      ++skipped_no_truth_;
+    }
+    online_epochs_.push_back(ep);
+    final_epochs_.push_back(ep);
+    return Status::Ok();
+  }
+
+  // The online start (pipeline.cc's OnlineStart) and the start-heading
+  // check of InitialGuess, on each accepted fix as it comes.
+  void OnAccepted(const AcceptedFix& fb) {
+    if (o_.init_heading_from_gnss && course_ == Course::kSearching) {
+      double r;
+      if (fb.t_s - first_accepted_.t_s > 120.0) {
+        course_ = Course::kFailed;
+      } else if (PairRotation(first_accepted_, fb, o_.init_heading_distance_m,
+                              &r)) {
+        course_ = Course::kFound;
+      }
+    }
+    if (course_ == Course::kNone) {
+      first_accepted_ = fb;
+      course_ = Course::kSearching;
+    }
+    if (start_vehicle_ >= 0) return;
+    for (const AcceptedFix& fa : recent_accepted_) {
+      if (fb.t_s - fa.t_s > 120.0) continue;
+      double rotation;
+      if (!PairRotation(fa, fb, o_.init_heading_distance_m, &rotation))
+        continue;
+      if (!o_.init_heading_from_gnss) rotation = 0.0;
+      start_vehicle_ = newest_;
+      start_pose_ = Pose2(fb.utm_m.x(), fb.utm_m.y(),
+                          WrapAngle(fb.dr.yaw_rad + rotation));
+      recent_accepted_.clear();
+      return;
+    }
+    recent_accepted_.push_back(fb);
+    // Later fixes are later still: older ones can never pair again.
+    while (fb.t_s - recent_accepted_.front().t_s > 120.0)
+      recent_accepted_.pop_front();
+  }
+
+  void AddPendingGnss() {
+    for (const GraphInputs::Gnss& g : pending_gnss_) builder_.AddGnss(g);
+    pending_gnss_.clear();
+  }
+
+  void FeedWindow() {
+    int first_id = 0;
+    const PoseGraph g = builder_.TakeNew(&first_id);
+    for (size_t k = 0; k < g.nodes.size(); ++k)
+      window_.AddNode(first_id + static_cast<int>(k), g.nodes[k]);
+    for (const Edge& e : g.edges) window_.AddEdge(e);
+  }
+
+  // Hands vehicle v (complete: the edge leaving it, its fixes) to the
+  // window.
+  void CompleteVehicle(int v) {
+    if (window_.started()) {
+      window_.Arrive(v);
+    } else if (v == start_vehicle_) {
+      window_.Start(v, start_pose_);
+    } else {
+      // Before the online start the car has only the fix.
+      window_.Skip(v);
+      ScoreEpochs(v, nullptr, &online_epochs_, &fused_, true);
+      ScoreEpochs(v, nullptr, &final_epochs_, &window_final_, false);
+      PopVehicleTime(v);
+    }
+    builder_.ForgetVehiclesBefore(v + 1);
+  }
+
+  double VehicleTime(int v) const {
+    return vehicle_t_s_.at(static_cast<size_t>(v - first_time_vehicle_));
+  }
+  void PopVehicleTime(int v) {
+    CHECK_EQ(v, first_time_vehicle_);
+    vehicle_t_s_.pop_front();
+    ++first_time_vehicle_;
+  }
+
+  std::string PoseRow(int v, const Pose2& p) const {
+    double lat, lon;
+    utm_.Reverse(p.Translation(), &lat, &lon);
+    return Num(VehicleTime(v), 3) + "," + Num(lat, 9) + "," + Num(lon, 9) +
+           "," + Num(p.x_m, 3) + "," + Num(p.y_m, 3) + "," + Num(p.yaw_rad, 6) +
+           "\n";
+  }
+
+  // ScoreAtFixEpochs for the epochs of vehicle v (pose null: not valid, the
+  // raw fix is used).
+  void ScoreEpochs(int v, const Pose2* pose, std::deque<Epoch>* epochs,
+                   RunningMetrics* track, bool count_uninitialised) {
+    while (!epochs->empty() && epochs->front().vehicle <= v) {
+      const Epoch& ep = epochs->front();
+      CHECK_EQ(ep.vehicle, v);
+      if (pose == nullptr && count_uninitialised)
+        ++result_->uninitialised_epochs;
+      if (ep.has_truth) {
+        const Eigen::Vector2d p =
+            pose != nullptr ? pose->Translation() : ep.fix_utm_m;
+        track->Add(p - ep.truth_utm_m);
+      }
+      epochs->pop_front();
+    }
+  }
+
+  void OnOnline(int v, const Pose2& p) {
+    trajectory_.Write(PoseRow(v, p));
+    ScoreEpochs(v, &p, &online_epochs_, &fused_, true);
+  }
+
+  void OnFinal(int v, const Pose2& p) {
+    final_file_.Write(PoseRow(v, p));
+    ScoreEpochs(v, &p, &final_epochs_, &window_final_, false);
+    PopVehicleTime(v);
+  }
+
+  // The scalars of RunDrive's result, its warnings in its order.
+  Status Summarise() {
+    DriveResult& r = *result_;
+    std::vector<std::string> notes;
+    SkippedRows skipped;
+    in_->Finish(&notes, &skipped);
+    for (const auto& n : notes) r.warnings.push_back(n);
+    if (skipped.count > 0) {
+      r.warnings.push_back(std::to_string(skipped.count) +
+                           " bad rows skipped (--bad_rows=skip)");
+      for (const auto& row : skipped.listed)
+        r.warnings.push_back("skipped: " + row);
+      const int unlisted =
+          skipped.count - static_cast<int>(skipped.listed.size());
+      if (unlisted > 0)
+        r.warnings.push_back("skipped: ... and " + std::to_string(unlisted) +
+                             " more");
+    }
+    if (defaulted_) {
+      r.warnings.push_back("some fixes have no epx/epy; used " +
+                           std::to_string(o_.default_epx_m) + " m");
+    }
+    if (r.accepted == 0) {
+      r.warnings.push_back(
+          "no GNSS fix was accepted: the output is odometry only (dead "
+          "reckoning anchored at the first fix), not a fused solution");
+    }
+    // InitialGuess's warnings (its poses are not used by the window).
+    const bool anchored = r.accepted > 0 || first_covered_;
+    if (!anchored) {
+      r.warnings.push_back(
+          "no GNSS fix overlaps the odometry: poses are in the "
+          "odometry frame, not UTM");
+    } else if (o_.init_heading_from_gnss && course_ != Course::kFound) {
+      r.warnings.push_back(
+          "start heading could not be taken from the GNSS "
+          "course; initialised with heading 0 (east)");
+    }
+    r.vehicle_nodes = odo_.nodes();
+    r.graph_nodes = builder_.num_nodes();
+    r.graph_edges = builder_.num_edges();
+    r.standstill_edges = odo_.standstill_edges();
+    r.gap_edges = odo_.gap_edges();
+    r.distance_m = odo_.distance_m();
+    r.mode = BackEnd::kHopping;
+    r.odometry_source = o_.odometry_source;
+    // RunHopping's report.
+    r.solver.method = SolverMethodName(o_.solver.method) + "-hopping";
+    if (!window_.started()) {
+      r.solver.message = "not started: no two accepted fixes far enough apart";
+      r.solver.usable = true;
+      r.warnings.push_back("hopping window never started: " + r.solver.message);
+    } else {
+      r.hopping = window_.stats();
+      const HoppingResult& h = r.hopping;
+      r.solver.iterations = h.iterations;
+      r.solver.time_s = h.total_s;
+      r.solver.usable = h.unusable_iterations == 0;
+      r.solver.converged = r.solver.usable;
+      r.solver.message = std::to_string(h.windows) + " windows, " +
+                         std::to_string(h.iterations) + " iterations, " +
+                         std::to_string(h.unusable_iterations) + " unusable";
+    }
+    if (has_truth_) {
+      r.has_truth = true;
+      r.gnss.metrics = gnss_.Get();
+      r.fused.metrics = fused_.Get();
+      r.window_final.metrics = window_final_.Get();
+      r.gnss.skipped_no_truth = r.fused.skipped_no_truth =
+          r.window_final.skipped_no_truth = skipped_no_truth_;
+      if (r.fused.metrics.prec_m > r.gnss.metrics.prec_m ||
+          r.fused.metrics.max_m > r.gnss.metrics.max_m) {
+        r.warnings.push_back(
+            "fusion is WORSE than the raw GNSS on this drive (Max " +
+            std::to_string(r.fused.metrics.max_m) + " vs " +
+            std::to_string(r.gnss.metrics.max_m) + " m, Prec " +
+            std::to_string(r.fused.metrics.prec_m) + " vs " +
+            std::to_string(r.gnss.metrics.prec_m) + " m)");
+      }
+      if (no_odometry_ > 0) {
+        r.warnings.push_back(std::to_string(no_odometry_) +
+                             " fixes lie outside the CAN coverage and are "
+                             "not scored");
+      }
+    }
+    return Status::Ok();
+  }
+
+  enum class Course { kNone, kSearching, kFound, kFailed };
+
+  const RunOptions& o_;
+  PglocDriveStream* in_;
+  UtmProjector utm_;
+  DriveResult* result_;
+  OdometryStream odo_;
+  GateStream gate_;
+  PoseGraphBuilder builder_;
+  HoppingWindowStream window_;
+  TruthStream truth_;
+  StreamedFile trajectory_, final_file_, fixes_file_;
+  bool has_truth_ = false;
+  bool defaulted_ = false;
+  std::vector<OdometryStream::Event> events_;
+  std::deque<FixRecord> pending_fixes_;          // waiting for their node
+  std::vector<GraphInputs::Gnss> pending_gnss_;  // accepted, newest vehicle
+  int newest_ = -1;                              // newest vehicle node
+  double newest_t_s_ = 0.0;
+  Pose2 newest_dr_;
+  std::deque<double> vehicle_t_s_;  // vehicles not yet window-final
+  int first_time_vehicle_ = 0;
+  // Online start.
+  int start_vehicle_ = -1;
+  Pose2 start_pose_;
+  std::deque<AcceptedFix> recent_accepted_;  // last 120 s, before the start
+  // InitialGuess's start heading: from the first accepted fix.
+  Course course_ = Course::kNone;
+  AcceptedFix first_accepted_{0.0, Eigen::Vector2d::Zero(), Pose2()};
+  bool first_covered_ = false;  // some fix has odometry
+  // Scoring.
+  std::deque<Epoch> online_epochs_, final_epochs_;
+  RunningMetrics gnss_, fused_, window_final_;
+  int skipped_no_truth_ = 0;
+  int no_odometry_ = 0;
+};
+
+}  // namespace
+
+StatusOr<DriveResult> StreamHoppingRun(const std::string& folder,
+                                       const LoadOptions& load,
+                                       const RunOptions& options,
+                                       const std::string& out_dir) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgumentError(why);
+  if (options.mode != BackEnd::kHopping) {
+    return InvalidArgumentError("--stream runs --mode hopping only");
+  }
+  if (options.odometry_source != OdometrySource::kCan) {
+    return InvalidArgumentError(
+        "--stream runs CAN odometry only (not svo+can)");
+  }
+  if (!load.can_file.empty() || !load.gnss_file.empty() ||
+      !load.truth_file.empty() || !load.vo_file.empty()) {
+    return InvalidArgumentError(
+        "--stream reads a pgloc v1 folder's own files (no --can, --gnss, "
+        "--truth or --vo)");
+  }
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::path(folder) / "can.csv", ec)) {
+    return InvalidArgumentError(folder +
+                                ": --stream needs a pgloc v1 drive folder "
+                                "(can.csv, gnss.csv)");
+  }
+  PglocReadOptions ro;
+  ro.default_epx_m = load.default_epx_m;
+  ro.bad_rows = load.bad_rows;
+  auto in = PglocDriveStream::Open(folder, ro);
+  if (!in.ok()) return in.status();
+  DriveResult result;
+  result.name = (*in)->name();
+  // One UTM zone for the whole drive: forced, else from the first fix (read
+  // here; the stream re-reads gnss.csv from its start).
+  if ((*in)->utm_zone()) {
+    auto z = ParseUtmZone(*(*in)->utm_zone());
+    if (!z.ok()) return z.status();
+    result.zone = *z;
+  } else {
+    auto probe = PglocDriveStream::Open(folder, ro);
+    if (!probe.ok()) return probe.status();
+    GnssFix first;
+    Status st;
+    if (!(*probe)->NextFix(&first, &st)) {
+      if (!st.ok()) return st;
+      return DataError((*in)->source() +
+                       ": no GNSS fix and no truth: cannot place the drive");
+    }
+    result.zone = StandardZone(first.lat_deg, first.lon_deg);
+  }
+  PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
+  StreamRun run(options, in->get(), result.zone, &result);
+  run.set_has_truth((*in)->has_truth());
+  PGLOC_RETURN_IF_ERROR(run.Run(out_dir));
+  return result;
+}
+
+DriveProfile KmDriveProfile(double km) {
+  DriveProfile p;
+  p.name = "drive-" + std::to_string(static_cast<int>(km)) + "km";
+  p.environment = "Rural, Highway";
+  double left_s = km * 1000.0 / 15.5;  // measured: ~15.5 m/s with stops
+  bool highway = false;
+  while (left_s > 0) {
+    DriveLeg l;
+    l.environment = highway ? Environment::kHighway : Environment::kRural;
+    l.duration_s = std::min(left_s, 600.0);
+    l.underpasses = highway ? 1 : 0;
+    p.legs.push_back(l);
+    left_s -= l.duration_s;
+    highway = !highway;
+  }
+  return p;
+}
+
+}  // namespace pgloc
