@@ -52,6 +52,33 @@ DEFINE_string(init_heading, "gnss_course",
 DEFINE_string(mode, "global",
               "back end: global (offline) | hopping (online, Algorithm 2) | "
               "ekf (filter baseline, chi-square gate)");
+DEFINE_string(gnss_input, "fixes",
+              "GNSS input: fixes (loosely coupled) | pseudorange (tightly "
+              "coupled: every pseudorange a residual; smartLoc drives); "
+              "--gnss pseudorange and --gnss fixes say the same");
+DEFINE_string(pr_error, "mixture",
+              "--gnss pseudorange: range error model gaussian | huber | "
+              "cauchy | dcs | mixture (LOS/NLOS max-mixture)");
+DEFINE_bool(pr_self_tune, pgloc::TightOptions().self_tune,
+            "--gnss pseudorange: refit the mixture by EM on the residuals");
+DEFINE_double(pr_loss_scale, pgloc::TightOptions().loss_scale,
+              "--gnss pseudorange: Huber/Cauchy scale, sigmas");
+DEFINE_double(pr_dcs_phi, pgloc::TightOptions().dcs_phi,
+              "--gnss pseudorange: DCS phi (squared whitened residual)");
+DEFINE_double(pr_sigma_scale, pgloc::RunOptions().pseudorange_sigma_scale,
+              "--gnss pseudorange: factor on each range's sigma");
+DEFINE_double(pr_clock_walk, pgloc::TightOptions().clock_walk_m_per_sqrt_s,
+              "--gnss pseudorange: receiver clock random walk, m/sqrt(s)");
+DEFINE_double(pr_drift_walk, pgloc::TightOptions().drift_walk_mps_per_sqrt_s,
+              "--gnss pseudorange: clock drift random walk, m/s/sqrt(s)");
+DEFINE_double(pr_height_walk, pgloc::TightOptions().height_walk_m_per_sqrt_s,
+              "--gnss pseudorange: height random walk, m/sqrt(s)");
+DEFINE_double(pr_window_s, pgloc::TightOptions().window_s,
+              "--gnss pseudorange, hopping: sliding window, s");
+DEFINE_int32(pr_iterations, pgloc::TightOptions().max_iterations_online,
+             "--gnss pseudorange, hopping: LM iterations per update");
+DEFINE_int32(pr_update_every, pgloc::TightOptions().update_every_epochs,
+             "--gnss pseudorange, hopping: update at every N-th epoch");
 DEFINE_double(ekf_gate_chi2, 9.21,
               "ekf: chi-square gate on fix innovations (2 dof; 9.21 = 99 %, "
               "0 = off)");
@@ -141,7 +168,8 @@ DEFINE_string(
 DEFINE_string(
     gnss, "",
     "GNSS log to use instead of the drive's: .pos (RTKLIB), "
-    ".nmea/.log (NMEA 0183), .json/.chk (gpsd), .csv (with --gnss_columns)");
+    ".nmea/.log (NMEA 0183), .json/.chk (gpsd), .csv (with --gnss_columns); "
+    "or the keyword pseudorange | fixes (= --gnss_input)");
 DEFINE_string(gnss_columns, "",
               "column map for a --gnss CSV, e.g. t=time,lat=la,lon=lo");
 DEFINE_string(truth, "", "truth CSV (t, lat, lon) to use instead of rtk.csv");
@@ -261,7 +289,11 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   o->load.smartloc_variant = FLAGS_smartloc_variant;
   o->load.can_file = FLAGS_can;
   o->load.can_columns = FLAGS_can_columns;
-  o->load.gnss_file = FLAGS_gnss;
+  // `--gnss pseudorange` (issue 10's spelling) selects the GNSS input mode;
+  // any other value is a GNSS log.
+  const bool gnss_is_mode =
+      FLAGS_gnss == "pseudorange" || FLAGS_gnss == "fixes";
+  o->load.gnss_file = gnss_is_mode ? "" : FLAGS_gnss;
   o->load.gnss_columns = FLAGS_gnss_columns;
   o->load.truth_file = FLAGS_truth;
   o->load.truth_columns = FLAGS_truth_columns;
@@ -271,7 +303,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
     return false;
   }
   o->load.bad_rows.skip = FLAGS_bad_rows == "skip";
-  if (o->data.empty() && !FLAGS_can.empty() && !FLAGS_gnss.empty()) {
+  if (o->data.empty() && !FLAGS_can.empty() && !o->load.gnss_file.empty()) {
     o->data.push_back("");  // a drive made only of --can/--gnss/--truth
   }
   pgloc::RunOptions& r = o->run;
@@ -299,6 +331,28 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.fix_start_node = FLAGS_hop_fix_start;
   r.hopping.max_iterations_per_update = FLAGS_hop_iterations;
   r.ekf.gate_chi2 = FLAGS_ekf_gate_chi2;
+  auto gnss_input = pgloc::ParseGnssInput(
+      FLAGS_gnss == "pseudorange" || FLAGS_gnss == "fixes" ? FLAGS_gnss
+                                                           : FLAGS_gnss_input);
+  auto pr_error = pgloc::ParsePseudorangeErrorModel(FLAGS_pr_error);
+  for (const pgloc::Status* s : {&gnss_input.status(), &pr_error.status()}) {
+    if (!s->ok()) {
+      *error = *s;
+      return false;
+    }
+  }
+  r.gnss_input = *gnss_input;
+  r.tight.error_model = *pr_error;
+  r.tight.self_tune = FLAGS_pr_self_tune;
+  r.tight.loss_scale = FLAGS_pr_loss_scale;
+  r.tight.dcs_phi = FLAGS_pr_dcs_phi;
+  r.tight.window_s = FLAGS_pr_window_s;
+  r.tight.clock_walk_m_per_sqrt_s = FLAGS_pr_clock_walk;
+  r.tight.drift_walk_mps_per_sqrt_s = FLAGS_pr_drift_walk;
+  r.tight.height_walk_m_per_sqrt_s = FLAGS_pr_height_walk;
+  r.tight.max_iterations_online = FLAGS_pr_iterations;
+  r.tight.update_every_epochs = FLAGS_pr_update_every;
+  r.pseudorange_sigma_scale = FLAGS_pr_sigma_scale;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -433,6 +433,15 @@ bool SppOptions::IsValid(std::string* error) const {
   return true;
 }
 
+double PseudorangeVariance(const Pseudorange& pr, const SppOptions& options) {
+  return RangeVariance(pr, options);
+}
+
+Eigen::Vector3d SagnacCorrectedSatellite(const Eigen::Vector3d& sat_ecef_m,
+                                         const Eigen::Vector3d& rx_ecef_m) {
+  return SagnacRotated(sat_ecef_m, rx_ecef_m);
+}
+
 std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
                                     const SppOptions& options,
                                     const Eigen::Vector3d* initial_ecef_m,

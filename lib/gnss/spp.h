@@ -255,6 +255,16 @@ struct SppSolution {
   bool test_passed = true;
 };
 
+// The variance the options give one range (the weighting above) [m^2]:
+// what the tightly-coupled mode (solve/tight_coupling.h) uses as the
+// line-of-sight sigma.
+double PseudorangeVariance(const Pseudorange& pr, const SppOptions& options);
+
+// The satellite position at transmission time rotated into the ECEF frame
+// of the reception time for a receiver near rx_ecef_m (Sagnac term) [m].
+Eigen::Vector3d SagnacCorrectedSatellite(const Eigen::Vector3d& sat_ecef_m,
+                                         const Eigen::Vector3d& rx_ecef_m);
+
 // Solves one epoch. initial_ecef_m may be null (start at the Earth centre,
 // max_iterations_cold) or a prior position (max_iterations). Returns nullopt
 // with *why_not (if not null) set to "<reason>: <details>", the reason being

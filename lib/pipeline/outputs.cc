@@ -146,6 +146,30 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
       .Key("prec")
       .Number(ImprovementPercent(r.gnss.metrics.prec_m, r.fused.metrics.prec_m))
       .EndObject();
+  if (r.gnss_input == GnssInput::kPseudorange) {
+    w.Key("pseudorange")
+        .BeginObject()
+        .Key("error_model")
+        .String(PseudorangeErrorModelName(o.tight.error_model))
+        .Key("epochs")
+        .Int(r.tight.epochs)
+        .Key("ranges")
+        .Int(r.tight.ranges)
+        .Key("nlos_share")
+        .Number(r.tight.nlos_share)
+        .Key("los_weight")
+        .Number(r.tight.mixture.los_weight)
+        .Key("los_scale")
+        .Number(r.tight.mixture.los_scale)
+        .Key("nlos_mean_m")
+        .Number(r.tight.mixture.nlos_mean_m)
+        .Key("nlos_sigma_m")
+        .Number(r.tight.mixture.nlos_sigma_m)
+        .Key("window_s")
+        .Number(o.tight.window_s)
+        .EndObject();
+  }
+  w.Key("gnss_input").String(GnssInputName(r.gnss_input));
   w.Key("fixes")
       .BeginObject()
       .Key("accepted")

@@ -14,6 +14,7 @@
 #include "io/rtklib_reader.h"
 #include "io/smartloc_reader.h"
 #include "pipeline/compare.h"
+#include "pipeline/pseudorange_inputs.h"
 
 namespace pgloc {
 
@@ -40,11 +41,35 @@ bool RunOptions::IsValid(std::string* error) const {
     return false;
   }
   if (!hopping.IsValid(error)) return false;
+  if (gnss_input == GnssInput::kPseudorange) {
+    if (!tight.IsValid(error) || !pseudorange_weighting.IsValid(error))
+      return false;
+    if (!(pseudorange_sigma_scale > 0) ||
+        !std::isfinite(pseudorange_sigma_scale)) {
+      if (error) *error = "pseudorange_sigma_scale must be > 0";
+      return false;
+    }
+    if (mode == BackEnd::kEkf) {
+      if (error) *error = "--gnss pseudorange needs --mode global or hopping";
+      return false;
+    }
+  }
   if (!(init_heading_distance_m > 0)) {
     if (error) *error = "init_heading_distance_m must be > 0";
     return false;
   }
   return true;
+}
+
+StatusOr<GnssInput> ParseGnssInput(const std::string& text) {
+  if (text == "fixes") return GnssInput::kFixes;
+  if (text == "pseudorange") return GnssInput::kPseudorange;
+  return InvalidArgumentError("unknown GNSS input '" + text +
+                              "' (expected fixes|pseudorange)");
+}
+
+std::string GnssInputName(GnssInput input) {
+  return input == GnssInput::kFixes ? "fixes" : "pseudorange";
 }
 
 StatusOr<BackEnd> ParseBackEnd(const std::string& text) {
@@ -339,7 +364,8 @@ bool OnlineStart(const std::vector<FixRecord>& fixes,
 }
 
 void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
-                const RunOptions& o, DriveResult* result) {
+                const RunOptions& o, const PseudorangeInputs* pseudoranges,
+                DriveResult* result) {
   const size_t n = graph.vehicle_nodes.size();
   result->world_T_vehicle.assign(n, Pose2());
   result->window_final_T_vehicle.assign(n, Pose2());
@@ -356,7 +382,11 @@ void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
     return;
   }
   result->hopping =
-      RunHoppingWindow(graph, start, start_pose, o.hopping, o.solver);
+      pseudoranges
+          ? RunTightOnline(graph, *pseudoranges, start, start_pose, o.tight,
+                           &result->tight)
+          : RunHoppingWindow(graph, start, start_pose, o.hopping, o.solver);
+  if (pseudoranges) result->solver.method = "lm-pseudorange-window";
   const HoppingResult& h = result->hopping;
   for (size_t v = 0; v < n; ++v) {
     result->pose_valid[v] = h.in_graph[v];
@@ -548,9 +578,42 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
                               std::to_string(o.default_epx_m) + " m");
   }
 
+  // Tightly coupled: a node at every pseudorange epoch (fixes come from
+  // those epochs, and map to their nodes by time).
+  const bool tight = o.gnss_input == GnssInput::kPseudorange;
+  result.gnss_input = o.gnss_input;
+  std::vector<double> epoch_times;
+  std::vector<int> request_of_fix(result.fixes.size());
+  for (size_t i = 0; i < request_of_fix.size(); ++i)
+    request_of_fix[i] = static_cast<int>(i);
+  if (tight) {
+    if (drive.pseudoranges.empty()) {
+      return DataError(drive.source +
+                       ": --gnss pseudorange needs raw pseudoranges (a "
+                       "smartLoc drive); this drive has only fixes");
+    }
+    for (const PseudorangeEpoch& e : drive.pseudoranges) {
+      if (!epoch_times.empty() && !(e.t_s > epoch_times.back())) {
+        return DataError(drive.source +
+                         ": pseudorange epochs not in increasing time at t = " +
+                         std::to_string(e.t_s) + " s");
+      }
+      epoch_times.push_back(e.t_s);
+    }
+    for (size_t i = 0; i < result.fixes.size(); ++i) {
+      const auto it = std::lower_bound(epoch_times.begin(), epoch_times.end(),
+                                       result.fixes[i].t_s - 1e-6);
+      request_of_fix[i] =
+          it != epoch_times.end() && *it <= result.fixes[i].t_s + 1e-6
+              ? static_cast<int>(it - epoch_times.begin())
+              : -1;
+    }
+  }
+
   // Odometry front end: nodes by distance/heading and at every fix time.
   const auto t0 = std::chrono::steady_clock::now();
-  auto chain = BuildOdometryChain(drive.can, fix_times, o.odometry);
+  auto chain = BuildOdometryChain(drive.can, tight ? epoch_times : fix_times,
+                                  o.odometry);
   if (!chain.ok()) return chain.status();
   result.odometry_build_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
@@ -578,7 +641,8 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   std::vector<GateInput> gate_in(result.fixes.size());
   for (size_t i = 0; i < result.fixes.size(); ++i) {
     FixRecord& f = result.fixes[i];
-    f.vehicle = chain->node_of_request[i];
+    f.vehicle =
+        request_of_fix[i] >= 0 ? chain->node_of_request[request_of_fix[i]] : -1;
     gate_in[i].t_s = f.t_s;
     gate_in[i].utm_m = f.utm_m;
     if (f.vehicle >= 0) gate_in[i].odometry = dr[f.vehicle];
@@ -626,10 +690,17 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     }
   }
   for (const FixRecord& f : result.fixes) {
-    if (!f.gate.accepted) continue;
+    if (!f.gate.accepted || tight) continue;
     in.gnss.push_back({f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
   }
   PoseGraph graph = BuildPoseGraph(in, o.graph);
+  PseudorangeInputs pseudoranges;
+  if (tight) {
+    pseudoranges = BuildPseudorangeInputs(
+        drive.pseudoranges, chain->node_of_request, in.vehicle_initial,
+        CausalHeightGuess(drive.pseudoranges, drive.gnss), utm,
+        o.pseudorange_weighting, o.pseudorange_sigma_scale);
+  }
   result.vehicle_nodes = static_cast<int>(graph.vehicle_nodes.size());
   result.graph_nodes = static_cast<int>(graph.nodes.size());
   result.graph_edges = static_cast<int>(graph.edges.size());
@@ -637,7 +708,10 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   result.t_s = in.vehicle_t_s;
   result.pose_valid.assign(graph.vehicle_nodes.size(), true);
   if (o.mode == BackEnd::kGlobal) {
-    if (result.accepted > 0) {
+    if (tight && !pseudoranges.epochs.empty()) {
+      result.solver = SolveTightGlobal(pseudoranges, o.tight, o.solver, &graph,
+                                       &result.tight);
+    } else if (result.accepted > 0 && !tight) {
       result.solver = SolvePoseGraph(o.solver, &graph);
     } else {
       result.solver.method = SolverMethodName(o.solver.method);
@@ -650,7 +724,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
       if (n.kind == NodeKind::kBias)
         result.yaw_rate_bias_radps.push_back(n.value);
   } else {
-    RunHopping(graph, dr, o, &result);
+    RunHopping(graph, dr, o, tight ? &pseudoranges : nullptr, &result);
   }
   result.truth = drive.truth;
   if (o.mode == BackEnd::kHopping) {

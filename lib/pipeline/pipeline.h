@@ -21,6 +21,7 @@
 #include "odometry/source_selector.h"
 #include "solve/hopping_window.h"
 #include "solve/solver.h"
+#include "solve/tight_coupling.h"
 
 namespace pgloc {
 
@@ -71,8 +72,24 @@ enum class BackEnd {
 StatusOr<BackEnd> ParseBackEnd(const std::string& text);
 std::string BackEndName(BackEnd mode);
 
+// How GNSS enters the graph (issue 10).
+enum class GnssInput {
+  kFixes,        // loosely coupled: the receiver's (or our SPP's) fixes
+  kPseudorange,  // tightly coupled: every pseudorange a residual
+};
+StatusOr<GnssInput> ParseGnssInput(
+    const std::string& text);  // fixes|pseudorange
+std::string GnssInputName(GnssInput input);
+
 struct RunOptions {
   BackEnd mode = BackEnd::kGlobal;
+  GnssInput gnss_input = GnssInput::kFixes;
+  // --gnss pseudorange: error model, clock model, online window.
+  TightOptions tight;
+  // --gnss pseudorange: range selection and line-of-sight sigma (the SPP's
+  // weighting; LoadOptions::spp computes the fixes, this the residuals).
+  SppOptions pseudorange_weighting;
+  double pseudorange_sigma_scale = 1.0;  // multiplies each sigma [-]
   HoppingOptions hopping;
   // --mode ekf. Gate on by default there (99 % of chi-square, 2 dof);
   // `pgloc compare` also runs it without the gate.
@@ -130,6 +147,8 @@ struct DriveResult {
   std::vector<bool> pose_valid;  // false: node before the online start
   int uninitialised_epochs = 0;  // PPS epochs scored with the raw fix
   HoppingResult hopping;
+  GnssInput gnss_input = GnssInput::kFixes;
+  TightReport tight;  // gnss_input == kPseudorange
   bool has_truth = false;
   SolverReport solver;
   int vehicle_nodes = 0, graph_nodes = 0, graph_edges = 0;

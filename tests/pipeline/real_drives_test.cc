@@ -68,5 +68,39 @@ TEST(RealDrivesTest, SmartLocRobustSppAndHonestEpxImproveTheFusion) {
   EXPECT_LT(r->fused.metrics.rmse_m, 8.0);
 }
 
+TEST(RealDrivesTest, SmartLocTightlyCoupledBeatsTheRawFixes) {
+  const std::string path = Shared("smartloc-berlin-potsdamer-platz");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
+  auto drive = LoadDrive(path, LoadOptions());
+  ASSERT_TRUE(drive.ok()) << drive.status().message();
+  RunOptions o;
+  o.gnss_input = GnssInput::kPseudorange;
+  auto r = RunDrive(*drive, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  // Measured (issue 10, README): global max-mixture RMSE 10.40, Max 25.42
+  // against the robust fixes' 21.65 / 65.57; 20038 ranges, ~40 % NLOS.
+  EXPECT_EQ(r->tight.ranges, 20038);
+  EXPECT_TRUE(r->solver.usable) << r->solver.message;
+  EXPECT_LT(r->fused.metrics.rmse_m, 12.0);
+  EXPECT_LT(r->fused.metrics.max_m, 30.0);
+  EXPECT_LT(r->fused.metrics.rmse_m, 0.6 * r->gnss.metrics.rmse_m);
+  EXPECT_GT(r->tight.nlos_share, 0.2);
+  EXPECT_LT(r->tight.nlos_share, 0.7);
+}
+
+TEST(RealDrivesTest, PseudorangeModeNeedsPseudoranges) {
+  const std::string path = Shared("ppc-nagoya/pgloc");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
+  auto drive = LoadDrive(path, LoadOptions());
+  ASSERT_TRUE(drive.ok()) << drive.status().message();
+  RunOptions o;
+  o.gnss_input = GnssInput::kPseudorange;
+  auto r = RunDrive(*drive, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("needs raw pseudoranges"),
+            std::string::npos)
+      << r.status().message();
+}
+
 }  // namespace
 }  // namespace pgloc

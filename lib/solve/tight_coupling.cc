@@ -1,0 +1,540 @@
+#include "solve/tight_coupling.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "solve/ceres_problem.h"
+#include "solve/pose2_manifold.h"
+#include "solve/pseudorange_cost.h"
+#include "solve/relative_pose_error.h"
+
+namespace pgloc {
+
+StatusOr<PseudorangeErrorModel> ParsePseudorangeErrorModel(
+    const std::string& text) {
+  if (text == "gaussian") return PseudorangeErrorModel::kGaussian;
+  if (text == "huber") return PseudorangeErrorModel::kHuber;
+  if (text == "cauchy") return PseudorangeErrorModel::kCauchy;
+  if (text == "dcs") return PseudorangeErrorModel::kDcs;
+  if (text == "mixture") return PseudorangeErrorModel::kMaxMixture;
+  return InvalidArgumentError("unknown pseudorange error model '" + text +
+                              "' (gaussian|huber|cauchy|dcs|mixture)");
+}
+
+std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
+  switch (model) {
+    case PseudorangeErrorModel::kGaussian:
+      return "gaussian";
+    case PseudorangeErrorModel::kHuber:
+      return "huber";
+    case PseudorangeErrorModel::kCauchy:
+      return "cauchy";
+    case PseudorangeErrorModel::kDcs:
+      return "dcs";
+    case PseudorangeErrorModel::kMaxMixture:
+      return "mixture";
+  }
+  return "?";
+}
+
+bool TightOptions::IsValid(std::string* error) const {
+  auto bad = [&](const std::string& what) {
+    if (error) *error = "pseudorange options: " + what;
+    return false;
+  };
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!positive(loss_scale)) return bad("loss_scale must be > 0");
+  if (!positive(dcs_phi)) return bad("dcs_phi must be > 0");
+  std::string why;
+  if (!mixture.IsValid(&why)) return bad(why);
+  if (self_tune_rounds < 1) return bad("self_tune_rounds must be >= 1");
+  if (!positive(clock_walk_m_per_sqrt_s))
+    return bad("clock_walk_m_per_sqrt_s must be > 0");
+  if (!positive(drift_walk_mps_per_sqrt_s))
+    return bad("drift_walk_mps_per_sqrt_s must be > 0");
+  if (!positive(height_walk_m_per_sqrt_s))
+    return bad("height_walk_m_per_sqrt_s must be > 0");
+  if (!positive(height_prior_sigma_m))
+    return bad("height_prior_sigma_m must be > 0");
+  if (!positive(window_s)) return bad("window_s must be > 0");
+  if (max_iterations_online < 1)
+    return bad("max_iterations_online must be >= 1");
+  if (update_every_epochs < 1) return bad("update_every_epochs must be >= 1");
+  if (!positive(start_heading_sigma_rad))
+    return bad("start_heading_sigma_rad must be > 0");
+  return true;
+}
+
+namespace {
+
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+      .count();
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+// Parameter blocks of the epoch states and the residual set-up shared by the
+// global and the online back ends. Poses live in a CeresProblemState over
+// the whole graph; epoch states in vectors sized once (stable addresses).
+class TightProblem {
+ public:
+  TightProblem(const PoseGraph& graph, const PseudorangeInputs& inputs,
+               const TightOptions& options)
+      : graph_(graph), in_(inputs), o_(options) {
+    mixture_.mixture = options.mixture;
+    mixture_.robust_scale = options.loss_scale;
+    InitCeresBlocks(graph, &poses_);
+    const size_t n = inputs.epochs.size();
+    height_.resize(n);
+    drift_.assign(n, 0.0);
+    clock_.resize(n);
+    geometry_.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      const PseudorangeEpochInputs& ep = inputs.epochs[k];
+      height_[k] = ep.height_guess_m;
+      for (const auto& m : ep.ranges) {
+        geometry_[k].push_back(PseudorangeGeometry::Make(ep, m, poses_.shift));
+        bool known = false;
+        for (const auto& [s, c] : clock_[k]) known = known || s == m.system;
+        if (!known) clock_[k].push_back({m.system, 0.0});
+      }
+    }
+  }
+
+  double* Pose(int vehicle) {
+    return poses_.blocks[graph_.vehicle_nodes[vehicle]].data();
+  }
+  CeresProblemState* poses() { return &poses_; }
+  MixtureState* mixture() { return &mixture_; }
+
+  double* Clock(size_t k, int system) {
+    for (auto& [s, c] : clock_[k])
+      if (s == system) return &c;
+    LOG(FATAL) << "no clock state for system " << system;
+    return nullptr;
+  }
+
+  // Range error e at the current state [m].
+  double Error(size_t k, size_t i) {
+    const PseudorangeMeasurement& m = in_.epochs[k].ranges[i];
+    return geometry_[k][i].Error(Pose(in_.epochs[k].vehicle), &height_[k],
+                                 Clock(k, m.system));
+  }
+
+  // Clocks at epoch k from its ranges at the current pose and height (the
+  // median of range - distance per system: robust to reflections), and the
+  // drift from the previous epoch's state where there is one.
+  void InitEpochClocks(size_t k, long previous) {
+    for (auto& [s, c] : clock_[k]) {
+      std::vector<double> v;
+      c = 0.0;
+      for (size_t i = 0; i < in_.epochs[k].ranges.size(); ++i)
+        if (in_.epochs[k].ranges[i].system == s) v.push_back(Error(k, i));
+      c = Median(v);
+    }
+    if (previous < 0) return;
+    height_[k] = height_[previous];
+    // Drift: the clock rate since the previous epoch (median over the
+    // systems both share), else the previous drift.
+    const double dt = in_.epochs[k].t_s - in_.epochs[previous].t_s;
+    std::vector<double> rates;
+    for (const auto& [s, c] : clock_[k])
+      for (const auto& [sp, cp] : clock_[previous])
+        if (sp == s && dt > 0.0) rates.push_back((c - cp) / dt);
+    drift_[k] = rates.empty() ? drift_[previous] : Median(rates);
+    if (first_rate_pending_ && !rates.empty()) drift_[previous] = drift_[k];
+    first_rate_pending_ = false;
+  }
+
+  // Robust drift guess over epochs [k0, k1]: median clock rate of the first
+  // system.
+  void InitDrift(size_t k0, size_t k1) {
+    std::vector<double> rates;
+    for (size_t k = k0 + 1; k <= k1; ++k) {
+      const double dt = in_.epochs[k].t_s - in_.epochs[k - 1].t_s;
+      if (dt <= 0.0 || clock_[k].empty() || clock_[k - 1].empty()) continue;
+      if (clock_[k][0].first != clock_[k - 1][0].first) continue;
+      rates.push_back((clock_[k][0].second - clock_[k - 1][0].second) / dt);
+    }
+    const double d = Median(rates);
+    for (size_t k = k0; k <= k1; ++k) drift_[k] = d;
+  }
+
+  // Pseudorange residuals and the clock / drift / height links of epochs
+  // [k0, k1] (no link leaves the range).
+  void AddEpochs(size_t k0, size_t k1, ceres::Problem* problem) {
+    for (size_t k = k0; k <= k1; ++k) {
+      const PseudorangeEpochInputs& ep = in_.epochs[k];
+      double* pose = Pose(ep.vehicle);
+      for (size_t i = 0; i < ep.ranges.size(); ++i) {
+        const PseudorangeMeasurement& m = ep.ranges[i];
+        double* clock = Clock(k, m.system);
+        const PseudorangeGeometry& g = geometry_[k][i];
+        switch (o_.error_model) {
+          case PseudorangeErrorModel::kMaxMixture:
+            problem->AddResidualBlock(
+                MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
+                nullptr, pose, &height_[k], clock);
+            break;
+          case PseudorangeErrorModel::kGaussian:
+            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
+                                      nullptr, pose, &height_[k], clock);
+            break;
+          case PseudorangeErrorModel::kHuber:
+            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
+                                      new ceres::HuberLoss(o_.loss_scale), pose,
+                                      &height_[k], clock);
+            break;
+          case PseudorangeErrorModel::kCauchy:
+            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
+                                      new ceres::CauchyLoss(o_.loss_scale),
+                                      pose, &height_[k], clock);
+            break;
+          case PseudorangeErrorModel::kDcs:
+            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
+                                      new DcsLoss(o_.dcs_phi), pose,
+                                      &height_[k], clock);
+            break;
+        }
+      }
+      if (k == k0) continue;
+      const double dt = ep.t_s - in_.epochs[k - 1].t_s;
+      if (!(dt > 0.0)) continue;
+      problem->AddResidualBlock(
+          ScalarDifferenceCost::Create(
+              0.0, 1.0 / (o_.drift_walk_mps_per_sqrt_s *
+                          o_.drift_walk_mps_per_sqrt_s * dt)),
+          nullptr, &drift_[k - 1], &drift_[k]);
+      problem->AddResidualBlock(
+          ScalarDifferenceCost::Create(
+              0.0, 1.0 / (o_.height_walk_m_per_sqrt_s *
+                          o_.height_walk_m_per_sqrt_s * dt)),
+          nullptr, &height_[k - 1], &height_[k]);
+      for (auto& [s, c] : clock_[k]) {
+        // The latest earlier epoch in range with this system.
+        for (long j = static_cast<long>(k) - 1; j >= static_cast<long>(k0);
+             --j) {
+          bool found = false;
+          for (auto& [sj, cj] : clock_[j]) {
+            if (sj != s) continue;
+            const double dtj = ep.t_s - in_.epochs[j].t_s;
+            if (dtj > 0.0) {
+              problem->AddResidualBlock(
+                  ClockDriftCost::Create(
+                      dtj, o_.clock_walk_m_per_sqrt_s * std::sqrt(dtj)),
+                  nullptr, &cj, &c, &drift_[j]);
+            }
+            found = true;
+          }
+          if (found) break;
+        }
+      }
+    }
+  }
+
+  void AddHeightPrior(size_t k, ceres::Problem* problem) {
+    problem->AddResidualBlock(
+        ScalarPriorCost::Create(
+            in_.epochs[k].height_guess_m,
+            1.0 / (o_.height_prior_sigma_m * o_.height_prior_sigma_m)),
+        nullptr, &height_[k]);
+  }
+
+  double* Height(size_t k) { return &height_[k]; }
+
+  // Errors, sigmas and the NLOS share over epochs [k0, k1].
+  void Residuals(size_t k0, size_t k1, std::vector<double>* e,
+                 std::vector<double>* sigma) {
+    e->clear();
+    sigma->clear();
+    for (size_t k = k0; k <= k1; ++k) {
+      for (size_t i = 0; i < in_.epochs[k].ranges.size(); ++i) {
+        e->push_back(Error(k, i));
+        sigma->push_back(in_.epochs[k].ranges[i].sigma_m);
+      }
+    }
+  }
+
+  void Refit(size_t k0, size_t k1) {
+    if (!o_.self_tune || o_.error_model != PseudorangeErrorModel::kMaxMixture)
+      return;
+    std::vector<double> e, sigma;
+    Residuals(k0, k1, &e, &sigma);
+    FitNlosMixture(e, sigma, o_.fit, &mixture_.mixture);
+  }
+
+  void Report(TightReport* report) {
+    report->epochs = static_cast<int>(in_.epochs.size());
+    report->mixture = mixture_.mixture;
+    std::vector<double> sigma;
+    if (!in_.epochs.empty())
+      Residuals(0, in_.epochs.size() - 1, &report->residual_m, &sigma);
+    report->ranges = static_cast<int>(report->residual_m.size());
+    int nlos = 0;
+    for (size_t i = 0; i < sigma.size(); ++i)
+      nlos += BestComponent(mixture_.mixture, report->residual_m[i], sigma[i]);
+    report->nlos_share = sigma.empty() ? 0.0 : double(nlos) / sigma.size();
+    report->states.resize(in_.epochs.size());
+    for (size_t k = 0; k < in_.epochs.size(); ++k) {
+      report->states[k].height_m = height_[k];
+      report->states[k].drift_mps = drift_[k];
+      report->states[k].clock_m = clock_[k];
+    }
+  }
+
+ private:
+  const PoseGraph& graph_;
+  const PseudorangeInputs& in_;
+  const TightOptions& o_;
+  MixtureState mixture_;
+  bool first_rate_pending_ = true;  // the first epoch's drift is unknown
+  CeresProblemState poses_;
+  std::vector<double> height_, drift_;
+  std::vector<std::vector<std::pair<int, double>>> clock_;
+  std::vector<std::vector<PseudorangeGeometry>> geometry_;
+};
+
+ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = s.function_tolerance;
+  so.parameter_tolerance = s.step_tolerance;
+  so.num_threads = s.num_threads;
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
+}  // namespace
+
+SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
+                              const TightOptions& options,
+                              const SolverOptions& solver, PoseGraph* graph,
+                              TightReport* report) {
+  CHECK(options.IsValid(nullptr));
+  const auto t0 = std::chrono::steady_clock::now();
+  SolverReport out;
+  out.method = "lm-pseudorange";
+  TightProblem tp(*graph, inputs, options);
+  ceres::Problem problem(CeresProblemOptions());
+  for (const Edge& e : graph->edges)
+    AddEdgeResidual(*graph, e, tp.poses(), &problem);
+  const size_t n = inputs.epochs.size();
+  if (n > 0) {
+    for (size_t k = 0; k < n; ++k) tp.InitEpochClocks(k, -1);
+    tp.InitDrift(0, n - 1);
+    tp.AddEpochs(0, n - 1, &problem);
+    tp.AddHeightPrior(0, &problem);
+  }
+  FinishCeresProblem(*graph, tp.poses(), &problem);
+  const int rounds = options.self_tune && options.error_model ==
+                                              PseudorangeErrorModel::kMaxMixture
+                         ? options.self_tune_rounds
+                         : 1;
+  bool usable = true, converged = true;
+  const bool mixture =
+      options.error_model == PseudorangeErrorModel::kMaxMixture;
+  if (mixture) {
+    // Get within the mixture's basin first (MixtureState).
+    tp.mixture()->robust_stage = true;
+    ceres::Solver::Summary summary;
+    ceres::Solve(LmOptions(solver.max_iterations, solver), &problem, &summary);
+    out.initial_cost = summary.initial_cost;
+    out.iterations += static_cast<int>(summary.iterations.size());
+    usable = summary.IsSolutionUsable();
+    tp.mixture()->robust_stage = false;
+    if (options.self_tune) tp.Refit(0, n - 1);
+  }
+  for (int r = 0; r < rounds; ++r) {
+    ceres::Solver::Summary summary;
+    ceres::Solve(LmOptions(solver.max_iterations, solver), &problem, &summary);
+    if (r == 0 && !mixture) out.initial_cost = summary.initial_cost;
+    out.final_cost = summary.final_cost;
+    out.iterations += static_cast<int>(summary.iterations.size());
+    usable = usable && summary.IsSolutionUsable();
+    converged = summary.termination_type == ceres::CONVERGENCE;
+    out.message = summary.message;
+    out.num_parameters = summary.num_parameters;
+    out.num_residuals = summary.num_residuals;
+    if (r + 1 < rounds && n > 0) tp.Refit(0, n - 1);
+  }
+  out.usable = usable;
+  out.converged = converged && usable;
+  CopyCeresStateToGraph(*tp.poses(), graph);
+  if (report) tp.Report(report);
+  out.time_s = Since(t0);
+  return out;
+}
+
+HoppingResult RunTightOnline(const PoseGraph& graph,
+                             const PseudorangeInputs& inputs, int start_vehicle,
+                             const Pose2& start_pose,
+                             const TightOptions& options, TightReport* report) {
+  CHECK(options.IsValid(nullptr));
+  const auto t_all = std::chrono::steady_clock::now();
+  const int nv = static_cast<int>(graph.vehicle_nodes.size());
+  CHECK(start_vehicle >= 0 && start_vehicle < nv);
+  HoppingResult out;
+  out.online.assign(nv, Pose2());
+  out.window_final.assign(nv, Pose2());
+  out.in_graph.assign(nv, false);
+  out.windows = 1;
+
+  TightProblem tp(graph, inputs, options);
+  CeresProblemState* st = tp.poses();
+  std::vector<int> vehicle_of(graph.nodes.size(), -1);
+  for (int v = 0; v < nv; ++v) vehicle_of[graph.vehicle_nodes[v]] = v;
+  // Edges by the vehicle they arrive at, and each bias node's prior / walk.
+  std::vector<std::vector<int>> arrivals(nv);
+  std::vector<int> bias_prior(graph.nodes.size(), -1);
+  std::vector<std::vector<int>> bias_walks(graph.nodes.size());
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    const Edge& edge = graph.edges[e];
+    if (edge.kind == EdgeKind::kOdometry && vehicle_of[edge.to] >= 0)
+      arrivals[vehicle_of[edge.to]].push_back(static_cast<int>(e));
+    if (edge.kind == EdgeKind::kBiasPrior) bias_prior[edge.to] = e;
+    if (edge.kind == EdgeKind::kBiasWalk) bias_walks[edge.to].push_back(e);
+  }
+  // Epochs by vehicle.
+  std::vector<std::vector<int>> epochs_at(nv);
+  for (size_t k = 0; k < inputs.epochs.size(); ++k) {
+    const int v = inputs.epochs[k].vehicle;
+    if (v >= start_vehicle && v < nv)
+      epochs_at[v].push_back(static_cast<int>(k));
+  }
+  auto set_pose = [&](int v, const Pose2& p) {
+    double* b = tp.Pose(v);
+    b[0] = p.x_m - st->shift.x();
+    b[1] = p.y_m - st->shift.y();
+    b[2] = p.yaw_rad;
+  };
+  auto get_pose = [&](int v) {
+    const double* b = tp.Pose(v);
+    return Pose2(b[0] + st->shift.x(), b[1] + st->shift.y(), b[2]);
+  };
+
+  long first_epoch = -1, last_epoch = -1;
+  int updates_due = 0;
+  int final_done = start_vehicle;  // window_final written below this
+  const double start_prior[3] = {start_pose.x_m - st->shift.x(),
+                                 start_pose.y_m - st->shift.y(),
+                                 start_pose.yaw_rad};
+  for (int v = start_vehicle; v < nv; ++v) {
+    if (v == start_vehicle) {
+      set_pose(v, start_pose);
+    } else {
+      for (int e : arrivals[v]) {
+        const Edge& edge = graph.edges[e];
+        const int from = vehicle_of[edge.from];
+        if (from != v - 1) continue;
+        Pose2 z = edge.from_T_to;
+        if (edge.bias >= 0) {
+          double c[3];
+          CorrectForYawRateBias(edge.from_T_to, edge.duration_s,
+                                st->blocks[edge.bias][0], c);
+          z = Pose2(c[0], c[1], c[2]);
+        }
+        set_pose(v, get_pose(v - 1) * z);
+        break;
+      }
+    }
+    out.in_graph[v] = true;
+    out.online[v] = get_pose(v);
+    for (int k : epochs_at[v]) {
+      tp.InitEpochClocks(k, last_epoch);
+      if (first_epoch < 0) first_epoch = k;
+      last_epoch = k;
+      if (++updates_due < options.update_every_epochs) continue;
+      updates_due = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      // The window: epochs of the last window_s seconds.
+      long k_lo = k;
+      while (k_lo > first_epoch &&
+             inputs.epochs[k].t_s - inputs.epochs[k_lo - 1].t_s <
+                 options.window_s)
+        --k_lo;
+      const int v_lo = inputs.epochs[k_lo].vehicle;
+      for (; final_done < v_lo; ++final_done)
+        out.window_final[final_done] = get_pose(final_done);
+      ceres::Problem problem(CeresProblemOptions());
+      std::vector<int> bias_nodes;
+      for (int u = v_lo + 1; u <= v; ++u) {
+        for (int e : arrivals[u]) {
+          const Edge& edge = graph.edges[e];
+          if (vehicle_of[edge.from] < v_lo) continue;
+          AddEdgeResidual(graph, edge, st, &problem);
+          if (edge.bias >= 0 && std::find(bias_nodes.begin(), bias_nodes.end(),
+                                          edge.bias) == bias_nodes.end())
+            bias_nodes.push_back(edge.bias);
+        }
+      }
+      for (int b : bias_nodes) {
+        if (bias_prior[b] >= 0)
+          AddEdgeResidual(graph, graph.edges[bias_prior[b]], st, &problem);
+        for (int e : bias_walks[b]) {
+          if (std::find(bias_nodes.begin(), bias_nodes.end(),
+                        graph.edges[e].from) != bias_nodes.end())
+            AddEdgeResidual(graph, graph.edges[e], st, &problem);
+        }
+      }
+      tp.AddEpochs(k_lo, k, &problem);
+      if (v_lo == start_vehicle) {
+        // Start: the ranges place the node; a weak heading prior gives a
+        // standing car a heading. Its height is free with a weak prior.
+        problem.AddResidualBlock(
+            PosePriorCost::Create(
+                start_prior,
+                Eigen::Vector3d(1e3, 1e3, options.start_heading_sigma_rad)),
+            nullptr, tp.Pose(start_vehicle));
+        tp.AddHeightPrior(k_lo, &problem);
+      } else {
+        problem.SetParameterBlockConstant(tp.Pose(v_lo));
+        problem.SetParameterBlockConstant(tp.Height(k_lo));
+      }
+      for (int u = v_lo; u <= v; ++u) {
+        double* b = tp.Pose(u);
+        if (problem.HasParameterBlock(b))
+          problem.SetManifold(b, new Pose2Manifold);
+      }
+      SolverOptions s;
+      ceres::Solver::Summary summary;
+      bool usable = true;
+      if (options.error_model == PseudorangeErrorModel::kMaxMixture) {
+        tp.mixture()->robust_stage = true;
+        ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
+                     &summary);
+        out.iterations += static_cast<int>(summary.iterations.size());
+        usable = summary.IsSolutionUsable();
+        tp.mixture()->robust_stage = false;
+      }
+      ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
+                   &summary);
+      ++out.updates;
+      out.iterations += static_cast<int>(summary.iterations.size());
+      if (!summary.IsSolutionUsable() || !usable) ++out.unusable_iterations;
+      tp.Refit(k_lo, k);
+      out.iteration_s.push_back(Since(t0));
+      out.online[v] = get_pose(v);
+    }
+  }
+  for (; final_done < nv; ++final_done)
+    out.window_final[final_done] = get_pose(final_done);
+  if (report) tp.Report(report);
+  out.total_s = Since(t_all);
+  return out;
+}
+
+}  // namespace pgloc

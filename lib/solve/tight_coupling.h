@@ -1,0 +1,112 @@
+// Tightly-coupled GNSS back ends (issue 10, `--gnss pseudorange`): every
+// pseudorange is a residual on the vehicle node of its epoch
+// (solve/pseudorange_cost.h), with per-epoch states for the ellipsoidal
+// height and one receiver clock per constellation, linked from epoch to
+// epoch by a clock-drift model (a drift state shared by the systems, random
+// walks on clocks, drift and height). The pose graph's odometry edges and
+// bias states are used as they are; the graph carries no GNSS edges in this
+// mode (every model G1/G2/G3 then reduces to the odometry chain, the node at
+// each epoch playing the part of G2's GNSS node with a rigid identity edge).
+//
+//   - Global: every epoch, Levenberg-Marquardt (Ceres) to convergence; with
+//     the max-mixture and self_tune, the mixture is refitted by EM on the
+//     residuals and the problem solved again (self_tune_rounds times).
+//   - Online (sliding window, the way libRSF runs): at each epoch, the
+//     epochs of the last window_s seconds and the vehicle nodes between them
+//     are optimised for up to max_iterations_online LM iterations, warm
+//     started; the window's oldest node is held at its estimate (the
+//     paper's copy-and-fix, section 6.1) once the start node has left the
+//     window. The mixture is refitted on the window's residuals after each
+//     update, for the next one: causal. Online pose = estimate right after
+//     the node's arrival was processed, as in the hopping window.
+#ifndef PGLOC_SOLVE_TIGHT_COUPLING_H_
+#define PGLOC_SOLVE_TIGHT_COUPLING_H_
+
+#include <string>
+#include <vector>
+
+#include "common/pose2.h"
+#include "common/status.h"
+#include "gnss/nlos_mixture.h"
+#include "graph/pose_graph.h"
+#include "graph/pseudorange_inputs.h"
+#include "solve/hopping_window.h"
+#include "solve/solver.h"
+
+namespace pgloc {
+
+enum class PseudorangeErrorModel {
+  kGaussian,    // r = e / sigma
+  kHuber,       // Huber kernel, width loss_scale sigmas
+  kCauchy,      // Cauchy kernel, scale loss_scale sigmas
+  kDcs,         // dynamic covariance scaling, phi = dcs_phi
+  kMaxMixture,  // LOS / NLOS max-mixture (gnss/nlos_mixture.h)
+};
+StatusOr<PseudorangeErrorModel> ParsePseudorangeErrorModel(
+    const std::string& text);  // gaussian|huber|cauchy|dcs|mixture
+std::string PseudorangeErrorModelName(PseudorangeErrorModel model);
+
+struct TightOptions {
+  PseudorangeErrorModel error_model = PseudorangeErrorModel::kMaxMixture;
+  double loss_scale = 3.0;  // Huber / Cauchy scale, sigmas of e [-]
+  double dcs_phi = 1.0;     // DCS phi on the squared whitened residual [-]
+  // Start of the mixture's parameters; with self_tune refitted by EM.
+  NlosMixture mixture;
+  bool self_tune = true;
+  NlosFitOptions fit;
+  int self_tune_rounds = 3;  // global: refit-and-solve rounds [-]
+  // Receiver clock model (a temperature-compensated crystal, typical of
+  // automotive receivers): white frequency noise on each system's clock and
+  // a random walk of the shared drift.
+  double clock_walk_m_per_sqrt_s = 0.5;    // sigma_c [m / sqrt(s)]
+  double drift_walk_mps_per_sqrt_s = 0.3;  // [m/s / sqrt(s)]
+  double height_walk_m_per_sqrt_s = 0.3;   // vertical motion [m / sqrt(s)]
+  double height_prior_sigma_m = 30.0;      // first epoch around its guess [m]
+  // Online: window length, LM iterations per update, and an update at every
+  // update_every-th epoch (nodes in between are dead-reckoned).
+  double window_s = 20.0;         // [s]
+  int max_iterations_online = 3;  // [iterations]
+  int update_every_epochs = 1;    // [epochs]
+  // Online start: heading prior on the start node (the pose is free: the
+  // ranges place it) [rad].
+  double start_heading_sigma_rad = 0.2;
+  bool IsValid(std::string* error) const;
+};
+
+// Per-epoch estimates besides the pose.
+struct TightEpochState {
+  double height_m = 0.0;
+  double drift_mps = 0.0;
+  std::vector<std::pair<int, double>> clock_m;  // (system, c dt [m])
+};
+
+struct TightReport {
+  int epochs = 0;
+  int ranges = 0;
+  // Max-mixture: share of ranges whose best component is NLOS at the final
+  // (global) / last-update (online) state [-].
+  double nlos_share = 0.0;
+  NlosMixture mixture;  // as fitted (or as given without self_tune)
+  std::vector<TightEpochState> states;
+  // Final e = observed - predicted of every range, epoch order [m].
+  std::vector<double> residual_m;
+};
+
+// Global: optimises every free node of `graph` and the epoch states.
+SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
+                              const TightOptions& options,
+                              const SolverOptions& solver, PoseGraph* graph,
+                              TightReport* report);
+
+// Online sliding window from vehicle `start_vehicle`, started at
+// `start_pose` (position free, heading prior). Fills the HoppingResult's
+// online / window_final / in_graph, update timings (iteration_s), updates
+// and iterations.
+HoppingResult RunTightOnline(const PoseGraph& graph,
+                             const PseudorangeInputs& inputs, int start_vehicle,
+                             const Pose2& start_pose,
+                             const TightOptions& options, TightReport* report);
+
+}  // namespace pgloc
+
+#endif  // PGLOC_SOLVE_TIGHT_COUPLING_H_

@@ -1,0 +1,349 @@
+#include "solve/tight_coupling.h"
+
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/angles.h"
+#include "geo/ecef.h"
+#include "geo/utm.h"
+#include "solve/pseudorange_cost.h"
+
+namespace pgloc {
+namespace {
+
+constexpr int kGps = 1, kGlonass = 4;
+
+// A car driving east at 10 m/s for `epochs` s near Berlin, 6 GPS and 3
+// GLONASS satellites, known clocks (GPS 30 km - 50 m/s * t, GLONASS + 7 m),
+// range noise 0.3 m; optionally satellite `biased_sat` reflected (+bias_m).
+struct Scenario {
+  UtmProjector utm{StandardZone(52.51, 13.38)};
+  std::vector<Eigen::Vector3d> truth_local;  // (east, north, height)
+  PoseGraph graph;
+  PseudorangeInputs inputs;
+  std::vector<double> gps_clock_m;
+  double isb_m = 7.0;
+  int biased_sat = -1;
+};
+
+Eigen::Vector3d LocalToEcef(const UtmProjector& utm, const Eigen::Vector3d& l) {
+  double lat, lon;
+  utm.Reverse(l.head<2>(), &lat, &lon);
+  return GeodeticToEcef(lat, lon, l.z());
+}
+
+Scenario MakeScenario(int epochs, int biased_sat, double bias_m,
+                      double noise_m = 0.3) {
+  Scenario s;
+  s.biased_sat = biased_sat;
+  const Eigen::Vector2d start = s.utm.Forward(52.51, 13.38);
+  GraphInputs in;
+  for (int k = 0; k < epochs; ++k) {
+    const Eigen::Vector3d truth(start.x() + 10.0 * k, start.y(), 60.0);
+    s.truth_local.push_back(truth);
+    in.vehicle_t_s.push_back(k);
+    in.vehicle_distance_m.push_back(10.0 * k);
+    // Initial guess 4 m east, 3 m south, 0.02 rad off.
+    in.vehicle_initial.push_back(Pose2(truth.x() + 4.0, truth.y() - 3.0, 0.02));
+    if (k > 0) {
+      Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+      info(0, 0) = info(1, 1) = 1.0 / (0.05 * 0.05);
+      info(2, 2) = 1.0 / (0.001 * 0.001);
+      in.odometry.push_back(
+          {k - 1, k, Pose2(10.0, 0.0, 0.0), info, 1.0, false});
+    }
+  }
+  GraphOptions go;
+  go.model = GraphModel::kG1;
+  go.estimate_yaw_rate_bias = false;
+  s.graph = BuildPoseGraph(in, go);
+
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, noise_m);
+  const double az_deg[9] = {10, 60, 110, 170, 220, 280, 330, 40, 200};
+  const double el_deg[9] = {70, 35, 50, 25, 45, 30, 60, 20, 75};
+  for (int k = 0; k < epochs; ++k) {
+    PseudorangeEpochInputs ep;
+    ep.t_s = k;
+    ep.vehicle = k;
+    const Pose2& guess = in.vehicle_initial[k];
+    ep.height_guess_m = 68.0;
+    ep.ref_local_m = Eigen::Vector3d(guess.x_m, guess.y_m, ep.height_guess_m);
+    ep.ref_ecef_m = LocalToEcef(s.utm, ep.ref_local_m);
+    for (int c = 0; c < 3; ++c) {
+      Eigen::Vector3d lo = ep.ref_local_m, hi = ep.ref_local_m;
+      lo(c) -= 1.0;
+      hi(c) += 1.0;
+      ep.ecef_J_local.col(c) =
+          0.5 * (LocalToEcef(s.utm, hi) - LocalToEcef(s.utm, lo));
+    }
+    const Eigen::Vector3d rx = LocalToEcef(s.utm, s.truth_local[k]);
+    double lat, lon;
+    s.utm.Reverse(s.truth_local[k].head<2>(), &lat, &lon);
+    const Eigen::Matrix3d ecef_R_enu =
+        EnuFromEcefRotation(lat, lon).transpose();
+    const double gps_clock = 30000.0 - 50.0 * k;
+    s.gps_clock_m.push_back(gps_clock);
+    for (int i = 0; i < 9; ++i) {
+      const double az = DegToRad(az_deg[i]), el = DegToRad(el_deg[i]);
+      const Eigen::Vector3d enu(std::cos(el) * std::sin(az),
+                                std::cos(el) * std::cos(az), std::sin(el));
+      PseudorangeMeasurement m;
+      m.sat_ecef_m = rx + 2.2e7 * (ecef_R_enu * enu);
+      m.system = i < 6 ? kGps : kGlonass;
+      m.sat_id = i;
+      m.sigma_m = 0.5;
+      const double clock = gps_clock + (m.system == kGlonass ? s.isb_m : 0.0);
+      m.range_m = (m.sat_ecef_m - rx).norm() + clock + noise(rng) +
+                  (i == biased_sat ? bias_m : 0.0);
+      ep.ranges.push_back(m);
+    }
+    s.inputs.epochs.push_back(ep);
+  }
+  return s;
+}
+
+double MaxHorizontalError(const Scenario& s, const PoseGraph& g) {
+  double worst = 0.0;
+  for (size_t k = 0; k < s.truth_local.size(); ++k) {
+    const Pose2& p = g.nodes[g.vehicle_nodes[k]].world_T_node;
+    worst = std::max(worst, std::hypot(p.x_m - s.truth_local[k].x(),
+                                       p.y_m - s.truth_local[k].y()));
+  }
+  return worst;
+}
+
+double ClockOf(const TightEpochState& st, int system) {
+  for (const auto& [s, c] : st.clock_m)
+    if (s == system) return c;
+  return NAN;
+}
+
+TEST(PseudorangeCostTest, ZeroAtTruthAndHandComputedOffset) {
+  Scenario s = MakeScenario(2, -1, 0.0, /*noise_m=*/0.0);
+  const PseudorangeEpochInputs& ep = s.inputs.epochs[0];
+  const Eigen::Vector2d shift(100.0, -50.0);
+  const double pose[3] = {s.truth_local[0].x() - shift.x(),
+                          s.truth_local[0].y() - shift.y(), 0.3};
+  const double h = 60.0;
+  for (const auto& m : ep.ranges) {
+    const auto g = PseudorangeGeometry::Make(ep, m, shift);
+    const double clock = s.gps_clock_m[0] + (m.system == kGlonass ? 7.0 : 0.0);
+    EXPECT_NEAR(g.Error(pose, &h, &clock), 0.0, 2e-3);  // linearisation
+    // A clock 2 m too large predicts ranges 2 m longer: e = -2.
+    const double clock2 = clock + 2.0;
+    EXPECT_NEAR(g.Error(pose, &h, &clock2), -2.0, 2e-3);
+  }
+}
+
+// Autodiff Jacobians against central differences of the residual itself.
+void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
+                                 std::vector<std::vector<double>> params) {
+  const int nr = cost.num_residuals();
+  std::vector<double*> ptrs;
+  for (auto& p : params) ptrs.push_back(p.data());
+  std::vector<std::vector<double>> jac(params.size());
+  std::vector<double*> jptrs;
+  for (size_t b = 0; b < params.size(); ++b) {
+    jac[b].resize(nr * params[b].size());
+    jptrs.push_back(jac[b].data());
+  }
+  std::vector<double> r(nr), rp(nr), rm(nr);
+  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r.data(), jptrs.data()));
+  for (size_t b = 0; b < params.size(); ++b) {
+    for (size_t c = 0; c < params[b].size(); ++c) {
+      const double h = 1e-2, keep = params[b][c];
+      params[b][c] = keep + h;
+      cost.Evaluate(ptrs.data(), rp.data(), nullptr);
+      params[b][c] = keep - h;
+      cost.Evaluate(ptrs.data(), rm.data(), nullptr);
+      params[b][c] = keep;
+      for (int i = 0; i < nr; ++i) {
+        const double numeric = (rp[i] - rm[i]) / (2 * h);
+        EXPECT_NEAR(jac[b][i * params[b].size() + c], numeric,
+                    1e-6 * std::max(1.0, std::abs(numeric)))
+            << "block " << b << " column " << c << " residual " << i;
+      }
+    }
+  }
+}
+
+TEST(PseudorangeCostTest, JacobiansMatchNumericDifferentiation) {
+  Scenario s = MakeScenario(2, -1, 0.0);
+  const PseudorangeEpochInputs& ep = s.inputs.epochs[0];
+  const Eigen::Vector2d shift = s.truth_local[0].head<2>();
+  MixtureState mixture;
+  MixtureState robust;
+  robust.robust_stage = true;
+  for (const auto& m : ep.ranges) {
+    const auto g = PseudorangeGeometry::Make(ep, m, shift);
+    std::unique_ptr<ceres::CostFunction> plain(
+        PseudorangeCost::Create(g, m.sigma_m));
+    ExpectJacobiansMatchNumeric(*plain, {{3.0, -2.0, 0.4}, {61.0}, {29990.0}});
+    std::unique_ptr<ceres::CostFunction> mm(
+        MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture));
+    // Both sides of the component switch.
+    ExpectJacobiansMatchNumeric(*mm, {{3.0, -2.0, 0.4}, {61.0}, {29990.0}});
+    ExpectJacobiansMatchNumeric(*mm, {{3.0, -2.0, 0.4}, {61.0}, {29900.0}});
+    std::unique_ptr<ceres::CostFunction> rs(
+        MaxMixturePseudorangeCost::Create(g, m.sigma_m, &robust));
+    ExpectJacobiansMatchNumeric(*rs, {{3.0, -2.0, 0.4}, {61.0}, {29990.0}});
+  }
+  std::unique_ptr<ceres::CostFunction> clock(ClockDriftCost::Create(0.2, 0.1));
+  ExpectJacobiansMatchNumeric(*clock, {{100.0}, {90.0}, {-50.0}});
+}
+
+TEST(PseudorangeCostTest, ClockDriftAndMaxMixtureByHand) {
+  std::unique_ptr<ceres::CostFunction> clock(ClockDriftCost::Create(0.2, 0.1));
+  double c0 = 100.0, c1 = 90.5, d0 = -50.0, r;
+  const double* p[3] = {&c0, &c1, &d0};
+  ASSERT_TRUE(clock->Evaluate(p, &r, nullptr));
+  EXPECT_NEAR(r, (90.5 - 100.0 + 10.0) / 0.1, 1e-9);  // 5
+
+  // A range 60 m long: NLOS component, r0 = (60 - 20) / 30, and r1 from
+  // the weights: c1 - c0 = -log(0.4 / 30) + log(0.6 / 1).
+  Scenario s = MakeScenario(1, -1, 0.0, 0.0);
+  const PseudorangeEpochInputs& ep = s.inputs.epochs[0];
+  PseudorangeMeasurement m = ep.ranges[0];
+  m.sigma_m = 1.0;
+  m.range_m += 60.0;
+  const Eigen::Vector2d shift(0.0, 0.0);
+  const auto g = PseudorangeGeometry::Make(ep, m, shift);
+  MixtureState mixture;
+  std::unique_ptr<ceres::CostFunction> mm(
+      MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture));
+  double pose[3] = {s.truth_local[0].x(), s.truth_local[0].y(), 0.0};
+  double h = 60.0, clk = s.gps_clock_m[0];
+  const double* q[3] = {pose, &h, &clk};
+  double res[2];
+  ASSERT_TRUE(mm->Evaluate(q, res, nullptr));
+  EXPECT_NEAR(res[0], 40.0 / 30.0, 1e-3);
+  EXPECT_NEAR(res[1],
+              std::sqrt(2.0 * (-std::log(0.4 / 30.0) + std::log(0.6 / 1.0))),
+              1e-9);
+}
+
+TEST(DcsLossTest, ContinuousWithTheRightSlope) {
+  const DcsLoss loss(2.0);
+  double lo[3], hi[3];
+  loss.Evaluate(2.0 - 1e-9, lo);
+  loss.Evaluate(2.0 + 1e-9, hi);
+  EXPECT_NEAR(lo[0], hi[0], 1e-8);
+  EXPECT_NEAR(lo[1], hi[1], 1e-8);
+  for (double s : {0.5, 3.0, 10.0, 100.0}) {
+    double r[3], rp[3], rm[3];
+    loss.Evaluate(s, r);
+    loss.Evaluate(s + 1e-6, rp);
+    loss.Evaluate(s - 1e-6, rm);
+    EXPECT_NEAR(r[1], (rp[0] - rm[0]) / 2e-6, 1e-6);
+    EXPECT_NEAR(r[2], (rp[1] - rm[1]) / 2e-6, 1e-5);
+    // The DCS weight: rho' = min(1, 2 phi / (phi + s))^2.
+    const double scale = std::min(1.0, 4.0 / (2.0 + s));
+    EXPECT_NEAR(r[1], scale * scale, 1e-12);
+  }
+}
+
+TEST(TightCouplingTest, RecoversPositionAndClocks) {
+  Scenario s = MakeScenario(30, -1, 0.0);
+  TightOptions o;
+  o.error_model = PseudorangeErrorModel::kGaussian;
+  TightReport report;
+  const SolverReport r =
+      SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3);
+  ASSERT_EQ(report.states.size(), 30u);
+  for (int k = 0; k < 30; ++k) {
+    EXPECT_NEAR(ClockOf(report.states[k], kGps), s.gps_clock_m[k], 0.5) << k;
+    EXPECT_NEAR(
+        ClockOf(report.states[k], kGlonass) - ClockOf(report.states[k], kGps),
+        s.isb_m, 0.5)
+        << k;
+    EXPECT_NEAR(report.states[k].drift_mps, -50.0, 0.5) << k;
+    EXPECT_NEAR(report.states[k].height_m, 60.0, 0.8) << k;
+  }
+}
+
+TEST(TightCouplingTest, MixturePicksTheReflectedComponentForPlanted60m) {
+  Scenario gauss = MakeScenario(30, 2, 60.0);
+  TightOptions og;
+  og.error_model = PseudorangeErrorModel::kGaussian;
+  SolveTightGlobal(gauss.inputs, og, SolverOptions(), &gauss.graph, nullptr);
+  const double gauss_error = MaxHorizontalError(gauss, gauss.graph);
+
+  Scenario s = MakeScenario(30, 2, 60.0);
+  TightOptions o;  // max-mixture, self-tuning
+  TightReport report;
+  const SolverReport r =
+      SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+  ASSERT_TRUE(r.usable) << r.message;
+  const double mixture_error = MaxHorizontalError(s, s.graph);
+  EXPECT_GT(gauss_error, 3.0);  // the reflection drags least squares off
+  EXPECT_LT(mixture_error, 0.3);
+  // Every range of the reflected satellite is NLOS, every other LOS.
+  ASSERT_EQ(report.residual_m.size(), 30u * 9u);
+  for (int k = 0; k < 30; ++k) {
+    for (int i = 0; i < 9; ++i) {
+      const double e = report.residual_m[k * 9 + i];
+      EXPECT_EQ(BestComponent(report.mixture, e, 0.5), i == 2 ? 1 : 0)
+          << "epoch " << k << " sat " << i << " e " << e;
+    }
+  }
+  EXPECT_NEAR(report.mixture.nlos_mean_m, 60.0, 1.0);
+  EXPECT_NEAR(report.nlos_share, 1.0 / 9.0, 1e-9);
+}
+
+TEST(TightCouplingTest, RobustKernelsBeatLeastSquaresOnTheReflection) {
+  for (auto model :
+       {PseudorangeErrorModel::kHuber, PseudorangeErrorModel::kCauchy,
+        PseudorangeErrorModel::kDcs}) {
+    Scenario s = MakeScenario(30, 2, 60.0);
+    TightOptions o;
+    o.error_model = model;
+    const SolverReport r =
+        SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, nullptr);
+    ASSERT_TRUE(r.usable);
+    // Huber still gives a reflection a linear pull; the redescending
+    // kernels ignore it.
+    EXPECT_LT(MaxHorizontalError(s, s.graph),
+              model == PseudorangeErrorModel::kHuber ? 2.0 : 0.3)
+        << PseudorangeErrorModelName(model);
+  }
+}
+
+TEST(TightCouplingTest, OnlineWindowTracksWithoutLookAhead) {
+  Scenario s = MakeScenario(40, 2, 60.0);
+  TightOptions o;
+  o.window_s = 10.0;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  TightReport report;
+  const HoppingResult h =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  EXPECT_EQ(h.updates, 40);
+  EXPECT_EQ(h.unusable_iterations, 0);
+  for (int k = 0; k < 40; ++k) {
+    if (k < 5) continue;
+    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
+                         h.online[k].y_m - s.truth_local[k].y()),
+              0.5)
+        << k << " " << h.online[k].yaw_rad << " dx "
+        << h.online[k].x_m - s.truth_local[k].x() << " dy "
+        << h.online[k].y_m - s.truth_local[k].y();
+  }
+  // The online pose at epoch 20 does not depend on data after it.
+  Scenario cut = MakeScenario(40, 2, 60.0);
+  cut.inputs.epochs.resize(21);
+  const HoppingResult hc =
+      RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
+  for (int k = 0; k <= 20; ++k) {
+    EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
+    EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
+  }
+}
+
+}  // namespace
+}  // namespace pgloc
