@@ -73,6 +73,9 @@ DEFINE_double(pr_drift_walk, pgloc::TightOptions().drift_walk_mps_per_sqrt_s,
               "--gnss pseudorange: clock drift random walk, m/s/sqrt(s)");
 DEFINE_double(pr_height_walk, pgloc::TightOptions().height_walk_m_per_sqrt_s,
               "--gnss pseudorange: height random walk, m/sqrt(s)");
+DEFINE_bool(pr_fde, pgloc::RunOptions().pseudorange_fde,
+            "--gnss pseudorange: drop the ranges the SPP's fault detection "
+            "and exclusion excludes at their epoch");
 DEFINE_double(pr_window_s, pgloc::TightOptions().window_s,
               "--gnss pseudorange, hopping: sliding window, s");
 DEFINE_int32(pr_iterations, pgloc::TightOptions().max_iterations_online,
@@ -353,6 +356,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.max_iterations_online = FLAGS_pr_iterations;
   r.tight.update_every_epochs = FLAGS_pr_update_every;
   r.pseudorange_sigma_scale = FLAGS_pr_sigma_scale;
+  r.pseudorange_fde = FLAGS_pr_fde;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -234,6 +234,23 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
       }
       rows.push_back(FromRun(*r, name, duration));
     }
+    if (!drive->pseudoranges.empty()) {
+      // Issue 10: every pseudorange a residual (max-mixture, self-tuning).
+      RunOptions tight_global = global, tight_online = online;
+      tight_global.gnss_input = tight_online.gnss_input =
+          GnssInput::kPseudorange;
+      const std::pair<std::string, RunOptions> tight_runs[] = {
+          {"tightly coupled, online (sliding window)", tight_online},
+          {"tightly coupled, global", tight_global}};
+      for (const auto& [name, ro] : tight_runs) {
+        auto r = RunDrive(*drive, ro);
+        if (!r.ok()) {
+          out.status = r.status();
+          return out;
+        }
+        rows.push_back(FromRun(*r, name, duration));
+      }
+    }
     auto e = RunEkfBaseline(*drive, o.run, EkfOptions());
     if (!e.ok()) {
       out.status = e.status();

@@ -696,10 +696,36 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   PoseGraph graph = BuildPoseGraph(in, o.graph);
   PseudorangeInputs pseudoranges;
   if (tight) {
+    std::vector<PseudorangeEpoch> kept;
+    if (o.pseudorange_fde) {
+      std::vector<SppEpochReport> reports;
+      ComputeFixes(drive.pseudoranges, o.pseudorange_weighting, nullptr,
+                   &reports);
+      kept = drive.pseudoranges;
+      int dropped = 0;
+      for (size_t k = 0; k < kept.size() && k < reports.size(); ++k) {
+        if (!reports[k].solution) continue;
+        auto& ranges = kept[k].ranges;
+        const auto& excluded = reports[k].solution->excluded;
+        const size_t before = ranges.size();
+        ranges.erase(std::remove_if(ranges.begin(), ranges.end(),
+                                    [&](const Pseudorange& pr) {
+                                      for (const SatelliteId& id : excluded)
+                                        if (id.system == pr.system &&
+                                            id.sat_id == pr.sat_id)
+                                          return true;
+                                      return false;
+                                    }),
+                     ranges.end());
+        dropped += static_cast<int>(before - ranges.size());
+      }
+      result.warnings.push_back("pseudorange FDE dropped " +
+                                std::to_string(dropped) + " ranges");
+    }
     pseudoranges = BuildPseudorangeInputs(
-        drive.pseudoranges, chain->node_of_request, in.vehicle_initial,
-        CausalHeightGuess(drive.pseudoranges, drive.gnss), utm,
-        o.pseudorange_weighting, o.pseudorange_sigma_scale);
+        o.pseudorange_fde ? kept : drive.pseudoranges, chain->node_of_request,
+        in.vehicle_initial, CausalHeightGuess(drive.pseudoranges, drive.gnss),
+        utm, o.pseudorange_weighting, o.pseudorange_sigma_scale);
   }
   result.vehicle_nodes = static_cast<int>(graph.vehicle_nodes.size());
   result.graph_nodes = static_cast<int>(graph.nodes.size());

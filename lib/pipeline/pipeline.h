@@ -90,6 +90,11 @@ struct RunOptions {
   // weighting; LoadOptions::spp computes the fixes, this the residuals).
   SppOptions pseudorange_weighting;
   double pseudorange_sigma_scale = 1.0;  // multiplies each sigma [-]
+  // Drop the ranges the single-point solver's fault detection and exclusion
+  // (gnss/spp.h, pseudorange_weighting) excludes at their epoch, before the
+  // error model sees the rest. Measured default on: smartLoc global RMSE
+  // 7.45 vs 10.40 m (RTKLIB variant 5.84 vs 6.76), online 11.8 vs 13.7 m.
+  bool pseudorange_fde = true;
   HoppingOptions hopping;
   // --mode ekf. Gate on by default there (99 % of chi-square, 2 dof);
   // `pgloc compare` also runs it without the gate.

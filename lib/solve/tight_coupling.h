@@ -64,7 +64,9 @@ struct TightOptions {
   double height_prior_sigma_m = 30.0;      // first epoch around its guess [m]
   // Online: window length, LM iterations per update, and an update at every
   // update_every-th epoch (nodes in between are dead-reckoned).
-  double window_s = 20.0;         // [s]
+  // Measured on smartLoc Berlin (the only pseudorange drive here), online
+  // RMSE with FDE: 10 s 11.8 m, 20 s 14.4 m, 30 s 13.7 m (10 iterations).
+  double window_s = 10.0;         // [s]
   int max_iterations_online = 3;  // [iterations]
   int update_every_epochs = 1;    // [epochs]
   // Online start: heading prior on the start node (the pose is free: the

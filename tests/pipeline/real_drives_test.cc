@@ -77,15 +77,23 @@ TEST(RealDrivesTest, SmartLocTightlyCoupledBeatsTheRawFixes) {
   o.gnss_input = GnssInput::kPseudorange;
   auto r = RunDrive(*drive, o);
   ASSERT_TRUE(r.ok()) << r.status().message();
-  // Measured (issue 10, README): global max-mixture RMSE 10.40, Max 25.42
-  // against the robust fixes' 21.65 / 65.57; 20038 ranges, ~40 % NLOS.
-  EXPECT_EQ(r->tight.ranges, 20038);
+  // Measured (issue 10, README): global max-mixture after the SPP's FDE,
+  // RMSE 7.45, Max 12.15 against the robust fixes' 21.65 / 65.57; about a
+  // fifth of the ranges kept are NLOS.
+  EXPECT_GT(r->tight.ranges, 9000);   // 10947 measured
+  EXPECT_LT(r->tight.ranges, 20038);  // FDE dropped some
   EXPECT_TRUE(r->solver.usable) << r->solver.message;
-  EXPECT_LT(r->fused.metrics.rmse_m, 12.0);
-  EXPECT_LT(r->fused.metrics.max_m, 30.0);
-  EXPECT_LT(r->fused.metrics.rmse_m, 0.6 * r->gnss.metrics.rmse_m);
-  EXPECT_GT(r->tight.nlos_share, 0.2);
-  EXPECT_LT(r->tight.nlos_share, 0.7);
+  EXPECT_LT(r->fused.metrics.rmse_m, 8.5);
+  EXPECT_LT(r->fused.metrics.max_m, 16.0);
+  EXPECT_GT(r->tight.nlos_share, 0.1);
+  EXPECT_LT(r->tight.nlos_share, 0.4);
+  // Online (sliding window): RMSE 11.82, Max 43.15.
+  o.mode = BackEnd::kHopping;
+  auto h = RunDrive(*drive, o);
+  ASSERT_TRUE(h.ok()) << h.status().message();
+  EXPECT_EQ(h->hopping.unusable_iterations, 0);
+  EXPECT_LT(h->fused.metrics.rmse_m, 13.5);
+  EXPECT_LT(h->fused.metrics.rmse_m, 0.65 * h->gnss.metrics.rmse_m);
 }
 
 TEST(RealDrivesTest, PseudorangeModeNeedsPseudoranges) {
