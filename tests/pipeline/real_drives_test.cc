@@ -68,5 +68,47 @@ TEST(RealDrivesTest, SmartLocRobustSppAndHonestEpxImproveTheFusion) {
   EXPECT_LT(r->fused.metrics.rmse_m, 8.0);
 }
 
+TEST(RealDrivesTest, SmartLocTightlyCoupledBeatsTheRawFixes) {
+  const std::string path = Shared("smartloc-berlin-potsdamer-platz");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
+  auto drive = LoadDrive(path, LoadOptions());
+  ASSERT_TRUE(drive.ok()) << drive.status().message();
+  RunOptions o;
+  o.gnss_input = GnssInput::kPseudorange;
+  auto r = RunDrive(*drive, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  // Measured (issue 10, README): global max-mixture after the SPP's FDE,
+  // RMSE 7.45, Max 12.15 against the robust fixes' 21.65 / 65.57; about a
+  // fifth of the ranges kept are NLOS.
+  EXPECT_GT(r->tight.ranges, 9000);   // 10947 measured
+  EXPECT_LT(r->tight.ranges, 20038);  // FDE dropped some
+  EXPECT_TRUE(r->solver.usable) << r->solver.message;
+  EXPECT_LT(r->fused.metrics.rmse_m, 8.5);
+  EXPECT_LT(r->fused.metrics.max_m, 16.0);
+  EXPECT_GT(r->tight.nlos_share, 0.1);
+  EXPECT_LT(r->tight.nlos_share, 0.4);
+  // Online (sliding window): RMSE 11.82, Max 43.15.
+  o.mode = BackEnd::kHopping;
+  auto h = RunDrive(*drive, o);
+  ASSERT_TRUE(h.ok()) << h.status().message();
+  EXPECT_EQ(h->hopping.unusable_iterations, 0);
+  EXPECT_LT(h->fused.metrics.rmse_m, 13.5);
+  EXPECT_LT(h->fused.metrics.rmse_m, 0.65 * h->gnss.metrics.rmse_m);
+}
+
+TEST(RealDrivesTest, PseudorangeModeNeedsPseudoranges) {
+  const std::string path = Shared("ppc-nagoya/pgloc");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no ../shared: " << path;
+  auto drive = LoadDrive(path, LoadOptions());
+  ASSERT_TRUE(drive.ok()) << drive.status().message();
+  RunOptions o;
+  o.gnss_input = GnssInput::kPseudorange;
+  auto r = RunDrive(*drive, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("needs raw pseudoranges"),
+            std::string::npos)
+      << r.status().message();
+}
+
 }  // namespace
 }  // namespace pgloc
