@@ -54,6 +54,14 @@ std::vector<MetricRecord> DriveRecords(const std::string& suite,
     svo.odometry_source = OdometrySource::kSvoCan;
     configs.push_back({"g2-svo", svo});
   }
+  if (!drive.pseudoranges.empty()) {
+    // Issue 10: tightly coupled, offline and online.
+    RunOptions tight = run;
+    tight.gnss_input = GnssInput::kPseudorange;
+    configs.push_back({"g2-pseudorange", tight});
+    tight.mode = BackEnd::kHopping;
+    configs.push_back({"g2-pseudorange-online", tight});
+  }
   bool first = true;
   for (const auto& [method, options] : configs) {
     auto r = RunDrive(drive, options);
