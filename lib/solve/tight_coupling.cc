@@ -65,6 +65,7 @@ bool TightOptions::IsValid(std::string* error) const {
   if (max_iterations_online < 1)
     return bad("max_iterations_online must be >= 1");
   if (update_every_epochs < 1) return bad("update_every_epochs must be >= 1");
+  if (!positive(reacquire_gap_s)) return bad("reacquire_gap_s must be > 0");
   if (!positive(start_heading_sigma_rad))
     return bad("start_heading_sigma_rad must be > 0");
   return true;
@@ -427,6 +428,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   };
 
   long first_epoch = -1, last_epoch = -1;
+  double last_update_t_s = -1e300;
   int updates_due = 0;
   int final_done = start_vehicle;  // window_final written below this
   const double start_prior[3] = {start_pose.x_m - st->shift.x(),
@@ -512,7 +514,17 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       SolverOptions s;
       ceres::Solver::Summary summary;
       bool usable = true;
-      if (options.error_model == PseudorangeErrorModel::kMaxMixture) {
+      // The Cauchy stage only where the state may lie outside the mixture's
+      // basin: while the start is in the window, and after a gap in the
+      // updates (dead reckoning). Elsewhere the warm start is inside it, and
+      // a Cauchy stage every update would pull the mixture's solution away
+      // (smartLoc online RMSE 11.8 m with it at every update, 9.9 without).
+      const bool reacquire =
+          v_lo == start_vehicle ||
+          inputs.epochs[k].t_s - last_update_t_s > options.reacquire_gap_s;
+      last_update_t_s = inputs.epochs[k].t_s;
+      if (options.error_model == PseudorangeErrorModel::kMaxMixture &&
+          reacquire) {
         tp.mixture()->robust_stage = true;
         ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
                      &summary);

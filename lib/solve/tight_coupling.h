@@ -65,13 +65,18 @@ struct TightOptions {
   // Online: window length, LM iterations per update, and an update at every
   // update_every-th epoch (nodes in between are dead-reckoned).
   // Measured on smartLoc Berlin (the only pseudorange drive here), online
-  // RMSE with FDE: 10 s 11.8 m, 20 s 14.4 m, 30 s 13.7 m (10 iterations).
+  // RMSE: 10 s 9.9 m, 20 s 13.6 m, 30 s 12.6 m (RTKLIB variant 9.1, 11.3,
+  // 10.6 m).
   double window_s = 10.0;         // [s]
   int max_iterations_online = 3;  // [iterations]
   int update_every_epochs = 1;    // [epochs]
   // Online start: heading prior on the start node (the pose is free: the
   // ranges place it) [rad].
   double start_heading_sigma_rad = 0.2;
+  // Online, max-mixture: the Cauchy first stage (solve/pseudorange_cost.h,
+  // MixtureState) runs while the start is in the window and after this long
+  // without an update [s].
+  double reacquire_gap_s = 5.0;
   bool IsValid(std::string* error) const;
 };
 

@@ -87,12 +87,12 @@ TEST(RealDrivesTest, SmartLocTightlyCoupledBeatsTheRawFixes) {
   EXPECT_LT(r->fused.metrics.max_m, 16.0);
   EXPECT_GT(r->tight.nlos_share, 0.1);
   EXPECT_LT(r->tight.nlos_share, 0.4);
-  // Online (sliding window): RMSE 11.82, Max 43.15.
+  // Online (sliding window): RMSE 9.88, Max 26.36.
   o.mode = BackEnd::kHopping;
   auto h = RunDrive(*drive, o);
   ASSERT_TRUE(h.ok()) << h.status().message();
   EXPECT_EQ(h->hopping.unusable_iterations, 0);
-  EXPECT_LT(h->fused.metrics.rmse_m, 13.5);
+  EXPECT_LT(h->fused.metrics.rmse_m, 11.0);
   EXPECT_LT(h->fused.metrics.rmse_m, 0.65 * h->gnss.metrics.rmse_m);
 }
 
