@@ -64,80 +64,6 @@ Pose2 Arc(double v, double w, double dt) {
   return Pose2(r * std::sin(dyaw), r * (1.0 - std::cos(dyaw)), dyaw);
 }
 
-class ChainBuilder {
- public:
-  ChainBuilder(const OdometryOptions& o, OdometryChain* chain)
-      : o_(o), chain_(chain) {}
-
-  void Start(double t_s) {
-    chain_->nodes.push_back({t_s, Pose2(), 0.0});
-    last_node_t_ = t_s;
-  }
-
-  // Advances the state by one integration interval.
-  void Advance(double v, double w, double dt, bool gap) {
-    const Pose2 step = Arc(v, w, dt);
-    since_node_ = since_node_ * step;
-    dist_since_node_ += std::abs(v) * dt;
-    yaw_since_node_ += w * dt;
-    if (std::abs(v) > o_.standstill_speed_mps || gap) moving_ = true;
-    if (gap) gap_ = true;
-    pose_ = pose_ * step;
-    distance_ += std::abs(v) * dt;
-  }
-
-  int EmitNode(double t_s) {
-    OdometryEdge e;
-    e.from = static_cast<int>(chain_->nodes.size()) - 1;
-    e.to = e.from + 1;
-    const double duration = t_s - last_node_t_;
-    if (gap_) {
-      e.from_T_to = since_node_;
-      e.information = Eigen::Matrix3d::Identity() * o_.gap_information;
-      e.across_gap = true;
-      ++chain_->gap_edges;
-    } else if (!moving_) {
-      // Standstill: the car cannot move or rotate, whatever the yaw-rate
-      // sensor's bias integrates to.
-      e.from_T_to = Pose2();
-      e.information = Eigen::Matrix3d::Identity() * o_.standstill_information;
-      e.standstill = true;
-      ++chain_->standstill_edges;
-      pose_ = chain_->nodes.back().world_T_vehicle;
-    } else {
-      e.from_T_to = since_node_;
-      e.information =
-          OdometryInformation(dist_since_node_, yaw_since_node_, duration, o_);
-    }
-    chain_->edges.push_back(e);
-    chain_->nodes.push_back({t_s, pose_, distance_});
-    since_node_ = Pose2();
-    dist_since_node_ = 0.0;
-    yaw_since_node_ = 0.0;
-    moving_ = false;
-    gap_ = false;
-    last_node_t_ = t_s;
-    return static_cast<int>(chain_->nodes.size()) - 1;
-  }
-
-  double last_node_t() const { return last_node_t_; }
-  double dist_since_node() const { return dist_since_node_; }
-  double yaw_since_node() const { return yaw_since_node_; }
-  double distance() const { return distance_; }
-
- private:
-  const OdometryOptions& o_;
-  OdometryChain* chain_;
-  Pose2 pose_;
-  Pose2 since_node_;
-  double dist_since_node_ = 0.0;
-  double yaw_since_node_ = 0.0;
-  double distance_ = 0.0;
-  double last_node_t_ = 0.0;
-  bool moving_ = false;
-  bool gap_ = false;
-};
-
 }  // namespace
 
 bool IntegrateCan(const std::vector<CanSample>& can, double t0_s, double t1_s,
@@ -182,84 +108,29 @@ StatusOr<OdometryChain> BuildOdometryChain(
     return DataError("odometry: need at least 2 CAN samples, have " +
                      std::to_string(can.size()));
   }
+  // The batch chain is the stream fed everything: one copy of the node
+  // rules (OdometryStream).
+  OdometryStream stream(options);
+  for (double t : request_times_s) stream.AddRequest(t);
+  for (const CanSample& c : can) PGLOC_RETURN_IF_ERROR(stream.AddSample(c));
+  PGLOC_RETURN_IF_ERROR(stream.Finish());
+  std::vector<OdometryStream::Event> events;
+  stream.TakeEvents(&events);
   OdometryChain chain;
   chain.node_of_request.assign(request_times_s.size(), -1);
-  ChainBuilder b(options, &chain);
-  b.Start(can.front().t_s);
-  size_t r = 0;
-  // Requests before the first sample have no odometry.
-  while (r < request_times_s.size() && request_times_s[r] < can.front().t_s)
-    ++r;
-  // A request exactly at the first sample gets the first node.
-  while (r < request_times_s.size() && request_times_s[r] == can.front().t_s) {
-    chain.node_of_request[r++] = 0;
-  }
-  for (size_t k = 0; k + 1 < can.size(); ++k) {
-    const CanSample& a = can[k];
-    const CanSample& c = can[k + 1];
-    const double dt_total = c.t_s - a.t_s;
-    if (dt_total < 0) {
-      return DataError("odometry: CAN time goes backwards at t=" +
-                       std::to_string(c.t_s));
+  chain.nodes.reserve(stream.nodes());
+  chain.edges.reserve(stream.nodes() > 0 ? stream.nodes() - 1 : 0);
+  for (OdometryStream::Event& e : events) {
+    if (e.kind == OdometryStream::Event::Kind::kRequest) {
+      chain.node_of_request[e.request] = e.node;
+      continue;
     }
-    const bool gap = dt_total > options.max_can_gap_s;
-    // Trapezoidal speeds; in a gap, nothing is known, so no motion is
-    // extrapolated (the gap edge carries almost no information).
-    const double v = gap ? 0.0 : 0.5 * (a.speed_mps + c.speed_mps);
-    // A standing car cannot turn (section 5.4): the yaw-rate bias it
-    // measures there must not create heading-threshold nodes.
-    const double w = gap || std::abs(v) <= options.standstill_speed_mps
-                         ? 0.0
-                         : 0.5 * (a.yaw_rate_radps + c.yaw_rate_radps);
-    double t = a.t_s;
-    // Node rule, exactly: advance to the next event in this interval (a
-    // requested time, the distance or heading threshold, the interval end).
-    while (true) {
-      double t_next = c.t_s;
-      bool threshold = false;
-      if (!gap) {
-        if (std::abs(v) > 0.0) {
-          const double t_d =
-              t + (options.node_distance_m - b.dist_since_node()) / std::abs(v);
-          if (t_d < t_next) {
-            t_next = std::max(t_d, t);
-            threshold = true;
-          }
-        }
-        if (std::abs(w) > 0.0) {
-          const double t_a = t + (DegToRad(options.node_heading_deg) -
-                                  std::abs(b.yaw_since_node())) /
-                                     std::abs(w);
-          if (t_a < t_next) {
-            t_next = std::max(t_a, t);
-            threshold = true;
-          }
-        }
-      }
-      if (r < request_times_s.size() && request_times_s[r] <= t_next) {
-        const double tr = request_times_s[r++];
-        if (gap) continue;  // inside a gap: no node, no pose
-        if (tr > t) b.Advance(v, w, tr - t, false);
-        t = std::max(t, tr);
-        chain.node_of_request[r - 1] =
-            (tr == b.last_node_t() && chain.nodes.size() > 1)
-                ? static_cast<int>(chain.nodes.size()) - 1
-                : b.EmitNode(tr);
-        continue;
-      }
-      if (t_next > t) b.Advance(v, w, t_next - t, gap);
-      t = t_next;
-      if (threshold) {
-        b.EmitNode(t);
-        continue;
-      }
-      if (gap) b.EmitNode(t);
-      break;
-    }
+    if (e.node > 0) chain.edges.push_back(e.edge);
+    chain.nodes.push_back(e.value);
   }
-  // Close the chain at the last sample so no travelled distance is lost.
-  if (can.back().t_s > b.last_node_t()) b.EmitNode(can.back().t_s);
-  chain.distance_m = b.distance();
+  chain.standstill_edges = stream.standstill_edges();
+  chain.gap_edges = stream.gap_edges();
+  chain.distance_m = stream.distance_m();
   return chain;
 }
 
@@ -288,7 +159,6 @@ void OdometryStream::Resolve(int node) {
   events_.push_back(e);
 }
 
-// ChainBuilder::Advance, on the stream's state.
 void OdometryStream::Advance(double v, double w, double dt, bool gap) {
   const Pose2 step = Arc(v, w, dt);
   since_node_ = since_node_ * step;
@@ -300,7 +170,7 @@ void OdometryStream::Advance(double v, double w, double dt, bool gap) {
   distance_ += std::abs(v) * dt;
 }
 
-// ChainBuilder::Start (nodes_ == 0) and ChainBuilder::EmitNode.
+// The first node (nodes_ == 0), or a node with the edge from the previous.
 int OdometryStream::EmitNode(double t_s) {
   Event ev;
   ev.edge.information.setZero();

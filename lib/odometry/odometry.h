@@ -154,7 +154,7 @@ class OdometryStream {
   std::vector<Event> events_;
   int samples_ = 0;
   CanSample previous_;
-  // ChainBuilder's state (odometry.cc).
+  // The chain builder's state.
   int nodes_ = 0;
   Pose2 last_node_pose_;
   Pose2 pose_;

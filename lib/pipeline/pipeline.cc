@@ -513,6 +513,22 @@ StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
 
 }  // namespace
 
+FixRecord MakeFixRecord(const GnssFix& g, const UtmProjector& utm,
+                        const RunOptions& o, bool* defaulted) {
+  FixRecord f;
+  f.t_s = g.t_s;
+  f.utm_m = utm.Forward(g.lat_deg, g.lon_deg);
+  f.epx_m = g.epx_m;
+  f.epy_m = g.epy_m;
+  if (!std::isfinite(f.epx_m) || !std::isfinite(f.epy_m)) {
+    f.epx_m = f.epy_m = o.default_epx_m;
+    *defaulted = true;
+  }
+  f.epx_m = std::max(f.epx_m, o.min_epx_m);
+  f.epy_m = std::max(f.epy_m, o.min_epx_m);
+  return f;
+}
+
 StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) return InvalidArgumentError(why);
@@ -559,17 +575,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   bool defaulted = false;
   for (const GnssFix& g : drive.gnss) {
     if (g.mode < 2) continue;
-    FixRecord f;
-    f.t_s = g.t_s;
-    f.utm_m = utm.Forward(g.lat_deg, g.lon_deg);
-    f.epx_m = g.epx_m;
-    f.epy_m = g.epy_m;
-    if (!std::isfinite(f.epx_m) || !std::isfinite(f.epy_m)) {
-      f.epx_m = f.epy_m = o.default_epx_m;
-      defaulted = true;
-    }
-    f.epx_m = std::max(f.epx_m, o.min_epx_m);
-    f.epy_m = std::max(f.epy_m, o.min_epx_m);
+    const FixRecord f = MakeFixRecord(g, utm, o, &defaulted);
     result.fixes.push_back(f);
     fix_times.push_back(f.t_s);
   }

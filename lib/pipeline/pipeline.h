@@ -136,6 +136,12 @@ struct FixRecord {
   GateDecision gate;
 };
 
+// A receiver fix as the back ends use it: UTM, epx/epy defaulted where the
+// fix has none (*defaulted set) and floored at min_epx_m. vehicle and gate
+// are filled later.
+FixRecord MakeFixRecord(const GnssFix& fix, const UtmProjector& utm,
+                        const RunOptions& options, bool* defaulted);
+
 struct DriveResult {
   std::string name;
   UtmZone zone;

@@ -300,17 +300,7 @@ class StreamRun {
  private:
   // RunDrive's FixRecord of a fix, as a request to the odometry.
   void AddFix(const GnssFix& g) {
-    FixRecord f;
-    f.t_s = g.t_s;
-    f.utm_m = utm_.Forward(g.lat_deg, g.lon_deg);
-    f.epx_m = g.epx_m;
-    f.epy_m = g.epy_m;
-    if (!std::isfinite(f.epx_m) || !std::isfinite(f.epy_m)) {
-      f.epx_m = f.epy_m = o_.default_epx_m;
-      defaulted_ = true;
-    }
-    f.epx_m = std::max(f.epx_m, o_.min_epx_m);
-    f.epy_m = std::max(f.epy_m, o_.min_epx_m);
+    const FixRecord f = MakeFixRecord(g, utm_, o_, &defaulted_);
     pending_fixes_.push_back(f);
     odo_.AddRequest(f.t_s);
   }
