@@ -3,15 +3,18 @@
 #include <ceres/loss_function.h>
 #include <cholmod.h>
 #include <glog/logging.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
 #include "common/angles.h"
+#include "solve/huge_page_allocator.h"
 #include "solve/relative_pose_error.h"
 
 namespace pgloc {
@@ -61,6 +64,12 @@ void Whiten3(const Eigen::Matrix3d& s, const double* in, int cols,
 }
 
 using Clock = std::chrono::steady_clock;
+
+long MinorPageFaults() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
 
 }  // namespace
 
@@ -127,9 +136,11 @@ struct Factor {
   int num_nodes = 0;
   std::array<int, 3> nodes = {-1, -1, -1};  // not for kDensePrior
   int prior = -1;                           // kDensePrior: into priors_
-  double z[3] = {0.0, 0.0, 0.0};            // measurement
-  double cos_z = 1.0, sin_z = 0.0;          // of z[2]
-  Pose2 odometry;                           // kOdometryWithBias
+  // Measurement (kOdometryWithBias: the odometry before the bias
+  // correction). Factors are streamed at every linearisation, so they hold
+  // nothing twice.
+  double z[3] = {0.0, 0.0, 0.0};
+  double cos_z = 1.0, sin_z = 0.0;  // of z[2]
   double duration_s = 0.0;
   Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Zero();
   double mean = 0.0, sqrt_scalar = 0.0;  // scalar factors
@@ -143,12 +154,18 @@ struct Factor {
 
 // Where one pair of a factor's nodes lands in the upper triangle of H: the
 // factor-local node indices (row block k, column block l) and, per scalar
-// column j of l, the value index of the block's first row.
+// column j of l, the value index of the block's first row. 16 bytes: the
+// slots are streamed at every linearisation (l's block, needed only when
+// the layout changes, is kept apart in slot_column_block).
 struct PairSlot {
-  int k = 0, l = 0;
-  int column_block = 0;  // l's block
+  uint8_t k = 0, l = 0;
+  // The first factor (in factor order) to reach this block of H writes it
+  // instead of adding to it, so H needs no zeroing sweep before each
+  // linearisation.
+  bool assign = false;
   std::array<int, 3> base = {0, 0, 0};
 };
+static_assert(sizeof(PairSlot) == 16, "PairSlot is streamed; keep it small");
 
 struct DensePrior {
   std::vector<int> nodes, sizes;
@@ -183,11 +200,15 @@ struct GaussNewtonSolver::Impl {
   void ComputeSlots(Factor* f);
   int EvaluateFactor(const Factor& f, bool jacobians);
   double Linearize(bool jacobians);
-  bool AnalyseAndFactorize(std::string* message);
+  // Adds the symbolic and numeric times to *analyse_s, *factorize_s.
+  bool AnalyseAndFactorize(std::string* message, double* analyse_s,
+                           double* factorize_s);
   void LdlSymbolic();
   bool LdlNumeric();
   void SolveStep();  // dx for -gradient, into `step`
-  void Step(const Eigen::VectorXd& dx, double* step_max);
+  // x += dx; false if the state became non-finite (checked on the way, not
+  // in another sweep over the state).
+  bool Step(const Eigen::VectorXd& dx, double* step_max);
   bool AllFinite() const;
   void WriteBack(PoseGraph* graph) const;
   void Reload(const PoseGraph& graph);
@@ -213,18 +234,24 @@ struct GaussNewtonSolver::Impl {
   // Per block, parallel to lower_blocks: rows above that block's in the
   // column (the sizes of the newer blocks), set by the layout.
   std::vector<std::vector<int>> rows_before;
+  // Per block, parallel to lower_blocks: whether a slotted factor already
+  // writes that block of H (PairSlot::assign).
+  std::vector<std::vector<uint8_t>> written;
   int num_columns = 0;
   // Factors.
-  std::vector<Factor> factors;
+  // The big arrays of a long drive on huge pages (huge_page_allocator.h).
+  HugeVector<Factor> factors;
   std::vector<DensePrior> priors;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses;
-  std::vector<PairSlot> slots;
+  HugeVector<PairSlot> slots;
+  std::vector<int> slot_column_block;       // per slot: l's block
   std::vector<int> node_column, node_size;  // per factor node, flat
   int num_residuals = 0;
   size_t factors_slotted = 0;  // factors whose slots are current
   // H's upper triangle (CSC) and the gradient, both in column order.
-  std::vector<int> col_ptr = {0}, row_index;
-  std::vector<double> values_h;
+  std::vector<int> col_ptr = {0};
+  HugeVector<int> row_index;
+  HugeVector<double> values_h;  // every entry written by a PairSlot::assign
   bool pattern_changed = true;
   // The layout's blocks, and whether a pair of two of them was added since
   // (otherwise new rows only enter old columns at their top, and the old
@@ -241,8 +268,10 @@ struct GaussNewtonSolver::Impl {
   // column counts) is linear in nnz(L). CHOLMOD would permute (two
   // transposes per factorisation of an upper triangle) and redo its general
   // analysis at every pattern change, i.e. at nearly every update.
-  std::vector<int> ldl_parent, ldl_count, ldl_lp, ldl_li, ldl_flag, ldl_pattern;
-  std::vector<double> ldl_lx, ldl_d, ldl_y;
+  std::vector<int> ldl_parent, ldl_count, ldl_lp, ldl_flag, ldl_pattern;
+  HugeVector<int> ldl_li;
+  HugeVector<double> ldl_lx;
+  std::vector<double> ldl_d, ldl_y;
   Eigen::VectorXd step;
   // kCholmod.
   cholmod_common common;
@@ -297,7 +326,9 @@ void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
       f.type = FactorType::kOdometryWithBias;
       f.num_nodes = 3;
       f.nodes = {e.from, e.to, e.bias};
-      f.odometry = e.from_T_to;
+      f.z[0] = e.from_T_to.x_m;
+      f.z[1] = e.from_T_to.y_m;
+      f.z[2] = e.from_T_to.yaw_rad;
       f.duration_s = e.duration_s;
       f.sqrt_information = SqrtInformation(e.information);
     } else {
@@ -370,6 +401,7 @@ void GaussNewtonSolver::Impl::AddFactor(Factor f) {
       num_columns += block_size.back();
       lower_blocks.emplace_back();
       rows_before.emplace_back();
+      written.emplace_back();
     }
     blocks.push_back(block_of[id]);
   }
@@ -379,6 +411,7 @@ void GaussNewtonSolver::Impl::AddFactor(Factor f) {
       std::vector<int>& rows = lower_blocks[b];
       const auto it = std::lower_bound(rows.begin(), rows.end(), a);
       if (it != rows.end() && *it == a) continue;
+      written[b].insert(written[b].begin() + (it - rows.begin()), 0);
       rows.insert(it, a);
       pattern_changed = true;
       if (a < laid_out_blocks) old_pairs_added = true;
@@ -451,17 +484,21 @@ void GaussNewtonSolver::Impl::UpdatePattern() {
     gradient.resize(num_columns);
     if (old_pairs_added) {
       slots.clear();
+      slot_column_block.clear();
+      for (std::vector<uint8_t>& w : written) std::fill(w.begin(), w.end(), 0);
       node_column.clear();
       node_size.clear();
       factors_slotted = 0;
     } else {
       // Old blocks all moved right by delta columns, and their columns
       // gained the new blocks' rows at the top.
-      for (PairSlot& slot : slots) {
-        const int first = block_offset[slot.column_block] - delta;
-        for (int j = 0; j < block_size[slot.column_block]; ++j) {
+      for (size_t i = 0; i < slots.size(); ++i) {
+        PairSlot& slot = slots[i];
+        const int block = slot_column_block[i];
+        const int first = block_offset[block] - delta;
+        for (int j = 0; j < block_size[block]; ++j) {
           slot.base[j] += col_ptr[first + delta + j] - old_col_ptr[first + j] +
-                          inserted_rows[slot.column_block];
+                          inserted_rows[block];
         }
       }
       for (int& c : node_column)
@@ -475,6 +512,7 @@ void GaussNewtonSolver::Impl::UpdatePattern() {
 }
 
 void GaussNewtonSolver::Impl::ComputeSlots(Factor* f) {
+  CHECK_LE(f->num_nodes, 256) << "PairSlot holds 8-bit node indices";
   f->first_slot = static_cast<int>(slots.size());
   f->num_pairs = 0;
   f->first_node = static_cast<int>(node_column.size());
@@ -492,16 +530,18 @@ void GaussNewtonSolver::Impl::ComputeSlots(Factor* f) {
       if (bk < bl) continue;
       // Row block bk (the newer) in the columns of block bl.
       PairSlot s;
-      s.k = k;
-      s.l = l;
-      s.column_block = bl;
+      s.k = static_cast<uint8_t>(k);
+      s.l = static_cast<uint8_t>(l);
       const std::vector<int>& rows = lower_blocks[bl];
-      const int prefix =
-          rows_before[bl][std::lower_bound(rows.begin(), rows.end(), bk) -
-                          rows.begin()];
+      const size_t at =
+          std::lower_bound(rows.begin(), rows.end(), bk) - rows.begin();
+      const int prefix = rows_before[bl][at];
+      s.assign = !written[bl][at];
+      written[bl][at] = 1;
       for (int j = 0; j < block_size[bl]; ++j)
         s.base[j] = col_ptr[block_offset[bl] + j] + prefix;
       slots.push_back(s);
+      slot_column_block.push_back(bl);
       ++f->num_pairs;
     }
   }
@@ -531,8 +571,8 @@ int GaussNewtonSolver::Impl::EvaluateFactor(const Factor& f, bool jacobians) {
     case FactorType::kOdometryWithBias:
       OdometryWithBiasResidual(values[f.nodes[0]].data(),
                                values[f.nodes[1]].data(), values[f.nodes[2]][0],
-                               f.odometry, f.duration_s, f.sqrt_information, r,
-                               jac[0], jac[1], jac[2]);
+                               Pose2(f.z[0], f.z[1], f.z[2]), f.duration_s,
+                               f.sqrt_information, r, jac[0], jac[1], jac[2]);
       break;
     case FactorType::kScalarPrior:
       r[0] = f.sqrt_scalar * (values[f.nodes[0]][0] - f.mean);
@@ -580,7 +620,8 @@ namespace {
 // block only its upper triangle.
 template <int SK, int SL, int M>
 inline void AddPair(const double* jk, const double* jl, int m,
-                    const std::array<int, 3>& base, bool diagonal, double* h) {
+                    const std::array<int, 3>& base, bool diagonal, bool assign,
+                    double* h) {
   const int rows_m = M > 0 ? M : m;
   for (int c = 0; c < SL; ++c) {
     double* column = h + base[c];
@@ -588,7 +629,12 @@ inline void AddPair(const double* jk, const double* jl, int m,
     for (int a = 0; a < rows; ++a) {
       double v = 0.0;
       for (int i = 0; i < rows_m; ++i) v += jk[i * SK + a] * jl[i * SL + c];
-      column[a] += v;
+      // 0.0 + v is v (v is never -0.0): the same values as zeroing first.
+      if (assign) {
+        column[a] = v;
+      } else {
+        column[a] += v;
+      }
     }
   }
 }
@@ -616,16 +662,16 @@ inline void Accumulate(const Factor& f, const PairSlot* slots,
     const bool diagonal = s.k == s.l;
     switch (size[s.k] * 4 + size[s.l]) {
       case 15:
-        AddPair<3, 3, M>(jk, jl, m, s.base, diagonal, h);
+        AddPair<3, 3, M>(jk, jl, m, s.base, diagonal, s.assign, h);
         break;
       case 13:
-        AddPair<3, 1, M>(jk, jl, m, s.base, diagonal, h);
+        AddPair<3, 1, M>(jk, jl, m, s.base, diagonal, s.assign, h);
         break;
       case 7:
-        AddPair<1, 3, M>(jk, jl, m, s.base, diagonal, h);
+        AddPair<1, 3, M>(jk, jl, m, s.base, diagonal, s.assign, h);
         break;
       default:
-        AddPair<1, 1, M>(jk, jl, m, s.base, diagonal, h);
+        AddPair<1, 1, M>(jk, jl, m, s.base, diagonal, s.assign, h);
         break;
     }
   }
@@ -638,7 +684,6 @@ inline void Accumulate(const Factor& f, const PairSlot* slots,
 double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
   double cost = 0.0;
   if (jacobians) {
-    std::fill(values_h.begin(), values_h.end(), 0.0);
     gradient.setZero();
   }
   for (const Factor& f : factors) {
@@ -725,9 +770,15 @@ void GaussNewtonSolver::Impl::LdlSymbolic() {
 
 // H = L D L^T row by row: row k of L solves L(0:k, 0:k) y = H(0:k, k) over
 // the pattern the tree gives. False when a pivot is not positive (H not
-// positive definite), as CHOLMOD's LL^T.
+// positive definite), as CHOLMOD's LL^T. kArrivalFused: row k of L is all that
+// the forward substitution L z = -gradient needs for z_k, so z goes into `step`
+// here and L is streamed through memory once less per iteration.
 bool GaussNewtonSolver::Impl::LdlNumeric() {
   const int n = num_columns;
+  const bool fused = ordering == GaussNewtonOrdering::kArrivalFused;
+  if (fused) step.resize(n);
+  double* z = step.data();
+  const double* g = gradient.data();
   std::vector<int>& filled = ldl_count;  // entries of each column so far
   for (int k = 0; k < n; ++k) {
     filled[k] = 0;
@@ -745,6 +796,7 @@ bool GaussNewtonSolver::Impl::LdlNumeric() {
     }
     double d = ldl_y[k];
     ldl_y[k] = 0.0;
+    double zk = fused ? -g[k] : 0.0;
     for (; top < n; ++top) {
       const int i = ldl_pattern[top];
       const double yi = ldl_y[i];
@@ -753,6 +805,7 @@ bool GaussNewtonSolver::Impl::LdlNumeric() {
       for (int p = ldl_lp[i]; p < end; ++p) ldl_y[ldl_li[p]] -= ldl_lx[p] * yi;
       const double l_ki = yi / ldl_d[i];
       d -= l_ki * yi;
+      if (fused) zk -= l_ki * z[i];
       ldl_li[end] = k;
       ldl_lx[end] = l_ki;
       ++filled[i];
@@ -763,29 +816,35 @@ bool GaussNewtonSolver::Impl::LdlNumeric() {
       return false;
     }
     ldl_d[k] = d;
+    if (fused) z[k] = zk;
   }
   return true;
 }
 
 void GaussNewtonSolver::Impl::SolveStep() {
-  step = -gradient;
-  if (ordering == GaussNewtonOrdering::kArrival) {
+  if (ordering != GaussNewtonOrdering::kCholmod) {
     const int n = num_columns;
-    double* x = step.data();
-    for (int j = 0; j < n; ++j) {  // L y = b
-      const double xj = x[j];
-      for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
-        x[ldl_li[p]] -= ldl_lx[p] * xj;
+    if (ordering == GaussNewtonOrdering::kArrival) {
+      step = -gradient;
+      double* x = step.data();
+      for (int j = 0; j < n; ++j) {  // L z = b (kArrivalFused: done)
+        const double xj = x[j];
+        for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
+          x[ldl_li[p]] -= ldl_lx[p] * xj;
+      }
     }
-    for (int j = 0; j < n; ++j) x[j] /= ldl_d[j];
-    for (int j = n - 1; j >= 0; --j) {  // L^T x = z
-      double xj = x[j];
+    // D w = z and L^T x = w in one sweep: x[j] is final once the rows
+    // below it are (the same operations in the same order as two sweeps).
+    double* x = step.data();
+    for (int j = n - 1; j >= 0; --j) {
+      double xj = x[j] / ldl_d[j];
       for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
         xj -= ldl_lx[p] * x[ldl_li[p]];
       x[j] = xj;
     }
     return;
   }
+  step = -gradient;
   cholmod_dense b;
   b.nrow = num_columns;
   b.ncol = 1;
@@ -800,7 +859,15 @@ void GaussNewtonSolver::Impl::SolveStep() {
   std::copy_n(static_cast<const double*>(x_dense->x), num_columns, step.data());
 }
 
-bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message) {
+bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message,
+                                                  double* analyse_s,
+                                                  double* factorize_s) {
+  auto t = Clock::now();
+  auto lap = [&t](double* total) {
+    const auto now = Clock::now();
+    *total += std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
   cholmod_sparse a;
   a.nrow = a.ncol = num_columns;
   a.nzmax = values_h.size();
@@ -815,13 +882,16 @@ bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message) {
   a.dtype = CHOLMOD_DOUBLE;
   a.sorted = 1;
   a.packed = 1;
-  if (ordering == GaussNewtonOrdering::kArrival) {
+  if (ordering != GaussNewtonOrdering::kCholmod) {
     if (pattern_changed ||
         ldl_lp.size() != static_cast<size_t>(num_columns) + 1) {
       LdlSymbolic();
       pattern_changed = false;
     }
-    if (!LdlNumeric()) {
+    lap(analyse_s);
+    const bool ok = LdlNumeric();
+    lap(factorize_s);
+    if (!ok) {
       *message = "normal equations are singular (rank-deficient graph)";
       return false;
     }
@@ -833,7 +903,9 @@ bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message) {
     CHECK(factor != nullptr) << "CHOLMOD analysis failed: " << common.status;
     pattern_changed = false;
   }
+  lap(analyse_s);
   cholmod_factorize(&a, factor, &common);
+  lap(factorize_s);
   if (factor->minor != factor->n) {
     *message = "normal equations are singular (rank-deficient graph)";
     return false;
@@ -841,9 +913,10 @@ bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message) {
   return true;
 }
 
-void GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
+bool GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
                                    double* step_max) {
   *step_max = 0.0;
+  bool finite = true;
   for (size_t b = 0; b < block_node.size(); ++b) {
     double* x = values[block_node[b]].data();
     const double* d = dx.data() + block_offset[b];
@@ -855,9 +928,12 @@ void GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
     } else {
       x[0] += d[0];
     }
-    for (int k = 0; k < block_size[b]; ++k)
+    for (int k = 0; k < block_size[b]; ++k) {
       *step_max = std::max(*step_max, std::abs(d[k]));
+      finite = finite && std::isfinite(x[k]);
+    }
   }
+  return finite;
 }
 
 bool GaussNewtonSolver::Impl::AllFinite() const {
@@ -931,8 +1007,16 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     return report;
   }
   const auto start = Clock::now();
+  const long faults_at_start = MinorPageFaults();
+  auto t = start;
+  auto lap = [&t](double* total) {
+    const auto now = Clock::now();
+    *total += std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
   Impl& s = *impl_;
   s.Extend(*graph);
+  lap(&report.setup_s);
   report.num_parameters = s.num_columns;
   report.num_residuals = s.num_residuals;
   auto finish = [&]() {
@@ -944,6 +1028,7 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
       s.Reload(*graph);
     }
     report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+    report.page_faults = MinorPageFaults() - faults_at_start;
     return report;
   };
   if (s.num_columns == 0) {
@@ -953,16 +1038,21 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     return report;
   }
   double cost = s.Linearize(true);
+  lap(&report.linearize_s);
   report.initial_cost = cost;
   report.final_cost = cost;
   for (int it = 0; it < o.max_iterations; ++it) {
-    if (!s.AnalyseAndFactorize(&report.message)) return finish();
+    const bool factorized = s.AnalyseAndFactorize(
+        &report.message, &report.analyse_s, &report.factorize_s);
+    t = Clock::now();
+    if (!factorized) return finish();
     s.SolveStep();
     const Eigen::VectorXd& dx = s.step;
     double step_max = 0.0;
-    s.Step(dx, &step_max);
+    const bool finite = s.Step(dx, &step_max);
+    lap(&report.solve_s);
     ++report.iterations;
-    if (!s.AllFinite()) {
+    if (!finite) {
       report.diverged = true;
       report.message = "state became non-finite";
       return finish();
@@ -976,8 +1066,10 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     const double previous = cost;
     // The last iteration needs only the cost.
     cost = s.Linearize(/*jacobians=*/!last);
+    lap(&report.linearize_s);
     report.final_cost = cost;
-    if (!std::isfinite(cost) || !s.AllFinite()) {
+    // The state is as the finite one the step left.
+    if (!std::isfinite(cost)) {
       report.diverged = true;
       report.message = "cost or state became non-finite";
       return finish();

@@ -7,8 +7,9 @@
 // them against the autodiff functors). The normal equations J^T J dx = -J^T r
 // are assembled in place into a fixed sparse pattern (upper triangle, every
 // factor knows where its blocks go) and solved by sparse Cholesky: CHOLMOD's
-// simplicial LL^T with its own ordering, or (GaussNewtonOrdering::kArrival)
-// an up-looking LDL^T on H stored in its elimination order. The problem
+// simplicial LL^T with its own ordering, or (GaussNewtonOrdering::kArrival,
+// kArrivalFused) an up-looking LDL^T on H stored in its elimination order,
+// the graph's time order. The problem
 // persists across solves: a graph that only grows (the hopping window adds
 // nodes and edges between updates) is extended in place, and the layout and
 // the symbolic factorisation are redone only when the pattern changed (new
@@ -29,7 +30,9 @@ namespace pgloc {
 
 // Fill-reducing ordering of the normal equations.
 enum class GaussNewtonOrdering {
-  // CHOLMOD's choice (AMD): for a graph solved once.
+  // CHOLMOD's choice (AMD). On pose graphs AMD's analysis grows faster
+  // than the graph (callgrind: 1730x the instructions for 127x the nodes)
+  // and its permutation scatters the chain over memory; kept to compare.
   kCholmod,
   // Newest variable first (the reverse of the order they were first met),
   // H stored in that order and factorised without permutation (LDL^T). On the
@@ -37,6 +40,11 @@ enum class GaussNewtonOrdering {
   // a GNSS node goes before its vehicle node, a bias state after the
   // vehicle nodes of its segment, and the fill stays linear.
   kArrival,
+  // As kArrival, for a graph solved once (SolvePoseGraph): the forward
+  // substitution runs inside the factorisation, one pass over L fewer per
+  // iteration. Its sums run in another order, so steps differ from
+  // kArrival's in the last bits (the hopping window keeps kArrival).
+  kArrivalFused,
 };
 
 class GaussNewtonSolver {

@@ -87,8 +87,9 @@ SolverReport SolvePoseGraph(const SolverOptions& options,
                             const std::vector<MarginalPrior>& priors,
                             PoseGraph* graph) {
   if (options.method == SolverMethod::kGaussNewton) {
-    // One solve: CHOLMOD's own fill-reducing ordering.
-    GaussNewtonSolver gn(GaussNewtonOrdering::kCholmod);
+    GaussNewtonSolver gn(options.ordering == SolverOptions::Ordering::kAmd
+                             ? GaussNewtonOrdering::kCholmod
+                             : GaussNewtonOrdering::kArrivalFused);
     gn.Extend(*graph);
     for (const MarginalPrior& p : priors) gn.AddPrior(p);
     return gn.Solve(options, graph);

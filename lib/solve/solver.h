@@ -15,7 +15,8 @@ namespace pgloc {
 
 enum class SolverMethod {
   // Undamped Gauss-Newton as in g2o (the paper's solver): every step is
-  // taken; normal equations by sparse Cholesky (SuiteSparse CHOLMOD).
+  // taken; normal equations by sparse LDL^T in the graph's time order
+  // (SolverOptions::ordering).
   kGaussNewton,
   // Ceres' Levenberg-Marquardt trust region, sparse normal Cholesky
   // (SuiteSparse): rejects steps that raise the cost, so it converges from
@@ -35,6 +36,14 @@ struct SolverOptions {
   // Diverged when the cost exceeds this multiple of the initial cost.
   double divergence_factor = 1e6;
   int num_threads = 1;  // fixed for reproducible results
+  // Gauss-Newton: order of the normal equations' elimination.
+  // kTime: the graph's own order (newest variable first, up-looking sparse
+  // LDL^T, GaussNewtonOrdering::kArrivalFused): on time-ordered pose graphs a
+  // chain elimination with linear fill and memory walked in order. kAmd:
+  // CHOLMOD's AMD ordering and simplicial LL^T (what one-off solves used
+  // before; kept for comparison, `pgloc bench`).
+  enum class Ordering { kTime, kAmd };
+  Ordering ordering = Ordering::kTime;
   // Gauss-Newton: evaluate the cost after the last step (for the report).
   // The hopping window's single iteration per batch does not need it.
   bool evaluate_final_cost = true;
@@ -53,10 +62,24 @@ struct SolverReport {
   std::string message;
   int num_parameters = 0;
   int num_residuals = 0;
+  // Gauss-Newton only: where time_s went, s (for `pgloc bench`). setup:
+  // taking the graph in and laying out H; linearize: residuals, Jacobians
+  // and J^T J, J^T r (every evaluation, the last one cost only); analyse:
+  // ordering and symbolic factorisation; factorize: the numeric one; solve:
+  // the triangular solves and the state update.
+  double setup_s = 0.0;
+  double linearize_s = 0.0;
+  double analyse_s = 0.0;
+  double factorize_s = 0.0;
+  double solve_s = 0.0;
+  // Gauss-Newton only: minor page faults during the solve (first touches of
+  // the freshly allocated system: a cost per byte that a small problem
+  // re-using warm heap memory does not pay).
+  long page_faults = 0;
 };
 
 // Optimises every non-fixed node of `graph` in place. Gauss-Newton runs on
-// lib/solve/gauss_newton.h (analytic Jacobians, CHOLMOD); Levenberg-
+// lib/solve/gauss_newton.h (analytic Jacobians, sparse LDL^T); Levenberg-
 // Marquardt on ceres::Solve.
 SolverReport SolvePoseGraph(const SolverOptions& options, PoseGraph* graph);
 

@@ -8,6 +8,7 @@
 #include <memory>
 #include <random>
 
+#include "common/angles.h"
 #include "solve/ceres_problem.h"
 #include "solve/relative_pose_error.h"
 
@@ -254,6 +255,104 @@ TEST(GaussNewtonTest, ConvergesToTheLevenbergMarquardtOptimum) {
   }
 }
 
+// One Gauss-Newton step of every ordering is the dense solution of the
+// normal equations, dx = -H^-1 g, with a robust loss, bias states, a fixed
+// node and a dense prior; and the solver's H after that solve (cleared by
+// the factorisation, rebuilt by the next linearisation) is Ceres'.
+TEST(GaussNewtonTest, EveryOrderingStepsAsTheDenseSolve) {
+  const PoseGraph g = CurvyGraph(80, LossKind::kHuber);
+  int bias_node = -1;
+  for (size_t i = 0; i < g.nodes.size(); ++i)
+    if (g.nodes[i].kind == NodeKind::kBias) bias_node = static_cast<int>(i);
+  ASSERT_GE(bias_node, 0);
+  const std::vector<MarginalPrior> priors = {
+      PriorOn(g, g.vehicle_nodes[7], bias_node)};
+  Eigen::MatrixXd h;
+  Eigen::VectorXd grad;
+  double cost = 0;
+  std::vector<int> order;
+  {
+    GaussNewtonSolver gn(GaussNewtonOrdering::kCholmod);
+    gn.Extend(g);
+    gn.AddPrior(priors[0]);
+    gn.Linearization(&h, &grad, &cost, &order);
+  }
+  const Eigen::VectorXd dx = -h.ldlt().solve(grad);
+  const double scale = dx.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 1e-3);  // a real step
+  SolverOptions so;
+  so.max_iterations = 1;
+  so.evaluate_final_cost = false;
+  for (GaussNewtonOrdering o :
+       {GaussNewtonOrdering::kCholmod, GaussNewtonOrdering::kArrival,
+        GaussNewtonOrdering::kArrivalFused}) {
+    PoseGraph work = g;
+    GaussNewtonSolver gn(o);
+    gn.Extend(work);
+    gn.AddPrior(priors[0]);
+    const SolverReport r = gn.Solve(so, &work);
+    ASSERT_TRUE(r.usable) << r.message;
+    int c = 0;
+    for (int id : order) {
+      const Node& before = g.nodes[id];
+      const Node& after = work.nodes[id];
+      if (before.kind == NodeKind::kBias) {
+        EXPECT_NEAR(after.value - before.value, dx[c], 1e-9 * scale) << id;
+        c += 1;
+        continue;
+      }
+      const Pose2& p = before.world_T_node;
+      const Pose2& q = after.world_T_node;
+      // UTM-sized coordinates: the difference carries their rounding
+      // (5e5 m x 2e-16), well below the tolerance.
+      EXPECT_NEAR(q.x_m - p.x_m, dx[c], 1e-9 * scale) << id;
+      EXPECT_NEAR(q.y_m - p.y_m, dx[c + 1], 1e-9 * scale) << id;
+      EXPECT_NEAR(WrapAngle(q.yaw_rad - p.yaw_rad), dx[c + 2], 1e-9 * scale)
+          << id;
+      c += 3;
+    }
+    EXPECT_EQ(c, dx.size());
+    Eigen::MatrixXd h2, h_ceres;
+    Eigen::VectorXd grad2, grad_ceres;
+    double cost2 = 0, cost_ceres = 0;
+    std::vector<int> order2;
+    gn.Linearization(&h2, &grad2, &cost2, &order2);
+    CeresLinearization(work, priors, order2, &h_ceres, &grad_ceres,
+                       &cost_ceres);
+    EXPECT_LT((h2 - h_ceres).cwiseAbs().maxCoeff(),
+              1e-9 * h_ceres.cwiseAbs().maxCoeff());
+    // The gradient after a step: sums of large terms that cancel, computed
+    // from states written back to UTM and read in again (as in
+    // ExtendedProblemEqualsFreshSolve).
+    EXPECT_LT((grad2 - grad_ceres).cwiseAbs().maxCoeff(),
+              1e-6 * grad_ceres.cwiseAbs().maxCoeff());
+  }
+}
+
+// Solved to convergence, the time-ordered LDL^T of one-off solves and
+// CHOLMOD's AMD ordering reach the same optimum.
+TEST(GaussNewtonTest, TimeOrderAndAmdReachTheSameOptimum) {
+  PoseGraph a = CurvyGraph(150, LossKind::kCauchy, 11);
+  PoseGraph b = a;
+  SolverOptions so;
+  so.ordering = SolverOptions::Ordering::kTime;
+  const SolverReport ra = SolvePoseGraph(so, &a);
+  so.ordering = SolverOptions::Ordering::kAmd;
+  const SolverReport rb = SolvePoseGraph(so, &b);
+  ASSERT_TRUE(ra.usable && ra.converged) << ra.message;
+  ASSERT_TRUE(rb.usable && rb.converged) << rb.message;
+  EXPECT_EQ(ra.iterations, rb.iterations);
+  EXPECT_NEAR(ra.final_cost, rb.final_cost, 1e-12 * rb.final_cost);
+  for (size_t i = 0; i < a.nodes.size(); ++i) {
+    const Pose2& p = a.nodes[i].world_T_node;
+    const Pose2& q = b.nodes[i].world_T_node;
+    EXPECT_NEAR(p.x_m, q.x_m, 1e-9) << i;
+    EXPECT_NEAR(p.y_m, q.y_m, 1e-9) << i;
+    EXPECT_NEAR(p.yaw_rad, q.yaw_rad, 1e-12) << i;
+    EXPECT_NEAR(a.nodes[i].value, b.nodes[i].value, 1e-12) << i;
+  }
+}
+
 // A rank-deficient problem is not usable and leaves the graph as it was,
 // also for a persistent solver (its state is reset to the graph's).
 TEST(GaussNewtonTest, SingularProblemLeavesTheGraphUnchanged) {
@@ -267,7 +366,8 @@ TEST(GaussNewtonTest, SingularProblemLeavesTheGraphUnchanged) {
   g.AddEdge({EdgeKind::kOdometry, 0, 1, Pose2(5.0, 0.0, 0.0), info});
   const PoseGraph before = g;
   for (GaussNewtonOrdering o :
-       {GaussNewtonOrdering::kCholmod, GaussNewtonOrdering::kArrival}) {
+       {GaussNewtonOrdering::kCholmod, GaussNewtonOrdering::kArrival,
+        GaussNewtonOrdering::kArrivalFused}) {
     GaussNewtonSolver gn(o);
     const SolverReport r = gn.Solve(SolverOptions(), &g);
     EXPECT_FALSE(r.usable);
