@@ -26,25 +26,6 @@ double PeakRssMiB() {
 
 namespace {
 
-// Rural and highway legs alternating, about km kilometres.
-DriveProfile BenchProfile(double km) {
-  DriveProfile p;
-  p.name = "bench-" + std::to_string(static_cast<int>(km)) + "km";
-  p.environment = "Rural, Highway";
-  double left_s = km * 1000.0 / 15.5;  // measured: ~15.5 m/s with stops
-  bool highway = false;
-  while (left_s > 0) {
-    DriveLeg l;
-    l.environment = highway ? Environment::kHighway : Environment::kRural;
-    l.duration_s = std::min(left_s, 600.0);
-    l.underpasses = highway ? 1 : 0;
-    p.legs.push_back(l);
-    left_s -= l.duration_s;
-    highway = !highway;
-  }
-  return p;
-}
-
 struct GlobalCase {
   GraphModel model;
   SolverOptions::Ordering ordering;
@@ -169,7 +150,7 @@ CommandResult BenchCommand(const BenchOptions& o, const RunOptions& run,
   // and the symbolic analysis, which run once).
   std::map<std::string, std::vector<std::pair<double, double>>> fits, loops;
   for (double km : o.km) {
-    auto drive = SimulateDrive(BenchProfile(km), SimOptions(), o.seed);
+    auto drive = SimulateDrive(KmDriveProfile(km), SimOptions(), o.seed);
     if (!drive.ok()) {
       out.status = drive.status();
       return out;

@@ -686,22 +686,4 @@ StatusOr<DriveResult> StreamHoppingRun(const std::string& folder,
   return result;
 }
 
-DriveProfile KmDriveProfile(double km) {
-  DriveProfile p;
-  p.name = "drive-" + std::to_string(static_cast<int>(km)) + "km";
-  p.environment = "Rural, Highway";
-  double left_s = km * 1000.0 / 15.5;  // measured: ~15.5 m/s with stops
-  bool highway = false;
-  while (left_s > 0) {
-    DriveLeg l;
-    l.environment = highway ? Environment::kHighway : Environment::kRural;
-    l.duration_s = std::min(left_s, 600.0);
-    l.underpasses = highway ? 1 : 0;
-    p.legs.push_back(l);
-    left_s -= l.duration_s;
-    highway = !highway;
-  }
-  return p;
-}
-
 }  // namespace pgloc

@@ -63,10 +63,6 @@ StatusOr<DriveResult> StreamHoppingRun(const std::string& folder,
 CommandResult StreamRunCommand(const CommandOptions& options,
                                std::ostream& log);
 
-// Rural and highway legs alternating, about `km` kilometres (the recipe of
-// `pgloc bench`): `pgloc simulate --suite km --km 10,100`.
-DriveProfile KmDriveProfile(double km);
-
 }  // namespace pgloc
 
 #endif  // PGLOC_PIPELINE_STREAM_RUN_H_

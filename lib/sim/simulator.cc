@@ -609,6 +609,24 @@ std::vector<DriveProfile> PaperSuite() {
   };
 }
 
+DriveProfile KmDriveProfile(double km) {
+  DriveProfile p;
+  p.name = "drive-" + std::to_string(static_cast<int>(km)) + "km";
+  p.environment = "Rural, Highway";
+  double left_s = km * 1000.0 / 15.5;  // measured: ~15.5 m/s with stops
+  bool highway = false;
+  while (left_s > 0) {
+    DriveLeg l;
+    l.environment = highway ? Environment::kHighway : Environment::kRural;
+    l.duration_s = std::min(left_s, 600.0);
+    l.underpasses = highway ? 1 : 0;
+    p.legs.push_back(l);
+    left_s -= l.duration_s;
+    highway = !highway;
+  }
+  return p;
+}
+
 std::vector<DriveProfile> ShortSuite() {
   std::vector<DriveProfile> suite = PaperSuite();
   constexpr double kTargetS = 240.0;  // s, driving (+ ~40 s parked)

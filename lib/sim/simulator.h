@@ -269,6 +269,10 @@ std::vector<DriveProfile> PaperSuite();
 // The same eight environment mixes, 4 min of driving each (~5 min with the
 // parking at both ends), highway underpasses capped at two, for CI and demos.
 std::vector<DriveProfile> ShortSuite();
+// Rural and highway legs of 10 min alternating, about `km` kilometres (at the
+// ~15.5 m/s they average with stops): `pgloc bench` and
+// `pgloc simulate --suite km --km 10,100`.
+DriveProfile KmDriveProfile(double km);
 
 // The true vehicle state at one instant.
 struct TrueState {
