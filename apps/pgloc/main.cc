@@ -80,6 +80,9 @@ DEFINE_double(pr_height_walk, pgloc::TightOptions().height_walk_m_per_sqrt_s,
 DEFINE_bool(pr_fde, pgloc::RunOptions().pseudorange_fde,
             "--gnss pseudorange: drop the ranges the SPP's fault detection "
             "and exclusion excludes at their epoch");
+DEFINE_bool(pr_marginalize, pgloc::TightOptions().marginalize,
+            "--gnss pseudorange, hopping: marginalise the states leaving the "
+            "window into a prior instead of fixing its oldest node");
 DEFINE_double(pr_window_s, pgloc::TightOptions().window_s,
               "--gnss pseudorange, hopping: sliding window, s");
 DEFINE_int32(pr_iterations, pgloc::TightOptions().max_iterations_online,
@@ -364,6 +367,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.update_every_epochs = FLAGS_pr_update_every;
   r.pseudorange_sigma_scale = FLAGS_pr_sigma_scale;
   r.pseudorange_fde = FLAGS_pr_fde;
+  r.tight.marginalize = FLAGS_pr_marginalize;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

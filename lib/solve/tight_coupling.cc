@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "solve/ceres_problem.h"
+#include "solve/marginalization.h"
 #include "solve/pose2_manifold.h"
 #include "solve/pseudorange_cost.h"
 #include "solve/relative_pose_error.h"
@@ -253,6 +254,65 @@ class TightProblem {
   }
 
   double* Height(size_t k) { return &height_[k]; }
+  // The epoch whose height, drift or clock block p is, searching clocks of
+  // epochs [k0, k1]; -1 if none.
+  long EpochOfState(const double* p, size_t k0, size_t k1) const {
+    if (!height_.empty() && p >= &height_.front() && p <= &height_.back())
+      return p - &height_.front();
+    if (!drift_.empty() && p >= &drift_.front() && p <= &drift_.back())
+      return p - &drift_.front();
+    for (size_t k = k0; k <= k1 && k < clock_.size(); ++k)
+      for (const auto& sc : clock_[k])
+        if (&sc.second == p) return static_cast<long>(k);
+    return -1;
+  }
+  double* Drift(size_t k) { return &drift_[k]; }
+  std::vector<double*> Clocks(size_t k) {
+    std::vector<double*> out;
+    for (auto& [s, c] : clock_[k]) out.push_back(&c);
+    return out;
+  }
+
+  // The links that cross from epochs [a, b) to epochs [b, k_cur] (AddEpochs
+  // adds only links inside its range): drift and height b-1 -> b, and each
+  // clock from its latest earlier epoch with the system, where that is in
+  // [a, b).
+  void AddCrossingLinks(size_t a, size_t b, size_t k_cur,
+                        ceres::Problem* problem) {
+    if (b > k_cur || b == 0 || b <= a) return;
+    const double dt = in_.epochs[b].t_s - in_.epochs[b - 1].t_s;
+    if (dt > 0.0) {
+      problem->AddResidualBlock(
+          ScalarDifferenceCost::Create(
+              0.0, 1.0 / (o_.drift_walk_mps_per_sqrt_s *
+                          o_.drift_walk_mps_per_sqrt_s * dt)),
+          nullptr, &drift_[b - 1], &drift_[b]);
+      problem->AddResidualBlock(
+          ScalarDifferenceCost::Create(
+              0.0, 1.0 / (o_.height_walk_m_per_sqrt_s *
+                          o_.height_walk_m_per_sqrt_s * dt)),
+          nullptr, &height_[b - 1], &height_[b]);
+    }
+    for (size_t k = b; k <= k_cur; ++k) {
+      for (auto& [s, c] : clock_[k]) {
+        for (long j = static_cast<long>(k) - 1; j >= static_cast<long>(a);
+             --j) {
+          double* cj = nullptr;
+          for (auto& [sj, v] : clock_[j])
+            if (sj == s) cj = &v;
+          if (cj == nullptr) continue;
+          const double dtj = in_.epochs[k].t_s - in_.epochs[j].t_s;
+          if (j < static_cast<long>(b) && dtj > 0.0) {
+            problem->AddResidualBlock(
+                ClockDriftCost::Create(
+                    dtj, o_.clock_walk_m_per_sqrt_s * std::sqrt(dtj)),
+                nullptr, cj, &c, &drift_[j]);
+          }
+          break;
+        }
+      }
+    }
+  }
 
   // Errors, sigmas and the NLOS share over epochs [k0, k1].
   void Residuals(size_t k0, size_t k1, std::vector<double>* e,
@@ -318,6 +378,58 @@ ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
   so.logging_type = ceres::SILENT;
   return so;
 }
+
+// A dense Gaussian prior on raw parameter blocks, r = S (x [-] x0) + offset,
+// where [-] wraps the heading of pose blocks (Pose2Manifold's Minus): what
+// the online window carries of the states that left it.
+struct BlockPrior {
+  std::vector<double*> blocks;
+  std::vector<int> sizes;
+  std::vector<bool> pose;
+  Eigen::VectorXd x0;
+  Eigen::MatrixXd sqrt_information;
+  Eigen::VectorXd offset;
+  bool empty() const { return blocks.empty() || sqrt_information.rows() == 0; }
+};
+
+class BlockPriorCost : public ceres::CostFunction {
+ public:
+  explicit BlockPriorCost(const BlockPrior& prior) : p_(prior) {
+    set_num_residuals(static_cast<int>(p_.sqrt_information.rows()));
+    for (int size : p_.sizes) mutable_parameter_block_sizes()->push_back(size);
+  }
+
+  bool Evaluate(double const* const* x, double* residuals,
+                double** jacobians) const override {
+    const int n = static_cast<int>(p_.x0.size());
+    const int m = num_residuals();
+    Eigen::VectorXd d(n);
+    int c = 0;
+    for (size_t b = 0; b < p_.sizes.size(); ++b) {
+      for (int i = 0; i < p_.sizes[b]; ++i, ++c) {
+        const double v = x[b][i] - p_.x0[c];
+        d[c] = p_.pose[b] && i == 2 ? WrapAngle(v) : v;
+      }
+    }
+    Eigen::Map<Eigen::VectorXd>(residuals, m) =
+        p_.sqrt_information * d + p_.offset;
+    if (jacobians == nullptr) return true;
+    c = 0;
+    for (size_t b = 0; b < p_.sizes.size(); ++b) {
+      if (jacobians[b] != nullptr) {
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                 Eigen::RowMajor>>(jacobians[b], m,
+                                                   p_.sizes[b]) =
+            p_.sqrt_information.middleCols(c, p_.sizes[b]);
+      }
+      c += p_.sizes[b];
+    }
+    return true;
+  }
+
+ private:
+  const BlockPrior p_;
+};
 
 }  // namespace
 
@@ -429,11 +541,150 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
 
   long first_epoch = -1, last_epoch = -1;
   double last_update_t_s = -1e300;
-  int updates_due = 0;
-  int final_done = start_vehicle;  // window_final written below this
   const double start_prior[3] = {start_pose.x_m - st->shift.x(),
                                  start_pose.y_m - st->shift.y(),
                                  start_pose.yaw_rad};
+  // Marginalisation (options.marginalize): the prior carried, which factors
+  // it has absorbed, and the previous window's start.
+  BlockPrior prior;
+  std::vector<bool> bias_prior_folded(graph.nodes.size(), false);
+  std::vector<bool> bias_walk_folded(graph.edges.size(), false);
+  std::vector<std::vector<int>> bias_walks_from(graph.nodes.size());
+  for (size_t e = 0; e < graph.edges.size(); ++e)
+    if (graph.edges[e].kind == EdgeKind::kBiasWalk)
+      bias_walks_from[graph.edges[e].from].push_back(static_cast<int>(e));
+  bool start_folded = false;
+  long prev_k_lo = -1;
+  int prev_v_lo = -1;
+  const double* block_base = st->blocks.front().data();
+  auto node_of_block = [&](const double* p) -> long {
+    const long i = (p - block_base) / 3;
+    if (p < block_base || i >= static_cast<long>(st->blocks.size()) ||
+        st->blocks[i].data() != p)
+      return -1;
+    return i;
+  };
+  // Folds the factors of the states leaving (epochs [a, b), vehicles
+  // [va, vb)) and the old prior into a new prior on what they touch
+  // (lib/solve/marginalization.h's Schur complement). False if the
+  // linearisation fails; the caller then holds the window's first node.
+  auto marginalize = [&](long a, long b, int va, int vb, int v, long k) {
+    ceres::Problem m(CeresProblemOptions());
+    if (!prior.empty())
+      m.AddResidualBlock(new BlockPriorCost(prior), nullptr, prior.blocks);
+    tp.AddEpochs(a, b - 1, &m);
+    tp.AddCrossingLinks(a, b, k, &m);
+    std::vector<int> m_bias;
+    for (int u = va + 1; u <= vb; ++u) {
+      for (int e : arrivals[u]) {
+        const Edge& edge = graph.edges[e];
+        const int f = vehicle_of[edge.from];
+        if (f < va || f >= vb) continue;
+        AddEdgeResidual(graph, edge, st, &m);
+        if (edge.bias >= 0 &&
+            std::find(m_bias.begin(), m_bias.end(), edge.bias) == m_bias.end())
+          m_bias.push_back(edge.bias);
+      }
+    }
+    // Bias states still used by the window stay; the others leave.
+    std::vector<int> window_bias;
+    for (int u = vb + 1; u <= v; ++u)
+      for (int e : arrivals[u])
+        if (graph.edges[e].bias >= 0 && vehicle_of[graph.edges[e].from] >= vb)
+          window_bias.push_back(graph.edges[e].bias);
+    std::vector<int> leaving_bias;
+    for (int bn : m_bias) {
+      if (!bias_prior_folded[bn] && bias_prior[bn] >= 0) {
+        AddEdgeResidual(graph, graph.edges[bias_prior[bn]], st, &m);
+        bias_prior_folded[bn] = true;
+      }
+      const bool used = std::find(window_bias.begin(), window_bias.end(), bn) !=
+                        window_bias.end();
+      const bool later = std::any_of(window_bias.begin(), window_bias.end(),
+                                     [&](int w) { return w > bn; });
+      if (!used && later) leaving_bias.push_back(bn);
+    }
+    for (int bn : leaving_bias) {
+      for (int e : bias_walks_from[bn]) {
+        if (bias_walk_folded[e]) continue;
+        AddEdgeResidual(graph, graph.edges[e], st, &m);
+        bias_walk_folded[e] = true;
+      }
+    }
+    if (!start_folded && start_vehicle >= va && start_vehicle < vb) {
+      m.AddResidualBlock(
+          PosePriorCost::Create(
+              start_prior,
+              Eigen::Vector3d(1e3, 1e3, options.start_heading_sigma_rad)),
+          nullptr, tp.Pose(start_vehicle));
+      tp.AddHeightPrior(first_epoch, &m);
+      start_folded = true;
+    }
+    std::vector<double*> blocks;
+    m.GetParameterBlocks(&blocks);
+    std::vector<double*> drop, keep;
+    std::vector<bool> keep_pose;
+    for (double* p : blocks) {
+      const long id = node_of_block(p);
+      bool leaving = false, pose = false;
+      if (id >= 0 && vehicle_of[id] >= 0) {
+        pose = true;
+        leaving = vehicle_of[id] < vb;
+        m.SetManifold(p, new Pose2Manifold);
+      } else if (id >= 0) {
+        leaving = std::find(leaving_bias.begin(), leaving_bias.end(), id) !=
+                  leaving_bias.end();
+      } else {
+        const long j = tp.EpochOfState(p, 0, k);
+        CHECK_GE(j, 0) << "unknown parameter block";
+        leaving = j < b;
+      }
+      if (leaving) {
+        drop.push_back(p);
+      } else {
+        keep.push_back(p);
+        keep_pose.push_back(pose);
+      }
+    }
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = drop;
+    eo.parameter_blocks.insert(eo.parameter_blocks.end(), keep.begin(),
+                               keep.end());
+    double cost = 0.0;
+    std::vector<double> r;
+    ceres::CRSMatrix jac;
+    if (!m.Evaluate(eo, &cost, &r, nullptr, &jac)) return false;
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
+    for (int row = 0; row < jac.num_rows; ++row)
+      for (int q = jac.rows[row]; q < jac.rows[row + 1]; ++q)
+        j(row, jac.cols[q]) = jac.values[q];
+    const Eigen::Map<const Eigen::VectorXd> rv(r.data(), r.size());
+    const Eigen::MatrixXd h = j.transpose() * j;
+    const Eigen::VectorXd g = j.transpose() * rv;
+    int n_drop = 0;
+    for (double* p : drop) n_drop += m.ParameterBlockTangentSize(p);
+    std::vector<int> keep_cols;
+    for (int c = n_drop; c < jac.num_cols; ++c) keep_cols.push_back(c);
+    const LinearSystem schur = SchurComplement(h, g, keep_cols);
+    if (!schur.information.allFinite() || !schur.gradient.allFinite())
+      return false;
+    BlockPrior next;
+    next.blocks = keep;
+    next.pose = keep_pose;
+    next.x0.resize(jac.num_cols - n_drop);
+    int c = 0;
+    for (double* p : keep) {
+      const int size = m.ParameterBlockSize(p);
+      next.sizes.push_back(size);
+      for (int i = 0; i < size; ++i) next.x0[c++] = p[i];
+    }
+    FactorInformation(schur, MarginalizationOptions(), &next.sqrt_information,
+                      &next.offset);
+    prior = std::move(next);
+    return true;
+  };
+  int updates_due = 0;
+  int final_done = start_vehicle;  // window_final written below this
   for (int v = start_vehicle; v < nv; ++v) {
     if (v == start_vehicle) {
       set_pose(v, start_pose);
@@ -471,6 +722,18 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       const int v_lo = inputs.epochs[k_lo].vehicle;
       for (; final_done < v_lo; ++final_done)
         out.window_final[final_done] = get_pose(final_done);
+      bool have_prior = false;
+      if (options.marginalize) {
+        if (prev_k_lo >= 0 && k_lo > prev_k_lo) {
+          if (!marginalize(prev_k_lo, k_lo, prev_v_lo, v_lo, v, k)) {
+            prior = BlockPrior();
+            ++out.marginalization_failures;
+          }
+        }
+        have_prior = !prior.empty();
+        prev_k_lo = k_lo;
+        prev_v_lo = v_lo;
+      }
       ceres::Problem problem(CeresProblemOptions());
       std::vector<int> bias_nodes;
       for (int u = v_lo + 1; u <= v; ++u) {
@@ -484,14 +747,18 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
         }
       }
       for (int b : bias_nodes) {
-        if (bias_prior[b] >= 0)
+        if (bias_prior[b] >= 0 && !bias_prior_folded[b])
           AddEdgeResidual(graph, graph.edges[bias_prior[b]], st, &problem);
         for (int e : bias_walks[b]) {
-          if (std::find(bias_nodes.begin(), bias_nodes.end(),
+          if (!bias_walk_folded[e] &&
+              std::find(bias_nodes.begin(), bias_nodes.end(),
                         graph.edges[e].from) != bias_nodes.end())
             AddEdgeResidual(graph, graph.edges[e], st, &problem);
         }
       }
+      if (have_prior)
+        problem.AddResidualBlock(new BlockPriorCost(prior), nullptr,
+                                 prior.blocks);
       tp.AddEpochs(k_lo, k, &problem);
       if (v_lo == start_vehicle) {
         // Start: the ranges place the node; a weak heading prior gives a
@@ -502,7 +769,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
                 Eigen::Vector3d(1e3, 1e3, options.start_heading_sigma_rad)),
             nullptr, tp.Pose(start_vehicle));
         tp.AddHeightPrior(k_lo, &problem);
-      } else {
+      } else if (!have_prior) {
         problem.SetParameterBlockConstant(tp.Pose(v_lo));
         problem.SetParameterBlockConstant(tp.Height(k_lo));
       }

@@ -77,6 +77,10 @@ struct TightOptions {
   // MixtureState) runs while the start is in the window and after this long
   // without an update [s].
   double reacquire_gap_s = 5.0;
+  // Online: fold the factors of the states leaving the window into a dense
+  // Gaussian prior on what they touch (Schur complement) instead of holding
+  // the window's oldest node fixed (copy-and-fix).
+  bool marginalize = false;
   bool IsValid(std::string* error) const;
 };
 

@@ -347,3 +347,31 @@ TEST(TightCouplingTest, OnlineWindowTracksWithoutLookAhead) {
 
 }  // namespace
 }  // namespace pgloc
+
+namespace pgloc {
+namespace {
+
+// The marginalising window (no node held fixed, the leaving states folded
+// into a prior) tracks the reflected-satellite drive as the fixed-anchor one
+// does, and its prior is what keeps it there: no failure to linearise.
+TEST(TightCouplingTest, MarginalizedWindowTracks) {
+  Scenario s = MakeScenario(60, 2, 60.0);
+  TightOptions o;
+  o.window_s = 5.0;
+  o.marginalize = true;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  const HoppingResult h =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, nullptr);
+  EXPECT_EQ(h.marginalization_failures, 0);
+  EXPECT_EQ(h.unusable_iterations, 0);
+  for (int k = 5; k < 60; ++k) {
+    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
+                         h.online[k].y_m - s.truth_local[k].y()),
+              0.5)
+        << k;
+  }
+}
+
+}  // namespace
+}  // namespace pgloc
