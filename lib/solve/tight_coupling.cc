@@ -211,37 +211,8 @@ class TightProblem {
         }
       }
       if (k == k0) continue;
-      const double dt = ep.t_s - in_.epochs[k - 1].t_s;
-      if (!(dt > 0.0)) continue;
-      problem->AddResidualBlock(
-          ScalarDifferenceCost::Create(
-              0.0, 1.0 / (o_.drift_walk_mps_per_sqrt_s *
-                          o_.drift_walk_mps_per_sqrt_s * dt)),
-          nullptr, &drift_[k - 1], &drift_[k]);
-      problem->AddResidualBlock(
-          ScalarDifferenceCost::Create(
-              0.0, 1.0 / (o_.height_walk_m_per_sqrt_s *
-                          o_.height_walk_m_per_sqrt_s * dt)),
-          nullptr, &height_[k - 1], &height_[k]);
-      for (auto& [s, c] : clock_[k]) {
-        // The latest earlier epoch in range with this system.
-        for (long j = static_cast<long>(k) - 1; j >= static_cast<long>(k0);
-             --j) {
-          bool found = false;
-          for (auto& [sj, cj] : clock_[j]) {
-            if (sj != s) continue;
-            const double dtj = ep.t_s - in_.epochs[j].t_s;
-            if (dtj > 0.0) {
-              problem->AddResidualBlock(
-                  ClockDriftCost::Create(
-                      dtj, o_.clock_walk_m_per_sqrt_s * std::sqrt(dtj)),
-                  nullptr, &cj, &c, &drift_[j]);
-            }
-            found = true;
-          }
-          if (found) break;
-        }
-      }
+      AddWalks(k, problem);
+      AddClockLinks(k, k0, k, problem);
     }
   }
 
@@ -280,38 +251,8 @@ class TightProblem {
   void AddCrossingLinks(size_t a, size_t b, size_t k_cur,
                         ceres::Problem* problem) {
     if (b > k_cur || b == 0 || b <= a) return;
-    const double dt = in_.epochs[b].t_s - in_.epochs[b - 1].t_s;
-    if (dt > 0.0) {
-      problem->AddResidualBlock(
-          ScalarDifferenceCost::Create(
-              0.0, 1.0 / (o_.drift_walk_mps_per_sqrt_s *
-                          o_.drift_walk_mps_per_sqrt_s * dt)),
-          nullptr, &drift_[b - 1], &drift_[b]);
-      problem->AddResidualBlock(
-          ScalarDifferenceCost::Create(
-              0.0, 1.0 / (o_.height_walk_m_per_sqrt_s *
-                          o_.height_walk_m_per_sqrt_s * dt)),
-          nullptr, &height_[b - 1], &height_[b]);
-    }
-    for (size_t k = b; k <= k_cur; ++k) {
-      for (auto& [s, c] : clock_[k]) {
-        for (long j = static_cast<long>(k) - 1; j >= static_cast<long>(a);
-             --j) {
-          double* cj = nullptr;
-          for (auto& [sj, v] : clock_[j])
-            if (sj == s) cj = &v;
-          if (cj == nullptr) continue;
-          const double dtj = in_.epochs[k].t_s - in_.epochs[j].t_s;
-          if (j < static_cast<long>(b) && dtj > 0.0) {
-            problem->AddResidualBlock(
-                ClockDriftCost::Create(
-                    dtj, o_.clock_walk_m_per_sqrt_s * std::sqrt(dtj)),
-                nullptr, cj, &c, &drift_[j]);
-          }
-          break;
-        }
-      }
-    }
+    AddWalks(b, problem);
+    for (size_t k = b; k <= k_cur; ++k) AddClockLinks(k, a, b, problem);
   }
 
   // Errors, sigmas and the NLOS share over epochs [k0, k1].
@@ -355,6 +296,45 @@ class TightProblem {
   }
 
  private:
+  // Drift and height random walks from epoch k - 1 to k.
+  void AddWalks(size_t k, ceres::Problem* problem) {
+    const double dt = in_.epochs[k].t_s - in_.epochs[k - 1].t_s;
+    if (!(dt > 0.0)) return;
+    problem->AddResidualBlock(
+        ScalarDifferenceCost::Create(0.0,
+                                     1.0 / (o_.drift_walk_mps_per_sqrt_s *
+                                            o_.drift_walk_mps_per_sqrt_s * dt)),
+        nullptr, &drift_[k - 1], &drift_[k]);
+    problem->AddResidualBlock(
+        ScalarDifferenceCost::Create(0.0,
+                                     1.0 / (o_.height_walk_m_per_sqrt_s *
+                                            o_.height_walk_m_per_sqrt_s * dt)),
+        nullptr, &height_[k - 1], &height_[k]);
+  }
+
+  // Each clock of epoch k linked to its system's latest earlier epoch j >=
+  // j_min, if that j is below j_end.
+  void AddClockLinks(size_t k, size_t j_min, size_t j_end,
+                     ceres::Problem* problem) {
+    for (auto& [s, c] : clock_[k]) {
+      for (long j = static_cast<long>(k) - 1; j >= static_cast<long>(j_min);
+           --j) {
+        double* cj = nullptr;
+        for (auto& [sj, v] : clock_[j])
+          if (sj == s) cj = &v;
+        if (cj == nullptr) continue;
+        const double dt = in_.epochs[k].t_s - in_.epochs[j].t_s;
+        if (j < static_cast<long>(j_end) && dt > 0.0) {
+          problem->AddResidualBlock(
+              ClockDriftCost::Create(
+                  dt, o_.clock_walk_m_per_sqrt_s * std::sqrt(dt)),
+              nullptr, cj, &c, &drift_[j]);
+        }
+        break;
+      }
+    }
+  }
+
   const PoseGraph& graph_;
   const PseudorangeInputs& in_;
   const TightOptions& o_;
