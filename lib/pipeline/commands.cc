@@ -72,6 +72,30 @@ Status WriteConfig(const CommandOptions& o, const std::string& dir) {
 
 }  // namespace
 
+namespace {
+
+// The end of `pgloc run` once its data files are written (out->status says
+// whether they were): the config, run.log (summary, notes and the one-row
+// table), shown on `log` too.
+void FinishRun(const DriveResult& r, const CommandOptions& o,
+               const std::string& how, CommandResult* out, std::ostream& log) {
+  std::ostringstream text;  // shown and kept as run.log
+  text << Summary(r);
+  for (const auto& w : r.warnings) text << "  note: " << w << "\n";
+  out->all_converged = r.solver.usable && r.solver.converged;
+  if (out->status.ok()) out->status = WriteConfig(o, o.out_dir);
+  if (out->status.ok()) {
+    MetricTable t;
+    t.rows.push_back(ToTableRow(r, MethodLabel(r, o.run)));
+    text << "\n" << TableMarkdown(t, r.name);
+    out->status = WriteFileAtomic(o.out_dir + "/run.log", text.str());
+  }
+  log << text.str();
+  if (out->status.ok()) log << "\nwrote " << o.out_dir << "/" << how << "\n";
+}
+
+}  // namespace
+
 CommandResult RunCommand(const CommandOptions& options, std::ostream& log) {
   CommandResult out;
   if (options.data.size() != 1) {
@@ -93,20 +117,8 @@ CommandResult RunCommand(const CommandOptions& options, std::ostream& log) {
     out.status = r.status();
     return out;
   }
-  std::ostringstream text;  // shown and kept as run.log
-  text << Summary(*r);
-  for (const auto& w : r->warnings) text << "  note: " << w << "\n";
-  out.all_converged = r->solver.usable && r->solver.converged;
   out.status = WriteRunOutputs(*r, o.run, o.out_dir);
-  if (out.status.ok()) out.status = WriteConfig(o, o.out_dir);
-  if (out.status.ok()) {
-    MetricTable t;
-    t.rows.push_back(ToTableRow(*r, MethodLabel(*r, o.run)));
-    text << "\n" << TableMarkdown(t, r->name);
-    out.status = WriteFileAtomic(o.out_dir + "/run.log", text.str());
-  }
-  log << text.str();
-  if (out.status.ok()) log << "\nwrote " << o.out_dir << "/\n";
+  FinishRun(*r, o, "", &out, log);
   return out;
 }
 
@@ -139,25 +151,8 @@ CommandResult StreamRunCommand(const CommandOptions& options,
     out.status = r.status();
     return out;
   }
-  std::ostringstream text;  // shown and kept as run.log
-  text << Summary(*r);
-  for (const auto& w : r->warnings) text << "  note: " << w << "\n";
-  out.all_converged = r->solver.usable && r->solver.converged;
-  out.status =
-      WriteFileAtomic(o.out_dir + "/metrics.json", MetricsJson(*r, o.run));
-  MetricTable t;
-  t.rows.push_back(ToTableRow(*r, MethodLabel(*r, o.run)));
-  if (out.status.ok()) {
-    out.status =
-        WriteFileAtomic(o.out_dir + "/table.md", TableMarkdown(t, r->name));
-  }
-  if (out.status.ok()) out.status = WriteConfig(o, o.out_dir);
-  if (out.status.ok()) {
-    text << "\n" << TableMarkdown(t, r->name);
-    out.status = WriteFileAtomic(o.out_dir + "/run.log", text.str());
-  }
-  log << text.str();
-  if (out.status.ok()) log << "\nwrote " << o.out_dir << "/ (streamed)\n";
+  out.status = WriteRunSummaryFiles(*r, o.run, o.out_dir);
+  FinishRun(*r, o, " (streamed)", &out, log);
   return out;
 }
 

@@ -38,21 +38,41 @@ void TrackJson(JsonWriter* w, const ScoredTrack& s) {
 }
 }  // namespace
 
+std::string PosesCsvHeader(const UtmZone& zone, const std::string& what) {
+  return "# pgloc " + what + ", UTM zone " + zone.ToString() +
+         " (EPSG:" + std::to_string(zone.EpsgCode()) +
+         "); yaw in rad, counter-clockwise from grid east\n"
+         "t,lat,lon,utm_x,utm_y,yaw\n";
+}
+
+std::string PoseCsvRow(double t_s, const Pose2& p, const UtmProjector& utm) {
+  double lat, lon;
+  utm.Reverse(p.Translation(), &lat, &lon);
+  return Num(t_s, 3) + "," + Num(lat, 9) + "," + Num(lon, 9) + "," +
+         Num(p.x_m, 3) + "," + Num(p.y_m, 3) + "," + Num(p.yaw_rad, 6) + "\n";
+}
+
+std::string FixesCsvHeader() {
+  return "t,utm_x,utm_y,epx,epy,accepted,translation_diff_m,heading_diff_deg,"
+         "reason\n";
+}
+
+std::string FixCsvRow(const FixRecord& f) {
+  return Num(f.t_s, 3) + "," + Num(f.utm_m.x(), 3) + "," + Num(f.utm_m.y(), 3) +
+         "," + Num(f.epx_m, 3) + "," + Num(f.epy_m, 3) + "," +
+         (f.gate.accepted ? "1" : "0") + "," +
+         Num(f.gate.translation_diff_m, 3) + "," +
+         Num(f.gate.heading_diff_deg, 3) + ",\"" + f.gate.reason + "\"\n";
+}
+
 namespace {
 std::string PosesCsv(const DriveResult& r, const std::vector<Pose2>& poses,
                      const std::string& what) {
   const UtmProjector utm(r.zone);
-  std::string s = "# pgloc " + what + ", UTM zone " + r.zone.ToString() +
-                  " (EPSG:" + std::to_string(r.zone.EpsgCode()) +
-                  "); yaw in rad, counter-clockwise from grid east\n"
-                  "t,lat,lon,utm_x,utm_y,yaw\n";
+  std::string s = PosesCsvHeader(r.zone, what);
   for (size_t i = 0; i < r.t_s.size() && i < poses.size(); ++i) {
     if (i < r.pose_valid.size() && !r.pose_valid[i]) continue;
-    const Pose2& p = poses[i];
-    double lat, lon;
-    utm.Reverse(p.Translation(), &lat, &lon);
-    s += Num(r.t_s[i], 3) + "," + Num(lat, 9) + "," + Num(lon, 9) + "," +
-         Num(p.x_m, 3) + "," + Num(p.y_m, 3) + "," + Num(p.yaw_rad, 6) + "\n";
+    s += PoseCsvRow(r.t_s[i], poses[i], utm);
   }
   return s;
 }
@@ -67,16 +87,8 @@ std::string TrajectoryCsv(const DriveResult& r) {
 }
 
 std::string FixesCsv(const DriveResult& r) {
-  std::string s =
-      "t,utm_x,utm_y,epx,epy,accepted,translation_diff_m,heading_diff_deg,"
-      "reason\n";
-  for (const FixRecord& f : r.fixes) {
-    s += Num(f.t_s, 3) + "," + Num(f.utm_m.x(), 3) + "," + Num(f.utm_m.y(), 3) +
-         "," + Num(f.epx_m, 3) + "," + Num(f.epy_m, 3) + "," +
-         (f.gate.accepted ? "1" : "0") + "," +
-         Num(f.gate.translation_diff_m, 3) + "," +
-         Num(f.gate.heading_diff_deg, 3) + ",\"" + f.gate.reason + "\"\n";
-  }
+  std::string s = FixesCsvHeader();
+  for (const FixRecord& f : r.fixes) s += FixCsvRow(f);
   return s;
 }
 
@@ -447,6 +459,11 @@ Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
     PGLOC_RETURN_IF_ERROR(
         WriteFileAtomic(out_dir + "/odometry_switches.csv", log));
   }
+  return WriteRunSummaryFiles(r, o, out_dir);
+}
+
+Status WriteRunSummaryFiles(const DriveResult& r, const RunOptions& o,
+                            const std::string& out_dir) {
   PGLOC_RETURN_IF_ERROR(
       WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o)));
   MetricTable t;

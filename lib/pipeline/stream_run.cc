@@ -18,15 +18,10 @@
 #include "common/angles.h"
 #include "io/atomic_file.h"
 #include "io/pgloc_reader.h"
+#include "pipeline/outputs.h"
 
 namespace pgloc {
 namespace {
-
-std::string Num(double v, int decimals) {
-  char buf[48];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
-}
 
 // A text file written as it is produced under a temporary name beside the
 // target; Commit renames it over the target, and a file never committed
@@ -224,25 +219,17 @@ class StreamRun {
         truth_(in, utm_) {}
 
   Status Run(const std::string& out_dir) {
-    const std::string zone = utm_.zone().ToString() + " (EPSG:" +
-                             std::to_string(utm_.zone().EpsgCode()) +
-                             "); yaw in rad, counter-clockwise from grid "
-                             "east\nt,lat,lon,utm_x,utm_y,yaw\n";
     PGLOC_RETURN_IF_ERROR(trajectory_.Open(out_dir + "/trajectory.csv"));
     PGLOC_RETURN_IF_ERROR(
         final_file_.Open(out_dir + "/trajectory_window_final.csv"));
     PGLOC_RETURN_IF_ERROR(fixes_file_.Open(out_dir + "/fixes.csv"));
-    trajectory_.Write(
-        "# pgloc online trajectory (pose known at each node's time), UTM "
-        "zone " +
-        zone);
+    trajectory_.Write(PosesCsvHeader(
+        utm_.zone(), "online trajectory (pose known at each node's time)"));
     final_file_.Write(
-        "# pgloc window-final trajectory (each node's last window "
-        "estimate), UTM zone " +
-        zone);
-    fixes_file_.Write(
-        "t,utm_x,utm_y,epx,epy,accepted,translation_diff_m,heading_diff_deg,"
-        "reason\n");
+        PosesCsvHeader(utm_.zone(),
+                       "window-final trajectory (each node's last window "
+                       "estimate)"));
+    fixes_file_.Write(FixesCsvHeader());
 
     // The time-ordered merge: every fix at or before a CAN sample goes to
     // the odometry before that sample.
@@ -360,12 +347,7 @@ class StreamRun {
     } else {
       ++result_->rejected;
     }
-    fixes_file_.Write(Num(f.t_s, 3) + "," + Num(f.utm_m.x(), 3) + "," +
-                      Num(f.utm_m.y(), 3) + "," + Num(f.epx_m, 3) + "," +
-                      Num(f.epy_m, 3) + "," + (f.gate.accepted ? "1" : "0") +
-                      "," + Num(f.gate.translation_diff_m, 3) + "," +
-                      Num(f.gate.heading_diff_deg, 3) + ",\"" + f.gate.reason +
-                      "\"\n");
+    fixes_file_.Write(FixCsvRow(f));
     if (f.vehicle >= 0 && !first_covered_) first_covered_ = true;
     if (f.gate.accepted) {
       pending_gnss_.push_back(
@@ -466,11 +448,7 @@ class StreamRun {
   }
 
   std::string PoseRow(int v, const Pose2& p) const {
-    double lat, lon;
-    utm_.Reverse(p.Translation(), &lat, &lon);
-    return Num(VehicleTime(v), 3) + "," + Num(lat, 9) + "," + Num(lon, 9) +
-           "," + Num(p.x_m, 3) + "," + Num(p.y_m, 3) + "," + Num(p.yaw_rad, 6) +
-           "\n";
+    return PoseCsvRow(VehicleTime(v), p, utm_);
   }
 
   // ScoreAtFixEpochs for the epochs of vehicle v (pose null: not valid, the
