@@ -51,6 +51,7 @@ find_package(CLI11 2.1 REQUIRED)
 # Every module is one library; dependencies point down (see README, Layout).
 add_subdirectory(lib/common)
 add_subdirectory(lib/geo)
+add_subdirectory(lib/core)
 add_subdirectory(lib/io)
 add_subdirectory(lib/odometry)
 add_subdirectory(lib/gnss)

@@ -19,6 +19,7 @@ endfunction()
 
 pgloc_module_tests(common pgloc_common)
 pgloc_module_tests(geo pgloc_geo)
+pgloc_module_tests(core pgloc_core)
 pgloc_module_tests(io pgloc_io)
 pgloc_module_tests(odometry pgloc_odometry)
 pgloc_module_tests(gnss pgloc_gnss pgloc_io)

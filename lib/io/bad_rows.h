@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "core/skipped_rows.h"
 
 namespace pgloc {
 
@@ -34,14 +35,6 @@ struct BadRowPolicy {
 
   // False (with a reason in *error if not null) if max_listed < 0.
   bool IsValid(std::string* error) const;
-};
-
-// Every row a reader skipped as bad, over all files it read.
-struct SkippedRows {
-  int count = 0;
-  // The first BadRowPolicy::max_listed of them, in reading order, each as
-  // "file:line: column 'c': reason".
-  std::vector<std::string> listed;
 };
 
 // InvalidArgumentError if the policy is invalid or asks to skip without a

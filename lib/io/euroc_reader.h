@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "common/status.h"
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 
 namespace pgloc {
 

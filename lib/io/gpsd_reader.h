@@ -49,7 +49,7 @@
 
 #include "common/status.h"
 #include "io/bad_rows.h"
-#include "io/drive.h"
+#include "core/drive.h"
 
 namespace pgloc {
 

@@ -20,8 +20,8 @@
 #include <string_view>
 
 #include "common/status.h"
-#include "io/drive.h"
-#include "io/stereo_sequence.h"
+#include "core/drive.h"
+#include "core/stereo_sequence.h"
 
 namespace pgloc {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "common/status.h"
-#include "io/drive.h"
+#include "core/drive.h"
 
 namespace pgloc {
 

@@ -8,7 +8,7 @@
 //   stereo/calib.yaml  pgloc's: "key: value" lines fx, fy, cx, cy (px) of
 //                      the rectified pair, baseline (m), and the left
 //                      camera's mount x, y, z (m), roll, pitch, yaw (rad) as
-//                      in io/stereo_sequence.h; optional width, height (px).
+//                      in core/stereo_sequence.h; optional width, height (px).
 //                      The images are rectified.
 //   stereo/calib.yaml  OpenCV FileStorage (cv::stereoCalibrate's results
 //                      saved with cv::FileStorage; told apart by a K1 or M1
@@ -28,7 +28,7 @@
 #include <string>
 
 #include "common/status.h"
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 
 namespace pgloc {
 

@@ -14,7 +14,7 @@
 #include "common/pose2.h"
 #include "common/range.h"
 #include "common/status.h"
-#include "io/drive.h"
+#include "core/drive.h"
 
 namespace pgloc {
 

@@ -17,7 +17,7 @@
 
 #include "common/range.h"
 #include "common/status.h"
-#include "io/drive.h"
+#include "core/drive.h"
 #include "odometry/odometry.h"
 
 namespace pgloc {

@@ -17,7 +17,7 @@
 #include "gnss/spp.h"
 #include "graph/pose_graph.h"
 #include "io/bad_rows.h"
-#include "io/drive.h"
+#include "core/drive.h"
 #include "odometry/odometry.h"
 #include "odometry/source_selector.h"
 #include "solve/hopping_window.h"

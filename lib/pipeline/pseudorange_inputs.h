@@ -12,7 +12,7 @@
 #include "geo/utm.h"
 #include "gnss/spp.h"
 #include "graph/pseudorange_inputs.h"
-#include "io/drive.h"
+#include "core/drive.h"
 
 namespace pgloc {
 

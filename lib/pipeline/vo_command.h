@@ -9,8 +9,8 @@
 
 #include "common/status.h"
 #include "eval/drift_metrics.h"
-#include "io/drive.h"
-#include "io/stereo_sequence.h"
+#include "core/drive.h"
+#include "core/stereo_sequence.h"
 #include "odometry/source_selector.h"
 #include "vo/stereo_vo.h"
 

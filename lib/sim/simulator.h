@@ -25,7 +25,7 @@
 
 #include "common/status.h"
 #include "geo/utm.h"
-#include "io/drive.h"
+#include "core/drive.h"
 
 namespace pgloc {
 

@@ -32,7 +32,7 @@
 
 #include "common/pose2.h"
 #include "common/status.h"
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 #include "sim/render_model.h"
 #include "sim/render_textures.h"
 #include "sim/simulator.h"

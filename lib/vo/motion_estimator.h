@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 #include "vo/circle_matcher.h"
 
 namespace pgloc {

@@ -29,7 +29,7 @@
 #include <utility>
 
 #include "common/status.h"
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 
 namespace pgloc {
 

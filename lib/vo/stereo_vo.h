@@ -14,7 +14,7 @@
 #include <string>
 
 #include "common/status.h"
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 #include "vo/circle_matcher.h"
 #include "vo/features.h"
 #include "vo/motion_estimator.h"

@@ -15,7 +15,7 @@
 
 #include "io/calib_fixtures.h"
 #include "io/csv_table.h"
-#include "io/drive.h"
+#include "core/drive.h"
 #include "io/euroc_reader.h"
 #include "io/pgloc_reader.h"
 #include "pipeline/vo_command.h"

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "io/drive.h"
+#include "core/drive.h"
 #include "io/pgloc_reader.h"
 
 namespace pgloc {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 
 namespace pgloc {
 namespace {

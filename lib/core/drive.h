@@ -1,14 +1,14 @@
 // One recorded drive in memory: what every reader produces and the front end
 // consumes. Times are seconds on the drive's single clock.
-#ifndef PGLOC_IO_DRIVE_H_
-#define PGLOC_IO_DRIVE_H_
+#ifndef PGLOC_CORE_DRIVE_H_
+#define PGLOC_CORE_DRIVE_H_
 
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "io/bad_rows.h"
+#include "core/skipped_rows.h"
 
 namespace pgloc {
 
@@ -107,4 +107,4 @@ struct Drive {
 
 }  // namespace pgloc
 
-#endif  // PGLOC_IO_DRIVE_H_
+#endif  // PGLOC_CORE_DRIVE_H_

@@ -8,8 +8,8 @@
 // ahead (camera z = vehicle x, camera x = vehicle -y, camera y = vehicle -z),
 // and roll/pitch/yaw rotate that about the vehicle's x, y, z axes
 // (R = Rz(yaw) * Ry(pitch) * Rx(roll) * R_forward).
-#ifndef PGLOC_IO_STEREO_SEQUENCE_H_
-#define PGLOC_IO_STEREO_SEQUENCE_H_
+#ifndef PGLOC_CORE_STEREO_SEQUENCE_H_
+#define PGLOC_CORE_STEREO_SEQUENCE_H_
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -77,4 +77,4 @@ struct StereoSequence {
 
 }  // namespace pgloc
 
-#endif  // PGLOC_IO_STEREO_SEQUENCE_H_
+#endif  // PGLOC_CORE_STEREO_SEQUENCE_H_

@@ -1,4 +1,4 @@
-#include "io/stereo_sequence.h"
+#include "core/stereo_sequence.h"
 
 namespace pgloc {
 
