@@ -2,7 +2,7 @@
 // to the vehicle node the front end created at the epoch's time, with what a
 // residual needs to predict a range from that node's UTM pose. Solver-
 // agnostic, like PoseGraph; lat/lon and ECEF conversions happen when these
-// are built (pipeline/pseudorange_inputs.h), never inside a residual.
+// are built (graph/pseudorange_builder.h), never inside a residual.
 //
 // The receiver's ECEF position is a linear function of the node's
 // (east, north) and a per-epoch ellipsoidal height h, linearised at a

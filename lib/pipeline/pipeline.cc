@@ -18,7 +18,7 @@
 #include "io/smartloc_reader.h"
 #include "pipeline/compare.h"
 #include "pipeline/initial_guess.h"
-#include "pipeline/pseudorange_inputs.h"
+#include "graph/pseudorange_builder.h"
 
 namespace pgloc {
 

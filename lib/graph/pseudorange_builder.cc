@@ -1,4 +1,4 @@
-#include "pipeline/pseudorange_inputs.h"
+#include "graph/pseudorange_builder.h"
 
 #include <algorithm>
 #include <cmath>
