@@ -1,12 +1,15 @@
 # Tests mirror lib/: tests/<module>/<name>_test.cc becomes one executable
 # <module>_<name>_test linked against that module (and the extra libraries
-# named below). Globbed so tests can be added without editing this file.
+# named below); a module in a sub-folder (lib/io/gnss) has its tests in the
+# same sub-folder (tests/io/gnss/nmea_reader_test.cc -> io_gnss_nmea_reader_test).
+# Globbed so tests can be added without editing this file.
 include(GoogleTest)
 function(pgloc_module_tests module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
+  string(REPLACE "/" "_" prefix ${module})
   foreach(src ${srcs})
     get_filename_component(stem ${src} NAME_WE)
-    set(target ${module}_${stem})
+    set(target ${prefix}_${stem})
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -20,7 +23,11 @@ endfunction()
 pgloc_module_tests(common pgloc_common)
 pgloc_module_tests(geo pgloc_geo)
 pgloc_module_tests(core pgloc_core)
-pgloc_module_tests(io pgloc_io)
+pgloc_module_tests(io/text pgloc_io_text)
+pgloc_module_tests(io/gnss pgloc_io_gnss)
+pgloc_module_tests(io/stereo pgloc_io_stereo)
+pgloc_module_tests(io/drive pgloc_io_drive)
+pgloc_module_tests(io/export pgloc_io_export)
 pgloc_module_tests(odometry pgloc_odometry)
 pgloc_module_tests(gnss pgloc_gnss pgloc_io)
 pgloc_module_tests(graph pgloc_graph)

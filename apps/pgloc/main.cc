@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "cli_flags.h"
-#include "io/atomic_file.h"
+#include "io/text/atomic_file.h"
 #include "pipeline/bench.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"

@@ -101,7 +101,7 @@ struct Drive {
   // Visual odometry where the drive has vo.csv (time ordered, t1 > t0).
   std::vector<VoMotion> vo;
   std::vector<std::string> notes;  // things a reader wants the user to know
-  // Rows skipped as bad under BadRowPolicy::skip (io/bad_rows.h).
+  // Rows skipped as bad under BadRowPolicy::skip (io/text/bad_rows.h).
   SkippedRows skipped;
 };
 

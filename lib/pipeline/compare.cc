@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "io/atomic_file.h"
-#include "io/format_util.h"
+#include "io/text/atomic_file.h"
+#include "io/text/format_util.h"
 #include "pipeline/regress_command.h"
 
 namespace pgloc {

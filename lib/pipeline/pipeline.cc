@@ -8,14 +8,14 @@
 #include <filesystem>
 
 #include "common/angles.h"
-#include "io/column_map.h"
-#include "io/format_util.h"
-#include "io/gpsd_reader.h"
-#include "io/kitti_reader.h"
-#include "io/nmea_reader.h"
-#include "io/pgloc_reader.h"
-#include "io/rtklib_reader.h"
-#include "io/smartloc_reader.h"
+#include "io/text/column_map.h"
+#include "io/text/format_util.h"
+#include "io/gnss/gpsd_reader.h"
+#include "io/drive/kitti_reader.h"
+#include "io/gnss/nmea_reader.h"
+#include "io/drive/pgloc_reader.h"
+#include "io/gnss/rtklib_reader.h"
+#include "io/gnss/smartloc_reader.h"
 #include "pipeline/compare.h"
 #include "pipeline/initial_guess.h"
 #include "graph/pseudorange_builder.h"
@@ -164,7 +164,7 @@ Status ReadGnssFile(const LoadOptions& o, Drive* d) {
   return Status::Ok();
 }
 
-// rtk.csv's wild-row rule (io/pgloc_reader.cc) for a --truth file: a row
+// rtk.csv's wild-row rule (io/drive/pgloc_reader.cc) for a --truth file: a row
 // further from the last row kept than 100 m/s times the time between them
 // plus 1 km, while the next row is back within that of the last row kept,
 // is a bad row (issue 16, item 5: one wild row gave a 3,894 km error).

@@ -16,7 +16,7 @@
 #include "gnss/gate.h"
 #include "gnss/spp.h"
 #include "graph/pose_graph.h"
-#include "io/bad_rows.h"
+#include "io/text/bad_rows.h"
 #include "core/drive.h"
 #include "odometry/odometry.h"
 #include "odometry/source_selector.h"

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "io/atomic_file.h"
+#include "io/text/atomic_file.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

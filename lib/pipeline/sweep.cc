@@ -17,8 +17,8 @@
 #include <thread>
 #include <tuple>
 
-#include "io/atomic_file.h"
-#include "io/csv_table.h"
+#include "io/text/atomic_file.h"
+#include "io/text/csv_table.h"
 
 namespace pgloc {
 

@@ -7,8 +7,8 @@
 #include <set>
 #include <tuple>
 
-#include "io/atomic_file.h"
-#include "io/csv_table.h"
+#include "io/text/atomic_file.h"
+#include "io/text/csv_table.h"
 
 namespace pgloc {
 namespace {

@@ -2,5 +2,6 @@
 # can be added without touching this file.
 file(GLOB PGLOC_VO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(pgloc_vo ${PGLOC_VO_SOURCES})
-target_link_libraries(pgloc_vo PUBLIC pgloc_common pgloc_io OpenCV::pgloc
+target_link_libraries(pgloc_vo PUBLIC pgloc_common pgloc_core pgloc_io_text
+                      pgloc_io_stereo OpenCV::pgloc
                       Ceres::ceres Threads::Threads)

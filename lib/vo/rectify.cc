@@ -8,8 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
-#include "io/format_util.h"
-#include "io/stereo_reader.h"
+#include "io/text/format_util.h"
+#include "io/stereo/stereo_reader.h"
 
 namespace pgloc {
 namespace {

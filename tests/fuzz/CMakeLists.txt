@@ -7,7 +7,8 @@
 # corpus.
 #
 # The fuzz targets are built with -fsanitize=fuzzer,address,undefined, and so
-# are the libraries under test (pgloc_common, pgloc_geo, pgloc_io: compiled
+# are the libraries under test (pgloc_common, pgloc_geo, pgloc_core and the
+# io sub-libraries pgloc_io_*: compiled
 # with the sanitizers and libFuzzer's coverage instrumentation), so that a bug
 # inside a reader is both found and reported. Anything else linking these
 # libraries in the same build tree gets the sanitizer runtime through their
@@ -29,7 +30,8 @@ set(pgloc_fuzz_flags
 # run_fuzz drives the whole `pgloc run` (LoadDrive, RunDrive, the run
 # folder), so the libraries on that path are instrumented too; pgloc_sim and
 # pgloc_vo (linked by pgloc_pipeline, not on the run path) are not.
-set(pgloc_fuzzed_libs pgloc_common pgloc_geo pgloc_io pgloc_graph
+set(pgloc_fuzzed_libs pgloc_common pgloc_geo pgloc_core pgloc_io_text
+    pgloc_io_gnss pgloc_io_stereo pgloc_io_drive pgloc_io_export pgloc_graph
     pgloc_odometry pgloc_gnss pgloc_solve pgloc_filter pgloc_eval
     pgloc_report pgloc_pipeline)
 foreach(lib ${pgloc_fuzzed_libs})

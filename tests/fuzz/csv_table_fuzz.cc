@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "io/csv_table.h"
+#include "io/text/csv_table.h"
 
 namespace pgloc {
 namespace {

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "io/euroc_reader.h"
+#include "io/drive/euroc_reader.h"
 
 namespace pgloc {
 namespace {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "io/gpsd_reader.h"
+#include "io/gnss/gpsd_reader.h"
 
 namespace pgloc {
 namespace {

@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "io/kitti_reader.h"
+#include "io/drive/kitti_reader.h"
 
 namespace pgloc {
 namespace {

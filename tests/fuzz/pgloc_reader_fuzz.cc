@@ -19,7 +19,7 @@
 
 #include "fuzz_util.h"
 #include "geo/utm.h"
-#include "io/pgloc_reader.h"
+#include "io/drive/pgloc_reader.h"
 
 namespace pgloc {
 namespace {

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "io/smartloc_reader.h"
+#include "io/gnss/smartloc_reader.h"
 
 namespace pgloc {
 namespace {

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "io/stereo_reader.h"
+#include "io/stereo/stereo_reader.h"
 
 namespace pgloc {
 namespace {

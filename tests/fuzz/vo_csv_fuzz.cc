@@ -18,7 +18,7 @@
 #include <string_view>
 
 #include "fuzz_util.h"
-#include "io/pgloc_reader.h"
+#include "io/drive/pgloc_reader.h"
 
 namespace pgloc {
 namespace {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "io/yaml_lite.h"
+#include "io/text/yaml_lite.h"
 
 namespace pgloc {
 namespace {

@@ -16,7 +16,7 @@
 
 #include "common/angles.h"
 #include "geo/ecef.h"
-#include "io/smartloc_reader.h"
+#include "io/gnss/smartloc_reader.h"
 
 namespace pgloc {
 namespace {

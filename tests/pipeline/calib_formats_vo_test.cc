@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "io/calib_fixtures.h"
-#include "io/csv_table.h"
+#include "io/stereo/calib_fixtures.h"
+#include "io/text/csv_table.h"
 #include "core/drive.h"
-#include "io/euroc_reader.h"
-#include "io/pgloc_reader.h"
+#include "io/drive/euroc_reader.h"
+#include "io/drive/pgloc_reader.h"
 #include "pipeline/vo_command.h"
 
 namespace pgloc {

@@ -13,8 +13,8 @@
 #include <sstream>
 
 #include "common/angles.h"
-#include "io/g2o_io.h"
-#include "io/pgloc_writer.h"
+#include "io/export/g2o_io.h"
+#include "io/drive/pgloc_writer.h"
 #include "pipeline/commands.h"
 #include "sim/simulator.h"
 

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "common/angles.h"
-#include "io/pgloc_reader.h"
-#include "io/stereo_reader.h"
+#include "io/drive/pgloc_reader.h"
+#include "io/stereo/stereo_reader.h"
 #include "pipeline/vo_command.h"
 #include "sim/stereo_renderer.h"
 #include "vo/camera_motion.h"

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/pgloc_reader.h"
+#include "io/drive/pgloc_reader.h"
 #include "pipeline/outputs.h"
 #include "sim/simulator.h"
 

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/pgloc_writer.h"
+#include "io/drive/pgloc_writer.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

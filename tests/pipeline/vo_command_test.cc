@@ -13,7 +13,7 @@
 #include <string>
 
 #include "core/drive.h"
-#include "io/pgloc_reader.h"
+#include "io/drive/pgloc_reader.h"
 
 namespace pgloc {
 namespace {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Interrupted commands (issue 6, issue 16 items 2, 3, 8). Deterministic: the
 # run stops itself at a named point (PGLOC_TEST_STOP_AT=<point>:<action>,
-# lib/io/atomic_file.h), no sleep races the process.
+# lib/io/text/atomic_file.h), no sleep races the process.
 #  - SIGINT during `pgloc eval`: exit 130 with a message; an earlier run
 #    folder is untouched; nothing of the interrupted run is left (its staged
 #    folder <out>.tmp.<pid> is removed), the final table it did not reach is

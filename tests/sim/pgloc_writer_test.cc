@@ -1,4 +1,4 @@
-#include "io/pgloc_writer.h"
+#include "io/drive/pgloc_writer.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "io/pgloc_reader.h"
+#include "io/drive/pgloc_reader.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

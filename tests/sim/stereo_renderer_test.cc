@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "common/angles.h"
-#include "io/stereo_reader.h"
+#include "io/stereo/stereo_reader.h"
 #include "sim/random.h"
 #include "sim/simulator.h"
 

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <string>
 
-#include "io/calib_fixtures.h"
-#include "io/euroc_reader.h"
-#include "io/stereo_reader.h"
+#include "io/stereo/calib_fixtures.h"
+#include "io/drive/euroc_reader.h"
+#include "io/stereo/stereo_reader.h"
 #include "vo/rectify.h"
 
 namespace pgloc {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "io/euroc_reader.h"
+#include "io/drive/euroc_reader.h"
 
 namespace pgloc {
 namespace {
