@@ -63,6 +63,7 @@ add_subdirectory(lib/vo)
 add_subdirectory(lib/sim)
 add_subdirectory(lib/filter)
 add_subdirectory(lib/pipeline)
+add_subdirectory(lib/commands)
 add_subdirectory(apps)
 
 option(PGLOC_FUZZ "Build the libFuzzer targets (clang only)" OFF)

@@ -15,6 +15,8 @@ if(GIT_FOUND)
 endif()
 
 add_executable(pgloc pgloc/main.cc pgloc/cli_flags.cc)
-target_link_libraries(pgloc PRIVATE pgloc_pipeline gflags)
+target_link_libraries(pgloc PRIVATE pgloc_commands pgloc_pipeline pgloc_filter
+  pgloc_gnss pgloc_graph pgloc_io_text pgloc_odometry pgloc_sim pgloc_solve
+  gflags)
 set_source_files_properties(pgloc/cli_flags.cc PROPERTIES COMPILE_DEFINITIONS
   "PGLOC_VERSION=\"${PROJECT_VERSION}\";PGLOC_GIT_DESCRIBE=\"${PGLOC_GIT_DESCRIBE}\"")

@@ -38,6 +38,7 @@ pgloc_module_tests(sim pgloc_sim pgloc_io pgloc_eval)
 pgloc_module_tests(vo pgloc_vo pgloc_io pgloc_sim)
 pgloc_module_tests(filter pgloc_filter)
 pgloc_module_tests(pipeline pgloc_pipeline)
+pgloc_module_tests(commands pgloc_commands)
 
 # scripts/plot: PNGs from run and sweep folders (skips without matplotlib).
 add_test(NAME scripts_plot_test

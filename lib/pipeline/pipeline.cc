@@ -16,7 +16,7 @@
 #include "io/drive/pgloc_reader.h"
 #include "io/gnss/rtklib_reader.h"
 #include "io/gnss/smartloc_reader.h"
-#include "pipeline/compare.h"
+#include "commands/compare.h"
 #include "pipeline/initial_guess.h"
 #include "graph/pseudorange_builder.h"
 

@@ -40,7 +40,6 @@
 #include <string>
 
 #include "common/status.h"
-#include "pipeline/commands.h"
 #include "pipeline/pipeline.h"
 #include "sim/simulator.h"
 
@@ -57,11 +56,6 @@ StatusOr<DriveResult> StreamHoppingRun(const std::string& folder,
                                        const LoadOptions& load,
                                        const RunOptions& options,
                                        const std::string& out_dir);
-
-// `pgloc run --stream`: StreamHoppingRun plus metrics.json, table.md and
-// run.log as `pgloc run` writes them (lib/pipeline/commands.cc).
-CommandResult StreamRunCommand(const CommandOptions& options,
-                               std::ostream& log);
 
 }  // namespace pgloc
 

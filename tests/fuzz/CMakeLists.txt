@@ -28,12 +28,13 @@ set(pgloc_fuzz_flags
     -g)
 
 # run_fuzz drives the whole `pgloc run` (LoadDrive, RunDrive, the run
-# folder), so the libraries on that path are instrumented too; pgloc_sim and
+# folder), so the libraries on that path are instrumented too (pgloc_commands
+# for `--mode ekf`'s RunEkfBaseline in commands/compare.cc); pgloc_sim and
 # pgloc_vo (linked by pgloc_pipeline, not on the run path) are not.
 set(pgloc_fuzzed_libs pgloc_common pgloc_geo pgloc_core pgloc_io_text
     pgloc_io_gnss pgloc_io_stereo pgloc_io_drive pgloc_io_export pgloc_graph
     pgloc_odometry pgloc_gnss pgloc_solve pgloc_filter pgloc_eval
-    pgloc_report pgloc_pipeline)
+    pgloc_report pgloc_pipeline pgloc_commands)
 foreach(lib ${pgloc_fuzzed_libs})
   target_compile_options(${lib} PRIVATE ${pgloc_fuzz_flags}
                          -fsanitize=fuzzer-no-link)

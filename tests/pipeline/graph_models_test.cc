@@ -7,7 +7,7 @@
 
 #include "common/angles.h"
 #include "pipeline/pipeline.h"
-#include "pipeline/regress_command.h"
+#include "commands/regress_command.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

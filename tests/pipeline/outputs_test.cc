@@ -15,7 +15,7 @@
 #include "common/angles.h"
 #include "io/export/g2o_io.h"
 #include "io/drive/pgloc_writer.h"
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

@@ -1,4 +1,4 @@
-#include "pipeline/bench.h"
+#include "commands/bench.h"
 
 #include <algorithm>
 #include <chrono>

@@ -5,15 +5,15 @@
 // Each drive runs twice: "g2" with the options given (the defaults unless flags
 // change them) and "g2-paper" with the paper preset, so a change to either
 // configuration is caught.
-#ifndef PGLOC_PIPELINE_REGRESS_COMMAND_H_
-#define PGLOC_PIPELINE_REGRESS_COMMAND_H_
+#ifndef PGLOC_COMMANDS_REGRESS_COMMAND_H_
+#define PGLOC_COMMANDS_REGRESS_COMMAND_H_
 
 #include <cstdint>
 #include <ostream>
 #include <string>
 #include <vector>
 
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 #include "pipeline/pipeline.h"
 #include "report/regress.h"
 
@@ -70,4 +70,4 @@ CommandResult RegressCommand(const RegressOptions& options, std::ostream& log,
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_REGRESS_COMMAND_H_
+#endif  // PGLOC_COMMANDS_REGRESS_COMMAND_H_

@@ -1,7 +1,7 @@
 // `pgloc vo`: stereo visual odometry over a drive's images (section 5.1),
 // written as vo.csv (dataset format) for --odometry svo+can.
-#ifndef PGLOC_PIPELINE_VO_COMMAND_H_
-#define PGLOC_PIPELINE_VO_COMMAND_H_
+#ifndef PGLOC_COMMANDS_VO_COMMAND_H_
+#define PGLOC_COMMANDS_VO_COMMAND_H_
 
 #include <ostream>
 #include <string>
@@ -75,4 +75,4 @@ Status VoCommand(const VoCommandOptions& options, std::ostream& log);
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_VO_COMMAND_H_
+#endif  // PGLOC_COMMANDS_VO_COMMAND_H_

@@ -5,14 +5,14 @@
 // (update latency p50/p99, updates per second, real-time factor), with the
 // process's peak RSS; and the stereo VO's frame rate on rendered 640 x 480
 // pairs, 1 and 2 threads.
-#ifndef PGLOC_PIPELINE_BENCH_H_
-#define PGLOC_PIPELINE_BENCH_H_
+#ifndef PGLOC_COMMANDS_BENCH_H_
+#define PGLOC_COMMANDS_BENCH_H_
 
 #include <ostream>
 #include <utility>
 #include <vector>
 
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 
 namespace pgloc {
 
@@ -50,4 +50,4 @@ CommandResult BenchCommand(const BenchOptions& options, const RunOptions& run,
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_BENCH_H_
+#endif  // PGLOC_COMMANDS_BENCH_H_

@@ -2,15 +2,15 @@
 // drives (paper section 7.3.3, Figures 10-11), in parallel on all cores;
 // `--shard K/N` runs every N-th configuration so a scheduler can fan it out,
 // and `pgloc merge` joins the shards.
-#ifndef PGLOC_PIPELINE_SWEEP_H_
-#define PGLOC_PIPELINE_SWEEP_H_
+#ifndef PGLOC_COMMANDS_SWEEP_H_
+#define PGLOC_COMMANDS_SWEEP_H_
 
 #include <atomic>
 #include <ostream>
 #include <string>
 #include <vector>
 
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 
 namespace pgloc {
 
@@ -78,4 +78,4 @@ CommandResult MergeCommand(const std::vector<std::string>& shard_dirs,
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_SWEEP_H_
+#endif  // PGLOC_COMMANDS_SWEEP_H_

@@ -1,15 +1,15 @@
 // `pgloc compare`: pgloc's online estimators against an EKF baseline and the
 // global optimum, on the same drives (issue 11): Max/Acc/Prec/RMSE at the
 // PPS epochs, update cost p50/p99 and the real-time factor.
-#ifndef PGLOC_PIPELINE_COMPARE_H_
-#define PGLOC_PIPELINE_COMPARE_H_
+#ifndef PGLOC_COMMANDS_COMPARE_H_
+#define PGLOC_COMMANDS_COMPARE_H_
 
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "filter/ekf.h"
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 
 namespace pgloc {
 
@@ -47,4 +47,4 @@ CommandResult CompareCommand(const CommandOptions& options, std::ostream& log);
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_COMPARE_H_
+#endif  // PGLOC_COMMANDS_COMPARE_H_

@@ -1,4 +1,4 @@
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 
 #include <cstdio>
 #include <filesystem>

@@ -3,8 +3,8 @@
 // apps/pgloc/main.cc feeds them the flags gflags knows about, so a flag
 // added there with DEFINE_* shows up in help (under "Other" until it is
 // given a topic) without touching this file.
-#ifndef PGLOC_PIPELINE_CLI_H_
-#define PGLOC_PIPELINE_CLI_H_
+#ifndef PGLOC_COMMANDS_CLI_H_
+#define PGLOC_COMMANDS_CLI_H_
 
 #include <optional>
 #include <string>
@@ -54,4 +54,4 @@ std::string FlagRangeError(const std::string& flag, double value,
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_CLI_H_
+#endif  // PGLOC_COMMANDS_CLI_H_

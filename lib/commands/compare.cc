@@ -1,4 +1,4 @@
-#include "pipeline/compare.h"
+#include "commands/compare.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,7 +6,7 @@
 
 #include "io/text/atomic_file.h"
 #include "io/text/format_util.h"
-#include "pipeline/regress_command.h"
+#include "commands/regress_command.h"
 
 namespace pgloc {
 namespace {

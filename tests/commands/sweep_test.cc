@@ -1,5 +1,5 @@
 // Sweep output is complete, and shards merged equal an unsharded run.
-#include "pipeline/sweep.h"
+#include "commands/sweep.h"
 
 #include <gtest/gtest.h>
 

@@ -13,7 +13,7 @@
 #include "common/angles.h"
 #include "io/drive/pgloc_reader.h"
 #include "io/stereo/stereo_reader.h"
-#include "pipeline/vo_command.h"
+#include "commands/vo_command.h"
 #include "sim/stereo_renderer.h"
 #include "vo/camera_motion.h"
 #include "vo/stereo_vo.h"

@@ -1,6 +1,6 @@
 // The regression gate: deterministic records, and a deliberately degraded
 // parameter (the outlier gate disabled) fails with a readable message.
-#include "pipeline/regress_command.h"
+#include "commands/regress_command.h"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // drone resting on the floor, then lifting off) through rectification and
 // the stereo VO to vo.csv. No ground truth here: the motions must be finite,
 // small and tracked with many inliers (skipped without ../shared).
-#include "pipeline/vo_command.h"
+#include "commands/vo_command.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 #include "pipeline/pipeline.h"
 
 namespace pgloc {

@@ -1,4 +1,4 @@
-#include "pipeline/regress_command.h"
+#include "commands/regress_command.h"
 
 #include <filesystem>
 

@@ -1,4 +1,4 @@
-#include "pipeline/cli.h"
+#include "commands/cli.h"
 
 #include <algorithm>
 #include <cstdlib>

@@ -2,7 +2,7 @@
 // options, the shortest-decimal defaults and grouped help, "did you mean",
 // and the drive-layout message. The binary's half (exit codes, --help,
 // --version, presets) is tests/scripts/cli_test.sh.
-#include "pipeline/cli.h"
+#include "commands/cli.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,7 +12,7 @@
 #include <string>
 
 #include "common/range.h"
-#include "pipeline/commands.h"
+#include "commands/commands.h"
 #include "pipeline/pipeline.h"
 
 namespace pgloc {

@@ -1,4 +1,4 @@
-#include "pipeline/sweep.h"
+#include "commands/sweep.h"
 
 #include <algorithm>
 #include <array>

@@ -18,7 +18,7 @@
 #include "core/drive.h"
 #include "io/drive/euroc_reader.h"
 #include "io/drive/pgloc_reader.h"
-#include "pipeline/vo_command.h"
+#include "commands/vo_command.h"
 
 namespace pgloc {
 namespace {

@@ -1,4 +1,4 @@
-#include "pipeline/vo_command.h"
+#include "commands/vo_command.h"
 
 #include <chrono>
 #include <cstdio>
