@@ -3,4 +3,4 @@
 # Below io, so the algorithms do not depend on the readers for their types.
 file(GLOB PGLOC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(pgloc_core ${PGLOC_CORE_SOURCES})
-target_link_libraries(pgloc_core PUBLIC pgloc_common Eigen3::Eigen)
+target_link_libraries(pgloc_core PUBLIC Eigen3::Eigen)
