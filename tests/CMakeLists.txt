@@ -71,3 +71,10 @@ add_test(NAME scripts_cli_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cli_test.sh
                  $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_cli_test PROPERTIES TIMEOUT 60)
+# CMake links match the includes (issue 17, item 4): scripts/check-includes
+# on the repository (--strict) and on small trees with each violation.
+add_test(NAME scripts_check_includes_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_includes_test.sh
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts_check_includes_test PROPERTIES
+                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 60)
