@@ -1,4 +1,4 @@
-// libFuzzer target for lib/io/csv_table: the number parsers and
+// libFuzzer target for lib/io/text/csv_table: the number parsers and
 // QuoteForMessage on the raw input, then LineReader and CsvReader on the input
 // written as a file (they only read files). Every value returned must keep
 // the header's promises (finite numbers, rows as wide as the header, line

@@ -1,4 +1,4 @@
-// libFuzzer target for lib/io/euroc_reader (ReadEurocStereo and
+// libFuzzer target for lib/io/drive/euroc_reader (ReadEurocStereo and
 // ReadEurocCameraYaml). One input describes an EuRoC mav0/ folder, written
 // to a per-process scratch folder <scratch>/euroc/mav0/:
 //

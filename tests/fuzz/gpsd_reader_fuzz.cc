@@ -1,4 +1,4 @@
-// libFuzzer target for lib/io/gpsd_reader: ReadGpsdJson on the input written
+// libFuzzer target for lib/io/gnss/gpsd_reader: ReadGpsdJson on the input written
 // as a `gpspipe -w` log (the reader only reads files), and ParseIso8601Utc on
 // the raw input checked against glibc's timegm().
 //

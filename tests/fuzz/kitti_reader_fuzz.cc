@@ -1,4 +1,4 @@
-// libFuzzer target for lib/io/kitti_reader (ReadKittiRaw, ReadKittiOxtsDrive
+// libFuzzer target for lib/io/drive/kitti_reader (ReadKittiRaw, ReadKittiOxtsDrive
 // and ParseKittiTimestamp). One input describes a KITTI raw drive folder,
 // written to a per-process scratch folder
 // <scratch>/kitti/2011_09_26/2011_09_26_drive_0001_sync/:

@@ -1,4 +1,4 @@
-// libFuzzer target for lib/io/pgloc_reader (ReadPglocDrive). The reader only
+// libFuzzer target for lib/io/drive/pgloc_reader (ReadPglocDrive). The reader only
 // reads a folder, so one input describes a whole drive folder, written to a
 // per-process scratch folder:
 //

@@ -1,4 +1,4 @@
-// libFuzzer target for lib/io/stereo_reader (ReadPglocStereo and
+// libFuzzer target for lib/io/stereo/stereo_reader (ReadPglocStereo and
 // ReadStereoCalibYaml). One input describes the stereo/ folder of a drive,
 // written to a per-process scratch folder <scratch>/drive/stereo/:
 //

@@ -1,4 +1,4 @@
-// libFuzzer target for the vo.csv reader of lib/io/pgloc_reader (ReadVoCsv).
+// libFuzzer target for the vo.csv reader of lib/io/drive/pgloc_reader (ReadVoCsv).
 // One input is one vo.csv, written to a per-process scratch folder:
 //
 //   byte 0   bit 0: BadRowPolicy skip (max_listed 3), else stop at the

@@ -1,4 +1,4 @@
-// libFuzzer target for lib/io/yaml_lite (YamlLite::ReadFile on yaml-cpp
+// libFuzzer target for lib/io/text/yaml_lite (YamlLite::ReadFile on yaml-cpp
 // and its typed accessors, Matrix() included). The whole input is the YAML
 // file, written to a per-process scratch folder.
 //
