@@ -7,12 +7,12 @@
 #include <optional>
 #include <sstream>
 
+#include "commands/cli.h"
 #include "filter/ekf.h"
 #include "gnss/gate.h"
 #include "graph/pose_graph.h"
 #include "odometry/odometry.h"
 #include "odometry/source_selector.h"
-#include "commands/cli.h"
 #include "pipeline/pipeline.h"
 #include "solve/hopping_window.h"
 #include "solve/solver.h"

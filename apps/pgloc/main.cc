@@ -17,15 +17,15 @@
 #include <vector>
 
 #include "cli_flags.h"
-#include "io/text/atomic_file.h"
 #include "commands/bench.h"
 #include "commands/cli.h"
 #include "commands/commands.h"
 #include "commands/compare.h"
 #include "commands/regress_command.h"
-#include "pipeline/stream_run.h"
 #include "commands/sweep.h"
 #include "commands/vo_command.h"
+#include "io/text/atomic_file.h"
+#include "pipeline/stream_run.h"
 #include "sim/simulator.h"
 #include "sim/stereo_renderer.h"
 

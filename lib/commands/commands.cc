@@ -6,8 +6,8 @@
 #include <set>
 #include <sstream>
 
-#include "io/text/atomic_file.h"
 #include "io/drive/pgloc_reader.h"
+#include "io/text/atomic_file.h"
 #include "pipeline/outputs.h"
 #include "pipeline/stream_run.h"
 

@@ -4,9 +4,9 @@
 #include <chrono>
 #include <cstdio>
 
+#include "commands/regress_command.h"
 #include "io/text/atomic_file.h"
 #include "io/text/format_util.h"
-#include "commands/regress_command.h"
 
 namespace pgloc {
 namespace {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "filter/ekf.h"
 #include "commands/commands.h"
+#include "filter/ekf.h"
 
 namespace pgloc {
 

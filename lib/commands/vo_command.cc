@@ -4,13 +4,13 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "io/text/atomic_file.h"
-#include "io/text/csv_table.h"
 #include "io/drive/euroc_reader.h"
 #include "io/drive/kitti_reader.h"
 #include "io/drive/pgloc_reader.h"
 #include "io/drive/pgloc_writer.h"
 #include "io/stereo/stereo_reader.h"
+#include "io/text/atomic_file.h"
+#include "io/text/csv_table.h"
 #include "odometry/odometry.h"
 #include "vo/camera_motion.h"
 #include "vo/rectify.h"

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "common/status.h"
-#include "eval/drift_metrics.h"
 #include "core/drive.h"
 #include "core/stereo_sequence.h"
+#include "eval/drift_metrics.h"
 #include "odometry/source_selector.h"
 #include "vo/stereo_vo.h"
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "common/status.h"
-#include "geo/utm.h"
 #include "core/drive.h"
+#include "geo/utm.h"
 
 namespace pgloc {
 

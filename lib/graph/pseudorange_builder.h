@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "common/pose2.h"
+#include "core/drive.h"
 #include "geo/utm.h"
 #include "gnss/spp.h"
 #include "graph/pseudorange_inputs.h"
-#include "core/drive.h"
 
 namespace pgloc {
 

@@ -5,10 +5,10 @@
 #include <cstdio>
 
 #include "common/angles.h"
-#include "io/text/atomic_file.h"
-#include "io/text/format_util.h"
 #include "io/export/g2o_io.h"
 #include "io/export/trajectory_writers.h"
+#include "io/text/atomic_file.h"
+#include "io/text/format_util.h"
 #include "report/json.h"
 
 namespace pgloc {

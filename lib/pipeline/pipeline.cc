@@ -7,18 +7,18 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "commands/compare.h"
 #include "common/angles.h"
-#include "io/text/column_map.h"
-#include "io/text/format_util.h"
-#include "io/gnss/gpsd_reader.h"
+#include "graph/pseudorange_builder.h"
 #include "io/drive/kitti_reader.h"
-#include "io/gnss/nmea_reader.h"
 #include "io/drive/pgloc_reader.h"
+#include "io/gnss/gpsd_reader.h"
+#include "io/gnss/nmea_reader.h"
 #include "io/gnss/rtklib_reader.h"
 #include "io/gnss/smartloc_reader.h"
-#include "commands/compare.h"
+#include "io/text/column_map.h"
+#include "io/text/format_util.h"
 #include "pipeline/initial_guess.h"
-#include "graph/pseudorange_builder.h"
 
 namespace pgloc {
 

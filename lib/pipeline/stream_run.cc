@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "common/angles.h"
-#include "io/text/atomic_file.h"
 #include "io/drive/pgloc_reader.h"
+#include "io/text/atomic_file.h"
 #include "pipeline/outputs.h"
 
 namespace pgloc {

@@ -9,8 +9,8 @@
 
 #include "common/angles.h"
 #include "common/pose2.h"
-#include "io/text/atomic_file.h"
 #include "io/drive/pgloc_writer.h"
+#include "io/text/atomic_file.h"
 #include "sim/random.h"
 #include "sim/trajectory.h"
 

@@ -14,10 +14,10 @@
 
 #include "common/angles.h"
 #include "geo/utm.h"
-#include "io/text/atomic_file.h"
-#include "io/text/format_util.h"
 #include "io/drive/pgloc_writer.h"
 #include "io/stereo/stereo_reader.h"
+#include "io/text/atomic_file.h"
+#include "io/text/format_util.h"
 #include "sim/random.h"
 #include "sim/trajectory.h"
 

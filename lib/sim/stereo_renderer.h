@@ -226,11 +226,11 @@ struct RenderedFrameTruth {
 // the stereo pairs along its true trajectory and writes out_dir/ (dataset
 // .yaml, can.csv, gnss.csv, rtk.csv via WritePglocDrive) and out_dir/stereo/:
 // times.csv (frame,t), left/<frame>.png, right/<frame>.png, calib.yaml
-// (io/stereo/stereo_reader.h's WriteStereoCalibYaml: key: value lines fx, fy, cx,
-// cy, baseline, width, height, x, y, z, roll, pitch, yaw) and truth.csv (frame,
-// t, x, y, yaw, speed, truck, truck_fraction; UTM metres). stereo/ is written
-// into a temporary folder and renamed into place (replacing an old one).
-// Returns the frame truths.
+// (io/stereo/stereo_reader.h's WriteStereoCalibYaml: key: value lines fx, fy,
+// cx, cy, baseline, width, height, x, y, z, roll, pitch, yaw) and truth.csv
+// (frame, t, x, y, yaw, speed, truck, truck_fraction; UTM metres). stereo/ is
+// written into a temporary folder and renamed into place (replacing an old
+// one). Returns the frame truths.
 StatusOr<std::vector<RenderedFrameTruth>> WriteRenderedDrive(
     const StereoRenderOptions& options, uint64_t seed,
     const std::string& out_dir);

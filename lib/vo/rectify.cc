@@ -8,8 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
-#include "io/text/format_util.h"
 #include "io/stereo/stereo_reader.h"
+#include "io/text/format_util.h"
 
 namespace pgloc {
 namespace {

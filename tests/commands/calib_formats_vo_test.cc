@@ -13,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "io/stereo/calib_fixtures.h"
-#include "io/text/csv_table.h"
+#include "commands/vo_command.h"
 #include "core/drive.h"
 #include "io/drive/euroc_reader.h"
 #include "io/drive/pgloc_reader.h"
-#include "commands/vo_command.h"
+#include "io/stereo/calib_fixtures.h"
+#include "io/text/csv_table.h"
 
 namespace pgloc {
 namespace {

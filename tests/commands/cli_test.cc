@@ -11,8 +11,8 @@
 #include <fstream>
 #include <string>
 
-#include "common/range.h"
 #include "commands/commands.h"
+#include "common/range.h"
 #include "pipeline/pipeline.h"
 
 namespace pgloc {

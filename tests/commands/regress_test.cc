@@ -1,13 +1,12 @@
 // The regression gate: deterministic records, and a deliberately degraded
 // parameter (the outlier gate disabled) fails with a readable message.
-#include "commands/regress_command.h"
-
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
 #include <sstream>
+
+#include "commands/regress_command.h"
 
 namespace pgloc {
 namespace {

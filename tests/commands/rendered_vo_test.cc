@@ -10,10 +10,10 @@
 #include <filesystem>
 #include <string>
 
+#include "commands/vo_command.h"
 #include "common/angles.h"
 #include "io/drive/pgloc_reader.h"
 #include "io/stereo/stereo_reader.h"
-#include "commands/vo_command.h"
 #include "sim/stereo_renderer.h"
 #include "vo/camera_motion.h"
 #include "vo/stereo_vo.h"

@@ -2,7 +2,6 @@
 #include "commands/sweep.h"
 
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -1,6 +1,6 @@
-// libFuzzer target for lib/io/gnss/gpsd_reader: ReadGpsdJson on the input written
-// as a `gpspipe -w` log (the reader only reads files), and ParseIso8601Utc on
-// the raw input checked against glibc's timegm().
+// libFuzzer target for lib/io/gnss/gpsd_reader: ReadGpsdJson on the input
+// written as a `gpspipe -w` log (the reader only reads files), and
+// ParseIso8601Utc on the raw input checked against glibc's timegm().
 //
 // Accepted fixes must keep the header's promises: strictly increasing finite
 // times (equal times are merged), |lat| <= 90, |lon| <= 180, mode 2 or 3,

@@ -1,6 +1,6 @@
-// libFuzzer target for lib/io/drive/kitti_reader (ReadKittiRaw, ReadKittiOxtsDrive
-// and ParseKittiTimestamp). One input describes a KITTI raw drive folder,
-// written to a per-process scratch folder
+// libFuzzer target for lib/io/drive/kitti_reader (ReadKittiRaw,
+// ReadKittiOxtsDrive and ParseKittiTimestamp). One input describes a KITTI raw
+// drive folder, written to a per-process scratch folder
 // <scratch>/kitti/2011_09_26/2011_09_26_drive_0001_sync/:
 //
 //   byte 0   bit 0: only ReadKittiOxtsDrive (else ReadKittiRaw);

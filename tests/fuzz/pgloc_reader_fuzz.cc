@@ -1,6 +1,6 @@
-// libFuzzer target for lib/io/drive/pgloc_reader (ReadPglocDrive). The reader only
-// reads a folder, so one input describes a whole drive folder, written to a
-// per-process scratch folder:
+// libFuzzer target for lib/io/drive/pgloc_reader (ReadPglocDrive). The reader
+// only reads a folder, so one input describes a whole drive folder, written to
+// a per-process scratch folder:
 //
 //   byte 0          which files exist: bit 0 can.csv, 1 gnss.csv, 2 rtk.csv,
 //                   3 dataset.yaml, 4 gnss.json (read when gnss.csv is absent)

@@ -1,5 +1,5 @@
-// libFuzzer target for lib/io/gnss/smartloc_reader. One input describes a smartLoc
-// folder, written to a per-process scratch folder:
+// libFuzzer target for lib/io/gnss/smartloc_reader. One input describes a
+// smartLoc folder, written to a per-process scratch folder:
 //
 //   byte 0   bit 0: write fuzz_GT.txt; bit 1: read through
 //            ReadSmartLocFolder (else ReadSmartLoc on the two paths)

@@ -1,5 +1,6 @@
-// libFuzzer target for the vo.csv reader of lib/io/drive/pgloc_reader (ReadVoCsv).
-// One input is one vo.csv, written to a per-process scratch folder:
+// libFuzzer target for the vo.csv reader of lib/io/drive/pgloc_reader
+// (ReadVoCsv). One input is one vo.csv, written to a per-process scratch
+// folder:
 //
 //   byte 0   bit 0: BadRowPolicy skip (max_listed 3), else stop at the
 //            first bad row

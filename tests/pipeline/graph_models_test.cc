@@ -5,9 +5,9 @@
 
 #include <cmath>
 
+#include "commands/regress_command.h"
 #include "common/angles.h"
 #include "pipeline/pipeline.h"
-#include "commands/regress_command.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

@@ -12,10 +12,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "common/angles.h"
-#include "io/export/g2o_io.h"
-#include "io/drive/pgloc_writer.h"
 #include "commands/commands.h"
+#include "common/angles.h"
+#include "io/drive/pgloc_writer.h"
+#include "io/export/g2o_io.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <string>
 
-#include "io/stereo/calib_fixtures.h"
 #include "io/drive/euroc_reader.h"
+#include "io/stereo/calib_fixtures.h"
 #include "io/stereo/stereo_reader.h"
 #include "vo/rectify.h"
 

@@ -10,9 +10,9 @@
 #include <utility>
 #include <vector>
 
+#include "io/stereo/stereo_reader.h"
 #include "io/text/csv_table.h"
 #include "io/text/format_util.h"
-#include "io/stereo/stereo_reader.h"
 
 namespace pgloc {
 namespace {

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "geo/utm.h"
+#include "io/gnss/gpsd_reader.h"
 #include "io/text/csv_table.h"
 #include "io/text/format_util.h"
-#include "io/gnss/gpsd_reader.h"
 
 namespace pgloc {
 namespace {

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <utility>
 
+#include "io/gnss/receiver_quirks.h"
 #include "io/text/csv_table.h"
 #include "io/text/format_util.h"
-#include "io/gnss/receiver_quirks.h"
 
 namespace pgloc {
 namespace {

@@ -23,8 +23,8 @@
 #include <string>
 
 #include "common/status.h"
-#include "io/text/bad_rows.h"
 #include "core/drive.h"
+#include "io/text/bad_rows.h"
 
 namespace pgloc {
 

@@ -39,8 +39,8 @@
 #include <vector>
 
 #include "common/status.h"
-#include "io/text/bad_rows.h"
 #include "core/drive.h"
+#include "io/text/bad_rows.h"
 
 namespace pgloc {
 

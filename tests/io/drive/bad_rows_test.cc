@@ -14,13 +14,13 @@
 #include <string>
 #include <vector>
 
-#include "io/text/column_map.h"
-#include "io/text/csv_table.h"
+#include "io/drive/pgloc_reader.h"
 #include "io/gnss/gpsd_reader.h"
 #include "io/gnss/nmea_reader.h"
-#include "io/drive/pgloc_reader.h"
 #include "io/gnss/rtklib_reader.h"
 #include "io/gnss/smartloc_reader.h"
+#include "io/text/column_map.h"
+#include "io/text/csv_table.h"
 
 namespace pgloc {
 namespace {

@@ -1,7 +1,8 @@
 // io/yaml_lite on yaml-cpp and the calibration files it opens to pgloc:
 // Kalibr camchain.yaml (nested lists) and OpenCV FileStorage (%YAML:1.0,
-// !!opencv-matrix), read through io/stereo/stereo_reader.h, with the EuRoC MH_01
-// rig (cam0/cam1 of EuRoC's sensor.yaml, whose Kalibr camchain is public).
+// !!opencv-matrix), read through io/stereo/stereo_reader.h, with the EuRoC
+// MH_01 rig (cam0/cam1 of EuRoC's sensor.yaml, whose Kalibr camchain is
+// public).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "io/stereo/calib_fixtures.h"
 #include "io/drive/euroc_reader.h"
+#include "io/stereo/calib_fixtures.h"
 #include "io/stereo/stereo_reader.h"
 #include "io/text/yaml_lite.h"
 
