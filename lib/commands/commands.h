@@ -1,7 +1,7 @@
 // The sub-commands behind the pgloc binary, as library calls: the app only
 // turns flags into these option structs and picks the exit code.
-#ifndef PGLOC_COMMANDS_COMMANDS_H_
-#define PGLOC_COMMANDS_COMMANDS_H_
+#ifndef PGLOC_PIPELINE_COMMANDS_H_
+#define PGLOC_PIPELINE_COMMANDS_H_
 
 #include <ostream>
 #include <set>
@@ -56,11 +56,10 @@ CommandResult RunCommand(const CommandOptions& options, std::ostream& log);
 // plus one run folder per drive under out_dir/<drive>.
 CommandResult EvalCommand(const CommandOptions& options, std::ostream& log,
                           MetricTable* table);
-// `pgloc run --stream`: StreamHoppingRun (pipeline/stream_run.h) plus
-// metrics.json, table.md and run.log as `pgloc run` writes them.
+// `pgloc run --stream` (pipeline/stream_run.h), files as `pgloc run`'s.
 CommandResult StreamRunCommand(const CommandOptions& options,
                                std::ostream& log);
 
 }  // namespace pgloc
 
-#endif  // PGLOC_COMMANDS_COMMANDS_H_
+#endif  // PGLOC_PIPELINE_COMMANDS_H_

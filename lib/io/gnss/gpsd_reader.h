@@ -23,10 +23,10 @@
 //   GSA and finally epx/epy from GST). Consecutive TPVs with the same time are
 //   therefore merged into one fix, later reports overriding earlier ones
 //   field by field. Time must otherwise be increasing; receiver quirks
-//   (io/gnss/receiver_quirks.h) cost only their TPV, under either policy,
-//   counted in a note: a TPV stamped at most 1 s before the epoch being merged,
-//   or with the time of a recent epoch, is dropped. A step back of more
-//   than 1 s is a bad line.
+//   (receiver_quirks.h) cost only their TPV, under either policy, counted
+//   in a note: a TPV stamped at most 1 s before the epoch being merged, or
+//   with the time of a recent epoch, is dropped. A step back of more than 1 s
+//   is a bad line.
 // - SKY reports: "hdop" (when > 0 and < 99) becomes GnssFix::hdop of the
 //   epoch with the SKY's time, or of the epoch being merged when the SKY has
 //   no time (pipeline: sigma = UERE x HDOP where a fix has no epx/epy).
