@@ -4,3 +4,5 @@
 file(GLOB PGLOC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(pgloc_core ${PGLOC_CORE_SOURCES})
 target_link_libraries(pgloc_core PUBLIC Eigen3::Eigen)
+# Headers are included as "core/drive.h": core is a base module like common.
+target_include_directories(pgloc_core PUBLIC ${PROJECT_SOURCE_DIR}/lib)
