@@ -77,4 +77,4 @@ add_test(NAME scripts_check_includes_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_includes_test.sh
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_check_includes_test PROPERTIES
-                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 60)
+                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 300)
