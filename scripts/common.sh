@@ -28,3 +28,22 @@ build() {
   cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$BUILD" -j"$(nproc)"
 }
+
+# One instrumented build serves both scripts/sanitize (the whole test suite
+# under ASan + UBSan) and scripts/fuzz (the libFuzzer targets): clang++, the
+# sanitizers everywhere, libFuzzer's coverage instrumentation in the libraries
+# (tests/fuzz/CMakeLists.txt), line tables only for the stack traces. Built
+# once instead of twice (g++ ASan + clang fuzz), that took CI from 44 min to
+# the figure in the README. Both scripts configure it identically, so the
+# second configure is a no-op.
+SAN_BUILD="${PGLOC_SANITIZE_BUILD_DIR:-$ROOT/build-san}"
+SAN_PACKAGES=(clang libclang-rt-dev)
+configure_instrumented() {
+  cmake -S "$ROOT" -B "$SAN_BUILD" -DCMAKE_CXX_COMPILER=clang++ \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
+    -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+    -DPGLOC_FUZZ=ON -DBUILD_TESTING=ON \
+    -DPGLOC_WERROR="${PGLOC_SAN_WERROR:-OFF}" "$@" >/dev/null
+}

@@ -3,7 +3,7 @@
 # One target per reader, plus run_fuzz for the whole `pgloc run`: tests/fuzz/<reader>_fuzz.cc becomes the executable
 # <reader>_fuzz, its seed corpus is tests/fuzz/corpus/<reader>_fuzz/ and its
 # optional libFuzzer dictionary tests/fuzz/<reader>_fuzz.dict. scripts/fuzz
-# builds them in build-fuzz/ and runs each for a bounded time on a copy of its
+# builds them in the instrumented build (build-san/) and runs each for a bounded time on a copy of its
 # corpus.
 #
 # The fuzz targets are built with -fsanitize=fuzzer,address,undefined, and so
@@ -23,8 +23,7 @@ set(PGLOC_FUZZ_SANITIZERS "address,undefined" CACHE STRING
 set(pgloc_fuzz_flags
     -fsanitize=${PGLOC_FUZZ_SANITIZERS}
     -fno-sanitize-recover=all   # any UB aborts, so libFuzzer records it
-    -fno-omit-frame-pointer
-    -g)
+    -fno-omit-frame-pointer)  # debug info: the build type's (line tables)
 
 # run_fuzz drives the whole `pgloc run` (LoadDrive, RunDrive, the run
 # folder), so the libraries on that path are instrumented too; pgloc_sim and
