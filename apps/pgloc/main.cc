@@ -34,6 +34,10 @@ DEFINE_string(data, "",
               "*_Input.txt; for eval, further drives may follow as arguments "
               "or be comma-separated");
 DEFINE_string(out, "", "output folder");
+DEFINE_string(manifest, "",
+              "eval, sweep: a drive manifest (YAML, e.g. data/real.yaml; "
+              "docs/scale.md) instead of --data: a failing entry is reported "
+              "by name, the rest still run, exit 2");
 DEFINE_bool(overwrite, false,
             "run, eval: write into a folder that holds a previous run");
 DEFINE_string(model, "g2", "graph model: g1|g2|g3 (paper section 4)");
@@ -232,13 +236,16 @@ DEFINE_string(b, "5,10,20,25,40,50,66,100,111,125,142,166,200,250,333,500",
               "sweep: batch sizes b, m");
 DEFINE_string(l, "500", "sweep: kept lengths l, m");
 DEFINE_int32(jobs, 0, "sweep: worker threads (0 = all cores)");
-DEFINE_string(shard, "1/1", "sweep: run the K-th of N slices, K/N");
+DEFINE_string(shard, "1/1",
+              "sweep: run every N-th configuration from the K-th; eval: the "
+              "K-th of N groups of drives; K/N (`pgloc merge` joins them)");
 DEFINE_string(km, "1,10,100",
               "bench, simulate --suite km: simulated drive lengths, km");
 DEFINE_string(bench, "all", "bench: all | global | hopping | vo");
 DEFINE_string(reference, "results/reference", "regress: reference folder");
 DEFINE_string(datasets, "../shared/datasets",
-              "regress: folder of the real drives");
+              "regress: folder of the real drives; --manifest: what its "
+              "relative paths resolve against unless it has root:");
 DEFINE_bool(update, false, "regress: rewrite the reference and print the diff");
 DEFINE_double(tolerance_rel, 0.01,
               "regress: relative tolerance on metres metrics");
@@ -340,6 +347,14 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
     return false;
   }
   o->load.bad_rows.skip = FLAGS_bad_rows == "skip";
+  if (!FLAGS_manifest.empty()) {
+    auto m = pgloc::ReadManifest(FLAGS_manifest, FLAGS_datasets);
+    if (!m.ok()) {
+      *error = m.status();
+      return false;
+    }
+    o->manifest = *m;
+  }
   if (o->data.empty() && !FLAGS_can.empty() && !o->load.gnss_file.empty()) {
     o->data.push_back("");  // a drive made only of --can/--gnss/--truth
   }
@@ -475,12 +490,13 @@ constexpr char kUsage[] =
     "pgloc <command> [flags]\n"
     "  run       --data DRIVE --out DIR [--model g1|g2|g3] [--solver gn|lm] "
     "...\n"
-    "  eval      --data D1 [D2 ...] --out DIR\n"
+    "  eval      --data D1 [D2 ...] | --manifest F [--shard K/N] --out DIR\n"
     "  simulate  --suite paper|short --seed N --out DIR\n"
     "  regress   [--reference results/reference] [--update]\n"
     "  sweep     --w 500,1000 --b 5,40 [--l 500] [--shard K/N] --out DIR D1 "
     "[D2 ...]\n"
-    "  merge     --out DIR SHARD_DIR1 SHARD_DIR2 ...\n"
+    "  merge     --out DIR SHARD_DIR1 SHARD_DIR2 ...  (sweep or eval "
+    "shards)\n"
     "  render    --out DIR [--seed N] [--render_duration_s 75] "
     "[--render_truck]  (rendered stereo drive)\n"
     "  vo        --data DRIVE --out DIR   (stereo VO -> DIR/vo.csv; pgloc "
@@ -633,6 +649,23 @@ int main(int argc, char** argv) {
   pgloc::CommandOptions options;
   pgloc::Status error;
   if (!FillOptions(n, a, &options, &error)) return Fail(error);
+  if (!options.manifest.file.empty()) {
+    if (command != "eval" && command != "sweep")
+      return Fail(pgloc::InvalidArgumentError(
+          "--manifest is for eval and sweep (merge joins their shards)"));
+    if (!options.data.empty())
+      return Fail(pgloc::InvalidArgumentError(
+          "--manifest and --data (or drive arguments) cannot be combined: "
+          "the manifest names the drives"));
+  }
+  if (command == "eval" &&
+      (std::sscanf(FLAGS_shard.c_str(), "%d/%d", &options.shard_index,
+                   &options.shard_count) != 2 ||
+       options.shard_count < 1 || options.shard_index < 1 ||
+       options.shard_index > options.shard_count)) {
+    return Fail(pgloc::InvalidArgumentError(
+        "--shard must be K/N with 1 <= K <= N, e.g. 2/8"));
+  }
   pgloc::CommandResult result;
   if (command == "run") {
     result = FLAGS_stream ? pgloc::StreamRunCommand(options, std::cout)

@@ -8,6 +8,7 @@
 
 #include "io/atomic_file.h"
 #include "io/pgloc_reader.h"
+#include "pipeline/eval_merge.h"
 #include "pipeline/outputs.h"
 #include "pipeline/stream_run.h"
 
@@ -254,8 +255,9 @@ CommandResult StreamRunCommand(const CommandOptions& options,
 CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
                           MetricTable* table) {
   CommandResult out;
-  if (o.data.empty()) {
-    out.status = InvalidArgumentError("eval needs at least one --data drive");
+  if (o.data.empty() && o.manifest.file.empty()) {
+    out.status = InvalidArgumentError(
+        "eval needs at least one --data drive or a --manifest");
     return out;
   }
   if (o.out_dir.empty()) {
@@ -305,18 +307,44 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
   }
   MetricTable t;
   std::set<std::string> names_used;
-  for (const auto& path : o.data) {
-    auto drive = LoadDrive(path, o.load);
+  // The batch (manifest.h): --data drives, or a manifest's entries, of which
+  // a failing one is reported by name and skipped; --shard keeps one
+  // contiguous group of them.
+  const bool from_manifest = !o.manifest.file.empty();
+  const std::vector<ManifestEntry> entries = BatchEntries(o.manifest, o.data);
+  size_t first = 0, last = 0;
+  ShardRange(entries.size(), o.shard_index, o.shard_count, &first, &last);
+  std::vector<std::string> failed;
+  auto entry_failed = [&](const ManifestEntry& e, const Status& s) {
+    const std::string what = EntryLocation(o.manifest, e) + ": " + s.message();
+    log << "pgloc: error: " << what << "; skipped, the rest still run\n";
+    failed.push_back(what);
+  };
+  for (size_t index = first; index < last; ++index) {
+    const ManifestEntry& entry = entries[index];
+    auto drive = LoadEntryDrive(entry, o.load);
     if (!drive.ok()) {
-      out.status = drive.status();
-      return out;
+      if (!from_manifest) {
+        out.status = drive.status();
+        return out;
+      }
+      entry_failed(entry, drive.status());
+      continue;
     }
     // Two drives with one `name:` get their own row and folder.
     drive->name = UniqueDriveName(drive->name, &names_used);
     TableRow row;
+    bool drive_failed = false;
     for (const Variant& variant : variants) {
       const RunOptions& ro = variant.run;
       auto r = RunDrive(*drive, ro);
+      if (!r.ok() && from_manifest) {
+        entry_failed(entry, r.status());
+        std::error_code ec;
+        std::filesystem::remove_all(stage + "/" + drive->name, ec);
+        drive_failed = true;
+        break;
+      }
       if (!r.ok()) {
         out.status = r.status();
         return out;
@@ -341,6 +369,7 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
                            one.methods.end());
       }
     }
+    if (drive_failed) continue;
     t.rows.push_back(row);
     out.status = TestStopPoint("drive_written");
     if (!out.status.ok()) return out;
@@ -360,12 +389,32 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
   const std::string title = "pgloc " + names + " " + mode + ", " +
                             std::to_string(t.rows.size()) + " drives";
   out.status = WriteTables(t, title, stage);
+  EvalShardInfo shard;  // for `pgloc merge` (eval_merge.h)
+  shard.shard_index = o.shard_index;
+  shard.shard_count = o.shard_count;
+  shard.entries = static_cast<int>(entries.size());
+  shard.first = static_cast<int>(first);
+  shard.last = static_cast<int>(last);
+  shard.manifest = o.manifest.file;
+  shard.title = "pgloc " + names + " " + mode;
+  shard.failed = failed;
+  if (out.status.ok())
+    out.status =
+        WriteFileAtomic(stage + "/eval_shard.json", EvalShardJson(shard));
   if (out.status.ok()) out.status = (*folder)->Commit();
   if (out.status.ok())
     log << "\n"
         << TableMarkdown(t, title) << "\nwrote " << o.out_dir
         << "/table.{md,csv,json}\n";
   if (table) *table = t;
+  if (out.status.ok() && !failed.empty()) {
+    std::string list;
+    for (const auto& f : failed) list += "\n  " + f;
+    out.status = DataError(std::to_string(failed.size()) + " of " +
+                           std::to_string(last - first) +
+                           " drives failed; the table holds the other " +
+                           std::to_string(t.rows.size()) + ":" + list);
+  }
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/manifest.h"
 #include "pipeline/pipeline.h"
 #include "report/table.h"
 
@@ -28,6 +29,13 @@ struct CommandOptions {
   std::string config_used;
   // Refuse to write into an existing run folder unless this is set.
   bool overwrite = false;
+  // eval, sweep --manifest (manifest.h): the drives instead of `data`; an
+  // entry that cannot be loaded or run is reported and the rest still run.
+  Manifest manifest;
+  // eval --shard K/N: only the K-th of N contiguous groups of drives
+  // (ShardRange); `pgloc merge` joins the shards' tables. 1 <= K <= N.
+  int shard_index = 1;
+  int shard_count = 1;
 };
 
 // Outcome of a command, for the app's exit code.
@@ -53,7 +61,10 @@ Status CheckOneDrive(const CommandOptions& options);
 // `pgloc run`: one drive, global optimisation, the run folder.
 CommandResult RunCommand(const CommandOptions& options, std::ostream& log);
 // `pgloc eval`: several drives, one table (Markdown, CSV, JSON) in out_dir
-// plus one run folder per drive under out_dir/<drive>.
+// plus one run folder per drive under out_dir/<drive>, and eval_shard.json
+// (which shard of which batch, for `pgloc merge`). With a manifest, a drive
+// that fails is reported by name, the table holds the others and the status
+// is a DataError listing the failed entries.
 CommandResult EvalCommand(const CommandOptions& options, std::ostream& log,
                           MetricTable* table);
 

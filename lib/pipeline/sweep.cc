@@ -19,6 +19,8 @@
 
 #include "io/atomic_file.h"
 #include "io/csv_table.h"
+#include "pipeline/eval_merge.h"
+#include "pipeline/manifest.h"
 
 namespace pgloc {
 
@@ -260,6 +262,7 @@ std::string SweepOptionsText(const CommandOptions& o) {
   // Flags that do not change a sweep row: where it goes, which (w, b, l),
   // how it is scheduled, and other commands' flags.
   static const std::set<std::string> kIgnored = {"data",
+                                                 "manifest",
                                                  "out",
                                                  "overwrite",
                                                  "w",
@@ -488,27 +491,37 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
     out.status = InvalidArgumentError(why);
     return out;
   }
-  if (o.data.empty() || o.out_dir.empty()) {
+  if ((o.data.empty() && o.manifest.file.empty()) || o.out_dir.empty()) {
     out.status = InvalidArgumentError("sweep needs drives and --out DIR");
     return out;
   }
+  // --data drives, or a manifest's entries (manifest.h): an entry that
+  // cannot be loaded is reported by name and the others are swept.
   std::vector<Drive> drives;
-  for (const auto& path : o.data) {
-    auto d = LoadDrive(path, o.load);
-    if (!d.ok()) {
+  std::vector<std::string> drive_ids, drive_paths;
+  std::vector<std::string> failed;
+  for (const ManifestEntry& e : BatchEntries(o.manifest, o.data)) {
+    auto d = LoadEntryDrive(e, o.load);
+    if (!d.ok() && o.manifest.file.empty()) {
       out.status = d.status();
       return out;
     }
+    if (!d.ok()) {
+      failed.push_back(EntryLocation(o.manifest, e) + ": " +
+                       d.status().message());
+      log << "pgloc: error: " << failed.back()
+          << "; skipped, the rest still run\n";
+      continue;
+    }
     drives.push_back(std::move(*d));
+    drive_ids.push_back(HashId(EntryIdentityText(e)));
+    drive_paths.push_back(e.simulated ? "sim:" + e.sim_suite : e.path);
   }
   // Two drives with one `name:` get their own rows; each row carries its
   // drive's identity (path and content) and the options' (resume keys).
   std::set<std::string> names_used;
-  std::vector<std::string> drive_ids;
-  for (size_t d = 0; d < drives.size(); ++d) {
+  for (size_t d = 0; d < drives.size(); ++d)
     drives[d].name = UniqueDriveName(drives[d].name, &names_used);
-    drive_ids.push_back(HashId(DriveIdentityText(o.data[d])));
-  }
   struct Job {
     size_t drive;
     double w, b, l;
@@ -560,7 +573,7 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
         if (r.drive == drives[d].name && r.drive_id != drive_ids[d] &&
             changed_drives.find("'" + r.drive + "'") == std::string::npos) {
           changed_drives += (changed_drives.empty() ? "" : ", ") +
-                            ("'" + r.drive + "' (" + o.data[d] + ")");
+                            ("'" + r.drive + "' (" + drive_paths[d] + ")");
         }
       }
     }
@@ -680,6 +693,14 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
                             " configurations not finished; run the same "
                             "command again to resume");
   }
+  if (out.status.ok() && !failed.empty()) {
+    std::string list;
+    for (const auto& f : failed) list += "\n  " + f;
+    out.status = DataError(std::to_string(failed.size()) +
+                           " drives of the manifest failed; the sweep holds "
+                           "the others:" +
+                           list);
+  }
   return out;
 }
 
@@ -691,6 +712,9 @@ CommandResult MergeCommand(const std::vector<std::string>& shard_dirs,
         InvalidArgumentError("merge needs shard folders and --out DIR");
     return out;
   }
+  // Shards of `pgloc eval --shard K/N` join into one table (eval_merge.h).
+  if (IsEvalFolder(shard_dirs.front()))
+    return MergeEvalCommand(shard_dirs, out_dir, log);
   auto folder = OutputFolder::Open(out_dir, OutputFolder::Mode::kInPlace);
   if (!folder.ok()) {
     out.status = folder.status();
