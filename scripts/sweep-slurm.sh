@@ -2,7 +2,10 @@
 # Slurm job array for a large w x b sweep: each array task runs one shard,
 # then a dependent job merges them.
 #   sbatch --array=1-16 scripts/sweep-slurm.sh OUT_DIR DRIVE1 [DRIVE2 ...]
-#   sbatch --dependency=afterok:<jobid> --wrap "build/apps/pgloc merge --out OUT_DIR OUT_DIR/shard-*"
+#   sbatch --array=1-16 scripts/sweep-slurm.sh OUT_DIR --manifest data/real.yaml
+#   sbatch --dependency=afterok:<jobid> --wrap "build/apps/pgloc merge --out OUT_DIR OUT_DIR/shard-*/"
+# (shard-*/: the shard folders, not the shard-K.lock files beside them;
+# SWEEP_W and SWEEP_B set the grid; scripts/test-slurm runs all of this.)
 #SBATCH --job-name=pgloc-sweep
 #SBATCH --cpus-per-task=2
 #SBATCH --time=02:00:00

@@ -62,3 +62,17 @@ add_test(NAME scripts_cli_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cli_test.sh
                  $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_cli_test PROPERTIES TIMEOUT 60)
+# Scale-out on real engines (issue 20): scripts/sweep-{slurm,parallel}.sh and
+# eval-{slurm,parallel}.sh fan a 16-configuration sweep and a 4-drive eval
+# out over a single-node Slurm cluster brought up from Debian's slurm-wlm +
+# munge (about 60 s here, plus the install where the packages are absent)
+# and over GNU parallel (about 45 s); each merged result must equal the
+# unsharded one. Label "scale": ctest -L scale runs just these.
+add_test(NAME scripts_test_parallel
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test-parallel $<TARGET_FILE:pgloc>)
+set_tests_properties(scripts_test_parallel PROPERTIES LABELS scale
+                     SKIP_REGULAR_EXPRESSION "skipped" TIMEOUT 240)
+add_test(NAME scripts_test_slurm
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test-slurm $<TARGET_FILE:pgloc>)
+set_tests_properties(scripts_test_slurm PROPERTIES LABELS scale
+                     SKIP_REGULAR_EXPRESSION "skipped" TIMEOUT 400)

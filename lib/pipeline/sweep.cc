@@ -108,10 +108,25 @@ std::string SweepAverageCsv(const std::vector<SweepRow>& rows) {
   for (const auto& r : rows)
     groups[{r.window_m, r.batch_m, r.kept_m}].push_back(&r);
   std::string s = kHeader;
-  for (const auto& [k, g] : groups) {
+  for (const auto& [k, g0] : groups) {
     SweepRow a;
-    a.drive = "average(" + std::to_string(g.size()) + ")";
+    a.drive = "average(" + std::to_string(g0.size()) + ")";
     std::tie(a.window_m, a.batch_m, a.kept_m) = k;
+    // The metres as sweep.csv holds them (4 decimals): the average of a
+    // sweep and of `pgloc merge` of its shards (which reads sweep.csv) are
+    // then the same numbers.
+    std::vector<SweepRow> rounded;
+    for (const SweepRow* r : g0) {
+      SweepRow c = *r;
+      for (double* v : NumericFields(&c)) {
+        char buf[64];
+        std::snprintf(buf, sizeof(buf), "%.4f", *v);  // as Row() writes it
+        *v = std::strtod(buf, nullptr);
+      }
+      rounded.push_back(c);
+    }
+    std::vector<const SweepRow*> g;
+    for (const SweepRow& c : rounded) g.push_back(&c);
     for (const SweepRow* r : g) {
       a.online.max_m += r->online.max_m / g.size();
       a.online.acc_m += r->online.acc_m / g.size();
