@@ -76,3 +76,9 @@ add_test(NAME scripts_test_slurm
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test-slurm $<TARGET_FILE:pgloc>)
 set_tests_properties(scripts_test_slurm PROPERTIES LABELS scale
                      SKIP_REGULAR_EXPRESSION "skipped" TIMEOUT 400)
+# pgloc eval/sweep --manifest from the command line: exit codes, the failed
+# entry named, the shipped data/*.yaml manifests (real.yaml on ../shared).
+add_test(NAME scripts_manifest_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/manifest_test.sh
+                 $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts_manifest_test PROPERTIES TIMEOUT 120)
