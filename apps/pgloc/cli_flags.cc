@@ -142,6 +142,7 @@ const std::vector<FlagDoc>& Docs() {
       {"l", kSweep, "sweep", H::kept_m},
       {"jobs", kSweep, "sweep", Int(0, 1024)},
       {"shard", kSweep, "sweep eval", std::nullopt},
+      {"drive_shard", kSweep, "sweep", std::nullopt},
       {"manifest", kEval, "eval sweep", std::nullopt},
       {"reference", kRegress, "regress", std::nullopt},
       {"datasets", kRegress, "regress eval sweep", std::nullopt},

@@ -239,6 +239,10 @@ DEFINE_int32(jobs, 0, "sweep: worker threads (0 = all cores)");
 DEFINE_string(shard, "1/1",
               "sweep: run every N-th configuration from the K-th; eval: the "
               "K-th of N groups of drives; K/N (`pgloc merge` joins them)");
+DEFINE_string(drive_shard, "1/1",
+              "sweep: only the K-th of N contiguous groups of the drives, "
+              "K/N (with --shard: a task of drive group x configuration "
+              "slice; docs/scale.md)");
 DEFINE_string(km, "1,10,100",
               "bench, simulate --suite km: simulated drive lengths, km");
 DEFINE_string(bench, "all", "bench: all | global | hopping | vo");
@@ -711,6 +715,11 @@ int main(int argc, char** argv) {
     if (std::sscanf(FLAGS_shard.c_str(), "%d/%d", &sw.shard_index,
                     &sw.shard_count) != 2) {
       return Fail(pgloc::InvalidArgumentError("--shard must be K/N, e.g. 2/8"));
+    }
+    if (std::sscanf(FLAGS_drive_shard.c_str(), "%d/%d", &sw.drive_shard_index,
+                    &sw.drive_shard_count) != 2) {
+      return Fail(
+          pgloc::InvalidArgumentError("--drive_shard must be K/N, e.g. 2/8"));
     }
     result = pgloc::SweepCommand(options, sw, std::cout);
     if (g_signal != 0) {

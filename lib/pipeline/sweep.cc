@@ -40,6 +40,9 @@ bool SweepOptions::IsValid(std::string* error) const {
   if (jobs < 0) return fail("jobs must be >= 0");
   if (shard_count < 1 || shard_index < 1 || shard_index > shard_count)
     return fail("--shard K/N needs 1 <= K <= N");
+  if (drive_shard_count < 1 || drive_shard_index < 1 ||
+      drive_shard_index > drive_shard_count)
+    return fail("--drive_shard K/N needs 1 <= K <= N");
   return true;
 }
 
@@ -285,6 +288,7 @@ std::string SweepOptionsText(const CommandOptions& o) {
                                                  "l",
                                                  "jobs",
                                                  "shard",
+                                                 "drive_shard",
                                                  "window_m",
                                                  "batch_m",
                                                  "kept_m",
@@ -515,7 +519,12 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
   std::vector<Drive> drives;
   std::vector<std::string> drive_ids, drive_paths;
   std::vector<std::string> failed;
-  for (const ManifestEntry& e : BatchEntries(o.manifest, o.data)) {
+  const std::vector<ManifestEntry> entries = BatchEntries(o.manifest, o.data);
+  size_t first = 0, last = 0;
+  ShardRange(entries.size(), sw.drive_shard_index, sw.drive_shard_count, &first,
+             &last);
+  for (size_t i = first; i < last; ++i) {
+    const ManifestEntry& e = entries[i];
     auto d = LoadEntryDrive(e, o.load);
     if (!d.ok() && o.manifest.file.empty()) {
       out.status = d.status();

@@ -22,6 +22,11 @@ struct SweepOptions {
   int jobs = 0;                        // worker threads; 0 = all cores
   int shard_index = 1;                 // K of K/N, 1-based
   int shard_count = 1;                 // N
+  // --drive_shard K/N: only the K-th of N contiguous groups of the drives
+  // (ShardRange, manifest.h), so a fleet's sweep need not load every drive
+  // in every task; combines with shard_index/count. 1 <= K <= N.
+  int drive_shard_index = 1;
+  int drive_shard_count = 1;
   // Progress line with rate and ETA on stderr (the app sets it only when
   // stderr is a terminal, so pipes and CI stay quiet).
   bool progress = false;

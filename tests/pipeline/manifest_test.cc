@@ -266,6 +266,34 @@ TEST_F(ManifestTest, SweepSkipsTheFailedEntryAndSweepsTheRest) {
   EXPECT_EQ((*rows)[0].drive, "short-1");
   EXPECT_EQ((*rows)[1].drive, "short-8");
   EXPECT_GT((*rows)[0].online.n, 100);
+  // By drive group: 1/2 holds short-1, 2/2 the failing entry and short-8;
+  // merged, the same rows as the sweep over all drives.
+  for (int k = 1; k <= 2; ++k) {
+    SweepOptions part = sw;
+    part.drive_shard_index = k;
+    part.drive_shard_count = 2;
+    CommandOptions s = o;
+    s.out_dir = root_ + "/group-" + std::to_string(k);
+    EXPECT_EQ(SweepCommand(s, part, log).status.ok(), k == 1);
+  }
+  auto g1 = ReadSweepCsv(root_ + "/group-1/sweep.csv");
+  ASSERT_TRUE(g1.ok());
+  ASSERT_EQ(g1->size(), 1u);
+  EXPECT_EQ((*g1)[0].drive, "short-1");
+  ASSERT_TRUE(MergeCommand({root_ + "/group-1", root_ + "/group-2"},
+                           root_ + "/groups", log)
+                  .status.ok());
+  auto merged = ReadSweepCsv(root_ + "/groups/sweep.csv");
+  ASSERT_TRUE(merged.ok());
+  ASSERT_EQ(merged->size(), rows->size());
+  for (size_t i = 0; i < rows->size(); ++i) {
+    EXPECT_EQ((*merged)[i].drive, (*rows)[i].drive);
+    EXPECT_EQ((*merged)[i].drive_id, (*rows)[i].drive_id);
+    EXPECT_EQ((*merged)[i].online.rmse_m, (*rows)[i].online.rmse_m);
+  }
+  sw.drive_shard_index = 3;
+  EXPECT_EQ(SweepCommand(o, sw, log).status.code(),
+            StatusCode::kInvalidArgument);
 }
 
 }  // namespace
