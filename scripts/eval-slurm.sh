@@ -12,6 +12,8 @@
 set -euo pipefail
 OUT="$1"; shift
 K="${SLURM_ARRAY_TASK_ID:?run as a job array}"
-N="${SLURM_ARRAY_TASK_COUNT:?run as a job array}"
+# PGLOC_SHARDS: the N of a first submission, when rerunning some tasks
+# (--array=3,7: SLURM_ARRAY_TASK_COUNT is 2 then).
+N="${PGLOC_SHARDS:-${SLURM_ARRAY_TASK_COUNT:?run as a job array}}"
 PGLOC="${PGLOC:-build/apps/pgloc}"
 "$PGLOC" eval --shard "$K/$N" --out "$OUT/shard-$K" "$@"
