@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared by scripts/test-parallel and scripts/test-slurm (sourced): the small
 # batch they fan out, the unsharded reference and the equality checks.
 # Needs $PGLOC (the binary) and $WORK (a fresh folder).
