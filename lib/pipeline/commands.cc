@@ -264,6 +264,10 @@ CommandResult EvalCommand(const CommandOptions& o, std::ostream& log,
     out.status = InvalidArgumentError("eval needs --out DIR");
     return out;
   }
+  if (o.shard_count < 1 || o.shard_index < 1 || o.shard_index > o.shard_count) {
+    out.status = InvalidArgumentError("--shard K/N needs 1 <= K <= N");
+    return out;
+  }
   // The whole evaluation (tables and every drive's folders) is staged and
   // replaces out_dir at the end.
   auto folder = OpenRunFolder(o);

@@ -24,6 +24,11 @@ int LineOf(const YAML::Node& n) {
   return line >= 0 ? line + 1 : 0;
 }
 
+// "file:line", or "file" where the line is unknown (an empty document).
+std::string Where(const std::string& path, int line) {
+  return line > 0 ? path + ":" + std::to_string(line) : path;
+}
+
 std::string Resolve(const std::string& root, const std::string& p) {
   if (p.empty() || fs::path(p).is_absolute()) return p;
   return (fs::path(root) / p).lexically_normal().string();
@@ -157,7 +162,7 @@ StatusOr<Manifest> ReadManifest(const std::string& path,
   try {
     const YAML::Node doc = YAML::Load(ss.str());
     if (!doc.IsMap()) {
-      return DataError(path + ":" + std::to_string(LineOf(doc)) +
+      return DataError(Where(path, LineOf(doc)) +
                        ": a manifest is a mapping with `manifest: 1` and "
                        "`drives:`");
     }
@@ -168,14 +173,14 @@ StatusOr<Manifest> ReadManifest(const std::string& path,
     for (auto it = doc.begin(); it != doc.end(); ++it) {
       const std::string k = it->first.IsScalar() ? it->first.Scalar() : "";
       if (k != "manifest" && k != "root" && k != "drives") {
-        return DataError(path + ":" + std::to_string(LineOf(it->first)) +
-                         ": unknown key '" + k + "' (manifest, root, drives)");
+        return DataError(Where(path, LineOf(it->first)) + ": unknown key '" +
+                         k + "' (manifest, root, drives)");
       }
     }
     m.root = default_root;
     if (const YAML::Node root = doc["root"]; root) {
       if (!root.IsScalar() || root.Scalar().empty()) {
-        return DataError(path + ":" + std::to_string(LineOf(root)) +
+        return DataError(Where(path, LineOf(root)) +
                          ": root: must be a folder");
       }
       m.root = Resolve(fs::path(path).parent_path().string(), root.Scalar());
@@ -194,8 +199,7 @@ StatusOr<Manifest> ReadManifest(const std::string& path,
       m.entries.push_back(std::move(e));
     }
   } catch (const YAML::Exception& ex) {
-    return DataError(path + ":" + std::to_string(ex.mark.line + 1) +
-                     ": YAML: " + ex.msg);
+    return DataError(Where(path, ex.mark.line + 1) + ": YAML: " + ex.msg);
   }
   if (m.entries.empty()) return DataError(path + ": `drives:` is empty");
   return m;

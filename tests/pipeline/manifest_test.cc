@@ -156,6 +156,12 @@ TEST_F(ManifestTest, AWholeFileErrorNamesFileAndLine) {
   ASSERT_FALSE(key.ok());
   EXPECT_NE(key.status().message().find("k.yaml:2: unknown key 'drive'"),
             std::string::npos);
+  auto empty = ReadManifest(Write("e.yaml", ""), root_);
+  ASSERT_FALSE(empty.ok());
+  EXPECT_EQ(empty.status().message(),
+            root_ +
+                "/e.yaml: a manifest is a mapping with `manifest: 1` and "
+                "`drives:`");
   auto list = ReadManifest(Write("l.yaml", "manifest: 1\ndrives: x\n"), root_);
   ASSERT_FALSE(list.ok());
   EXPECT_NE(list.status().message().find("not a list"), std::string::npos);
@@ -237,6 +243,12 @@ TEST_F(ManifestTest, EvalReportsTheFailedEntryAndShardsMergeToTheSameTable) {
   EXPECT_EQ(ReadText(root_ + "/merged/table.csv"), csv);
   EXPECT_EQ(ReadText(root_ + "/merged/table.md"),
             ReadText(root_ + "/all/table.md"));
+  CommandOptions bad = o;
+  bad.shard_index = 3;
+  bad.shard_count = 2;
+  bad.out_dir = root_ + "/bad";
+  EXPECT_EQ(EvalCommand(bad, log, nullptr).status.code(),
+            StatusCode::kInvalidArgument);
   // A lost shard is an error, not a shorter table.
   const CommandResult lost =
       MergeCommand({root_ + "/shard-1"}, root_ + "/lost", log);
