@@ -9,3 +9,5 @@ target_link_libraries(pgloc_commands PUBLIC pgloc_pipeline pgloc_common
   pgloc_io_drive pgloc_odometry pgloc_report pgloc_sim pgloc_vo)
 # bench.cc times the stereo renderer and VO on cv::Mat frames.
 target_link_libraries(pgloc_commands PRIVATE OpenCV::pgloc)
+# manifest.cc reads drive manifests (data/*.yaml).
+target_link_libraries(pgloc_commands PRIVATE yaml-cpp)

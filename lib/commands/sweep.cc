@@ -17,6 +17,8 @@
 #include <thread>
 #include <tuple>
 
+#include "commands/eval_merge.h"
+#include "commands/manifest.h"
 #include "io/text/atomic_file.h"
 #include "io/text/csv_table.h"
 
@@ -38,6 +40,9 @@ bool SweepOptions::IsValid(std::string* error) const {
   if (jobs < 0) return fail("jobs must be >= 0");
   if (shard_count < 1 || shard_index < 1 || shard_index > shard_count)
     return fail("--shard K/N needs 1 <= K <= N");
+  if (drive_shard_count < 1 || drive_shard_index < 1 ||
+      drive_shard_index > drive_shard_count)
+    return fail("--drive_shard K/N needs 1 <= K <= N");
   return true;
 }
 
@@ -106,10 +111,25 @@ std::string SweepAverageCsv(const std::vector<SweepRow>& rows) {
   for (const auto& r : rows)
     groups[{r.window_m, r.batch_m, r.kept_m}].push_back(&r);
   std::string s = kHeader;
-  for (const auto& [k, g] : groups) {
+  for (const auto& [k, g0] : groups) {
     SweepRow a;
-    a.drive = "average(" + std::to_string(g.size()) + ")";
+    a.drive = "average(" + std::to_string(g0.size()) + ")";
     std::tie(a.window_m, a.batch_m, a.kept_m) = k;
+    // The metres as sweep.csv holds them (4 decimals): the average of a
+    // sweep and of `pgloc merge` of its shards (which reads sweep.csv) are
+    // then the same numbers.
+    std::vector<SweepRow> rounded;
+    for (const SweepRow* r : g0) {
+      SweepRow c = *r;
+      for (double* v : NumericFields(&c)) {
+        char buf[64];
+        std::snprintf(buf, sizeof(buf), "%.4f", *v);  // as Row() writes it
+        *v = std::strtod(buf, nullptr);
+      }
+      rounded.push_back(c);
+    }
+    std::vector<const SweepRow*> g;
+    for (const SweepRow& c : rounded) g.push_back(&c);
     for (const SweepRow* r : g) {
       a.online.max_m += r->online.max_m / g.size();
       a.online.acc_m += r->online.acc_m / g.size();
@@ -260,6 +280,7 @@ std::string SweepOptionsText(const CommandOptions& o) {
   // Flags that do not change a sweep row: where it goes, which (w, b, l),
   // how it is scheduled, and other commands' flags.
   static const std::set<std::string> kIgnored = {"data",
+                                                 "manifest",
                                                  "out",
                                                  "overwrite",
                                                  "w",
@@ -267,6 +288,7 @@ std::string SweepOptionsText(const CommandOptions& o) {
                                                  "l",
                                                  "jobs",
                                                  "shard",
+                                                 "drive_shard",
                                                  "window_m",
                                                  "batch_m",
                                                  "kept_m",
@@ -488,27 +510,42 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
     out.status = InvalidArgumentError(why);
     return out;
   }
-  if (o.data.empty() || o.out_dir.empty()) {
+  if ((o.data.empty() && o.manifest.file.empty()) || o.out_dir.empty()) {
     out.status = InvalidArgumentError("sweep needs drives and --out DIR");
     return out;
   }
+  // --data drives, or a manifest's entries (manifest.h): an entry that
+  // cannot be loaded is reported by name and the others are swept.
   std::vector<Drive> drives;
-  for (const auto& path : o.data) {
-    auto d = LoadDrive(path, o.load);
-    if (!d.ok()) {
+  std::vector<std::string> drive_ids, drive_paths;
+  std::vector<std::string> failed;
+  const std::vector<ManifestEntry> entries = BatchEntries(o.manifest, o.data);
+  size_t first = 0, last = 0;
+  ShardRange(entries.size(), sw.drive_shard_index, sw.drive_shard_count, &first,
+             &last);
+  for (size_t i = first; i < last; ++i) {
+    const ManifestEntry& e = entries[i];
+    auto d = LoadEntryDrive(e, o.load);
+    if (!d.ok() && o.manifest.file.empty()) {
       out.status = d.status();
       return out;
     }
+    if (!d.ok()) {
+      failed.push_back(EntryLocation(o.manifest, e) + ": " +
+                       d.status().message());
+      log << "pgloc: error: " << failed.back()
+          << "; skipped, the rest still run\n";
+      continue;
+    }
     drives.push_back(std::move(*d));
+    drive_ids.push_back(HashId(EntryIdentityText(e)));
+    drive_paths.push_back(e.simulated ? "sim:" + e.sim_suite : e.path);
   }
   // Two drives with one `name:` get their own rows; each row carries its
   // drive's identity (path and content) and the options' (resume keys).
   std::set<std::string> names_used;
-  std::vector<std::string> drive_ids;
-  for (size_t d = 0; d < drives.size(); ++d) {
+  for (size_t d = 0; d < drives.size(); ++d)
     drives[d].name = UniqueDriveName(drives[d].name, &names_used);
-    drive_ids.push_back(HashId(DriveIdentityText(o.data[d])));
-  }
   struct Job {
     size_t drive;
     double w, b, l;
@@ -560,7 +597,7 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
         if (r.drive == drives[d].name && r.drive_id != drive_ids[d] &&
             changed_drives.find("'" + r.drive + "'") == std::string::npos) {
           changed_drives += (changed_drives.empty() ? "" : ", ") +
-                            ("'" + r.drive + "' (" + o.data[d] + ")");
+                            ("'" + r.drive + "' (" + drive_paths[d] + ")");
         }
       }
     }
@@ -680,6 +717,14 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
                             " configurations not finished; run the same "
                             "command again to resume");
   }
+  if (out.status.ok() && !failed.empty()) {
+    std::string list;
+    for (const auto& f : failed) list += "\n  " + f;
+    out.status = DataError(std::to_string(failed.size()) +
+                           " drives of the manifest failed; the sweep holds "
+                           "the others:" +
+                           list);
+  }
   return out;
 }
 
@@ -691,6 +736,9 @@ CommandResult MergeCommand(const std::vector<std::string>& shard_dirs,
         InvalidArgumentError("merge needs shard folders and --out DIR");
     return out;
   }
+  // Shards of `pgloc eval --shard K/N` join into one table (eval_merge.h).
+  if (IsEvalFolder(shard_dirs.front()))
+    return MergeEvalCommand(shard_dirs, out_dir, log);
   auto folder = OutputFolder::Open(out_dir, OutputFolder::Mode::kInPlace);
   if (!folder.ok()) {
     out.status = folder.status();
