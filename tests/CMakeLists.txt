@@ -62,3 +62,17 @@ add_test(NAME scripts_cli_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cli_test.sh
                  $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_cli_test PROPERTIES TIMEOUT 60)
+
+# Issue 20: every accuracy figure of the README's cheap marked tables equals
+# what pgloc gives now (timings: present); skips without ../shared.
+add_test(NAME scripts_figures_check
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/figures --check
+                 --pgloc $<TARGET_FILE:pgloc>)
+set_tests_properties(scripts_figures_check PROPERTIES
+                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 300)
+# scripts/figures itself: hand edits on a temp copy fail --check, named.
+add_test(NAME scripts_figures_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/figures_test.sh
+                 $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts_figures_test PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:"
+                     TIMEOUT 300)

@@ -1,0 +1,114 @@
+#!/usr/bin/env bash
+# scripts/figures (issue 20): bad options and broken markers are named; on a
+# temp copy of README.md and docs/, a figure edited by hand, a timing cell
+# emptied and a provenance line removed each fail --check naming file, line,
+# table, row, column, expected and found; regenerating the copy restores the
+# figure and changes nothing but the table's timing cell and provenance line.
+#   figures_test.sh PGLOC ROOT
+set -uo pipefail
+PGLOC="$1"
+ROOT="$2"
+FIG="$ROOT/scripts/figures"
+SHARED="$ROOT/../shared/datasets"
+T="$(mktemp -d)"
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+# expect RC NEEDLE -- CMD...: CMD exits RC and its stderr holds NEEDLE.
+expect() {
+  local rc="$1" needle="$2"
+  shift 3
+  "$@" >"$T/out" 2>"$T/err"
+  local got=$?
+  [ "$got" -eq "$rc" ] || fail "$* exited $got, want $rc: $(tail -3 "$T/err")"
+  grep -qF -- "$needle" "$T/err" || fail "$* stderr lacks '$needle': $(tail -3 "$T/err")"
+}
+
+copy() {  # a fresh copy of the documents in $T/tree
+  rm -rf "$T/tree"
+  mkdir -p "$T/tree/docs"
+  cp "$ROOT/README.md" "$T/tree/"
+  cp "$ROOT"/docs/*.md "$T/tree/docs/"
+}
+
+# Options: exit 1, named.
+expect 1 "--runs=0 is out of range: valid 1 .. 100" -- "$FIG" --pgloc "$PGLOC" --runs 0
+expect 1 "unknown table 'nosuch'" -- "$FIG" --pgloc "$PGLOC" --only nosuch
+
+# Broken markers: exit 2 / 4 with file and line, before any pgloc command.
+copy
+sed -i 's|^<!-- /figures:memory -->$||' "$T/tree/docs/memory.md"
+line=$(grep -n '^<!-- figures:memory -->$' "$T/tree/docs/memory.md" | cut -d: -f1)
+expect 2 "docs/memory.md:$line: figures:memory is not closed" -- \
+  "$FIG" --pgloc "$PGLOC" --root "$T/tree" --check
+copy
+sed -i 's|^<!-- /figures:real-drives -->$||' "$T/tree/README.md"
+expect 2 "opens inside figures:real-drives" -- \
+  "$FIG" --pgloc "$PGLOC" --root "$T/tree" --check
+copy
+printf '\n<!-- figures:no-such -->\n| a |\n| --- |\n<!-- /figures:no-such -->\n' >>"$T/tree/docs/flags.md"
+expect 4 "docs/flags.md: figures:no-such: no such table in scripts/figures" -- \
+  "$FIG" --pgloc "$PGLOC" --root "$T/tree" --check
+grep -qF "pgloc commands" "$T/err" && fail "pgloc ran despite a broken marker"
+
+if [ ! -d "$SHARED/ppc-nagoya" ] || [ ! -d "$SHARED/smartloc-berlin-potsdamer-platz" ]; then
+  [ "$fails" -eq 0 ] || exit 1
+  echo "SKIP: $SHARED (ppc-nagoya, smartLoc) missing; only the option and marker cases ran"
+  exit 0
+fi
+
+# Hand edits on a copy: each one named, nothing else reported.
+copy
+R="$T/tree/README.md"
+row="ppc-nagoya (real GNSS, semi-synthetic CAN)"
+n=$(grep -nF "| $row |" "$R" | cut -d: -f1)
+[ -n "$n" ] || fail "no row '$row' in README.md"
+# Column 4 (global G2): bump its first figure by 0.01.
+orig=$(sed -n "${n}p" "$R" | awk -F' [|] ' '{print $4}')
+first=${orig%% *}
+bumped=$(python3 -c "print('%.2f' % ($first + 0.01))")
+edited="$bumped ${orig#* }"
+python3 - "$R" "$n" "$orig" "$edited" <<'EOF'
+import sys
+path, n, orig, edited = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+lines = open(path).read().split("\n")
+cells = lines[n - 1].split(" | ")
+assert cells[3] == orig, (cells, orig)
+cells[3] = edited
+cells[-1] = " |"  # the solve (timing) cell emptied
+lines[n - 1] = " | ".join(cells)
+lines = [l for l in lines if not l.startswith("<sub>figures:graph-vs-filter ")]
+open(path, "w").write("\n".join(lines))
+EOF
+cp "$R" "$T/edited.md"
+"$FIG" --pgloc "$PGLOC" --root "$T/tree" --check --only real-drives,graph-vs-filter \
+  >"$T/out" 2>"$T/err"
+rc=$?
+[ "$rc" -eq 4 ] || fail "--check on the edited copy exited $rc, want 4"
+want="README.md:$n: table real-drives, row '$row', column 'global G2 Max / Acc / Prec': expected '$orig', found '$edited'"
+grep -qF -- "$want" "$T/err" || fail "missing: $want; got: $(cat "$T/err")"
+grep -qF "README.md:$n: table real-drives, row '$row', column 'solve': timing missing" "$T/err" ||
+  fail "emptied timing cell not reported: $(cat "$T/err")"
+grep -qF "README.md: table graph-vs-filter: no provenance line" "$T/err" ||
+  fail "removed provenance line not reported: $(cat "$T/err")"
+grep -qF "figures: 3 problem(s)" "$T/err" || fail "want exactly 3 problems: $(cat "$T/err")"
+
+# Regenerating the copy restores the figure; the diff to the original is
+# the timing cell and the provenance lines only.
+"$FIG" --pgloc "$PGLOC" --root "$T/tree" --only real-drives,graph-vs-filter --runs 1 \
+  >"$T/out" 2>"$T/err" || fail "regenerate exited $?: $(tail -3 "$T/err")"
+grep -qF "| $orig |" <(sed -n "${n}p" "$R") || fail "figure not restored: $(sed -n "${n}p" "$R")"
+changed=$(diff "$ROOT/README.md" "$R" | grep '^[<>]' | grep -v '^[<>] <sub>figures:' |
+  grep -vF "| $row |")
+[ -z "$changed" ] || fail "regenerate changed more than the figures: $changed"
+# ... and in the edited row, only its last (timing) cell.
+[ "$(sed -n "${n}p" "$ROOT/README.md" | sed 's/ [|] [^|]* [|]$//')" = \
+  "$(sed -n "${n}p" "$R" | sed 's/ [|] [^|]* [|]$//')" ] ||
+  fail "row '$row' changed beyond its timing cell: $(sed -n "${n}p" "$R")"
+"$FIG" --pgloc "$PGLOC" --root "$T/tree" --check --only real-drives,graph-vs-filter \
+  >"$T/out" 2>"$T/err" || fail "--check after regenerate exited $?: $(tail -3 "$T/err")"
+ls -a "$T/tree" | grep -q '^\.figures\.' && fail "temp file left in the tree"
+
+[ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
+echo "figures_test: ok"
