@@ -29,6 +29,7 @@ copy() {  # a fresh copy of the documents in $T/tree
   rm -rf "$T/tree"
   mkdir -p "$T/tree/docs"
   cp "$ROOT/README.md" "$T/tree/"
+  cp "$ROOT/README.md" "$T/orig.md"  # what the copy started as
   cp "$ROOT"/docs/*.md "$T/tree/docs/"
 }
 
@@ -99,13 +100,23 @@ grep -qF "figures: 3 problem(s)" "$T/err" || fail "want exactly 3 problems: $(ca
 "$FIG" --pgloc "$PGLOC" --root "$T/tree" --only real-drives,graph-vs-filter --runs 1 \
   >"$T/out" 2>"$T/err" || fail "regenerate exited $?: $(tail -3 "$T/err")"
 grep -qF "| $orig |" <(sed -n "${n}p" "$R") || fail "figure not restored: $(sed -n "${n}p" "$R")"
-changed=$(diff "$ROOT/README.md" "$R" | grep '^[<>]' | grep -v '^[<>] <sub>figures:' |
-  grep -vF "| $row |")
-[ -z "$changed" ] || fail "regenerate changed more than the figures: $changed"
-# ... and in the edited row, only its last (timing) cell.
-[ "$(sed -n "${n}p" "$ROOT/README.md" | sed 's/ [|] [^|]* [|]$//')" = \
-  "$(sed -n "${n}p" "$R" | sed 's/ [|] [^|]* [|]$//')" ] ||
-  fail "row '$row' changed beyond its timing cell: $(sed -n "${n}p" "$R")"
+# Compared with the copy before the edits: only provenance lines and the
+# last (timing, "solve") cell of real-drives' rows may differ.
+python3 - "$T/orig.md" "$R" <<'EOF2' || fail "regenerate changed more than the figures"
+import sys
+a = open(sys.argv[1]).read().split("\n")
+b = open(sys.argv[2]).read().split("\n")
+if len(a) != len(b):
+    sys.exit("%d lines before, %d after" % (len(a), len(b)))
+for x, y in zip(a, b):
+    if x == y or (x.startswith("<sub>figures:") and
+                  y.startswith("<sub>figures:")):
+        continue
+    cx, cy = x.split(" | "), y.split(" | ")
+    if len(cx) == len(cy) == 8 and cx[:-1] == cy[:-1]:
+        continue  # a real-drives row: its solve timing re-measured
+    sys.exit("changed: %r -> %r" % (x, y))
+EOF2
 "$FIG" --pgloc "$PGLOC" --root "$T/tree" --check --only real-drives,graph-vs-filter \
   >"$T/out" 2>"$T/err" || fail "--check after regenerate exited $?: $(tail -3 "$T/err")"
 ls -a "$T/tree" | grep -q '^\.figures\.' && fail "temp file left in the tree"
