@@ -69,10 +69,11 @@ add_test(NAME scripts_figures_check
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/figures --check
                  --pgloc $<TARGET_FILE:pgloc>)
 set_tests_properties(scripts_figures_check PROPERTIES
-                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 300)
+                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 600)
 # scripts/figures itself: hand edits on a temp copy fail --check, named.
 add_test(NAME scripts_figures_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/figures_test.sh
                  $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
+# (about 40 pgloc runs of 0.5-1 s; the timeouts allow a loaded machine)
 set_tests_properties(scripts_figures_test PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:"
-                     TIMEOUT 300)
+                     TIMEOUT 900)

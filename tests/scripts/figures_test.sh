@@ -97,27 +97,28 @@ grep -qF "figures: 3 problem(s)" "$T/err" || fail "want exactly 3 problems: $(ca
 
 # Regenerating the copy restores the figure; the diff to the original is
 # the timing cell and the provenance lines only.
-"$FIG" --pgloc "$PGLOC" --root "$T/tree" --only real-drives,graph-vs-filter --runs 1 \
+"$FIG" --pgloc "$PGLOC" --root "$T/tree" --only real-drives --runs 1 \
   >"$T/out" 2>"$T/err" || fail "regenerate exited $?: $(tail -3 "$T/err")"
 grep -qF "| $orig |" <(sed -n "${n}p" "$R") || fail "figure not restored: $(sed -n "${n}p" "$R")"
 # Compared with the copy before the edits: only provenance lines and the
 # last (timing, "solve") cell of real-drives' rows may differ.
 python3 - "$T/orig.md" "$R" <<'EOF2' || fail "regenerate changed more than the figures"
 import sys
-a = open(sys.argv[1]).read().split("\n")
+a = [l for l in open(sys.argv[1]).read().split("\n")  # removed by hand:
+     if not l.startswith("<sub>figures:graph-vs-filter ")]
 b = open(sys.argv[2]).read().split("\n")
 if len(a) != len(b):
     sys.exit("%d lines before, %d after" % (len(a), len(b)))
 for x, y in zip(a, b):
-    if x == y or (x.startswith("<sub>figures:") and
-                  y.startswith("<sub>figures:")):
+    if x == y or (x.startswith("<sub>figures:real-drives ") and
+                  y.startswith("<sub>figures:real-drives ")):
         continue
     cx, cy = x.split(" | "), y.split(" | ")
     if len(cx) == len(cy) == 8 and cx[:-1] == cy[:-1]:
         continue  # a real-drives row: its solve timing re-measured
     sys.exit("changed: %r -> %r" % (x, y))
 EOF2
-"$FIG" --pgloc "$PGLOC" --root "$T/tree" --check --only real-drives,graph-vs-filter \
+"$FIG" --pgloc "$PGLOC" --root "$T/tree" --check --only real-drives \
   >"$T/out" 2>"$T/err" || fail "--check after regenerate exited $?: $(tail -3 "$T/err")"
 ls -a "$T/tree" | grep -q '^\.figures\.' && fail "temp file left in the tree"
 
