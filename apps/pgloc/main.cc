@@ -176,6 +176,13 @@ DEFINE_double(standstill_information,
               "information of standstill edges");
 DEFINE_double(identity_information, pgloc::GraphOptions().identity_information,
               "information of G2 identity edges");
+DEFINE_string(gnss_node_start, "vehicle",
+              "where G2's GNSS nodes start: vehicle (on their vehicle "
+              "node's initial pose) | reading (at the fix)");
+DEFINE_double(gnss_heading_information,
+              pgloc::GraphOptions().gnss_heading_information,
+              "heading information of GNSS edges, 1/rad^2, [0, 1e6]; > 0: "
+              "they measure the course from the previous fix");
 DEFINE_double(default_epx_m, pgloc::RunOptions().default_epx_m,
               "epx/epy where a source gives none, 95 %, m");
 DEFINE_double(uere_m, pgloc::RunOptions().uere_m,
@@ -429,6 +436,13 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   }
   r.init_heading_from_gnss = FLAGS_init_heading == "gnss_course";
   r.graph.identity_information = FLAGS_identity_information;
+  const auto node_start = pgloc::ParseGnssNodeStart(FLAGS_gnss_node_start);
+  if (!node_start.ok()) {
+    *error = node_start.status();
+    return false;
+  }
+  r.graph.gnss_node_start = *node_start;
+  r.graph.gnss_heading_information = FLAGS_gnss_heading_information;
   r.solver.method = *solver;
   r.solver.max_iterations = FLAGS_max_iterations;
   r.init = *init;

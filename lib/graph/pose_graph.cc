@@ -38,9 +38,29 @@ std::string LossKindName(LossKind kind) {
   return "?";
 }
 
+StatusOr<GraphOptions::GnssNodeStart> ParseGnssNodeStart(
+    const std::string& text) {
+  if (text == "vehicle") return GraphOptions::GnssNodeStart::kVehicle;
+  if (text == "reading") return GraphOptions::GnssNodeStart::kReading;
+  return InvalidArgumentError("unknown GNSS node start '" + text +
+                              "' (expected vehicle|reading)");
+}
+
+std::string GnssNodeStartName(GraphOptions::GnssNodeStart start) {
+  switch (start) {
+    case GraphOptions::GnssNodeStart::kVehicle:
+      return "vehicle";
+    case GraphOptions::GnssNodeStart::kReading:
+      return "reading";
+  }
+  return "?";
+}
+
 bool GraphOptions::IsValid(std::string* error) const {
   if (!CheckRange("identity_information", identity_information,
                   GraphRanges::identity_information, error) ||
+      !CheckRange("gnss_heading_information", gnss_heading_information,
+                  GraphRanges::gnss_heading_information, error) ||
       !CheckRange("bias_segment_s", bias_segment_s, GraphRanges::bias_segment_s,
                   error) ||
       !CheckRange("gnss_loss_scale", gnss_loss_scale,
@@ -173,9 +193,26 @@ void PoseGraphBuilder::AddGnss(const GraphInputs::Gnss& f) {
   // translation is then plain east/north, as epx/epy are.
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   info.topLeftCorner<2, 2>() = f.information;
-  const Pose2 z(f.utm_m.x(), f.utm_m.y(), 0.0);
+  Pose2 z(f.utm_m.x(), f.utm_m.y(), 0.0);
   const Vehicle& v = VehicleAt(f.vehicle);
   const int vehicle = v.id;
+  // Optional heading row: the course from the previous accepted fix. The
+  // residual's translation is then R(course)^T (t - z), so the east/north
+  // information is turned into that frame (R^T Omega R) to mean the same.
+  const Eigen::Vector2d step = f.utm_m - last_fix_utm_m_;
+  if (options.gnss_heading_information > 0 && have_last_fix_ &&
+      v.t_s - last_fix_t_s_ <= 1.5 && step.norm() >= 2.0) {
+    const double course = std::atan2(step.y(), step.x());
+    z = Pose2(f.utm_m.x(), f.utm_m.y(), course);
+    Eigen::Matrix2d r;
+    r << std::cos(course), -std::sin(course), std::sin(course),
+        std::cos(course);
+    info.topLeftCorner<2, 2>() = r.transpose() * f.information * r;
+    info(2, 2) = options.gnss_heading_information;
+  }
+  have_last_fix_ = true;
+  last_fix_t_s_ = v.t_s;
+  last_fix_utm_m_ = f.utm_m;
   switch (options.model) {
     case GraphModel::kG1:
       // Section 4.1: edge from the fixed origin straight to the vehicle.
@@ -187,6 +224,9 @@ void PoseGraphBuilder::AddGnss(const GraphInputs::Gnss& f) {
       Node n;
       n.kind = NodeKind::kGnss;
       n.world_T_node = v.initial;
+      if (options.gnss_node_start == GraphOptions::GnssNodeStart::kReading) {
+        n.world_T_node = Pose2(f.utm_m.x(), f.utm_m.y(), v.initial.yaw_rad);
+      }
       n.t_s = v.t_s;
       n.vehicle = f.vehicle;
       n.distance_m = v.distance_m;

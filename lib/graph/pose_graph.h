@@ -108,6 +108,22 @@ struct GraphOptions {
   // G2's (virtual) identity edges "act as very strong soft constraints"
   // (section 4.2): information on x, y (1/m^2) and yaw (1/rad^2).
   double identity_information = 1e6;
+  // Where G2's optimisable GNSS node starts; the paper does not say (issue
+  // 19's G1-vs-G2 experiment). kVehicle: on its vehicle node's initial
+  // pose, so the identity edge starts at zero error and G2's Gauss-Newton
+  // steps are G1's up to a relative 1e-6 (Omega / identity_information,
+  // docs/graph-models.md). kReading: at the fix (east, north) with the
+  // vehicle node's initial heading, where the paper's Figure 3b draws the
+  // GNSS nodes; the identity edge then starts as far off as odometry is.
+  enum class GnssNodeStart { kVehicle, kReading };
+  GnssNodeStart gnss_node_start = GnssNodeStart::kVehicle;
+  // Information on the heading of every GNSS-carrying edge, 1/rad^2,
+  // [0, 1e6]. 0 (default): a fix says nothing about heading (section 5.4
+  // gives information for x and y only). > 0: the edge also measures the
+  // course over ground from the previous accepted fix, when that one is at
+  // most 1.5 s earlier and 2 m away (else 0 for this fix): one reading of a
+  // g2o SE(2) GNSS edge with a heading row (issue 19's experiment).
+  double gnss_heading_information = 0.0;
   // Robust loss on GNSS-carrying edges (G1/G2: GNSS edges, G3: identity
   // edges) with its scale in sigmas of the whitened residual.
   LossKind gnss_loss = LossKind::kNone;
@@ -131,6 +147,7 @@ struct GraphRanges {
   static constexpr ValueRange identity_information{1e-3, 1e12, ""};
   static constexpr ValueRange bias_segment_s{1.0, 1e5, "s"};
   static constexpr ValueRange gnss_loss_scale{0.1, 100.0, "sigma"};
+  static constexpr ValueRange gnss_heading_information{0.0, 1e6, "1/rad^2"};
 };
 
 // The model assembly of BuildPoseGraph, one front-end item at a time (the
@@ -183,11 +200,20 @@ class PoseGraphBuilder {
   int num_vehicles_ = 0;
   double t0_s_ = 0.0;  // first vehicle's time
   std::vector<int> bias_of_segment_;
+  // The previous accepted fix, for the course of gnss_heading_information.
+  bool have_last_fix_ = false;
+  double last_fix_t_s_ = 0.0;
+  Eigen::Vector2d last_fix_utm_m_ = Eigen::Vector2d::Zero();
 };
 
 // Assembles the chosen model. Node 0 is the fixed UTM tile origin; vehicle
 // node ids are 1..N in the order of inputs.vehicle_initial.
 PoseGraph BuildPoseGraph(const GraphInputs& inputs, const GraphOptions& options);
+
+// "vehicle" | "reading" (GraphOptions::gnss_node_start).
+StatusOr<GraphOptions::GnssNodeStart> ParseGnssNodeStart(
+    const std::string& text);
+std::string GnssNodeStartName(GraphOptions::GnssNodeStart start);
 
 // Information for a GNSS fix (section 5.4): diag((epx/2)^-2, (epy/2)^-2).
 Eigen::Matrix2d GnssInformation(double epx_m, double epy_m);
