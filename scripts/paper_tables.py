@@ -165,6 +165,110 @@ def sweep(out):
             "yes" if mean_ms < 40.0 else "no"))
 
 
+# Issue 19: why G1 converges on 3/8 drives in the paper and on 8/8 here.
+# (table name under OUT/paper, label); each row switches one choice of the
+# paper preset (configs/paper.flags), or of "the paper's solver" (one start,
+# undamped Gauss-Newton), on the paper car. scripts/paper-tables runs them.
+G1_EXPERIMENTS = [
+    ("t2-paper", "paper preset (configs/paper.flags)"),
+    ("g1-single-start", "one start (--multi_start=false)"),
+    ("g1-undamped", "undamped Gauss-Newton (--gn_damping=false)"),
+    ("g1-paper-solver", "the paper's solver: both of the above (S)"),
+    ("g1-reading", "G2's GNSS nodes start at the fix (--gnss_node_start=reading)"),
+    ("g1-S-reading", "S + GNSS nodes at the fix"),
+    ("g1-heading", "heading row on GNSS edges, 200 /rad^2 "
+                   "(--gnss_heading_information=200)"),
+    ("g1-S-heading", "S + heading row 200 /rad^2"),
+    ("g1-S-heading-1e4", "S + heading row 1e4 /rad^2"),
+    ("g1-S-it10", "S + 10 iterations at most (--max_iterations=10)"),
+    ("g1-S-odometry-heading", "S + start heading of the odometry frame "
+                              "(--init_heading=odometry)"),
+    ("g1-S-odometry-heading-reading", "S + odometry-frame heading + GNSS "
+                                      "nodes at the fix"),
+]
+
+
+def g1_experiments(out):
+    rows = [(n, l) for n, l in G1_EXPERIMENTS
+            if os.path.isfile(os.path.join(out, "paper", n, "table.csv"))]
+    if not rows:
+        print("\n(G1 experiments not run)")
+        return
+    print("\nG1 / G2 / G3 convergence, one switch at a time (paper car, "
+          "global): Max / Acc / Prec m (improvement Max / Prec %) "
+          "converged; the paper: G1 18.39 / 0.72 / 1.74 (21.8 / -6.8) 3/8, "
+          "G2 7.17 / 0.71 / 1.34 (69.5 / 17.8) 8/8\n")
+    print("| paper preset with ... | G1 | G2 | G3 |")
+    print("| --- | --- | --- | --- |")
+    for name, label in rows:
+        t = read_table(os.path.join(out, "paper", name, "table.csv"))
+        g = average(t["gnss"])[0]
+        cells = []
+        for s in ("g1", "g2", "g3"):
+            if s not in t:
+                cells.append("-")
+                continue
+            avg, conv, n = average(t[s])
+            cells.append(cell(avg, g, conv, n))
+        print("| %s | %s |" % (label, " | ".join(cells)))
+
+
+BUDGET_MS = 40.0  # one CAN sample at 25 Hz (section 7.3.3)
+
+
+def timing(out):
+    """Min over repeated single-job sweeps of each (w, b)'s mean and p99
+    iteration time, the slowest w per b, against the 40 ms budget."""
+    base = os.path.join(out, "paper", "timing")
+    runs = sorted(os.listdir(base)) if os.path.isdir(base) else []
+    best = {}  # (w, b) -> [mean ms, p99 ms, max ms, repetitions]
+    for run in runs:
+        path = os.path.join(base, run, "sweep_average.csv")
+        if not os.path.isfile(path):
+            continue
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                if not r["drive"].startswith("average") or \
+                        float(r["iterations"]) == 0:
+                    continue  # b = w: no batch inside a window
+                k = (float(r["w_m"]), float(r["b_m"]))
+                v = [float(r["iteration_mean_ms"]),
+                     float(r["iteration_p99_ms"]),
+                     float(r["iteration_max_ms"])]
+                if k in best:
+                    b = best[k]
+                    best[k] = [min(b[0], v[0]), min(b[1], v[1]),
+                               min(b[2], v[2]), b[3] + 1]
+                else:
+                    best[k] = v + [1]
+    if not best:
+        print("\n(timing not run: %s missing)" % base)
+        return
+    ws = sorted({k[0] for k in best})
+    bs = sorted({k[1] for k in best})
+    reps = min(v[3] for v in best.values())
+    print("\n25 Hz budget, paper car, paper preset: one Gauss-Newton "
+          "iteration per batch; min over %d single-job runs of the mean / "
+          "p99 iteration time (ms, over all iterations of the 8 drives), "
+          "the slower w; margin = 40 ms (one CAN sample at 25 Hz) minus "
+          "it\n" % reps)
+    print("| b m | " + " | ".join("w %d mean / p99" % w for w in ws) +
+          " | margin mean ms | margin p99 ms | mean within 25 Hz |")
+    print("| --- " * (len(ws) + 4) + "|")
+    for b in bs:
+        cells, mean_ms, p99_ms = [], 0.0, 0.0
+        for w in ws:
+            v = best.get((w, b))
+            if v is None:
+                cells.append("-")
+                continue
+            cells.append("%.2f / %.1f" % (v[0], v[1]))
+            mean_ms, p99_ms = max(mean_ms, v[0]), max(p99_ms, v[1])
+        print("| %g | %s | %.1f | %.1f | %s |" % (
+            b, " | ".join(cells), BUDGET_MS - mean_ms, BUDGET_MS - p99_ms,
+            "yes" if mean_ms < BUDGET_MS else "no"))
+
+
 def main():
     if len(sys.argv) != 2:
         fail("usage: paper_tables.py OUT")
@@ -182,6 +286,8 @@ def main():
                "Table 4 analog: w 1500 m / b 40 m, G2 (GO/LO = global/online; "
                "1 = CAN, 2 = stereo VO + CAN)")
     sweep(out)
+    g1_experiments(out)
+    timing(out)
 
 
 if __name__ == "__main__":

@@ -62,3 +62,9 @@ add_test(NAME scripts_cli_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cli_test.sh
                  $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_cli_test PROPERTIES TIMEOUT 60)
+# scripts/paper_tables.py: the issue-19 G1 experiments and 25 Hz budget
+# tables on a fixture folder.
+add_test(NAME scripts_paper_tables_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/paper_tables_test.sh)
+set_tests_properties(scripts_paper_tables_test PROPERTIES
+                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 60)
