@@ -156,8 +156,9 @@ def sweep(out):
             if r is None:
                 cells.append("-")
                 continue
+            # total_s of an average row is already the sum over drives.
             cells.append("%.2f / %.0f" % (float(r["online_prec_m"]),
-                                         8 * float(r["total_s"])))
+                                         float(r["total_s"])))
             mean_ms = max(mean_ms, float(r["iteration_mean_ms"]))
             rate = min(rate, float(r["update_rate_hz"]))
         print("| %g | %s | %.2f | %.0f | %s |" % (
@@ -233,8 +234,8 @@ def timing(out):
                     continue  # b = w: no batch inside a window
                 k = (float(r["w_m"]), float(r["b_m"]))
                 v = [float(r["iteration_mean_ms"]),
-                     float(r["iteration_p99_ms"]),
-                     float(r["iteration_max_ms"])]
+                     float(r["iteration_p50_ms"]),
+                     float(r["iteration_p99_ms"])]
                 if k in best:
                     b = best[k]
                     best[k] = [min(b[0], v[0]), min(b[1], v[1]),
@@ -247,12 +248,12 @@ def timing(out):
     ws = sorted({k[0] for k in best})
     bs = sorted({k[1] for k in best})
     reps = min(v[3] for v in best.values())
-    print("\n25 Hz budget, paper car, paper preset: one Gauss-Newton "
-          "iteration per batch; min over %d single-job runs of the mean / "
-          "p99 iteration time (ms, over all iterations of the 8 drives), "
-          "the slower w; margin = 40 ms (one CAN sample at 25 Hz) minus "
-          "it\n" % reps)
-    print("| b m | " + " | ".join("w %d mean / p99" % w for w in ws) +
+    print("\n25 Hz budget, paper car, paper preset: the time of one update "
+          "(one Gauss-Newton iteration) per batch, ms, mean / p50 over the "
+          "drives / p99 of the worst drive, each the minimum over %d "
+          "single-job runs; margins = 40 ms (one CAN sample at 25 Hz) minus "
+          "the slower w's mean and p99\n" % reps)
+    print("| b m | " + " | ".join("w %d mean / p50 / p99" % w for w in ws) +
           " | margin mean ms | margin p99 ms | mean within 25 Hz |")
     print("| --- " * (len(ws) + 4) + "|")
     for b in bs:
@@ -262,8 +263,8 @@ def timing(out):
             if v is None:
                 cells.append("-")
                 continue
-            cells.append("%.2f / %.1f" % (v[0], v[1]))
-            mean_ms, p99_ms = max(mean_ms, v[0]), max(p99_ms, v[1])
+            cells.append("%.2f / %.2f / %.1f" % (v[0], v[1], v[2]))
+            mean_ms, p99_ms = max(mean_ms, v[0]), max(p99_ms, v[2])
         print("| %g | %s | %.1f | %.1f | %s |" % (
             b, " | ".join(cells), BUDGET_MS - mean_ms, BUDGET_MS - p99_ms,
             "yes" if mean_ms < BUDGET_MS else "no"))

@@ -53,6 +53,13 @@ def timing(run, w, rows):
             f.write("average(8),%d,%d,500,1,1,1,1,1,1,1,1,10,2,%d,1,%g,0.4,"
                     "%g,50,%g,,x\n" % (w, b, it, mean, p99,
                                        1e3 / mean if mean else 0))
+# The Figures 10-11 sweep: an average row's total_s is the sum over drives.
+p = os.path.join(out, "paper", "sweep")
+os.makedirs(p)
+with open(os.path.join(p, "sweep_average.csv"), "w") as f:
+    f.write(tcols)
+    f.write("average(8),500,5,500,1,1,1.5,1,1,1,1,1,10,2,100,90,4,0.4,30,50,"
+            "250,,x\n")
 timing("r1-w1500", 1500, [(5, 100, 3.0, 30.0), (500, 3, 9.0, 20.0)])
 timing("r2-w1500", 1500, [(5, 100, 2.5, 35.0), (500, 3, 11.0, 15.0)])
 timing("r1-w2500", 2500, [(5, 100, 4.0, 31.0), (500, 0, 0.0, 0.0)])
@@ -65,14 +72,16 @@ echo "$got" | grep -qF "| the paper's solver: both of the above (S) | 18.00 / 0.
   || fail "G1 experiment row: $got"
 echo "$got" | grep -qF "| paper preset (configs/paper.flags) | 8.00" \
   || fail "preset row: $got"
+echo "$got" | grep -qF "| 5 | 1.50 / 90 | 4.00 | 250 | yes |" \
+  || fail "sweep row (total over drives as written): $got"
 # b 5: min over runs 2.5 (w 1500) and 4.0 (w 2500): the slower w is 4.0,
 # margin 36.0; p99 min 30.0 and 31.0 -> 31.0, margin 9.0.
-echo "$got" | grep -qF "| 5 | 2.50 / 30.0 | 4.00 / 31.0 | 36.0 | 9.0 | yes |" \
+echo "$got" | grep -qF "| 5 | 2.50 / 0.40 / 30.0 | 4.00 / 0.40 / 31.0 | 36.0 | 9.0 | yes |" \
   || fail "timing b 5: $got"
 # b 500: w 2500 has no iterations (shown as -), w 1500 min 9.0/15.0.
-echo "$got" | grep -qF "| 500 | 9.00 / 15.0 | - | 31.0 | 25.0 | yes |" \
+echo "$got" | grep -qF "| 500 | 9.00 / 0.40 / 15.0 | - | 31.0 | 25.0 | yes |" \
   || fail "timing b 500: $got"
-echo "$got" | grep -qF "min over 2 single-job runs" || fail "repetitions: $got"
+echo "$got" | grep -qF "minimum over 2 single-job runs" || fail "repetitions: $got"
 
 # A malformed experiment table: exit 2, the file named, no traceback.
 echo "drive,source,max_m" > "$tmp/paper/g1-paper-solver/table.csv"
