@@ -222,7 +222,8 @@ def timing(out):
     iteration time, the slowest w per b, against the 40 ms budget."""
     base = os.path.join(out, "paper", "timing")
     runs = sorted(os.listdir(base)) if os.path.isdir(base) else []
-    best = {}  # (w, b) -> [mean ms, p99 ms, max ms, repetitions]
+    best = {}  # (w, b) -> [mean ms, p50 ms, p99 ms, repetitions]
+    drives = set()
     for run in runs:
         path = os.path.join(base, run, "sweep_average.csv")
         if not os.path.isfile(path):
@@ -232,6 +233,7 @@ def timing(out):
                 if not r["drive"].startswith("average") or \
                         float(r["iterations"]) == 0:
                     continue  # b = w: no batch inside a window
+                drives.add(r["drive"][len("average"):].strip("()"))
                 k = (float(r["w_m"]), float(r["b_m"]))
                 v = [float(r["iteration_mean_ms"]),
                      float(r["iteration_p50_ms"]),
@@ -250,9 +252,9 @@ def timing(out):
     reps = min(v[3] for v in best.values())
     print("\n25 Hz budget, paper car, paper preset: the time of one update "
           "(one Gauss-Newton iteration) per batch, ms, mean / p50 over the "
-          "drives / p99 of the worst drive, each the minimum over %d "
+          "drives (%s) / p99 of the worst drive, each the minimum over %d "
           "single-job runs; margins = 40 ms (one CAN sample at 25 Hz) minus "
-          "the slower w's mean and p99\n" % reps)
+          "the slower w's mean and p99\n" % ("/".join(sorted(drives)), reps))
     print("| b m | " + " | ".join("w %d mean / p50 / p99" % w for w in ws) +
           " | margin mean ms | margin p99 ms | mean within 25 Hz |")
     print("| --- " * (len(ws) + 4) + "|")
