@@ -159,8 +159,9 @@ def sweep(out):
             # total_s of an average row is already the sum over drives.
             cells.append("%.2f / %.0f" % (float(r["online_prec_m"]),
                                          float(r["total_s"])))
-            mean_ms = max(mean_ms, float(r["iteration_mean_ms"]))
-            rate = min(rate, float(r["update_rate_hz"]))
+            if float(r["iteration_mean_ms"]) > 0:  # b = w: no iteration
+                mean_ms = max(mean_ms, float(r["iteration_mean_ms"]))
+                rate = min(rate, float(r["update_rate_hz"]))
         print("| %g | %s | %.2f | %.0f | %s |" % (
             b, " | ".join(cells), mean_ms, rate,
             "yes" if mean_ms < 40.0 else "no"))

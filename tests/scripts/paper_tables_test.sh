@@ -60,6 +60,11 @@ with open(os.path.join(p, "sweep_average.csv"), "w") as f:
     f.write(tcols)
     f.write("average(8),500,5,500,1,1,1.5,1,1,1,1,1,10,2,100,90,4,0.4,30,50,"
             "250,,x\n")
+    # b = w = 500: no iteration (rate 0), left out of the b row's rate.
+    f.write("average(8),500,500,500,1,1,9,1,1,1,1,1,10,2,0,5,0,0,0,0,"
+            "0,,x\n")
+    f.write("average(8),1000,500,500,1,1,8,1,1,1,1,1,10,2,16,6,10,0.4,30,50,"
+            "100,,x\n")
 timing("r1-w1500", 1500, [(5, 100, 3.0, 30.0), (500, 3, 9.0, 20.0)])
 timing("r2-w1500", 1500, [(5, 100, 2.5, 35.0), (500, 3, 11.0, 15.0)])
 timing("r1-w2500", 2500, [(5, 100, 4.0, 31.0), (500, 0, 0.0, 0.0)])
@@ -72,8 +77,10 @@ echo "$got" | grep -qF "| the paper's solver: both of the above (S) | 18.00 / 0.
   || fail "G1 experiment row: $got"
 echo "$got" | grep -qF "| paper preset (configs/paper.flags) | 8.00" \
   || fail "preset row: $got"
-echo "$got" | grep -qF "| 5 | 1.50 / 90 | 4.00 | 250 | yes |" \
+echo "$got" | grep -qF "| 5 | 1.50 / 90 | - | 4.00 | 250 | yes |" \
   || fail "sweep row (total over drives as written): $got"
+echo "$got" | grep -qF "| 500 | 9.00 / 5 | 8.00 / 6 | 10.00 | 100 | yes |" \
+  || fail "sweep row b = w: $got"
 # b 5: min over runs 2.5 (w 1500) and 4.0 (w 2500): the slower w is 4.0,
 # margin 36.0; p99 min 30.0 and 31.0 -> 31.0, margin 9.0.
 echo "$got" | grep -qF "| 5 | 2.50 / 0.40 / 30.0 | 4.00 / 0.40 / 31.0 | 36.0 | 9.0 | yes |" \
