@@ -197,11 +197,16 @@ def g1_experiments(out):
         print("\n(G1 experiments not run)")
         return
     print("\nG1 / G2 / G3 convergence, one switch at a time (paper car, "
-          "global): Max / Acc / Prec m (improvement Max / Prec %) "
-          "converged; the paper: G1 18.39 / 0.72 / 1.74 (21.8 / -6.8) 3/8, "
+          "global): Max / Acc / Prec m (improvement Max / Prec %), drives "
+          "converged (a tolerance met) and drives at the minimum (Max "
+          "within 0.5 m of the preset's G2); the paper: G1 18.39 / 0.72 / 1.74 (21.8 / -6.8) 3/8, "
           "G2 7.17 / 0.71 / 1.34 (69.5 / 17.8) 8/8\n")
     print("| paper preset with ... | G1 | G2 | G3 |")
     print("| --- | --- | --- | --- |")
+    # "at the minimum": the drive's Max within 0.5 m of the preset's G2, the
+    # minimum every model reaches from a good start. A solver can meet its
+    # tolerance at a local minimum hundreds of metres off.
+    ref = read_table(os.path.join(out, "paper", "t2-paper", "table.csv"))
     for name, label in rows:
         t = read_table(os.path.join(out, "paper", name, "table.csv"))
         g = average(t["gnss"])[0]
@@ -211,7 +216,11 @@ def g1_experiments(out):
                 cells.append("-")
                 continue
             avg, conv, n = average(t[s])
-            cells.append(cell(avg, g, conv, n))
+            at = sum(1 for d, r in t[s].items()
+                     if d in ref.get("g2", {}) and
+                     abs(r["max_m"] - ref["g2"][d]["max_m"]) <= 0.5)
+            cells.append(cell(avg, g, conv, n) + ", %d/%d at the minimum" %
+                         (at, n))
         print("| %s | %s |" % (label, " | ".join(cells)))
 
 

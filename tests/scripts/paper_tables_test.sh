@@ -73,7 +73,7 @@ PY
 
 got=$(python3 "$root/scripts/paper_tables.py" "$tmp" 2>&1) || fail "exit $?: $got"
 # G1: Max (30 + 6) / 2 = 18 -> 10 % better than GNSS 20; 1 of 2 converged.
-echo "$got" | grep -qF "| the paper's solver: both of the above (S) | 18.00 / 0.50 / 1.00 (10.0 / 50.0) 1/2 | 8.00 / 0.50 / 1.00 (60.0 / 50.0) 2/2 |" \
+echo "$got" | grep -qF "| the paper's solver: both of the above (S) | 18.00 / 0.50 / 1.00 (10.0 / 50.0) 1/2, 1/2 at the minimum | 8.00 / 0.50 / 1.00 (60.0 / 50.0) 2/2, 2/2 at the minimum |" \
   || fail "G1 experiment row: $got"
 echo "$got" | grep -qF "| paper preset (configs/paper.flags) | 8.00" \
   || fail "preset row: $got"
