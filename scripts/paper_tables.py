@@ -187,6 +187,9 @@ G1_EXPERIMENTS = [
                               "(--init_heading=odometry)"),
     ("g1-S-odometry-heading-reading", "S + odometry-frame heading + GNSS "
                                       "nodes at the fix"),
+    ("g1-lm-odometry-heading", "one start, Levenberg-Marquardt "
+                               "(--solver=lm), odometry-frame heading"),
+    ("g1-lm-odometry-heading-reading", "the same + GNSS nodes at the fix"),
 ]
 
 
