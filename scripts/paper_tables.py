@@ -264,8 +264,8 @@ def timing(out):
     bs = sorted({k[1] for k in best})
     reps = min(v[3] for v in best.values())
     print("\n25 Hz budget, paper car, paper preset: the time of one update "
-          "(one Gauss-Newton iteration) per batch, ms, mean / p50 over the "
-          "drives (%s) / p99 of the worst drive, each the minimum over %d "
+          "(one Gauss-Newton iteration) per batch, ms, mean / p50 over %s "
+          "drive(s) / p99 of the worst drive, each the minimum over %d "
           "single-job runs; margins = 40 ms (one CAN sample at 25 Hz) minus "
           "the slower w's mean and p99\n" % ("/".join(sorted(drives)), reps))
     print("| b m | " + " | ".join("w %d mean / p50 / p99" % w for w in ws) +

@@ -88,7 +88,7 @@ echo "$got" | grep -qF "| 5 | 2.50 / 0.40 / 30.0 | 4.00 / 0.40 / 31.0 | 36.0 | 9
 # b 500: w 2500 has no iterations (shown as -), w 1500 min 9.0/15.0.
 echo "$got" | grep -qF "| 500 | 9.00 / 0.40 / 15.0 | - | 31.0 | 25.0 | yes |" \
   || fail "timing b 500: $got"
-echo "$got" | grep -qF "(8) / p99 of the worst drive, each the minimum over 2 single-job runs" || fail "repetitions: $got"
+echo "$got" | grep -qF "p50 over 8 drive(s) / p99 of the worst drive, each the minimum over 2 single-job runs" || fail "repetitions: $got"
 
 # A malformed experiment table: exit 2, the file named, no traceback.
 echo "drive,source,max_m" > "$tmp/paper/g1-paper-solver/table.csv"
