@@ -115,6 +115,8 @@ struct GraphOptions {
   // docs/graph-models.md). kReading: at the fix (east, north) with the
   // vehicle node's initial heading, where the paper's Figure 3b draws the
   // GNSS nodes; the identity edge then starts as far off as odometry is.
+  // Global solves only: the hopping window starts a GNSS node on its
+  // vehicle's estimate either way.
   enum class GnssNodeStart { kVehicle, kReading };
   GnssNodeStart gnss_node_start = GnssNodeStart::kVehicle;
   // Information on the heading of every GNSS-carrying edge, 1/rad^2,
