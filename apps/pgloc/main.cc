@@ -181,8 +181,8 @@ DEFINE_string(gnss_node_start, "vehicle",
               "node's initial pose) | reading (at the fix)");
 DEFINE_double(gnss_heading_information,
               pgloc::GraphOptions().gnss_heading_information,
-              "heading information of GNSS edges, 1/rad^2, [0, 1e6]; > 0: "
-              "they measure the course from the previous fix");
+              "heading information of GNSS edges, 1/rad^2 (0 = none); "
+              "> 0: they measure the course from the previous fix");
 DEFINE_double(default_epx_m, pgloc::RunOptions().default_epx_m,
               "epx/epy where a source gives none, 95 %, m");
 DEFINE_double(uere_m, pgloc::RunOptions().uere_m,
