@@ -156,13 +156,133 @@ def sweep(out):
             if r is None:
                 cells.append("-")
                 continue
+            # total_s of an average row is already the sum over drives.
             cells.append("%.2f / %.0f" % (float(r["online_prec_m"]),
-                                         8 * float(r["total_s"])))
-            mean_ms = max(mean_ms, float(r["iteration_mean_ms"]))
-            rate = min(rate, float(r["update_rate_hz"]))
+                                         float(r["total_s"])))
+            if float(r["iteration_mean_ms"]) > 0:  # b = w: no iteration
+                mean_ms = max(mean_ms, float(r["iteration_mean_ms"]))
+                rate = min(rate, float(r["update_rate_hz"]))
         print("| %g | %s | %.2f | %.0f | %s |" % (
             b, " | ".join(cells), mean_ms, rate,
             "yes" if mean_ms < 40.0 else "no"))
+
+
+# Issue 19: why G1 converges on 3/8 drives in the paper and on 8/8 here.
+# (table name under OUT/paper, label); each row switches one choice of the
+# paper preset (configs/paper.flags), or of "the paper's solver" (one start,
+# undamped Gauss-Newton), on the paper car. scripts/paper-tables runs them.
+G1_EXPERIMENTS = [
+    ("t2-paper", "paper preset (configs/paper.flags)"),
+    ("g1-single-start", "one start (--multi_start=false)"),
+    ("g1-undamped", "undamped Gauss-Newton (--gn_damping=false)"),
+    ("g1-paper-solver", "the paper's solver: both of the above (S)"),
+    ("g1-reading", "G2's GNSS nodes start at the fix (--gnss_node_start=reading)"),
+    ("g1-S-reading", "S + GNSS nodes at the fix"),
+    ("g1-heading", "heading row on GNSS edges, 200 /rad^2 "
+                   "(--gnss_heading_information=200)"),
+    ("g1-S-heading", "S + heading row 200 /rad^2"),
+    ("g1-S-heading-1e4", "S + heading row 1e4 /rad^2"),
+    ("g1-S-it10", "S + 10 iterations at most (--max_iterations=10)"),
+    ("g1-S-odometry-heading", "S + start heading of the odometry frame "
+                              "(--init_heading=odometry)"),
+    ("g1-S-odometry-heading-reading", "S + odometry-frame heading + GNSS "
+                                      "nodes at the fix"),
+    ("g1-lm-odometry-heading", "one start, Levenberg-Marquardt "
+                               "(--solver=lm), odometry-frame heading"),
+    ("g1-lm-odometry-heading-reading", "the same + GNSS nodes at the fix"),
+]
+
+
+def g1_experiments(out):
+    rows = [(n, l) for n, l in G1_EXPERIMENTS
+            if os.path.isfile(os.path.join(out, "paper", n, "table.csv"))]
+    if not rows:
+        print("\n(G1 experiments not run)")
+        return
+    print("\nG1 / G2 / G3 convergence, one switch at a time (paper car, "
+          "global): Max / Acc / Prec m (improvement Max / Prec %), drives "
+          "converged (a tolerance met) and drives at the minimum (Max "
+          "within 0.5 m of the preset's G2); the paper: G1 18.39 / 0.72 / 1.74 (21.8 / -6.8) 3/8, "
+          "G2 7.17 / 0.71 / 1.34 (69.5 / 17.8) 8/8\n")
+    print("| paper preset with ... | G1 | G2 | G3 |")
+    print("| --- | --- | --- | --- |")
+    # "at the minimum": the drive's Max within 0.5 m of the preset's G2, the
+    # minimum every model reaches from a good start. A solver can meet its
+    # tolerance at a local minimum hundreds of metres off.
+    ref = read_table(os.path.join(out, "paper", "t2-paper", "table.csv"))
+    for name, label in rows:
+        t = read_table(os.path.join(out, "paper", name, "table.csv"))
+        g = average(t["gnss"])[0]
+        cells = []
+        for s in ("g1", "g2", "g3"):
+            if s not in t:
+                cells.append("-")
+                continue
+            avg, conv, n = average(t[s])
+            at = sum(1 for d, r in t[s].items()
+                     if d in ref.get("g2", {}) and
+                     abs(r["max_m"] - ref["g2"][d]["max_m"]) <= 0.5)
+            cells.append(cell(avg, g, conv, n) + ", %d/%d at the minimum" %
+                         (at, n))
+        print("| %s | %s |" % (label, " | ".join(cells)))
+
+
+BUDGET_MS = 40.0  # one CAN sample at 25 Hz (section 7.3.3)
+
+
+def timing(out):
+    """Min over repeated single-job sweeps of each (w, b)'s mean and p99
+    iteration time, the slowest w per b, against the 40 ms budget."""
+    base = os.path.join(out, "paper", "timing")
+    runs = sorted(os.listdir(base)) if os.path.isdir(base) else []
+    best = {}  # (w, b) -> [mean ms, p50 ms, p99 ms, repetitions]
+    drives = set()
+    for run in runs:
+        path = os.path.join(base, run, "sweep_average.csv")
+        if not os.path.isfile(path):
+            continue
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                if not r["drive"].startswith("average") or \
+                        float(r["iterations"]) == 0:
+                    continue  # b = w: no batch inside a window
+                drives.add(r["drive"][len("average"):].strip("()"))
+                k = (float(r["w_m"]), float(r["b_m"]))
+                v = [float(r["iteration_mean_ms"]),
+                     float(r["iteration_p50_ms"]),
+                     float(r["iteration_p99_ms"])]
+                if k in best:
+                    b = best[k]
+                    best[k] = [min(b[0], v[0]), min(b[1], v[1]),
+                               min(b[2], v[2]), b[3] + 1]
+                else:
+                    best[k] = v + [1]
+    if not best:
+        print("\n(timing not run: %s missing)" % base)
+        return
+    ws = sorted({k[0] for k in best})
+    bs = sorted({k[1] for k in best})
+    reps = min(v[3] for v in best.values())
+    print("\n25 Hz budget, paper car, paper preset: the time of one update "
+          "(one Gauss-Newton iteration) per batch, ms, mean / p50 over %s "
+          "drive(s) / p99 of the worst drive, each the minimum over %d "
+          "single-job runs; margins = 40 ms (one CAN sample at 25 Hz) minus "
+          "the slower w's mean and p99\n" % ("/".join(sorted(drives)), reps))
+    print("| b m | " + " | ".join("w %d mean / p50 / p99" % w for w in ws) +
+          " | margin mean ms | margin p99 ms | mean within 25 Hz |")
+    print("| --- " * (len(ws) + 4) + "|")
+    for b in bs:
+        cells, mean_ms, p99_ms = [], 0.0, 0.0
+        for w in ws:
+            v = best.get((w, b))
+            if v is None:
+                cells.append("-")
+                continue
+            cells.append("%.2f / %.2f / %.1f" % (v[0], v[1], v[2]))
+            mean_ms, p99_ms = max(mean_ms, v[0]), max(p99_ms, v[2])
+        print("| %g | %s | %.1f | %.1f | %s |" % (
+            b, " | ".join(cells), BUDGET_MS - mean_ms, BUDGET_MS - p99_ms,
+            "yes" if mean_ms < BUDGET_MS else "no"))
 
 
 def main():
@@ -182,6 +302,8 @@ def main():
                "Table 4 analog: w 1500 m / b 40 m, G2 (GO/LO = global/online; "
                "1 = CAN, 2 = stereo VO + CAN)")
     sweep(out)
+    g1_experiments(out)
+    timing(out)
 
 
 if __name__ == "__main__":

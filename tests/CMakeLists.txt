@@ -113,3 +113,9 @@ add_test(NAME scripts_figures_test
 # (about 40 pgloc runs of 0.5-1 s; the timeouts allow a loaded machine)
 set_tests_properties(scripts_figures_test PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:"
                      TIMEOUT 900)
+# scripts/paper_tables.py: the issue-19 G1 experiments and 25 Hz budget
+# tables on a fixture folder.
+add_test(NAME scripts_paper_tables_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/paper_tables_test.sh)
+set_tests_properties(scripts_paper_tables_test PROPERTIES
+                     SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 60)
