@@ -6,6 +6,7 @@
 
 #include "io/atomic_file.h"
 #include "io/format_util.h"
+#include "pipeline/front_end.h"
 #include "pipeline/regress_command.h"
 
 namespace pgloc {
@@ -76,12 +77,13 @@ StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
     track->accepted.assign(fixes.size(), false);
     track->chi2.assign(fixes.size(), -1.0);
   }
-  // Start: the first fix 20 m from an earlier one (within 120 s).
+  // Start: the first fix init_heading_distance_m from an earlier one
+  // (within kCourseWindowS).
   size_t start = fixes.size();
   double heading = 0.0;
   for (size_t b = 1; b < fixes.size() && start == fixes.size(); ++b) {
     for (size_t a = 0; a < b; ++a) {
-      if (fixes[b].t - fixes[a].t > 120.0) continue;
+      if (fixes[b].t - fixes[a].t > kCourseWindowS) continue;
       const Eigen::Vector2d d = fixes[b].p - fixes[a].p;
       if (d.norm() >= run.init_heading_distance_m) {
         start = b;

@@ -5,11 +5,10 @@
 #include <cstdio>
 
 #include "common/angles.h"
+#include "pipeline/front_end.h"
 
 namespace pgloc {
 namespace {
-
-double Heading(const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); }
 
 // Rotation from the anchor `a` to the first later anchor at least
 // `distance_m` away (in both GNSS and odometry). False if none.
@@ -20,7 +19,7 @@ bool CourseRotation(const std::vector<FixRecord>& fixes,
   const FixRecord& fa = fixes[anchors[a]];
   for (size_t b = a + 1; b < anchors.size(); ++b) {
     const FixRecord& fb = fixes[anchors[b]];
-    if (fb.t_s - fa.t_s > 120.0) return false;
+    if (fb.t_s - fa.t_s > kCourseWindowS) return false;
     if (PairRotation(fa, fb, dr, distance_m, rotation_rad)) return true;
   }
   return false;
@@ -35,12 +34,9 @@ Pose2 Rotated(const Pose2& p, double rotation_rad) {
 bool PairRotation(const FixRecord& fa, const FixRecord& fb,
                   const std::vector<Pose2>& dr, double distance_m,
                   double* rotation_rad) {
-  const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
-  const Eigen::Vector2d dd =
-      dr[fb.vehicle].Translation() - dr[fa.vehicle].Translation();
-  if (dg.norm() < distance_m || dd.norm() < distance_m) return false;
-  *rotation_rad = WrapAngle(Heading(dg) - Heading(dd));
-  return true;
+  return PairRotation(CourseFix{fa.t_s, fa.utm_m, dr[fa.vehicle]},
+                      CourseFix{fb.t_s, fb.utm_m, dr[fb.vehicle]}, distance_m,
+                      rotation_rad);
 }
 
 std::vector<int> ConsistentAnchors(const std::vector<FixRecord>& fixes,

@@ -1,5 +1,7 @@
 #include "pipeline/pipeline.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +19,7 @@
 #include "io/rtklib_reader.h"
 #include "io/smartloc_reader.h"
 #include "pipeline/compare.h"
+#include "pipeline/front_end.h"
 #include "pipeline/initial_guess.h"
 #include "pipeline/pseudorange_inputs.h"
 
@@ -466,17 +469,14 @@ StatusOr<Drive> LoadDriveOnce(const std::string& path,
 }  // namespace
 
 StatusOr<UtmZone> DriveZone(const Drive& drive) {
-  if (drive.utm_zone) return ParseUtmZone(*drive.utm_zone);
-  ZoneVote vote;
-  for (const GnssFix& g : drive.gnss)
-    if (g.mode >= 2) vote.Add(g.lat_deg, g.lon_deg);
-  if (vote.empty())
-    for (const TruthSample& s : drive.truth) vote.Add(s.lat_deg, s.lon_deg);
-  if (vote.empty()) {
-    return DataError(drive.source +
-                     ": no GNSS fix and no truth: cannot place the drive");
+  ZoneVote fixes, truth;
+  if (!drive.utm_zone) {
+    for (const GnssFix& g : drive.gnss)
+      if (g.mode >= 2) fixes.Add(g.lat_deg, g.lon_deg);
+    if (fixes.empty())
+      for (const TruthSample& s : drive.truth) truth.Add(s.lat_deg, s.lon_deg);
   }
-  return vote.Winner();
+  return ChooseDriveZone(drive.utm_zone, fixes, truth, drive.source);
 }
 
 namespace {
@@ -589,44 +589,16 @@ Status CheckCanOverlap(const std::string& can_what,
 
 namespace {
 
-// Online start: the first accepted fix b that lies init_heading_distance_m
-// from an earlier accepted fix a (both in GNSS and odometry), so the start
-// heading is known from data up to b only. The start node is fixed at the
-// fix with that heading.
-bool OnlineStart(const std::vector<FixRecord>& fixes,
-                 const std::vector<Pose2>& dr, const RunOptions& o,
-                 int* vehicle, Pose2* pose) {
-  std::vector<int> acc;
-  for (size_t i = 0; i < fixes.size(); ++i)
-    if (fixes[i].gate.accepted) acc.push_back(static_cast<int>(i));
-  for (size_t b = 0; b < acc.size(); ++b) {
-    const FixRecord& fb = fixes[acc[b]];
-    for (size_t a = 0; a < b; ++a) {
-      const FixRecord& fa = fixes[acc[a]];
-      if (fb.t_s - fa.t_s > 120.0) continue;
-      double rotation;
-      if (!PairRotation(fa, fb, dr, o.init_heading_distance_m, &rotation))
-        continue;
-      if (!o.init_heading_from_gnss) rotation = 0.0;
-      *vehicle = fb.vehicle;
-      *pose = Pose2(fb.utm_m.x(), fb.utm_m.y(),
-                    WrapAngle(dr[fb.vehicle].yaw_rad + rotation));
-      return true;
-    }
-  }
-  return false;
-}
-
-void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
+// The hopping (or, with pseudoranges, the tightly-coupled) window over
+// `graph`, from the front end's online start.
+void RunHopping(const PoseGraph& graph, const OnlineStart& online_start,
                 const RunOptions& o, const PseudorangeInputs* pseudoranges,
                 DriveResult* result) {
   const size_t n = graph.vehicle_nodes.size();
   result->world_T_vehicle.assign(n, Pose2());
   result->window_final_T_vehicle.assign(n, Pose2());
   result->solver.method = SolverMethodName(o.solver.method) + "-hopping";
-  int start = -1;
-  Pose2 start_pose;
-  if (!OnlineStart(result->fixes, dr, o, &start, &start_pose)) {
+  if (!online_start.found()) {
     result->pose_valid.assign(n, false);
     result->solver.message =
         "not started: no two accepted fixes far enough apart";
@@ -637,9 +609,10 @@ void RunHopping(const PoseGraph& graph, const std::vector<Pose2>& dr,
   }
   result->hopping =
       pseudoranges
-          ? RunTightOnline(graph, *pseudoranges, start, start_pose, o.tight,
-                           &result->tight)
-          : RunHoppingWindow(graph, start, start_pose, o.hopping, o.solver);
+          ? RunTightOnline(graph, *pseudoranges, online_start.vehicle(),
+                           online_start.pose(), o.tight, &result->tight)
+          : RunHoppingWindow(graph, online_start.vehicle(), online_start.pose(),
+                             o.hopping, o.solver);
   if (pseudoranges) result->solver.method = "lm-pseudorange-window";
   const HoppingResult& h = result->hopping;
   for (size_t v = 0; v < n; ++v) {
@@ -709,8 +682,8 @@ void ScoreAtFixEpochs(const Drive& drive, const UtmProjector& utm,
                     "truth covers t = %.3f .. %.3f s, the fix epochs t = "
                     "%.3f .. %.3f s: no overlap, nothing scored; "
                     "Max/Acc/Prec are n/a",
-                    drive.truth.front().t_s, drive.truth.back().t_s,
-                    t.front(), t.back());
+                    drive.truth.front().t_s, drive.truth.back().t_s, t.front(),
+                    t.back());
     }
     result->warnings.push_back(buf);
   }
@@ -958,6 +931,29 @@ bool MakeFixRecord(const GnssFix& g, const UtmProjector& utm,
   return true;
 }
 
+namespace {
+// RunDrive's end of the front end: what it emits, collected.
+class CollectingSink : public FrontEndSink {
+ public:
+  Status OnVehicle(int, const OdometryNode& node,
+                   const OdometryEdge* edge) override {
+    if (edge != nullptr) chain.edges.push_back(*edge);
+    chain.nodes.push_back(node);
+    return Status::Ok();
+  }
+  Status OnFix(const FixRecord& fix) override {
+    fixes.push_back(fix);
+    return Status::Ok();
+  }
+  void OnRequest(int request, int vehicle) override {
+    CHECK_EQ(request, static_cast<int>(chain.node_of_request.size()));
+    chain.node_of_request.push_back(vehicle);
+  }
+  OdometryChain chain;
+  std::vector<FixRecord> fixes;
+};
+}  // namespace
+
 StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) return InvalidArgumentError(why);
@@ -1054,47 +1050,53 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     }
   }
 
-  // Odometry front end: nodes by distance/heading and at every fix time.
+  // The streamed front end fed from memory: odometry nodes by
+  // distance/heading and at every request time (the fixes', or with
+  // pseudoranges the epochs'), each fix resolved to its node and gated.
   const auto t0 = std::chrono::steady_clock::now();
-  auto chain = BuildOdometryChain(drive.can, tight ? epoch_times : fix_times,
-                                  o.odometry);
-  if (!chain.ok()) return chain.status();
+  const bool svo = o.odometry_source == OdometrySource::kSvoCan;
+  CollectingSink sink;
+  FrontEnd front(o, &sink, /*gate_fixes=*/!svo);
+  PGLOC_RETURN_IF_ERROR(FeedDrive(drive.can, tight ? epoch_times : fix_times,
+                                  result.fixes, request_of_fix, &front));
+  OdometryChain* chain = &sink.chain;
+  chain->standstill_edges = front.odometry().standstill_edges();
+  chain->gap_edges = front.odometry().gap_edges();
+  chain->distance_m = front.odometry().distance_m();
   result.odometry_build_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
           .count();
   result.odometry_source = o.odometry_source;
-  if (o.odometry_source == OdometrySource::kSvoCan) {
+  // --odometry svo+can: the source selection re-integrates the whole chain,
+  // so the gate (and the online start) see the fixes after it.
+  FixGate late_gate(o);
+  if (svo) {
     if (drive.vo.empty()) {
       return DataError(drive.source +
                        ": --odometry svo+can needs visual odometry (vo.csv, "
                        "or run `pgloc vo` on the drive's stereo/ first)");
     }
     auto selection = ApplySourceSelection(drive.can, drive.vo, o.selector,
-                                          o.odometry, &*chain);
+                                          o.odometry, chain);
     if (!selection.ok()) return selection.status();
     result.selection = std::move(*selection);
+    for (FixRecord& f : sink.fixes) {
+      late_gate.Next(
+          f.vehicle >= 0 ? &chain->nodes[f.vehicle].world_T_vehicle : nullptr,
+          &f);
+    }
   }
+  const OnlineStart& online_start =
+      svo ? late_gate.online_start() : front.online_start();
   result.standstill_edges = chain->standstill_edges;
   result.gap_edges = chain->gap_edges;
   result.distance_m = chain->distance_m;
   std::vector<Pose2> dr;
   dr.reserve(chain->nodes.size());
   for (const auto& n : chain->nodes) dr.push_back(n.world_T_vehicle);
-
-  // Outlier gate: each second of GNSS motion against odometry.
-  std::vector<GateInput> gate_in(result.fixes.size());
-  for (size_t i = 0; i < result.fixes.size(); ++i) {
-    FixRecord& f = result.fixes[i];
-    f.vehicle =
-        request_of_fix[i] >= 0 ? chain->node_of_request[request_of_fix[i]] : -1;
-    gate_in[i].t_s = f.t_s;
-    gate_in[i].utm_m = f.utm_m;
-    if (f.vehicle >= 0) gate_in[i].odometry = dr[f.vehicle];
-  }
-  const auto decisions = GateFixes(gate_in, o.gate);
-  for (size_t i = 0; i < result.fixes.size(); ++i) {
-    result.fixes[i].gate = decisions[i];
-    if (decisions[i].accepted)
+  result.fixes = std::move(sink.fixes);
+  for (const FixRecord& f : result.fixes) {
+    if (f.gate.accepted)
       ++result.accepted;
     else
       ++result.rejected;
@@ -1129,23 +1131,8 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   in.vehicle_initial = InitialGuess(dr, in.vehicle_t_s, result.fixes, anchors,
                                     o.init, o, &result.warnings);
   for (const auto& e : chain->edges) {
-    // A yaw-rate bias acts only on the CAN-integrated part of an edge.
-    const double duration =
-        e.can_duration_s >= 0.0
-            ? e.can_duration_s
-            : chain->nodes[e.to].t_s - chain->nodes[e.from].t_s;
-    in.odometry.push_back({e.from, e.to, e.from_T_to, e.information, duration,
-                           e.standstill || e.across_gap || duration <= 0.0});
-    if (e.vo_fraction > 0.0) {
-      // CAN's heading change over the whole edge, heading only: with VO on
-      // the translation, this is what observes the yaw-rate bias.
-      Eigen::Matrix3d yaw_only = Eigen::Matrix3d::Zero();
-      yaw_only(0, 0) = yaw_only(1, 1) = 1e-9;
-      yaw_only(2, 2) = e.can_information(2, 2);
-      in.odometry.push_back({e.from, e.to, e.can_from_T_to, yaw_only,
-                             chain->nodes[e.to].t_s - chain->nodes[e.from].t_s,
-                             false});
-    }
+    AppendOdometryItems(e, chain->nodes[e.from].t_s, chain->nodes[e.to].t_s,
+                        &in.odometry);
   }
   for (const FixRecord& f : result.fixes) {
     if (!f.gate.accepted || tight) continue;
@@ -1210,7 +1197,8 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
       if (n.kind == NodeKind::kBias)
         result.yaw_rate_bias_radps.push_back(n.value);
   } else {
-    RunHopping(graph, dr, o, tight ? &pseudoranges : nullptr, &result);
+    RunHopping(graph, online_start, o, tight ? &pseudoranges : nullptr,
+               &result);
   }
   result.truth = drive.truth;
   if (o.mode == BackEnd::kHopping) {

@@ -20,6 +20,7 @@
 #include "common/angles.h"
 #include "io/atomic_file.h"
 #include "io/pgloc_reader.h"
+#include "pipeline/front_end.h"
 #include "pipeline/outputs.h"
 
 namespace pgloc {
@@ -271,26 +272,6 @@ class TruthStream {
   double last_t_s_ = 0.0;
 };
 
-double Heading(const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); }
-
-// An accepted fix with the dead reckoning of its vehicle (pipeline.cc's
-// PairRotation needs both).
-struct AcceptedFix {
-  double t_s;
-  Eigen::Vector2d utm_m;
-  Pose2 dr;
-};
-
-// pipeline.cc's PairRotation.
-bool PairRotation(const AcceptedFix& fa, const AcceptedFix& fb,
-                  double distance_m, double* rotation_rad) {
-  const Eigen::Vector2d dg = fb.utm_m - fa.utm_m;
-  const Eigen::Vector2d dd = fb.dr.Translation() - fa.dr.Translation();
-  if (dg.norm() < distance_m || dd.norm() < distance_m) return false;
-  *rotation_rad = WrapAngle(Heading(dg) - Heading(dd));
-  return true;
-}
-
 // One PPS epoch (a fix with odometry) waiting for its vehicle's online or
 // window-final pose.
 struct Epoch {
@@ -300,7 +281,7 @@ struct Epoch {
   Eigen::Vector2d truth_utm_m;
 };
 
-class StreamRun {
+class StreamRun : public FrontEndSink {
  public:
   StreamRun(const RunOptions& o, PglocDriveStream* in, const UtmZone& zone,
             bool forced_zone, const BadRowPolicy& bad_rows, DriveResult* result)
@@ -309,8 +290,7 @@ class StreamRun {
         utm_(zone),
         unprojectable_(bad_rows, zone, forced_zone),
         result_(result),
-        odo_(o.odometry),
-        gate_(o.gate),
+        front_(o, this),
         builder_(o.graph),
         window_(
             o.hopping, o.solver,
@@ -360,8 +340,7 @@ class StreamRun {
         next_fix.reset();
         PGLOC_RETURN_IF_ERROR(peek_fix());
       }
-      PGLOC_RETURN_IF_ERROR(odo_.AddSample(sample));
-      PGLOC_RETURN_IF_ERROR(HandleEvents());
+      PGLOC_RETURN_IF_ERROR(front_.AddCan(sample));
     }
     PGLOC_RETURN_IF_ERROR(st);
     // Fixes after the CAN coverage.
@@ -371,8 +350,7 @@ class StreamRun {
       next_fix.reset();
       PGLOC_RETURN_IF_ERROR(peek_fix());
     }
-    PGLOC_RETURN_IF_ERROR(odo_.Finish());
-    PGLOC_RETURN_IF_ERROR(HandleEvents());
+    PGLOC_RETURN_IF_ERROR(front_.Finish());
     if (newest_ >= 0) {
       // The last vehicle has no edge leaving it: complete now.
       AddPendingGnss();
@@ -407,61 +385,35 @@ class StreamRun {
     Status error;
     CHECK(MakeFixRecord(g, utm_, o_, in_->gnss_path(), &defaulted_, &f, &error))
         << error.message();
-    pending_fixes_.push_back(f);
-    odo_.AddRequest(f.t_s);
+    front_.AddFixWithRequest(f);
     return Status::Ok();
   }
 
-  Status HandleEvents() {
-    odo_.TakeEvents(&events_);
-    for (const OdometryStream::Event& e : events_) {
-      if (e.kind == OdometryStream::Event::Kind::kNode) {
-        OnNode(e);
-      } else {
-        PGLOC_RETURN_IF_ERROR(OnRequest(e));
-      }
-    }
-    return Status::Ok();
-  }
-
-  void OnNode(const OdometryStream::Event& e) {
-    const int v = builder_.AddVehicle(e.value.t_s, e.value.distance_m,
-                                      e.value.world_T_vehicle);
-    CHECK_EQ(v, e.node);
-    if (v > 0) {
-      // RunDrive's odometry item: a yaw-rate bias acts only on the
-      // CAN-integrated part of an edge.
-      const OdometryEdge& oe = e.edge;
-      const double duration = oe.can_duration_s >= 0.0
-                                  ? oe.can_duration_s
-                                  : e.value.t_s - newest_t_s_;
-      builder_.AddOdometry({oe.from, oe.to, oe.from_T_to, oe.information,
-                            duration,
-                            oe.standstill || oe.across_gap || duration <= 0.0});
+  // The front end's vehicle node v (with the odometry edge from v - 1).
+  Status OnVehicle(int v, const OdometryNode& node,
+                   const OdometryEdge* edge) override {
+    CHECK_EQ(
+        builder_.AddVehicle(node.t_s, node.distance_m, node.world_T_vehicle),
+        v);
+    if (edge != nullptr) {
+      items_.clear();
+      AppendOdometryItems(*edge, newest_t_s_, node.t_s, &items_);
+      for (const GraphInputs::Odometry& item : items_)
+        builder_.AddOdometry(item);
       // The vehicle before is complete: its GNSS items go after the edge
       // leaving it, as in BuildPoseGraph.
       AddPendingGnss();
     }
     FeedWindow();
-    vehicle_t_s_.push_back(e.value.t_s);
+    vehicle_t_s_.push_back(node.t_s);
     if (v > 0) CompleteVehicle(v - 1);
     newest_ = v;
-    newest_t_s_ = e.value.t_s;
-    newest_dr_ = e.value.world_T_vehicle;
+    newest_t_s_ = node.t_s;
+    return Status::Ok();
   }
 
-  Status OnRequest(const OdometryStream::Event& e) {
-    FixRecord f = pending_fixes_.front();
-    pending_fixes_.pop_front();
-    f.vehicle = e.node;
-    GateInput in;
-    in.t_s = f.t_s;
-    in.utm_m = f.utm_m;
-    if (f.vehicle >= 0) {
-      CHECK_EQ(f.vehicle, newest_) << "a fix resolves to the newest node";
-      in.odometry = newest_dr_;
-    }
-    f.gate = gate_.Next(in);
+  // A fix resolved to its vehicle and gated by the front end.
+  Status OnFix(const FixRecord& f) override {
     if (f.gate.accepted) {
       ++result_->accepted;
     } else {
@@ -472,7 +424,6 @@ class StreamRun {
     if (f.gate.accepted) {
       pending_gnss_.push_back(
           {f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
-      OnAccepted({f.t_s, f.utm_m, newest_dr_});
     }
     if (!has_truth_) return Status::Ok();
     if (f.vehicle < 0) {
@@ -495,41 +446,6 @@ class StreamRun {
     return Status::Ok();
   }
 
-  // The online start (pipeline.cc's OnlineStart) and the start-heading
-  // check of InitialGuess, on each accepted fix as it comes.
-  void OnAccepted(const AcceptedFix& fb) {
-    if (o_.init_heading_from_gnss && course_ == Course::kSearching) {
-      double r;
-      if (fb.t_s - first_accepted_.t_s > 120.0) {
-        course_ = Course::kFailed;
-      } else if (PairRotation(first_accepted_, fb, o_.init_heading_distance_m,
-                              &r)) {
-        course_ = Course::kFound;
-      }
-    }
-    if (course_ == Course::kNone) {
-      first_accepted_ = fb;
-      course_ = Course::kSearching;
-    }
-    if (start_vehicle_ >= 0) return;
-    for (const AcceptedFix& fa : recent_accepted_) {
-      if (fb.t_s - fa.t_s > 120.0) continue;
-      double rotation;
-      if (!PairRotation(fa, fb, o_.init_heading_distance_m, &rotation))
-        continue;
-      if (!o_.init_heading_from_gnss) rotation = 0.0;
-      start_vehicle_ = newest_;
-      start_pose_ = Pose2(fb.utm_m.x(), fb.utm_m.y(),
-                          WrapAngle(fb.dr.yaw_rad + rotation));
-      recent_accepted_.clear();
-      return;
-    }
-    recent_accepted_.push_back(fb);
-    // Later fixes are later still: older ones can never pair again.
-    while (fb.t_s - recent_accepted_.front().t_s > 120.0)
-      recent_accepted_.pop_front();
-  }
-
   void AddPendingGnss() {
     for (const GraphInputs::Gnss& g : pending_gnss_) builder_.AddGnss(g);
     pending_gnss_.clear();
@@ -548,8 +464,8 @@ class StreamRun {
   void CompleteVehicle(int v) {
     if (window_.started()) {
       window_.Arrive(v);
-    } else if (v == start_vehicle_) {
-      window_.Start(v, start_pose_);
+    } else if (v == front_.online_start().vehicle()) {
+      window_.Start(v, front_.online_start().pose());
     } else {
       // Before the online start the car has only the fix.
       window_.Skip(v);
@@ -634,17 +550,19 @@ class StreamRun {
       r.warnings.push_back(
           "no GNSS fix overlaps the odometry: poses are in the "
           "odometry frame, not UTM");
-    } else if (o_.init_heading_from_gnss && course_ != Course::kFound) {
+    } else if (o_.init_heading_from_gnss &&
+               !front_.online_start().course_found()) {
       r.warnings.push_back(
           "start heading could not be taken from the GNSS "
           "course; initialised with heading 0 (east)");
     }
-    r.vehicle_nodes = odo_.nodes();
+    const OdometryStream& odometry = front_.odometry();
+    r.vehicle_nodes = odometry.nodes();
     r.graph_nodes = builder_.num_nodes();
     r.graph_edges = builder_.num_edges();
-    r.standstill_edges = odo_.standstill_edges();
-    r.gap_edges = odo_.gap_edges();
-    r.distance_m = odo_.distance_m();
+    r.standstill_edges = odometry.standstill_edges();
+    r.gap_edges = odometry.gap_edges();
+    r.distance_m = odometry.distance_m();
     r.mode = BackEnd::kHopping;
     r.odometry_source = o_.odometry_source;
     // RunHopping's report.
@@ -710,36 +628,24 @@ class StreamRun {
     return Status::Ok();
   }
 
-  enum class Course { kNone, kSearching, kFound, kFailed };
-
   const RunOptions& o_;
   PglocDriveStream* in_;
   UtmProjector utm_;
   UnprojectableRows unprojectable_;
   DriveResult* result_;
-  OdometryStream odo_;
-  GateStream gate_;
+  FrontEnd front_;
   PoseGraphBuilder builder_;
   HoppingWindowStream window_;
   TruthStream truth_;
   StreamedFile trajectory_, final_file_, fixes_file_;
   bool has_truth_ = false;
   bool defaulted_ = false;
-  std::vector<OdometryStream::Event> events_;
-  std::deque<FixRecord> pending_fixes_;          // waiting for their node
+  std::vector<GraphInputs::Odometry> items_;
   std::vector<GraphInputs::Gnss> pending_gnss_;  // accepted, newest vehicle
   int newest_ = -1;                              // newest vehicle node
   double newest_t_s_ = 0.0;
-  Pose2 newest_dr_;
   std::deque<double> vehicle_t_s_;  // vehicles not yet window-final
   int first_time_vehicle_ = 0;
-  // Online start.
-  int start_vehicle_ = -1;
-  Pose2 start_pose_;
-  std::deque<AcceptedFix> recent_accepted_;  // last 120 s, before the start
-  // InitialGuess's start heading: from the first accepted fix.
-  Course course_ = Course::kNone;
-  AcceptedFix first_accepted_{0.0, Eigen::Vector2d::Zero(), Pose2()};
   bool first_covered_ = false;  // some fix has odometry
   // CheckCanOverlap's ranges.
   std::optional<double> can_first_t_s_;
@@ -823,28 +729,30 @@ StatusOr<DriveResult> StreamHoppingRunOnce(const std::string& folder,
   if (!in.ok()) return in.status();
   DriveResult result;
   result.name = (*in)->name();
-  // One UTM zone for the whole drive: forced, else DriveZone's vote over
-  // the fixes (a first pass over gnss.csv, one fix in memory at a time; the
-  // stream then re-reads it from its start).
+  // One UTM zone for the whole drive (ChooseDriveZone, as the batch run):
+  // the votes come from a first pass over gnss.csv (and, only if it has no
+  // fix, rtk.csv), one row in memory at a time; the stream then re-reads
+  // the files from their start.
   const bool forced = (*in)->utm_zone().has_value();
-  if (forced) {
-    auto z = ParseUtmZone(*(*in)->utm_zone());
-    if (!z.ok()) return z.status();
-    result.zone = *z;
-  } else {
+  ZoneVote fix_vote, truth_vote;
+  if (!forced) {
     auto probe = PglocDriveStream::Open(folder, ro);
     if (!probe.ok()) return probe.status();
-    ZoneVote vote;
     GnssFix fix;
     Status st;
-    while ((*probe)->NextFix(&fix, &st)) vote.Add(fix.lat_deg, fix.lon_deg);
+    while ((*probe)->NextFix(&fix, &st))
+      if (fix.mode >= 2) fix_vote.Add(fix.lat_deg, fix.lon_deg);
     if (!st.ok()) return st;
-    if (vote.empty()) {
-      return DataError((*in)->source() +
-                       ": no GNSS fix and no truth: cannot place the drive");
-    }
-    result.zone = vote.Winner();
+    TruthSample s;
+    while (fix_vote.empty() && (*probe)->has_truth() &&
+           (*probe)->NextTruth(&s, &st))
+      truth_vote.Add(s.lat_deg, s.lon_deg);
+    if (!st.ok()) return st;
   }
+  auto zone =
+      ChooseDriveZone((*in)->utm_zone(), fix_vote, truth_vote, (*in)->source());
+  if (!zone.ok()) return zone.status();
+  result.zone = *zone;
   PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
   StreamRun run(options, in->get(), result.zone, forced, load.bad_rows,
                 &result);
