@@ -22,6 +22,7 @@
 #include "pipeline/front_end.h"
 #include "pipeline/initial_guess.h"
 #include "pipeline/pseudorange_inputs.h"
+#include "pipeline/run_report.h"
 
 namespace pgloc {
 
@@ -501,6 +502,25 @@ Status UnprojectableError(const std::string& path, int line,
           ": " + why));
 }
 
+Status NoneProjectableError(const std::string& path, const std::string& what,
+                            int bad, const UtmZone& zone, bool forced) {
+  return DataError(FormatLocation(
+      path, 0, "",
+      "no " + what + " can be projected in the drive's UTM zone " +
+          zone.ToString() + ": all " + std::to_string(bad) +
+          " are too far from it" +
+          (forced ? " (check utm_zone in dataset.yaml)" : "")));
+}
+
+std::string SkippedUnprojectableNote(const std::string& path,
+                                     const std::string& one,
+                                     const std::string& many, int bad,
+                                     const UtmZone& zone) {
+  return path + ": skipped " + std::to_string(bad) + " " +
+         (bad == 1 ? one : many) + " that cannot be projected in UTM zone " +
+         zone.ToString() + " (bad_rows=skip)";
+}
+
 Status RejectUnprojectable(const UtmZone& zone, bool forced,
                            const BadRowPolicy& policy, Drive* drive) {
   const UtmProjector utm(zone);
@@ -510,18 +530,11 @@ Status RejectUnprojectable(const UtmZone& zone, bool forced,
       drive->truth_path.empty() ? drive->source : drive->truth_path;
   auto none_left = [&](const std::string& path, const std::string& what,
                        int bad) {
-    return DataError(FormatLocation(
-        path, 0, "",
-        "no " + what + " can be projected in the drive's UTM zone " +
-            zone.ToString() + ": all " + std::to_string(bad) +
-            " are too far from it" +
-            (forced ? " (check utm_zone in dataset.yaml)" : "")));
+    return NoneProjectableError(path, what, bad, zone, forced);
   };
   auto note = [&](const std::string& path, const std::string& one,
                   const std::string& many, int bad) {
-    return path + ": skipped " + std::to_string(bad) + " " +
-           (bad == 1 ? one : many) + " that cannot be projected in UTM zone " +
-           zone.ToString() + " (bad_rows=skip)";
+    return SkippedUnprojectableNote(path, one, many, bad, zone);
   };
   BadRowSink sink(policy, &drive->skipped);
   std::vector<GnssFix> fixes;
@@ -597,14 +610,9 @@ void RunHopping(const PoseGraph& graph, const OnlineStart& online_start,
   const size_t n = graph.vehicle_nodes.size();
   result->world_T_vehicle.assign(n, Pose2());
   result->window_final_T_vehicle.assign(n, Pose2());
-  result->solver.method = SolverMethodName(o.solver.method) + "-hopping";
   if (!online_start.found()) {
     result->pose_valid.assign(n, false);
-    result->solver.message =
-        "not started: no two accepted fixes far enough apart";
-    result->solver.usable = true;
-    result->warnings.push_back("hopping window never started: " +
-                               result->solver.message);
+    ReportHopping(nullptr, o, result);
     return;
   }
   result->hopping =
@@ -613,22 +621,14 @@ void RunHopping(const PoseGraph& graph, const OnlineStart& online_start,
                            online_start.pose(), o.tight, &result->tight)
           : RunHoppingWindow(graph, online_start.vehicle(), online_start.pose(),
                              o.hopping, o.solver);
-  if (pseudoranges) result->solver.method = "lm-pseudorange-window";
   const HoppingResult& h = result->hopping;
   for (size_t v = 0; v < n; ++v) {
     result->pose_valid[v] = h.in_graph[v];
     result->world_T_vehicle[v] = h.online[v];
     result->window_final_T_vehicle[v] = h.window_final[v];
   }
-  result->solver.iterations = h.iterations;
-  result->solver.time_s = h.total_s;
-  result->solver.usable = h.unusable_iterations == 0;
-  // One iteration per batch never "converges"; it is complete when every
-  // iteration produced a usable step.
-  result->solver.converged = result->solver.usable;
-  result->solver.message = std::to_string(h.windows) + " windows, " +
-                           std::to_string(h.iterations) + " iterations, " +
-                           std::to_string(h.unusable_iterations) + " unusable";
+  ReportHopping(&h, o, result);
+  if (pseudoranges) result->solver.method = "lm-pseudorange-window";
 }
 
 }  // namespace
@@ -669,39 +669,12 @@ void ScoreAtFixEpochs(const Drive& drive, const UtmProjector& utm,
   }
   result->gnss = ScoreTrack(t, raw, truth);
   result->fused = ScoreTrack(t, fused, truth);
-  if (!result->fused.metrics.scored() && !drive.truth.empty()) {
-    // Missing truth is not a perfect score (issue 16 item 5).
-    char buf[256];
-    if (t.empty()) {
-      std::snprintf(buf, sizeof(buf),
-                    "truth covers t = %.3f .. %.3f s, but no fix epoch has "
-                    "odometry: nothing scored; Max/Acc/Prec are n/a",
-                    drive.truth.front().t_s, drive.truth.back().t_s);
-    } else {
-      std::snprintf(buf, sizeof(buf),
-                    "truth covers t = %.3f .. %.3f s, the fix epochs t = "
-                    "%.3f .. %.3f s: no overlap, nothing scored; "
-                    "Max/Acc/Prec are n/a",
-                    drive.truth.front().t_s, drive.truth.back().t_s, t.front(),
-                    t.back());
-    }
-    result->warnings.push_back(buf);
-  }
-  // Fusion must never degrade a drive silently.
-  if (result->fused.metrics.prec_m > result->gnss.metrics.prec_m ||
-      result->fused.metrics.max_m > result->gnss.metrics.max_m) {
-    result->warnings.push_back(
-        "fusion is WORSE than the raw GNSS on this drive (Max " +
-        std::to_string(result->fused.metrics.max_m) + " vs " +
-        std::to_string(result->gnss.metrics.max_m) + " m, Prec " +
-        std::to_string(result->fused.metrics.prec_m) + " vs " +
-        std::to_string(result->gnss.metrics.prec_m) + " m)");
-  }
-  if (no_odometry > 0) {
-    result->warnings.push_back(std::to_string(no_odometry) +
-                               " fixes lie outside the CAN coverage and are "
-                               "not scored");
-  }
+  TimeRange truth_range, epoch_range;
+  if (!drive.truth.empty())
+    truth_range = {false, drive.truth.front().t_s, drive.truth.back().t_s};
+  if (!t.empty()) epoch_range = {false, t.front(), t.back()};
+  AddScoringWarnings(truth_range, epoch_range, result->gnss.metrics,
+                     result->fused.metrics, no_odometry, &result->warnings);
 }
 
 // --mode ekf: the filter baseline through the same outputs as the graph.
@@ -1002,10 +975,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     result.fixes.push_back(f);
     fix_times.push_back(f.t_s);
   }
-  if (defaulted) {
-    result.warnings.push_back("some fixes have no epx/epy; used " +
-                              std::to_string(o.default_epx_m) + " m");
-  }
+  if (defaulted) result.warnings.push_back(DefaultedFixesWarning(o));
   int from_hdop = 0;
   for (const FixRecord& f : result.fixes)
     from_hdop += f.sigma_source == "uere_hdop" ? 1 : 0;
@@ -1101,11 +1071,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     else
       ++result.rejected;
   }
-  if (result.accepted == 0) {
-    result.warnings.push_back(
-        "no GNSS fix was accepted: the output is odometry only (dead "
-        "reckoning anchored at the first fix), not a fused solution");
-  }
+  if (result.accepted == 0) result.warnings.push_back(kNoFixAcceptedWarning);
 
   // Graph model assembly and global optimisation.
   GraphInputs in;

@@ -103,6 +103,17 @@ Status UnprojectableError(const std::string& path, int line,
 Status RejectUnprojectable(const UtmZone& zone, bool forced,
                            const BadRowPolicy& policy, Drive* drive);
 
+// RejectUnprojectable's messages (the streamed run's too): the DataError
+// when none of the `bad` rows of `path` (fixes, truth rows: `what`) can be
+// projected, and the note of `bad` rows skipped (`one` / `many`: the
+// singular and the plural).
+Status NoneProjectableError(const std::string& path, const std::string& what,
+                            int bad, const UtmZone& zone, bool forced);
+std::string SkippedUnprojectableNote(const std::string& path,
+                                     const std::string& one,
+                                     const std::string& many, int bad,
+                                     const UtmZone& zone);
+
 // DataError naming both time ranges when no fix (or pseudorange epoch) time
 // lies inside the CAN coverage: the drive cannot be placed (a different
 // clock, the wrong files). Ok if either list is empty.

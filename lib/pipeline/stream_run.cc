@@ -22,6 +22,7 @@
 #include "io/pgloc_reader.h"
 #include "pipeline/front_end.h"
 #include "pipeline/outputs.h"
+#include "pipeline/run_report.h"
 
 namespace pgloc {
 namespace {
@@ -151,19 +152,10 @@ class UnprojectableRows {
                                                             "fixes"},
           {&truth, "truth row", "truth rows"}}) {
       if (f->bad == 0) continue;
-      if (f->good == 0) {
-        return DataError(FormatLocation(
-            f->path, 0, "",
-            std::string("no ") + what +
-                " can be projected in the drive's UTM zone " +
-                zone_.ToString() + ": all " + std::to_string(f->bad) +
-                " are too far from it" +
-                (forced_ ? " (check utm_zone in dataset.yaml)" : "")));
-      }
-      notes->push_back(f->path + ": skipped " + std::to_string(f->bad) + " " +
-                       (f->bad == 1 ? what : plural) +
-                       " that cannot be projected in UTM zone " +
-                       zone_.ToString() + " (bad_rows=skip)");
+      if (f->good == 0)
+        return NoneProjectableError(f->path, what, f->bad, zone_, forced_);
+      notes->push_back(
+          SkippedUnprojectableNote(f->path, what, plural, f->bad, zone_));
       skipped->count += f->skipped.count;
       for (const auto& row : f->skipped.listed)
         if (static_cast<int>(skipped->listed.size()) < policy_.max_listed)
@@ -535,15 +527,8 @@ class StreamRun : public FrontEndSink {
     }
     for (const auto& n : notes) r.warnings.push_back(n);
     for (const auto& w : SkippedRowsWarnings(skipped)) r.warnings.push_back(w);
-    if (defaulted_) {
-      r.warnings.push_back("some fixes have no epx/epy; used " +
-                           std::to_string(o_.default_epx_m) + " m");
-    }
-    if (r.accepted == 0) {
-      r.warnings.push_back(
-          "no GNSS fix was accepted: the output is odometry only (dead "
-          "reckoning anchored at the first fix), not a fused solution");
-    }
+    if (defaulted_) r.warnings.push_back(DefaultedFixesWarning(o_));
+    if (r.accepted == 0) r.warnings.push_back(kNoFixAcceptedWarning);
     // InitialGuess's warnings (its poses are not used by the window).
     const bool anchored = r.accepted > 0 || first_covered_;
     if (!anchored) {
@@ -565,23 +550,8 @@ class StreamRun : public FrontEndSink {
     r.distance_m = odometry.distance_m();
     r.mode = BackEnd::kHopping;
     r.odometry_source = o_.odometry_source;
-    // RunHopping's report.
-    r.solver.method = SolverMethodName(o_.solver.method) + "-hopping";
-    if (!window_.started()) {
-      r.solver.message = "not started: no two accepted fixes far enough apart";
-      r.solver.usable = true;
-      r.warnings.push_back("hopping window never started: " + r.solver.message);
-    } else {
-      r.hopping = window_.stats();
-      const HoppingResult& h = r.hopping;
-      r.solver.iterations = h.iterations;
-      r.solver.time_s = h.total_s;
-      r.solver.usable = h.unusable_iterations == 0;
-      r.solver.converged = r.solver.usable;
-      r.solver.message = std::to_string(h.windows) + " windows, " +
-                         std::to_string(h.iterations) + " iterations, " +
-                         std::to_string(h.unusable_iterations) + " unusable";
-    }
+    if (window_.started()) r.hopping = window_.stats();
+    ReportHopping(window_.started() ? &r.hopping : nullptr, o_, &r);
     if (has_truth_) {
       r.has_truth = true;
       r.gnss.metrics = gnss_.Get();
@@ -589,41 +559,13 @@ class StreamRun : public FrontEndSink {
       r.window_final.metrics = window_final_.Get();
       r.gnss.skipped_no_truth = r.fused.skipped_no_truth =
           r.window_final.skipped_no_truth = skipped_no_truth_;
-      double truth_first_s = 0.0, truth_last_s = 0.0;
-      if (!r.fused.metrics.scored() &&
-          truth_.Range(&truth_first_s, &truth_last_s)) {
-        // Missing truth is not a perfect score (issue 16 item 5), as in
-        // the batch run's ScoreAtFixEpochs.
-        char buf[256];
-        if (!first_epoch_t_s_) {
-          std::snprintf(buf, sizeof(buf),
-                        "truth covers t = %.3f .. %.3f s, but no fix epoch "
-                        "has odometry: nothing scored; Max/Acc/Prec are n/a",
-                        truth_first_s, truth_last_s);
-        } else {
-          std::snprintf(buf, sizeof(buf),
-                        "truth covers t = %.3f .. %.3f s, the fix epochs t = "
-                        "%.3f .. %.3f s: no overlap, nothing scored; "
-                        "Max/Acc/Prec are n/a",
-                        truth_first_s, truth_last_s, *first_epoch_t_s_,
-                        last_epoch_t_s_);
-        }
-        r.warnings.push_back(buf);
-      }
-      if (r.fused.metrics.prec_m > r.gnss.metrics.prec_m ||
-          r.fused.metrics.max_m > r.gnss.metrics.max_m) {
-        r.warnings.push_back(
-            "fusion is WORSE than the raw GNSS on this drive (Max " +
-            std::to_string(r.fused.metrics.max_m) + " vs " +
-            std::to_string(r.gnss.metrics.max_m) + " m, Prec " +
-            std::to_string(r.fused.metrics.prec_m) + " vs " +
-            std::to_string(r.gnss.metrics.prec_m) + " m)");
-      }
-      if (no_odometry_ > 0) {
-        r.warnings.push_back(std::to_string(no_odometry_) +
-                             " fixes lie outside the CAN coverage and are "
-                             "not scored");
-      }
+      TimeRange truth_range, epoch_range;
+      if (truth_.Range(&truth_range.first_s, &truth_range.last_s))
+        truth_range.empty = false;
+      if (first_epoch_t_s_)
+        epoch_range = {false, *first_epoch_t_s_, last_epoch_t_s_};
+      AddScoringWarnings(truth_range, epoch_range, r.gnss.metrics,
+                         r.fused.metrics, no_odometry_, &r.warnings);
     }
     return Status::Ok();
   }
