@@ -109,6 +109,34 @@ StatusOr<LinearSystem> SchurComplementSparse(
   return out;
 }
 
+StatusOr<LinearSystem> LinearizeAndEliminate(ceres::Problem* problem,
+                                             const std::vector<double*>& drop,
+                                             const std::vector<double*>& keep) {
+  ceres::Problem::EvaluateOptions eval;
+  eval.parameter_blocks = drop;
+  eval.parameter_blocks.insert(eval.parameter_blocks.end(), keep.begin(),
+                               keep.end());
+  eval.num_threads = 1;
+  int num_dropped = 0;
+  for (double* p : drop) num_dropped += problem->ParameterBlockTangentSize(p);
+  double cost = 0.0;
+  std::vector<double> residuals;
+  ceres::CRSMatrix crs;
+  if (!problem->Evaluate(eval, &cost, &residuals, nullptr, &crs)) {
+    return DataError(
+        "marginalisation: the dropped factors cannot be evaluated");
+  }
+  Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> jac(
+      crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()),
+      crs.rows.data(), crs.cols.data(), crs.values.data());
+  const Eigen::SparseMatrix<double> jt = jac.transpose();
+  const Eigen::SparseMatrix<double> h = jt * jac;
+  const Eigen::VectorXd g =
+      jt * Eigen::Map<const Eigen::VectorXd>(
+               residuals.data(), static_cast<int>(residuals.size()));
+  return SchurComplementSparse(h, g, num_dropped);
+}
+
 void FactorInformation(const LinearSystem& system,
                        const MarginalizationOptions& options,
                        Eigen::MatrixXd* sqrt_information,
@@ -247,39 +275,18 @@ StatusOr<MarginalizationResult> MarginalizeNodes(
   if (problem.NumResidualBlocks() == 0) return out;
   FinishCeresProblem(graph, &state, &problem);
   // Columns: the dropped nodes first, then the blanket, each in node order.
-  std::vector<double*> order;
-  int num_dropped = 0;
-  for (size_t k = 0; k < state.free_nodes.size(); ++k) {
-    if (!dropped[state.free_nodes[k]]) continue;
-    order.push_back(state.free_blocks[k]);
-    num_dropped += state.free_sizes[k];
-  }
+  std::vector<double*> drop_blocks, keep_blocks;
+  for (size_t k = 0; k < state.free_nodes.size(); ++k)
+    if (dropped[state.free_nodes[k]])
+      drop_blocks.push_back(state.free_blocks[k]);
   for (size_t k = 0; k < state.free_nodes.size(); ++k) {
     const int id = state.free_nodes[k];
     if (dropped[id]) continue;
-    order.push_back(state.free_blocks[k]);
+    keep_blocks.push_back(state.free_blocks[k]);
     out.prior.nodes.push_back(id);
     out.prior.sizes.push_back(state.free_sizes[k]);
   }
-  ceres::Problem::EvaluateOptions eval;
-  eval.parameter_blocks = order;
-  eval.num_threads = 1;
-  double cost = 0.0;
-  std::vector<double> residuals;
-  ceres::CRSMatrix crs;
-  if (!problem.Evaluate(eval, &cost, &residuals, nullptr, &crs)) {
-    return DataError(
-        "marginalisation: the dropped factors cannot be evaluated");
-  }
-  Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> jac(
-      crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()),
-      crs.rows.data(), crs.cols.data(), crs.values.data());
-  const Eigen::SparseMatrix<double> jt = jac.transpose();
-  const Eigen::SparseMatrix<double> h = jt * jac;
-  const Eigen::VectorXd g =
-      jt * Eigen::Map<const Eigen::VectorXd>(
-               residuals.data(), static_cast<int>(residuals.size()));
-  auto system = SchurComplementSparse(h, g, num_dropped);
+  auto system = LinearizeAndEliminate(&problem, drop_blocks, keep_blocks);
   if (!system.ok()) return system.status();
   FactorInformation(*system, options, &out.prior.sqrt_information,
                     &out.prior.offset);

@@ -17,6 +17,7 @@
 #define PGLOC_SOLVE_MARGINALIZATION_H_
 
 #include <ceres/cost_function.h>
+#include <ceres/problem.h>
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -58,6 +59,16 @@ LinearSystem SchurComplement(const Eigen::MatrixXd& h, const Eigen::VectorXd& g,
 StatusOr<LinearSystem> SchurComplementSparse(
     const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& g,
     int num_dropped);
+
+// Linearisation + elimination, the one copy (MarginalizeNodes, the
+// tightly-coupled online window): the residual blocks of `problem`
+// linearised at its parameter blocks' current values (Jacobian columns:
+// `drop`, then `keep`, tangent sizes in that order), H = J^T J, g = J^T r,
+// and the dropped columns eliminated (SchurComplementSparse). Fails when
+// the problem cannot be evaluated or the dropped block is singular.
+StatusOr<LinearSystem> LinearizeAndEliminate(ceres::Problem* problem,
+                                             const std::vector<double*>& drop,
+                                             const std::vector<double*>& keep);
 
 // S and r0 of the prior for the system (see the file comment).
 void FactorInformation(const LinearSystem& system,

@@ -374,56 +374,20 @@ ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
   return so;
 }
 
-// A dense Gaussian prior on raw parameter blocks, r = S (x [-] x0) + offset,
-// where [-] wraps the heading of pose blocks (Pose2Manifold's Minus): what
-// the online window carries of the states that left it.
+// What the online window carries of the states that left it: a dense
+// Gaussian prior on raw parameter blocks (poses, 3 values stored relative
+// to the solver's shift; epoch and bias states, 1 value), the
+// marginalisation's MarginalPrior (solve/marginal_prior.h) with its cost
+// MakeMarginalPriorCost at a zero shift (x0 holds the raw block values).
 struct BlockPrior {
   std::vector<double*> blocks;
-  std::vector<int> sizes;
-  std::vector<bool> pose;
-  Eigen::VectorXd x0;
-  Eigen::MatrixXd sqrt_information;
-  Eigen::VectorXd offset;
-  bool empty() const { return blocks.empty() || sqrt_information.rows() == 0; }
-};
-
-class BlockPriorCost : public ceres::CostFunction {
- public:
-  explicit BlockPriorCost(const BlockPrior& prior) : p_(prior) {
-    set_num_residuals(static_cast<int>(p_.sqrt_information.rows()));
-    for (int size : p_.sizes) mutable_parameter_block_sizes()->push_back(size);
+  MarginalPrior prior;  // nodes unused; sizes, x0, S, r0 per block
+  bool empty() const {
+    return blocks.empty() || prior.sqrt_information.rows() == 0;
   }
-
-  bool Evaluate(double const* const* x, double* residuals,
-                double** jacobians) const override {
-    const int n = static_cast<int>(p_.x0.size());
-    const int m = num_residuals();
-    Eigen::VectorXd d(n);
-    int c = 0;
-    for (size_t b = 0; b < p_.sizes.size(); ++b) {
-      for (int i = 0; i < p_.sizes[b]; ++i, ++c) {
-        const double v = x[b][i] - p_.x0[c];
-        d[c] = p_.pose[b] && i == 2 ? WrapAngle(v) : v;
-      }
-    }
-    Eigen::Map<Eigen::VectorXd>(residuals, m) =
-        p_.sqrt_information * d + p_.offset;
-    if (jacobians == nullptr) return true;
-    c = 0;
-    for (size_t b = 0; b < p_.sizes.size(); ++b) {
-      if (jacobians[b] != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                                 Eigen::RowMajor>>(jacobians[b], m,
-                                                   p_.sizes[b]) =
-            p_.sqrt_information.middleCols(c, p_.sizes[b]);
-      }
-      c += p_.sizes[b];
-    }
-    return true;
+  ceres::CostFunction* MakeCost() const {
+    return MakeMarginalPriorCost(prior, Eigen::Vector2d::Zero());
   }
-
- private:
-  const BlockPrior p_;
 };
 
 }  // namespace
@@ -566,7 +530,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   auto marginalize = [&](long a, long b, int va, int vb, int v, long k) {
     ceres::Problem m(CeresProblemOptions());
     if (!prior.empty())
-      m.AddResidualBlock(new BlockPriorCost(prior), nullptr, prior.blocks);
+      m.AddResidualBlock(prior.MakeCost(), nullptr, prior.blocks);
     tp.AddEpochs(a, b - 1, &m);
     tp.AddCrossingLinks(a, b, k, &m);
     std::vector<int> m_bias;
@@ -618,12 +582,10 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     std::vector<double*> blocks;
     m.GetParameterBlocks(&blocks);
     std::vector<double*> drop, keep;
-    std::vector<bool> keep_pose;
     for (double* p : blocks) {
       const long id = node_of_block(p);
-      bool leaving = false, pose = false;
+      bool leaving = false;
       if (id >= 0 && vehicle_of[id] >= 0) {
-        pose = true;
         leaving = vehicle_of[id] < vb;
         m.SetManifold(p, new Pose2Manifold);
       } else if (id >= 0) {
@@ -634,47 +596,24 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
         CHECK_GE(j, 0) << "unknown parameter block";
         leaving = j < b;
       }
-      if (leaving) {
-        drop.push_back(p);
-      } else {
-        keep.push_back(p);
-        keep_pose.push_back(pose);
-      }
+      (leaving ? drop : keep).push_back(p);
     }
-    ceres::Problem::EvaluateOptions eo;
-    eo.parameter_blocks = drop;
-    eo.parameter_blocks.insert(eo.parameter_blocks.end(), keep.begin(),
-                               keep.end());
-    double cost = 0.0;
-    std::vector<double> r;
-    ceres::CRSMatrix jac;
-    if (!m.Evaluate(eo, &cost, &r, nullptr, &jac)) return false;
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
-    for (int row = 0; row < jac.num_rows; ++row)
-      for (int q = jac.rows[row]; q < jac.rows[row + 1]; ++q)
-        j(row, jac.cols[q]) = jac.values[q];
-    const Eigen::Map<const Eigen::VectorXd> rv(r.data(), r.size());
-    const Eigen::MatrixXd h = j.transpose() * j;
-    const Eigen::VectorXd g = j.transpose() * rv;
-    int n_drop = 0;
-    for (double* p : drop) n_drop += m.ParameterBlockTangentSize(p);
-    std::vector<int> keep_cols;
-    for (int c = n_drop; c < jac.num_cols; ++c) keep_cols.push_back(c);
-    const LinearSystem schur = SchurComplement(h, g, keep_cols);
-    if (!schur.information.allFinite() || !schur.gradient.allFinite())
-      return false;
+    // The one linearise-and-eliminate (solve/marginalization.h).
+    const StatusOr<LinearSystem> schur = LinearizeAndEliminate(&m, drop, keep);
+    if (!schur.ok()) return false;
     BlockPrior next;
     next.blocks = keep;
-    next.pose = keep_pose;
-    next.x0.resize(jac.num_cols - n_drop);
+    int dimension = 0;
+    for (double* p : keep) dimension += m.ParameterBlockSize(p);
+    next.prior.x0.resize(dimension);
     int c = 0;
     for (double* p : keep) {
       const int size = m.ParameterBlockSize(p);
-      next.sizes.push_back(size);
-      for (int i = 0; i < size; ++i) next.x0[c++] = p[i];
+      next.prior.sizes.push_back(size);
+      for (int i = 0; i < size; ++i) next.prior.x0[c++] = p[i];
     }
-    FactorInformation(schur, MarginalizationOptions(), &next.sqrt_information,
-                      &next.offset);
+    FactorInformation(*schur, MarginalizationOptions(),
+                      &next.prior.sqrt_information, &next.prior.offset);
     prior = std::move(next);
     return true;
   };
@@ -752,8 +691,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
         }
       }
       if (have_prior)
-        problem.AddResidualBlock(new BlockPriorCost(prior), nullptr,
-                                 prior.blocks);
+        problem.AddResidualBlock(prior.MakeCost(), nullptr, prior.blocks);
       tp.AddEpochs(k_lo, k, &problem);
       if (v_lo == start_vehicle) {
         // Start: the ranges place the node; a weak heading prior gives a
