@@ -1,5 +1,7 @@
-// One drive end to end: readers -> odometry front end and GNSS gate ->
-// graph model -> global optimisation -> PPS poses scored against truth.
+// One drive end to end: readers -> the front end (front_end.h: odometry,
+// GNSS gate, online start; fed from memory, as the streamed run feeds it
+// from the files) -> graph model -> global, hopping or tightly-coupled back
+// end -> PPS poses scored against truth.
 #ifndef PGLOC_PIPELINE_PIPELINE_H_
 #define PGLOC_PIPELINE_PIPELINE_H_
 

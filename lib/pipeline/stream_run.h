@@ -5,8 +5,9 @@
 //   can.csv, gnss.csv, rtk.csv read row by row (PglocDriveStream)
 //     -> merged in time order (a fix is handed to the odometry before the
 //        first CAN sample at or after it)
-//     -> front end: OdometryStream (BuildOdometryChain's node rules),
-//        GateStream (the causal outlier gate), the online start
+//     -> FrontEnd (front_end.h, the batch run's too): OdometryStream
+//        (BuildOdometryChain's node rules), GateStream (the causal outlier
+//        gate), the online start
 //     -> PoseGraphBuilder (G1/G2/G3 items as they are emitted)
 //     -> HoppingWindowStream (drops what left the window for good)
 //     -> trajectory rows (online, window-final) and fixes.csv rows written
