@@ -672,9 +672,9 @@ StatusOr<DriveResult> StreamHoppingRunOnce(const std::string& folder,
   DriveResult result;
   result.name = (*in)->name();
   // One UTM zone for the whole drive (ChooseDriveZone, as the batch run):
-  // the votes come from a first pass over gnss.csv (and, only if it has no
-  // fix, rtk.csv), one row in memory at a time; the stream then re-reads
-  // the files from their start.
+  // the fix vote comes from a first pass over gnss.csv, one row in memory
+  // at a time; the stream then re-reads it from its start. The truth
+  // fallback never applies: the reader refuses a gnss.csv without a fix.
   const bool forced = (*in)->utm_zone().has_value();
   ZoneVote fix_vote, truth_vote;
   if (!forced) {
@@ -684,11 +684,6 @@ StatusOr<DriveResult> StreamHoppingRunOnce(const std::string& folder,
     Status st;
     while ((*probe)->NextFix(&fix, &st))
       if (fix.mode >= 2) fix_vote.Add(fix.lat_deg, fix.lon_deg);
-    if (!st.ok()) return st;
-    TruthSample s;
-    while (fix_vote.empty() && (*probe)->has_truth() &&
-           (*probe)->NextTruth(&s, &st))
-      truth_vote.Add(s.lat_deg, s.lon_deg);
     if (!st.ok()) return st;
   }
   auto zone =

@@ -195,6 +195,50 @@ TEST_F(StreamRunTest, TruthWithoutOverlapWarnsAsTheBatchRun) {
   EXPECT_EQ(overlap(*stream), overlap(*batch));
 }
 
+// No utm_zone and no fix: the zone vote (ChooseDriveZone) has nothing to
+// count; both runs stop with the reader's error naming gnss.csv, and the
+// streamed run leaves no output file.
+TEST_F(StreamRunTest, NoFixStopsAsTheBatchRun) {
+  const std::string drive = Simulate(0);
+  auto rewrite = [&](const std::string& file, auto edit) {
+    std::ifstream in(drive + "/" + file);
+    std::ostringstream out;
+    std::string line;
+    while (std::getline(in, line)) out << edit(line) << "\n";
+    in.close();
+    std::ofstream(drive + "/" + file) << out.str();
+  };
+  rewrite("dataset.yaml", [](const std::string& line) {
+    return line.rfind("utm_zone:", 0) == 0 ? std::string() : line;
+  });
+  // Every gnss.csv row becomes mode 1 (no fix): t,lat,...,epv,mode,ns.
+  rewrite("gnss.csv", [](const std::string& line) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') return line;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) f.push_back(c);
+    EXPECT_EQ(f.size(), 9u) << line;
+    f.at(7) = "1";
+    std::string joined;
+    for (size_t i = 0; i < f.size(); ++i) joined += (i ? "," : "") + f[i];
+    return joined;
+  });
+  auto d = LoadDrive(drive, LoadOptions());
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.status().message().find("gnss.csv: column 'mode': file has no "
+                                      "fixes: all 354 rows have mode < 2"),
+            std::string::npos)
+      << d.status().message();
+  RunOptions o;
+  o.mode = BackEnd::kHopping;
+  auto stream = StreamHoppingRun(drive, LoadOptions(), o, dir_ + "/stream");
+  ASSERT_FALSE(stream.ok());
+  EXPECT_EQ(stream.status().code(), d.status().code());
+  EXPECT_EQ(stream.status().message(), d.status().message());
+  EXPECT_FALSE(fs::exists(dir_ + "/stream/trajectory.csv"));
+}
+
 TEST_F(StreamRunTest, BadRowNamesFileLineColumnAndLeavesNoOutput) {
   const std::string drive = Simulate(2);
   // Spoil a CAN row in the middle of the drive.
