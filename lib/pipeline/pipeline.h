@@ -1,5 +1,7 @@
-// One drive end to end: readers -> odometry front end and GNSS gate ->
-// graph model -> global optimisation -> PPS poses scored against truth.
+// One drive end to end: readers -> the front end (front_end.h: odometry,
+// GNSS gate, online start; fed from memory, as the streamed run feeds it
+// from the files) -> graph model -> global, hopping or tightly-coupled back
+// end -> PPS poses scored against truth.
 #ifndef PGLOC_PIPELINE_PIPELINE_H_
 #define PGLOC_PIPELINE_PIPELINE_H_
 
@@ -102,6 +104,17 @@ Status UnprojectableError(const std::string& path, int line,
 // truth) this way is a DataError under either policy.
 Status RejectUnprojectable(const UtmZone& zone, bool forced,
                            const BadRowPolicy& policy, Drive* drive);
+
+// RejectUnprojectable's messages (the streamed run's too): the DataError
+// when none of the `bad` rows of `path` (fixes, truth rows: `what`) can be
+// projected, and the note of `bad` rows skipped (`one` / `many`: the
+// singular and the plural).
+Status NoneProjectableError(const std::string& path, const std::string& what,
+                            int bad, const UtmZone& zone, bool forced);
+std::string SkippedUnprojectableNote(const std::string& path,
+                                     const std::string& one,
+                                     const std::string& many, int bad,
+                                     const UtmZone& zone);
 
 // DataError naming both time ranges when no fix (or pseudorange epoch) time
 // lies inside the CAN coverage: the drive cannot be placed (a different
