@@ -1,5 +1,6 @@
 # Sources are globbed so that files can be added without touching this file.
-file(GLOB PGLOC_SOLVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+file(GLOB PGLOC_SOLVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/factors/*.cc)
 add_library(pgloc_solve ${PGLOC_SOLVE_SOURCES})
 target_link_libraries(pgloc_solve PUBLIC pgloc_graph pgloc_gnss Ceres::ceres)
 # Gauss-Newton solves its normal equations with CHOLMOD directly.

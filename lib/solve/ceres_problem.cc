@@ -2,29 +2,13 @@
 
 #include <glog/logging.h>
 
-#include "solve/marginalization.h"
+#include <optional>
+
+#include "solve/factors/dense_prior_factor.h"
+#include "solve/factors/edge_factor.h"
 #include "solve/pose2_manifold.h"
-#include "solve/relative_pose_error.h"
 
 namespace pgloc {
-namespace {
-
-// Ceres owns the returned loss (Problem default ownership).
-ceres::LossFunction* MakeLoss(const Edge& e) {
-  // Ceres' scale a acts on the squared norm s: Huber is quadratic up to
-  // s = a^2, so a is in sigmas of the whitened residual.
-  switch (e.loss) {
-    case LossKind::kNone:
-      return nullptr;
-    case LossKind::kHuber:
-      return new ceres::HuberLoss(e.loss_scale);
-    case LossKind::kCauchy:
-      return new ceres::CauchyLoss(e.loss_scale);
-  }
-  return nullptr;
-}
-
-}  // namespace
 
 ceres::Problem::Options CeresProblemOptions() {
   ceres::Problem::Options po;
@@ -53,45 +37,16 @@ void InitCeresBlocks(const PoseGraph& graph, CeresProblemState* state) {
 
 void AddEdgeResidual(const PoseGraph& graph, const Edge& e,
                      CeresProblemState* state, ceres::Problem* problem) {
-  auto block = [&](int id) { return state->blocks[id].data(); };
-  auto fixed_pose = [&](int id) {
-    return Pose2(state->blocks[id][0], state->blocks[id][1],
-                 state->blocks[id][2]);
-  };
-  const bool from_fixed = graph.nodes[e.from].fixed;
-  const bool to_fixed = graph.nodes[e.to].fixed;
-  if (e.kind == EdgeKind::kBiasPrior) {
-    problem->AddResidualBlock(
-        ScalarPriorCost::Create(e.from_T_to.x_m, e.information(0, 0)), nullptr,
-        block(e.to));
-    return;
-  }
-  if (e.kind == EdgeKind::kBiasWalk) {
-    problem->AddResidualBlock(
-        ScalarDifferenceCost::Create(0.0, e.information(0, 0)), nullptr,
-        block(e.from), block(e.to));
-    return;
-  }
-  if (e.bias >= 0) {
-    problem->AddResidualBlock(
-        OdometryWithBiasCost::Create(e.from_T_to, e.duration_s, e.information),
-        nullptr, block(e.from), block(e.to), block(e.bias));
-    if (from_fixed) problem->SetParameterBlockConstant(block(e.from));
-    if (to_fixed) problem->SetParameterBlockConstant(block(e.to));
-    return;
-  }
-  if (to_fixed && from_fixed) return;  // nothing to optimise
-  if (from_fixed) {
-    problem->AddResidualBlock(
-        RelativePoseFromFixedCost::Create(fixed_pose(e.from), e.from_T_to,
-                                          e.information),
-        MakeLoss(e), block(e.to));
-  } else {
-    problem->AddResidualBlock(
-        RelativePoseCost::Create(e.from_T_to, e.information), MakeLoss(e),
-        block(e.from), block(e.to));
-    if (to_fixed) problem->SetParameterBlockConstant(block(e.to));
-  }
+  std::optional<EdgeFactor> f = MakeEdgeFactor(graph, e);
+  if (!f) return;  // both nodes fixed: nothing to optimise
+  std::array<double*, 3> blocks{};
+  for (int k = 0; k < f->num_nodes; ++k)
+    blocks[k] = state->blocks[f->nodes[k]].data();
+  problem->AddResidualBlock(f->cost.release(), f->loss.release(), blocks.data(),
+                            f->num_nodes);
+  for (int k = 0; k < f->num_nodes; ++k)
+    if (graph.nodes[f->nodes[k]].fixed)
+      problem->SetParameterBlockConstant(blocks[k]);
 }
 
 void AddPriorResidual(const PoseGraph& graph, const MarginalPrior& prior,
@@ -104,7 +59,7 @@ void AddPriorResidual(const PoseGraph& graph, const MarginalPrior& prior,
     CHECK_EQ(prior.sizes[k], graph.nodes[id].kind == NodeKind::kBias ? 1 : 3);
     blocks.push_back(state->blocks[id].data());
   }
-  problem->AddResidualBlock(MakeMarginalPriorCost(prior, state->shift), nullptr,
+  problem->AddResidualBlock(new DensePriorFactor(prior, state->shift), nullptr,
                             blocks);
   for (int id : prior.nodes)
     if (graph.nodes[id].fixed)

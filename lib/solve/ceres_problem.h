@@ -1,7 +1,8 @@
-// The pose graph as a ceres::Problem with the autodiff cost functors of
-// relative_pose_error.h: used by Levenberg-Marquardt (ceres::Solve) and by
-// the marginalisation's linearisation. Gauss-Newton does not go through
-// Ceres (lib/solve/gauss_newton.h).
+// The pose graph as a ceres::Problem with the factors of lib/solve/factors/
+// (MakeEdgeFactor, DensePriorFactor): used by Levenberg-Marquardt
+// (ceres::Solve) and by the marginalisation's linearisation. The own
+// Gauss-Newton (lib/solve/gauss_newton.h) evaluates the same cost functions
+// with its own linear algebra.
 #ifndef PGLOC_SOLVE_CERES_PROBLEM_H_
 #define PGLOC_SOLVE_CERES_PROBLEM_H_
 

@@ -11,57 +11,16 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "common/angles.h"
+#include "solve/factors/dense_prior_factor.h"
+#include "solve/factors/edge_factor.h"
 #include "solve/huge_page_allocator.h"
-#include "solve/relative_pose_error.h"
 
 namespace pgloc {
 namespace {
-
-// e = RelativePoseError(pose_i, pose_j, z) (the same operations in the same
-// order, so the same values; cz, sz = cos, sin of z's yaw) and, if not null,
-// the row-major 3x3 Jacobians de/dpose_i, de/dpose_j. With
-// l = R(θi)^T (tj - ti) and A = R(θz)^T R(θi)^T: de_xy/dt_j = A = -de_xy/dt_i,
-// de_xy/dθi = R(θz)^T dl/dθi, de_θ/dθj = 1 = -de_θ/dθi.
-inline void ErrorAndJacobians(const double* pose_i, const double* pose_j,
-                              const double* z, double cz, double sz, double* e,
-                              double* de_di, double* de_dj) {
-  const double dx = pose_j[0] - pose_i[0];
-  const double dy = pose_j[1] - pose_i[1];
-  const double ci = std::cos(pose_i[2]), si = std::sin(pose_i[2]);
-  const double lx = ci * dx + si * dy - z[0];
-  const double ly = -si * dx + ci * dy - z[1];
-  e[0] = cz * lx + sz * ly;
-  e[1] = -sz * lx + cz * ly;
-  e[2] = WrapAngle(pose_j[2] - pose_i[2] - z[2]);
-  if (de_di == nullptr && de_dj == nullptr) return;
-  const double a00 = cz * ci - sz * si, a01 = cz * si + sz * ci;
-  const double a10 = -sz * ci - cz * si, a11 = -sz * si + cz * ci;
-  if (de_dj != nullptr) {
-    const double j[9] = {a00, a01, 0.0, a10, a11, 0.0, 0.0, 0.0, 1.0};
-    std::copy(j, j + 9, de_dj);
-  }
-  if (de_di != nullptr) {
-    const double u = -si * dx + ci * dy, w = -ci * dx - si * dy;
-    const double j[9] = {-a00, -a01, cz * u + sz * w,   //
-                         -a10, -a11, -sz * u + cz * w,  //
-                         0.0,  0.0,  -1.0};
-    std::copy(j, j + 9, de_di);
-  }
-}
-
-// out = S * in for row-major 3 x cols `in`.
-void Whiten3(const Eigen::Matrix3d& s, const double* in, int cols,
-             double* out) {
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      out[r * cols + c] =
-          s(r, 0) * in[c] + s(r, 1) * in[cols + c] + s(r, 2) * in[2 * cols + c];
-    }
-  }
-}
 
 using Clock = std::chrono::steady_clock;
 
@@ -73,79 +32,20 @@ long MinorPageFaults() {
 
 }  // namespace
 
-void RelativePoseResidual(const double* pose_i, const double* pose_j,
-                          const double* z, const Eigen::Matrix3d& sqrt_info,
-                          double* residual, double* jacobian_i,
-                          double* jacobian_j) {
-  RelativePoseResidual(pose_i, pose_j, z, std::cos(z[2]), std::sin(z[2]),
-                       sqrt_info, residual, jacobian_i, jacobian_j);
-}
-
-void RelativePoseResidual(const double* pose_i, const double* pose_j,
-                          const double* z, double cos_z, double sin_z,
-                          const Eigen::Matrix3d& sqrt_info, double* residual,
-                          double* jacobian_i, double* jacobian_j) {
-  double e[3], ei[9], ej[9];
-  ErrorAndJacobians(pose_i, pose_j, z, cos_z, sin_z, e,
-                    jacobian_i ? ei : nullptr, jacobian_j ? ej : nullptr);
-  Whiten(sqrt_info, e, residual);
-  if (jacobian_i != nullptr) Whiten3(sqrt_info, ei, 3, jacobian_i);
-  if (jacobian_j != nullptr) Whiten3(sqrt_info, ej, 3, jacobian_j);
-}
-
-void OdometryWithBiasResidual(const double* pose_i, const double* pose_j,
-                              double bias, const Pose2& z, double duration_s,
-                              const Eigen::Matrix3d& sqrt_info,
-                              double* residual, double* jacobian_i,
-                              double* jacobian_j, double* jacobian_b) {
-  double zc[3];
-  CorrectForYawRateBias(z, duration_s, bias, zc);
-  const double cz = std::cos(zc[2]), sz = std::sin(zc[2]);
-  double e[3], ei[9], ej[9];
-  ErrorAndJacobians(pose_i, pose_j, zc, cz, sz, e, jacobian_i ? ei : nullptr,
-                    jacobian_j ? ej : nullptr);
-  Whiten(sqrt_info, e, residual);
-  if (jacobian_i != nullptr) Whiten3(sqrt_info, ei, 3, jacobian_i);
-  if (jacobian_j != nullptr) Whiten3(sqrt_info, ej, 3, jacobian_j);
-  if (jacobian_b != nullptr) {
-    // z(b): translation rotated by a = -b dt / 2, heading - b dt, so
-    // dz_xy/db = (z_y, -z_x) dt / 2 and dz_θ/db = -dt; e_xy = R(z_θ)^T
-    // (l - z_xy) gives de_xy/dz_θ = (e_y, -e_x), de_θ/dz_θ = -1.
-    const double vx = 0.5 * duration_s * zc[1];
-    const double vy = -0.5 * duration_s * zc[0];
-    const double eb[3] = {-(cz * vx + sz * vy) - duration_s * e[1],
-                          -(-sz * vx + cz * vy) + duration_s * e[0],
-                          duration_s};
-    Whiten3(sqrt_info, eb, 1, jacobian_b);
-  }
-}
-
 namespace {
 
-enum class FactorType {
-  kRelativePose,      // nodes i, j
-  kOdometryWithBias,  // nodes i, j, bias
-  kScalarPrior,       // node b
-  kScalarDifference,  // nodes b_i, b_j
-  kDensePrior,        // the prior's nodes
-};
-
+// One residual block: a cost function of lib/solve/factors/ (the same
+// objects a Ceres problem holds) on up to three nodes, or on a dense prior's
+// nodes. Factors are streamed at every linearisation: the measurement lives
+// in the cost function, not here.
 struct Factor {
-  FactorType type = FactorType::kRelativePose;
+  const ceres::CostFunction* cost = nullptr;
+  const ceres::LossFunction* loss = nullptr;  // null: plain least squares
   int num_residuals = 3;
   int num_nodes = 0;
-  std::array<int, 3> nodes = {-1, -1, -1};  // not for kDensePrior
-  int prior = -1;                           // kDensePrior: into priors_
-  // Measurement (kOdometryWithBias: the odometry before the bias
-  // correction). Factors are streamed at every linearisation, so they hold
-  // nothing twice.
-  double z[3] = {0.0, 0.0, 0.0};
-  double cos_z = 1.0, sin_z = 0.0;  // of z[2]
-  double duration_s = 0.0;
-  Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Zero();
-  double mean = 0.0, sqrt_scalar = 0.0;  // scalar factors
-  const ceres::LossFunction* loss = nullptr;
-  int first_slot = 0;  // into slots_: its pair records
+  std::array<int, 3> nodes = {-1, -1, -1};  // not for a dense prior
+  int prior = -1;                           // a dense prior: into prior_nodes
+  int first_slot = 0;                       // into slots_: its pair records
   int num_pairs = 0;
   // Into node_column/node_size: per node its column in H (-1: fixed) and
   // its size, set with the slots.
@@ -166,13 +66,6 @@ struct PairSlot {
   std::array<int, 3> base = {0, 0, 0};
 };
 static_assert(sizeof(PairSlot) == 16, "PairSlot is streamed; keep it small");
-
-struct DensePrior {
-  std::vector<int> nodes, sizes;
-  Eigen::VectorXd x0;  // translations relative to the shift
-  Eigen::MatrixXd sqrt_information;
-  Eigen::VectorXd offset;
-};
 
 }  // namespace
 
@@ -219,8 +112,7 @@ struct GaussNewtonSolver::Impl {
   void WriteBack(PoseGraph* graph) const;
   void Reload(const PoseGraph& graph);
   int FactorNode(const Factor& f, int k) const {
-    return f.type == FactorType::kDensePrior ? priors[f.prior].nodes[k]
-                                             : f.nodes[k];
+    return f.prior >= 0 ? prior_nodes[f.prior][k] : f.nodes[k];
   }
 
   const GaussNewtonOrdering ordering;
@@ -247,8 +139,9 @@ struct GaussNewtonSolver::Impl {
   // Factors.
   // The big arrays of a long drive on huge pages (huge_page_allocator.h).
   HugeVector<Factor> factors;
-  std::vector<DensePrior> priors;
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  std::vector<std::vector<int>> prior_nodes;
   HugeVector<PairSlot> slots;
   std::vector<int> slot_column_block;       // per slot: l's block
   std::vector<int> node_column, node_size;  // per factor node, flat
@@ -269,6 +162,8 @@ struct GaussNewtonSolver::Impl {
   // Per-factor scratch: residuals and Jacobians (row-major m x size).
   std::vector<double> residual, jacobian;
   std::vector<int> jacobian_offset;
+  std::vector<const double*> parameter_ptrs;
+  std::vector<double*> jacobian_ptrs;
   // kArrival: H is stored in elimination order, so an up-looking sparse
   // LDL^T needs no permutation, and its symbolic step (elimination tree,
   // column counts) is linear in nnz(L). CHOLMOD would permute (two
@@ -318,47 +213,17 @@ void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
   for (; edges_taken < graph.edges.size(); ++edges_taken) {
     const Edge& e = graph.edges[edges_taken];
     // The same residual blocks as AddEdgeResidual (ceres_problem.cc).
+    std::optional<EdgeFactor> edge = MakeEdgeFactor(graph, e);
+    if (!edge) continue;  // both nodes fixed: nothing to optimise
     Factor f;
-    if (e.kind == EdgeKind::kBiasPrior) {
-      f.type = FactorType::kScalarPrior;
-      f.num_residuals = 1;
-      f.num_nodes = 1;
-      f.nodes[0] = e.to;
-      f.mean = e.from_T_to.x_m;
-      f.sqrt_scalar = std::sqrt(e.information(0, 0));
-    } else if (e.kind == EdgeKind::kBiasWalk) {
-      f.type = FactorType::kScalarDifference;
-      f.num_residuals = 1;
-      f.num_nodes = 2;
-      f.nodes = {e.from, e.to, -1};
-      f.mean = 0.0;
-      f.sqrt_scalar = std::sqrt(e.information(0, 0));
-    } else if (e.bias >= 0) {
-      f.type = FactorType::kOdometryWithBias;
-      f.num_nodes = 3;
-      f.nodes = {e.from, e.to, e.bias};
-      f.z[0] = e.from_T_to.x_m;
-      f.z[1] = e.from_T_to.y_m;
-      f.z[2] = e.from_T_to.yaw_rad;
-      f.duration_s = e.duration_s;
-      f.sqrt_information = SqrtInformation(e.information);
-    } else {
-      if (fixed[e.from] && fixed[e.to]) continue;  // nothing to optimise
-      f.type = FactorType::kRelativePose;
-      f.num_nodes = 2;
-      f.nodes = {e.from, e.to, -1};
-      f.z[0] = e.from_T_to.x_m;
-      f.z[1] = e.from_T_to.y_m;
-      f.z[2] = e.from_T_to.yaw_rad;
-      f.cos_z = std::cos(f.z[2]);
-      f.sin_z = std::sin(f.z[2]);
-      f.sqrt_information = SqrtInformation(e.information);
-      if (e.loss == LossKind::kHuber) {
-        losses.push_back(std::make_unique<ceres::HuberLoss>(e.loss_scale));
-      } else if (e.loss == LossKind::kCauchy) {
-        losses.push_back(std::make_unique<ceres::CauchyLoss>(e.loss_scale));
-      }
-      if (e.loss != LossKind::kNone) f.loss = losses.back().get();
+    f.cost = edge->cost.get();
+    f.num_residuals = edge->cost->num_residuals();
+    f.num_nodes = edge->num_nodes;
+    f.nodes = edge->nodes;
+    costs.push_back(std::move(edge->cost));
+    if (edge->loss != nullptr) {
+      f.loss = edge->loss.get();
+      losses.push_back(std::move(edge->loss));
     }
     AddFactor(f);
   }
@@ -370,28 +235,19 @@ void GaussNewtonSolver::Impl::AddPrior(const MarginalPrior& prior) {
   CHECK_EQ(prior.x0.size(), prior.dimension());
   CHECK_EQ(prior.sqrt_information.cols(), prior.dimension());
   CHECK_EQ(prior.offset.size(), prior.sqrt_information.rows());
-  DensePrior p;
-  p.nodes = prior.nodes;
-  p.sizes = prior.sizes;
-  p.x0 = prior.x0;
-  p.sqrt_information = prior.sqrt_information;
-  p.offset = prior.offset;
-  int o = 0;
-  for (size_t k = 0; k < p.nodes.size(); ++k) {
-    const int id = p.nodes[k];
+  for (size_t k = 0; k < prior.nodes.size(); ++k) {
+    const int id = prior.nodes[k];
     CHECK(id >= 0 && id < static_cast<int>(values.size()))
         << "prior on node " << id << " not taken in";
-    CHECK_EQ(p.sizes[k], scalar[id] ? 1 : 3);
-    if (p.sizes[k] == 3) {
-      p.x0[o] -= shift.x();
-      p.x0[o + 1] -= shift.y();
-    }
-    o += p.sizes[k];
+    CHECK_EQ(prior.sizes[k], scalar[id] ? 1 : 3);
   }
-  priors.push_back(std::move(p));
+  // The cost function a Ceres problem gets (AddPriorResidual), on the same
+  // shifted state.
+  costs.push_back(std::make_unique<DensePriorFactor>(prior, shift));
+  prior_nodes.push_back(prior.nodes);
   Factor f;
-  f.type = FactorType::kDensePrior;
-  f.prior = static_cast<int>(priors.size()) - 1;
+  f.cost = costs.back().get();
+  f.prior = static_cast<int>(prior_nodes.size()) - 1;
   f.num_residuals = static_cast<int>(prior.sqrt_information.rows());
   f.num_nodes = static_cast<int>(prior.nodes.size());
   AddFactor(f);
@@ -435,8 +291,11 @@ void GaussNewtonSolver::Impl::AddFactor(Factor f) {
   if (static_cast<int>(residual.size()) < f.num_residuals)
     residual.resize(f.num_residuals);
   if (static_cast<int>(jacobian.size()) < jac_size) jacobian.resize(jac_size);
-  if (static_cast<int>(jacobian_offset.size()) < f.num_nodes)
+  if (static_cast<int>(jacobian_offset.size()) < f.num_nodes) {
     jacobian_offset.resize(f.num_nodes);
+    parameter_ptrs.resize(f.num_nodes);
+    jacobian_ptrs.resize(f.num_nodes);
+  }
   factors.push_back(f);
 }
 
@@ -559,68 +418,25 @@ void GaussNewtonSolver::Impl::ComputeSlots(Factor* f) {
 }
 
 // Residuals into `residual`; with `jacobians`, the Jacobian of every free
-// node k into jacobian + jacobian_offset[k] (row-major m x size).
+// node k into jacobian + jacobian_offset[k] (row-major m x size, Ceres'
+// layout), by the factor's own CostFunction::Evaluate; fixed nodes get no
+// Jacobian (Ceres' constant blocks).
 int GaussNewtonSolver::Impl::EvaluateFactor(const Factor& f, bool jacobians) {
-  double* r = residual.data();
+  const double** params = parameter_ptrs.data();
+  double** jac = jacobian_ptrs.data();
   int offset = 0;
-  double* jac[3] = {nullptr, nullptr, nullptr};
-  if (jacobians) {
-    for (int k = 0; k < f.num_nodes; ++k) {
-      const int id = FactorNode(f, k);
+  for (int k = 0; k < f.num_nodes; ++k) {
+    const int id = FactorNode(f, k);
+    params[k] = values[id].data();
+    if (jacobians) {
       jacobian_offset[k] = offset;
-      if (f.type != FactorType::kDensePrior && !fixed[id])
-        jac[k] = jacobian.data() + offset;
+      jac[k] = fixed[id] ? nullptr : jacobian.data() + offset;
       offset += f.num_residuals * (scalar[id] ? 1 : 3);
     }
   }
-  switch (f.type) {
-    case FactorType::kRelativePose:
-      RelativePoseResidual(values[f.nodes[0]].data(), values[f.nodes[1]].data(),
-                           f.z, f.cos_z, f.sin_z, f.sqrt_information, r, jac[0],
-                           jac[1]);
-      break;
-    case FactorType::kOdometryWithBias:
-      OdometryWithBiasResidual(values[f.nodes[0]].data(),
-                               values[f.nodes[1]].data(), values[f.nodes[2]][0],
-                               Pose2(f.z[0], f.z[1], f.z[2]), f.duration_s,
-                               f.sqrt_information, r, jac[0], jac[1], jac[2]);
-      break;
-    case FactorType::kScalarPrior:
-      r[0] = f.sqrt_scalar * (values[f.nodes[0]][0] - f.mean);
-      if (jac[0]) jac[0][0] = f.sqrt_scalar;
-      break;
-    case FactorType::kScalarDifference:
-      r[0] = f.sqrt_scalar *
-             (values[f.nodes[1]][0] - values[f.nodes[0]][0] - f.mean);
-      if (jac[0]) jac[0][0] = -f.sqrt_scalar;
-      if (jac[1]) jac[1][0] = f.sqrt_scalar;
-      break;
-    case FactorType::kDensePrior: {
-      // r = S (x ⊟ x0) + r0, as MarginalPriorCost (marginalization.cc).
-      const DensePrior& p = priors[f.prior];
-      Eigen::VectorXd delta(p.x0.size());
-      int o = 0;
-      for (size_t k = 0; k < p.nodes.size(); ++k) {
-        for (int i = 0; i < p.sizes[k]; ++i)
-          delta[o + i] = values[p.nodes[k]][i] - p.x0[o + i];
-        if (p.sizes[k] == 3) delta[o + 2] = WrapAngle(delta[o + 2]);
-        o += p.sizes[k];
-      }
-      const int m = f.num_residuals;
-      Eigen::Map<Eigen::VectorXd>(r, m) = p.sqrt_information * delta + p.offset;
-      if (jacobians) {
-        o = 0;
-        for (size_t k = 0; k < p.nodes.size(); ++k) {
-          Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                                   Eigen::RowMajor>>(
-              jacobian.data() + jacobian_offset[k], m, p.sizes[k]) =
-              p.sqrt_information.middleCols(o, p.sizes[k]);
-          o += p.sizes[k];
-        }
-      }
-      break;
-    }
-  }
+  const bool ok =
+      f.cost->Evaluate(params, residual.data(), jacobians ? jac : nullptr);
+  CHECK(ok) << "a pose-graph factor failed to evaluate";
   return f.num_residuals;
 }
 

@@ -2,9 +2,10 @@
 // the one implementation behind SolvePoseGraph (with or without dense
 // priors) and the hopping window.
 //
-// Residuals are those of relative_pose_error.h (the same functions give the
-// values) with analytic Jacobians (tests/solve/gauss_newton_test.cc checks
-// them against the autodiff functors). The normal equations J^T J dx = -J^T r
+// Residuals and Jacobians come from the factors of lib/solve/factors/ (the
+// same ceres::CostFunction objects, built by the same MakeEdgeFactor, as the
+// Ceres problem's residual blocks), robust losses applied as Ceres'
+// Corrector does. The normal equations J^T J dx = -J^T r
 // are assembled in place into a fixed sparse pattern (upper triangle, every
 // factor knows where its blocks go) and solved by sparse Cholesky: CHOLMOD's
 // simplicial LL^T with its own ordering, or (GaussNewtonOrdering::kArrival,
@@ -81,29 +82,6 @@ class GaussNewtonSolver {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// The relative-pose residual r = S e (relative_pose_error.h) and its
-// Jacobians (3x3, row-major) with respect to pose_i and pose_j; `z` is the
-// measurement (x_m, y_m, yaw_rad). Null Jacobians are skipped.
-void RelativePoseResidual(const double* pose_i, const double* pose_j,
-                          const double* z, const Eigen::Matrix3d& sqrt_info,
-                          double* residual, double* jacobian_i,
-                          double* jacobian_j);
-
-// The same with cos and sin of z's yaw given.
-void RelativePoseResidual(const double* pose_i, const double* pose_j,
-                          const double* z, double cos_z, double sin_z,
-                          const Eigen::Matrix3d& sqrt_info, double* residual,
-                          double* jacobian_i, double* jacobian_j);
-
-// The same for an odometry edge with a yaw-rate bias state b (rad/s):
-// the measurement is CorrectForYawRateBias(z, duration_s, b); jacobian_b is
-// 3x1.
-void OdometryWithBiasResidual(const double* pose_i, const double* pose_j,
-                              double bias, const Pose2& z, double duration_s,
-                              const Eigen::Matrix3d& sqrt_info,
-                              double* residual, double* jacobian_i,
-                              double* jacobian_j, double* jacobian_b);
 
 }  // namespace pgloc
 

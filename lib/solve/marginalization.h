@@ -65,10 +65,10 @@ void FactorInformation(const LinearSystem& system,
                        Eigen::MatrixXd* sqrt_information,
                        Eigen::VectorXd* offset);
 
-// Ceres cost of `prior`, one parameter block per node (ambient = tangent
-// size; pose blocks use Pose2Manifold). `shift_m` is subtracted from the
-// pose translations of x0, as the solver stores translations relative to a
-// shift (see solver.cc).
+// The dense prior factor of `prior` (solve/factors/dense_prior_factor.h),
+// one parameter block per node (pose blocks use Pose2Manifold). `shift_m` is
+// subtracted from the pose translations of x0, as the solver stores
+// translations relative to a shift (see solver.cc).
 ceres::CostFunction* MakeMarginalPriorCost(const MarginalPrior& prior,
                                            const Eigen::Vector2d& shift_m);
 

@@ -1,9 +1,6 @@
 #include "solve/pose2_manifold.h"
 
-#include <Eigen/Eigenvalues>
-
 #include "common/angles.h"
-#include "solve/relative_pose_error.h"
 
 namespace pgloc {
 
@@ -33,17 +30,6 @@ bool Pose2Manifold::MinusJacobian(const double*, double* jacobian) const {
   Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(jacobian)
       .setIdentity();
   return true;
-}
-
-Eigen::Matrix3d SqrtInformation(const Eigen::Matrix3d& information) {
-  const Eigen::Matrix3d sym = 0.5 * (information + information.transpose());
-  if (sym.isDiagonal(0.0)) {
-    return sym.diagonal().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sym);
-  const Eigen::Vector3d d = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  // S = D^(1/2) V^T  =>  S^T S = V D V^T = Ω.
-  return d.asDiagonal() * es.eigenvectors().transpose();
 }
 
 }  // namespace pgloc

@@ -10,57 +10,9 @@
 
 #include "common/angles.h"
 #include "solve/ceres_problem.h"
-#include "solve/relative_pose_error.h"
 
 namespace pgloc {
 namespace {
-
-// Analytic Jacobians of the two pose residuals against Ceres' autodiff
-// functors, away from and across the ±pi wrap.
-TEST(GaussNewtonTest, AnalyticJacobiansMatchAutodiff) {
-  Eigen::Matrix3d info;
-  info << 9, 1, 0.2, 1, 4, 0.1, 0.2, 0.1, 25;
-  const Eigen::Matrix3d s = SqrtInformation(info);
-  const Pose2 z(1.3, -0.4, 0.7);
-  const double zz[3] = {z.x_m, z.y_m, z.yaw_rad};
-  std::unique_ptr<ceres::CostFunction> relative(
-      RelativePoseCost::Create(z, info));
-  std::unique_ptr<ceres::CostFunction> biased(
-      OdometryWithBiasCost::Create(z, 0.8, info));
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-3.1, 3.1);
-  for (int trial = 0; trial < 50; ++trial) {
-    double xi[3] = {u(rng) * 10, u(rng) * 10, u(rng)};
-    double xj[3] = {u(rng) * 10, u(rng) * 10, u(rng)};
-    double bias[1] = {0.01 * u(rng)};
-    double r_ad[3], ji_ad[9], jj_ad[9], jb_ad[3];
-    double r[3], ji[9], jj[9], jb[3];
-    {
-      const double* params[2] = {xi, xj};
-      double* jac[2] = {ji_ad, jj_ad};
-      ASSERT_TRUE(relative->Evaluate(params, r_ad, jac));
-      RelativePoseResidual(xi, xj, zz, s, r, ji, jj);
-      for (int k = 0; k < 3; ++k) EXPECT_EQ(r[k], r_ad[k]);
-      for (int k = 0; k < 9; ++k) {
-        EXPECT_NEAR(ji[k], ji_ad[k], 1e-12 * (1 + std::abs(ji_ad[k]))) << k;
-        EXPECT_NEAR(jj[k], jj_ad[k], 1e-12 * (1 + std::abs(jj_ad[k]))) << k;
-      }
-    }
-    {
-      const double* params[3] = {xi, xj, bias};
-      double* jac[3] = {ji_ad, jj_ad, jb_ad};
-      ASSERT_TRUE(biased->Evaluate(params, r_ad, jac));
-      OdometryWithBiasResidual(xi, xj, bias[0], z, 0.8, s, r, ji, jj, jb);
-      for (int k = 0; k < 3; ++k) EXPECT_EQ(r[k], r_ad[k]);
-      for (int k = 0; k < 9; ++k) {
-        EXPECT_NEAR(ji[k], ji_ad[k], 1e-12 * (1 + std::abs(ji_ad[k]))) << k;
-        EXPECT_NEAR(jj[k], jj_ad[k], 1e-12 * (1 + std::abs(jj_ad[k]))) << k;
-      }
-      for (int k = 0; k < 3; ++k)
-        EXPECT_NEAR(jb[k], jb_ad[k], 1e-12 * (1 + std::abs(jb_ad[k]))) << k;
-    }
-  }
-}
 
 // A curvy G2 drive with bias states, fixes (some far off, so that a Huber
 // loss is active) and the start node fixed.
