@@ -1,0 +1,116 @@
+// The max-mixture pseudorange factor (tightly-coupled mode, gnss/
+// nlos_mixture.h): with e the pseudorange error of pseudorange_factor.h,
+//
+//   k   = argmin_j  0.5 ((e - mu_j) / sigma_j)^2 - log(w_j / sigma_j)
+//   r_0 = (e - mu_k) / sigma_k
+//   r_1 = sqrt(2 (-log(w_k / sigma_k) - min_j -log(w_j / sigma_j)))
+//
+// so 0.5 |r|^2 is the chosen component's negative log-likelihood up to a
+// constant (r_1 >= 0 keeps the cost a sum of squares). The component is
+// chosen at every evaluation (it is constant between switches), so
+// dr_0/de = 1 / sigma_k and dr_1/de = 0.
+//
+// MixtureState::robust_stage: a Cauchy M-estimator on e / (c sigma_los)
+// instead (a max-mixture only converges from within a few LOS sigmas), with
+// u = e / (c sigma_los), q = u^2, ρ(q) = log(1 + q) / q (1 - q/2 near 0):
+//
+//   r_0 = c u sqrt(ρ),   r_1 = 0   (0.5 r_0^2 = Cauchy's rho)
+//   dr_0/du = c (sqrt(ρ) + u ρ'(q) u / sqrt(ρ)),  ρ'(q) = (1/(1+q) - ρ) / q
+//
+// and dr_0/de = dr_0/du / (c sigma_los); de/d(blocks) as the pseudorange
+// factor.
+#ifndef PGLOC_SOLVE_FACTORS_MAX_MIXTURE_PSEUDORANGE_FACTOR_H_
+#define PGLOC_SOLVE_FACTORS_MAX_MIXTURE_PSEUDORANGE_FACTOR_H_
+
+#include <ceres/sized_cost_function.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "gnss/nlos_mixture.h"
+#include "solve/factors/pseudorange_factor.h"
+
+namespace pgloc {
+
+// What the max-mixture residual reads at every evaluation, so self-tuning
+// and the two solve stages can change it between solves; it must outlive the
+// cost functions.
+//   robust_stage: the Cauchy stage of the header comment; robust_scale its c.
+struct MixtureState {
+  NlosMixture mixture;
+  bool robust_stage = false;
+  double robust_scale = 3.0;  // Cauchy scale c, in LOS sigmas [-]
+};
+
+// Blocks: pose (3), height (1), clock (1). Residuals: 2.
+class MaxMixturePseudorangeCost : public ceres::SizedCostFunction<2, 3, 1, 1> {
+ public:
+  MaxMixturePseudorangeCost(const PseudorangeGeometry& geometry, double sigma_m,
+                            const MixtureState* state)
+      : geometry_(geometry), sigma_m_(sigma_m), state_(state) {}
+
+  static MaxMixturePseudorangeCost* Create(const PseudorangeGeometry& geometry,
+                                           double sigma_m,
+                                           const MixtureState* state) {
+    return new MaxMixturePseudorangeCost(geometry, sigma_m, state);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    // de/d(blocks) into a row of 5 (pose 3, height 1, clock 1).
+    double de[5];
+    double* de_blocks[3] = {de, de + 3, de + 4};
+    const double e = geometry_.ErrorAndJacobians(
+        parameters, jacobians != nullptr ? de_blocks : nullptr, 1.0);
+    const NlosMixture& m = state_->mixture;
+    const double sigma_los = m.los_scale * sigma_m_;
+    double dr0_de = 0.0;
+    if (state_->robust_stage) {
+      const double c = state_->robust_scale;
+      const double u = e / (c * sigma_los);
+      const double q = u * u;
+      const bool small = !(q > 1e-12);
+      const double ratio = small ? 1.0 - q * 0.5 : std::log(1.0 + q) / q;
+      const double dratio_dq = small ? -0.5 : (1.0 / (1.0 + q) - ratio) / q;
+      const double sqrt_ratio = std::sqrt(ratio);
+      residuals[0] = c * u * sqrt_ratio;
+      residuals[1] = 0.0;
+      dr0_de =
+          c * (sqrt_ratio + u * dratio_dq * u / sqrt_ratio) / (c * sigma_los);
+    } else {
+      const int k = BestComponent(m, e, sigma_m_);
+      const double c0 = -std::log(m.los_weight / sigma_los);
+      const double c1 = -std::log((1.0 - m.los_weight) / m.nlos_sigma_m);
+      const double c_min = std::min(c0, c1);
+      if (k == 0) {
+        residuals[0] = e / sigma_los;
+        residuals[1] = std::sqrt(2.0 * (c0 - c_min));
+        dr0_de = 1.0 / sigma_los;
+      } else {
+        residuals[0] = (e - m.nlos_mean_m) / m.nlos_sigma_m;
+        residuals[1] = std::sqrt(2.0 * (c1 - c_min));
+        dr0_de = 1.0 / m.nlos_sigma_m;
+      }
+    }
+    if (jacobians != nullptr) {
+      const int sizes[3] = {3, 1, 1};
+      for (int b = 0; b < 3; ++b) {
+        if (jacobians[b] == nullptr) continue;
+        for (int c = 0; c < sizes[b]; ++c) {
+          jacobians[b][c] = dr0_de * de_blocks[b][c];
+          jacobians[b][sizes[b] + c] = 0.0;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  const PseudorangeGeometry geometry_;
+  const double sigma_m_;
+  const MixtureState* state_;
+};
+
+}  // namespace pgloc
+
+#endif  // PGLOC_SOLVE_FACTORS_MAX_MIXTURE_PSEUDORANGE_FACTOR_H_
