@@ -1,7 +1,6 @@
 #include "solve/gauss_newton.h"
 
 #include <ceres/loss_function.h>
-#include <cholmod.h>
 #include <glog/logging.h>
 #include <sys/resource.h>
 
@@ -18,6 +17,7 @@
 #include "solve/factors/dense_prior_factor.h"
 #include "solve/factors/edge_factor.h"
 #include "solve/huge_page_allocator.h"
+#include "solve/sparse_cholesky.h"
 
 namespace pgloc {
 namespace {
@@ -70,21 +70,8 @@ static_assert(sizeof(PairSlot) == 16, "PairSlot is streamed; keep it small");
 }  // namespace
 
 struct GaussNewtonSolver::Impl {
-  explicit Impl(GaussNewtonOrdering o) : ordering(o) {
-    cholmod_start(&common);
-    // As Eigen's CholmodSimplicialLLT: on these chain-like graphs the
-    // simplicial factorisation beats the supernodal one (README).
-    common.final_asis = 0;
-    common.final_ll = 1;
-    common.supernodal = CHOLMOD_SIMPLICIAL;
-  }
-  ~Impl() {
-    if (factor != nullptr) cholmod_free_factor(&factor, &common);
-    if (x_dense != nullptr) cholmod_free_dense(&x_dense, &common);
-    if (y_dense != nullptr) cholmod_free_dense(&y_dense, &common);
-    if (e_dense != nullptr) cholmod_free_dense(&e_dense, &common);
-    cholmod_finish(&common);
-  }
+  Impl(SolverOptions::Ordering ordering, bool fuse_forward_substitution)
+      : linear(MakeSparseCholesky(ordering, fuse_forward_substitution)) {}
 
   void Extend(const PoseGraph& graph);
   void AddPrior(const MarginalPrior& prior);
@@ -93,11 +80,10 @@ struct GaussNewtonSolver::Impl {
   void ComputeSlots(Factor* f);
   int EvaluateFactor(const Factor& f, bool jacobians);
   double Linearize(bool jacobians);
-  // Adds the symbolic and numeric times to *analyse_s, *factorize_s.
-  bool AnalyseAndFactorize(std::string* message, double* analyse_s,
-                           double* factorize_s);
-  void LdlSymbolic();
-  bool LdlNumeric();
+  // Factorises H for the step dx = -H^-1 gradient (the symbolic analysis
+  // when the pattern changed); false when H is not positive definite. Adds
+  // the symbolic and numeric times to *analyse_s, *factorize_s.
+  bool Factorize(double* analyse_s, double* factorize_s);
   void SolveStep();  // dx for -gradient, into `step`
   // x += dx; false if the state became non-finite (checked on the way, not
   // in another sweep over the state).
@@ -115,7 +101,6 @@ struct GaussNewtonSolver::Impl {
     return f.prior >= 0 ? prior_nodes[f.prior][k] : f.nodes[k];
   }
 
-  const GaussNewtonOrdering ordering;
   // Nodes, by graph node id.
   bool have_shift = false;
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();
@@ -164,25 +149,16 @@ struct GaussNewtonSolver::Impl {
   std::vector<int> jacobian_offset;
   std::vector<const double*> parameter_ptrs;
   std::vector<double*> jacobian_ptrs;
-  // kArrival: H is stored in elimination order, so an up-looking sparse
-  // LDL^T needs no permutation, and its symbolic step (elimination tree,
-  // column counts) is linear in nnz(L). CHOLMOD would permute (two
-  // transposes per factorisation of an upper triangle) and redo its general
-  // analysis at every pattern change, i.e. at nearly every update.
-  std::vector<int> ldl_parent, ldl_count, ldl_lp, ldl_flag, ldl_pattern;
-  HugeVector<int> ldl_li;
-  HugeVector<double> ldl_lx;
-  std::vector<double> ldl_d, ldl_y;
+  // H's back end (sparse_cholesky.h): SparseLdl on H as stored (its
+  // elimination order, newest block first), or CHOLMOD with AMD.
+  std::unique_ptr<SparseCholesky> linear;
+  Eigen::VectorXd rhs;  // -gradient
   Eigen::VectorXd step;
   // Damping: H's diagonal as linearised (valid while `damped`, i.e. until
   // the next Linearize with Jacobians), and the state before a step.
   std::vector<double> undamped_diagonal;
   bool damped = false;
   std::vector<std::array<double, 3>> saved_values;
-  // kCholmod.
-  cholmod_common common;
-  cholmod_factor* factor = nullptr;
-  cholmod_dense *x_dense = nullptr, *y_dense = nullptr, *e_dense = nullptr;
 };
 
 void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
@@ -567,178 +543,23 @@ double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
   return cost;
 }
 
-// Elimination tree and the column counts of L (strictly below the
-// diagonal) from the upper triangle by columns: row k of L reaches, from
-// each A(i, k), up the tree to the first node already marked for k.
-void GaussNewtonSolver::Impl::LdlSymbolic() {
-  const int n = num_columns;
-  ldl_parent.assign(n, -1);
-  ldl_flag.assign(n, -1);
-  std::vector<int>& count = ldl_count;
-  count.assign(n, 0);
-  for (int k = 0; k < n; ++k) {
-    ldl_flag[k] = k;
-    for (int p = col_ptr[k]; p < col_ptr[k + 1]; ++p) {
-      for (int i = row_index[p]; ldl_flag[i] != k; i = ldl_parent[i]) {
-        if (ldl_parent[i] < 0) ldl_parent[i] = k;
-        ++count[i];
-        ldl_flag[i] = k;
-      }
-    }
-  }
-  ldl_lp.resize(n + 1);
-  ldl_lp[0] = 0;
-  for (int k = 0; k < n; ++k) ldl_lp[k + 1] = ldl_lp[k] + count[k];
-  ldl_li.resize(ldl_lp[n]);
-  ldl_lx.resize(ldl_lp[n]);
-  ldl_d.resize(n);
-  ldl_y.assign(n, 0.0);
-  ldl_pattern.resize(n);
-}
-
-// H = L D L^T row by row: row k of L solves L(0:k, 0:k) y = H(0:k, k) over
-// the pattern the tree gives. False when a pivot is not positive (H not
-// positive definite), as CHOLMOD's LL^T. kArrivalFused: row k of L is all that
-// the forward substitution L z = -gradient needs for z_k, so z goes into `step`
-// here and L is streamed through memory once less per iteration.
-bool GaussNewtonSolver::Impl::LdlNumeric() {
-  const int n = num_columns;
-  const bool fused = ordering == GaussNewtonOrdering::kArrivalFused;
-  if (fused) step.resize(n);
-  double* z = step.data();
-  const double* g = gradient.data();
-  std::vector<int>& filled = ldl_count;  // entries of each column so far
-  for (int k = 0; k < n; ++k) {
-    filled[k] = 0;
-    int top = n;
-    ldl_flag[k] = k;
-    for (int p = col_ptr[k]; p < col_ptr[k + 1]; ++p) {
-      int i = row_index[p];
-      ldl_y[i] += values_h[p];
-      int len = 0;
-      for (; ldl_flag[i] != k; i = ldl_parent[i]) {
-        ldl_pattern[len++] = i;
-        ldl_flag[i] = k;
-      }
-      while (len > 0) ldl_pattern[--top] = ldl_pattern[--len];
-    }
-    double d = ldl_y[k];
-    ldl_y[k] = 0.0;
-    double zk = fused ? -g[k] : 0.0;
-    for (; top < n; ++top) {
-      const int i = ldl_pattern[top];
-      const double yi = ldl_y[i];
-      ldl_y[i] = 0.0;
-      const int end = ldl_lp[i] + filled[i];
-      for (int p = ldl_lp[i]; p < end; ++p) ldl_y[ldl_li[p]] -= ldl_lx[p] * yi;
-      const double l_ki = yi / ldl_d[i];
-      d -= l_ki * yi;
-      if (fused) zk -= l_ki * z[i];
-      ldl_li[end] = k;
-      ldl_lx[end] = l_ki;
-      ++filled[i];
-    }
-    if (!(d > 0.0)) {
-      // Clear the scratch for the next factorisation.
-      std::fill(ldl_y.begin(), ldl_y.end(), 0.0);
-      return false;
-    }
-    ldl_d[k] = d;
-    if (fused) z[k] = zk;
-  }
-  return true;
+bool GaussNewtonSolver::Impl::Factorize(double* analyse_s,
+                                        double* factorize_s) {
+  UpperCsc h;
+  h.n = num_columns;
+  h.col_ptr = col_ptr.data();
+  h.row_index = row_index.data();
+  h.values = values_h.data();
+  rhs = -gradient;
+  const bool ok =
+      linear->Factorize(h, pattern_changed, rhs.data(), analyse_s, factorize_s);
+  pattern_changed = false;
+  return ok;
 }
 
 void GaussNewtonSolver::Impl::SolveStep() {
-  if (ordering != GaussNewtonOrdering::kCholmod) {
-    const int n = num_columns;
-    if (ordering == GaussNewtonOrdering::kArrival) {
-      step = -gradient;
-      double* x = step.data();
-      for (int j = 0; j < n; ++j) {  // L z = b (kArrivalFused: done)
-        const double xj = x[j];
-        for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
-          x[ldl_li[p]] -= ldl_lx[p] * xj;
-      }
-    }
-    // D w = z and L^T x = w in one sweep: x[j] is final once the rows
-    // below it are (the same operations in the same order as two sweeps).
-    double* x = step.data();
-    for (int j = n - 1; j >= 0; --j) {
-      double xj = x[j] / ldl_d[j];
-      for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
-        xj -= ldl_lx[p] * x[ldl_li[p]];
-      x[j] = xj;
-    }
-    return;
-  }
-  step = -gradient;
-  cholmod_dense b;
-  b.nrow = num_columns;
-  b.ncol = 1;
-  b.nzmax = b.d = num_columns;
-  b.x = step.data();
-  b.z = nullptr;
-  b.xtype = CHOLMOD_REAL;
-  b.dtype = CHOLMOD_DOUBLE;
-  cholmod_solve2(CHOLMOD_A, factor, &b, nullptr, &x_dense, nullptr, &y_dense,
-                 &e_dense, &common);
-  CHECK(x_dense != nullptr) << "CHOLMOD solve failed: " << common.status;
-  std::copy_n(static_cast<const double*>(x_dense->x), num_columns, step.data());
-}
-
-bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message,
-                                                  double* analyse_s,
-                                                  double* factorize_s) {
-  auto t = Clock::now();
-  auto lap = [&t](double* total) {
-    const auto now = Clock::now();
-    *total += std::chrono::duration<double>(now - t).count();
-    t = now;
-  };
-  cholmod_sparse a;
-  a.nrow = a.ncol = num_columns;
-  a.nzmax = values_h.size();
-  a.p = col_ptr.data();
-  a.i = row_index.data();
-  a.nz = nullptr;
-  a.x = values_h.data();
-  a.z = nullptr;
-  a.stype = 1;  // upper triangle
-  a.itype = CHOLMOD_INT;
-  a.xtype = CHOLMOD_REAL;
-  a.dtype = CHOLMOD_DOUBLE;
-  a.sorted = 1;
-  a.packed = 1;
-  if (ordering != GaussNewtonOrdering::kCholmod) {
-    if (pattern_changed ||
-        ldl_lp.size() != static_cast<size_t>(num_columns) + 1) {
-      LdlSymbolic();
-      pattern_changed = false;
-    }
-    lap(analyse_s);
-    const bool ok = LdlNumeric();
-    lap(factorize_s);
-    if (!ok) {
-      *message = "normal equations are singular (rank-deficient graph)";
-      return false;
-    }
-    return true;
-  }
-  if (pattern_changed || factor == nullptr) {
-    if (factor != nullptr) cholmod_free_factor(&factor, &common);
-    factor = cholmod_analyze(&a, &common);
-    CHECK(factor != nullptr) << "CHOLMOD analysis failed: " << common.status;
-    pattern_changed = false;
-  }
-  lap(analyse_s);
-  cholmod_factorize(&a, factor, &common);
-  lap(factorize_s);
-  if (factor->minor != factor->n) {
-    *message = "normal equations are singular (rank-deficient graph)";
-    return false;
-  }
-  return true;
+  step.resize(num_columns);
+  linear->Solve(rhs.data(), step.data());
 }
 
 bool GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
@@ -818,8 +639,9 @@ void GaussNewtonSolver::Impl::Reload(const PoseGraph& graph) {
   }
 }
 
-GaussNewtonSolver::GaussNewtonSolver(GaussNewtonOrdering ordering)
-    : impl_(std::make_unique<Impl>(ordering)) {}
+GaussNewtonSolver::GaussNewtonSolver(SolverOptions::Ordering ordering,
+                                     bool fuse_forward_substitution)
+    : impl_(std::make_unique<Impl>(ordering, fuse_forward_substitution)) {}
 
 GaussNewtonSolver::~GaussNewtonSolver() = default;
 
@@ -871,9 +693,11 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
   lap(&report.setup_s);
   report.num_parameters = s.num_columns;
   report.num_residuals = s.num_residuals;
-  auto finish = [&]() {
-    report.usable = !report.diverged && s.AllFinite() &&
-                    report.message.rfind("normal equations", 0) != 0;
+  auto finish = [&](SolverTermination termination) {
+    // A state that is not finite is a failure whatever the loop decided.
+    if (termination != SolverTermination::kFailure && !s.AllFinite())
+      termination = SolverTermination::kFailure;
+    SetTermination(termination, &report);
     if (report.usable) {
       s.WriteBack(graph);
     } else {
@@ -885,7 +709,7 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
   };
   if (s.num_columns == 0) {
     report.message = "nothing to optimise";
-    report.converged = report.usable = true;
+    SetTermination(SolverTermination::kConvergence, &report);
     report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
     return report;
   }
@@ -913,16 +737,16 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
   if (o.damping) s.SaveState();  // the best state so far
   for (int it = 0; it < o.max_iterations; ++it) {
     if (lambda > 0.0) s.Damp(lambda);
-    const bool factorized = s.AnalyseAndFactorize(
-        &report.message, &report.analyse_s, &report.factorize_s);
+    const bool factorized = s.Factorize(&report.analyse_s, &report.factorize_s);
     t = Clock::now();
     if (!factorized) {
-      if (lambda == 0.0) return finish();
+      report.message = "normal equations are singular (rank-deficient graph)";
+      if (lambda == 0.0) return finish(SolverTermination::kFailure);
       // Damped and still not positive definite: more damping.
       ++report.iterations;
       ++report.rejected_steps;
       lambda *= 10.0;
-      if (lambda > kMaxDamping) return finish();
+      if (lambda > kMaxDamping) return finish(SolverTermination::kFailure);
       report.message.clear();
       continue;
     }
@@ -943,8 +767,9 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
       if (!finite) {
         report.diverged = true;
         report.message = "state became non-finite";
+        return finish(SolverTermination::kFailure);
       }
-      return finish();
+      return finish(SolverTermination::kNoConvergence);
     }
     const double previous = cost;
     if (finite) {
@@ -963,14 +788,13 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
       ++report.rejected_steps;
       if (!bad && step_max < o.step_tolerance) {
         // Even a step this short raises the cost: a minimum, to tolerance.
-        report.converged = true;
         report.message = "step below step_tolerance";
-        return finish();
+        return finish(SolverTermination::kConvergence);
       }
       lambda = lambda == 0.0 ? kFirstDamping : lambda * 10.0;
       if (lambda > kMaxDamping) {
         report.message = "no damped step lowers the cost";
-        return finish();
+        return finish(SolverTermination::kNoConvergence);
       }
       continue;
     }
@@ -1002,27 +826,26 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     if (!finite) {
       report.diverged = true;
       report.message = "state became non-finite";
-      return finish();
+      return finish(SolverTermination::kFailure);
     }
     // The state is as the finite one the step left.
     if (!std::isfinite(cost)) {
       report.diverged = true;
       report.message = "cost or state became non-finite";
-      return finish();
+      return finish(SolverTermination::kFailure);
     }
     if (cost > o.divergence_factor * std::max(report.initial_cost, 1e-12)) {
       report.diverged = true;
       report.message = "cost grew beyond the divergence factor";
-      return finish();
+      return finish(SolverTermination::kFailure);
     }
     const double decrease = (previous - cost) / std::max(previous, 1e-300);
     if (step_max < o.step_tolerance ||
         (decrease >= 0.0 && decrease < o.function_tolerance)) {
-      report.converged = true;
       report.message = step_max < o.step_tolerance
                            ? "step below step_tolerance"
                            : "cost decrease below function_tolerance";
-      return finish();
+      return finish(SolverTermination::kConvergence);
     }
   }
   if (o.damping && !monotone && cost > best_cost) {
@@ -1032,7 +855,7 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     report.final_cost = cost;
   }
   report.message = "reached max_iterations";
-  return finish();
+  return finish(SolverTermination::kNoConvergence);
 }
 
 }  // namespace pgloc

@@ -7,10 +7,11 @@
 // Ceres problem's residual blocks), robust losses applied as Ceres'
 // Corrector does. The normal equations J^T J dx = -J^T r
 // are assembled in place into a fixed sparse pattern (upper triangle, every
-// factor knows where its blocks go) and solved by sparse Cholesky: CHOLMOD's
-// simplicial LL^T with its own ordering, or (GaussNewtonOrdering::kArrival,
-// kArrivalFused) an up-looking LDL^T on H stored in its elimination order,
-// the graph's time order. The problem
+// factor knows where its blocks go) and solved by a back end of
+// sparse_cholesky.h: an up-looking LDL^T on H stored in its elimination
+// order, the graph's time order (SolverOptions::Ordering::kTime), or
+// CHOLMOD's simplicial LL^T with its own ordering (kAmd). Solve reports a
+// SolverTermination. The problem
 // persists across solves: a graph that only grows (the hopping window adds
 // nodes and edges between updates) is extended in place, and the layout and
 // the symbolic factorisation are redone only when the pattern changed (new
@@ -29,29 +30,23 @@
 
 namespace pgloc {
 
-// Fill-reducing ordering of the normal equations.
-enum class GaussNewtonOrdering {
-  // CHOLMOD's choice (AMD). On pose graphs AMD's analysis grows faster
-  // than the graph (callgrind: 1730x the instructions for 127x the nodes)
-  // and its permutation scatters the chain over memory; kept to compare.
-  kCholmod,
-  // Newest variable first (the reverse of the order they were first met),
-  // H stored in that order and factorised without permutation (LDL^T). On the
-  // hopping window's time-ordered graphs this is a chain elimination:
-  // a GNSS node goes before its vehicle node, a bias state after the
-  // vehicle nodes of its segment, and the fill stays linear.
-  kArrival,
-  // As kArrival, for a graph solved once (SolvePoseGraph): the forward
-  // substitution runs inside the factorisation, one pass over L fewer per
-  // iteration. Its sums run in another order, so steps differ from
-  // kArrival's in the last bits (the hopping window keeps kArrival).
-  kArrivalFused,
-};
-
 class GaussNewtonSolver {
  public:
+  // ordering: kTime, newest variable first (the reverse of the order they
+  // were first met), H stored in that order and factorised without
+  // permutation (SparseLdl): on the hopping window's time-ordered graphs a
+  // chain elimination (a GNSS node goes before its vehicle node, a bias
+  // state after the vehicle nodes of its segment) with linear fill. kAmd:
+  // CHOLMOD's AMD (on pose graphs its analysis grows faster than the graph,
+  // callgrind: 1730x the instructions for 127x the nodes, and its
+  // permutation scatters the chain over memory; kept to compare).
+  // fuse_forward_substitution (kTime only): for a graph solved once
+  // (SolvePoseGraph), one pass over L fewer per iteration; its sums run in
+  // another order, so steps differ from the unfused ones in the last bits
+  // (the hopping window keeps it off).
   explicit GaussNewtonSolver(
-      GaussNewtonOrdering ordering = GaussNewtonOrdering::kCholmod);
+      SolverOptions::Ordering ordering = SolverOptions::Ordering::kAmd,
+      bool fuse_forward_substitution = false);
   ~GaussNewtonSolver();
   GaussNewtonSolver(const GaussNewtonSolver&) = delete;
   GaussNewtonSolver& operator=(const GaussNewtonSolver&) = delete;

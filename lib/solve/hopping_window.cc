@@ -377,8 +377,9 @@ struct HoppingWindowStream::Impl {
       // One problem per window, extended as nodes arrive: no per-update
       // rebuild, and CHOLMOD re-analyses only when the pattern grew.
       if (gn_ == nullptr) {
-        gn_ =
-            std::make_unique<GaussNewtonSolver>(GaussNewtonOrdering::kArrival);
+        gn_ = std::make_unique<GaussNewtonSolver>(
+            SolverOptions::Ordering::kTime,
+            /*fuse_forward_substitution=*/false);
         gn_->Extend(win_);
         for (const MarginalPrior& p : priors_) gn_->AddPrior(p);
       }

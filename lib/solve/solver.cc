@@ -1,6 +1,7 @@
 #include "solve/solver.h"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 
 #include <chrono>
 
@@ -18,6 +19,24 @@ StatusOr<SolverMethod> ParseSolverMethod(const std::string& text) {
 
 std::string SolverMethodName(SolverMethod method) {
   return method == SolverMethod::kGaussNewton ? "gn" : "lm";
+}
+
+std::string SolverTerminationName(SolverTermination termination) {
+  switch (termination) {
+    case SolverTermination::kConvergence:
+      return "convergence";
+    case SolverTermination::kNoConvergence:
+      return "no_convergence";
+    case SolverTermination::kFailure:
+      return "failure";
+  }
+  return "failure";
+}
+
+void SetTermination(SolverTermination termination, SolverReport* report) {
+  report->termination = termination;
+  report->converged = termination == SolverTermination::kConvergence;
+  report->usable = termination != SolverTermination::kFailure;
 }
 
 bool SolverOptions::IsValid(std::string* error) const {
@@ -74,8 +93,21 @@ void LevenbergMarquardt(const SolverOptions& o,
   report->initial_cost = summary.initial_cost;
   report->final_cost = summary.final_cost;
   report->iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report->converged = summary.termination_type == ceres::CONVERGENCE;
-  report->usable = summary.IsSolutionUsable();
+  switch (summary.termination_type) {
+    case ceres::CONVERGENCE:
+    case ceres::USER_SUCCESS:
+      SetTermination(SolverTermination::kConvergence, report);
+      break;
+    case ceres::NO_CONVERGENCE:
+      SetTermination(SolverTermination::kNoConvergence, report);
+      break;
+    case ceres::FAILURE:
+    case ceres::USER_FAILURE:
+      SetTermination(SolverTermination::kFailure, report);
+      break;
+  }
+  // Ceres' own word on usability (the same three cases).
+  CHECK_EQ(report->usable, summary.IsSolutionUsable());
   report->message = summary.message;
   if (report->usable) CopyCeresStateToGraph(state, graph);
 }
@@ -90,9 +122,10 @@ SolverReport SolvePoseGraph(const SolverOptions& options,
                             const std::vector<MarginalPrior>& priors,
                             PoseGraph* graph) {
   if (options.method == SolverMethod::kGaussNewton) {
-    GaussNewtonSolver gn(options.ordering == SolverOptions::Ordering::kAmd
-                             ? GaussNewtonOrdering::kCholmod
-                             : GaussNewtonOrdering::kArrivalFused);
+    // A graph solved once: the forward substitution fused into the
+    // factorisation (sparse_cholesky.h; the hopping window keeps it apart).
+    GaussNewtonSolver gn(options.ordering,
+                         /*fuse_forward_substitution=*/true);
     gn.Extend(*graph);
     for (const MarginalPrior& p : priors) gn.AddPrior(p);
     return gn.Solve(options, graph);

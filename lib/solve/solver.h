@@ -39,7 +39,7 @@ struct SolverOptions {
   int num_threads = 1;  // fixed for reproducible results
   // Gauss-Newton: order of the normal equations' elimination.
   // kTime: the graph's own order (newest variable first, up-looking sparse
-  // LDL^T, GaussNewtonOrdering::kArrivalFused): on time-ordered pose graphs a
+  // LDL^T, solve/sparse_cholesky.h): on time-ordered pose graphs a
   // chain elimination with linear fill and memory walked in order. kAmd:
   // CHOLMOD's AMD ordering and simplicial LL^T (what one-off solves used
   // before; kept for comparison, `pgloc bench`).
@@ -68,14 +68,36 @@ struct SolverRanges {
   static constexpr ValueRange max_iterations{1.0, 10000.0, ""};
 };
 
+// How a solve ended (as ceres::TerminationType).
+enum class SolverTermination {
+  // A tolerance was met: a minimum, to tolerance.
+  kConvergence,
+  // Stopped without meeting a tolerance (max_iterations, or no damped step
+  // lowers the cost): the state is finite and written back, not a minimum.
+  kNoConvergence,
+  // Singular normal equations, a non-finite state or cost, divergence, or
+  // invalid options: the graph is left as it was.
+  kFailure,
+};
+std::string SolverTerminationName(SolverTermination termination);
+
+struct SolverReport;
+// Sets report->termination and the two flags derived from it (converged,
+// usable).
+void SetTermination(SolverTermination termination, SolverReport* report);
+
 struct SolverReport {
   std::string method;
+  SolverTermination termination = SolverTermination::kFailure;
   int iterations = 0;
   double initial_cost = 0.0;  // 1/2 sum r^T r, as Ceres reports it
   double final_cost = 0.0;
   double time_s = 0.0;
-  bool converged = false;  // met a tolerance within max_iterations
-  bool usable = false;     // finite solution (Ceres IsSolutionUsable)
+  // From `termination` (SetTermination), for the callers that only ask
+  // these: converged = kConvergence, usable = not kFailure (Ceres'
+  // IsSolutionUsable).
+  bool converged = false;
+  bool usable = false;
   bool diverged = false;
   // Gauss-Newton with damping: steps undone (the undamped ones since the
   // best state when they stalled, and damped ones that raised the cost), and

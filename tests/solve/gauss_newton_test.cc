@@ -14,6 +14,12 @@
 namespace pgloc {
 namespace {
 
+// Every back end: CHOLMOD (AMD), the time-order LDL^T, and it fused.
+const std::pair<SolverOptions::Ordering, bool> kBackEnds[] = {
+    {SolverOptions::Ordering::kAmd, false},
+    {SolverOptions::Ordering::kTime, false},
+    {SolverOptions::Ordering::kTime, true}};
+
 // A curvy G2 drive with bias states, fixes (some far off, so that a Huber
 // loss is active) and the start node fixed.
 PoseGraph CurvyGraph(int n, LossKind loss, unsigned seed = 5) {
@@ -103,7 +109,7 @@ TEST(GaussNewtonTest, NormalEquationsMatchCeres) {
     ASSERT_GE(bias_node, 0);
     const std::vector<MarginalPrior> priors = {
         PriorOn(g, g.vehicle_nodes[5], bias_node)};
-    GaussNewtonSolver gn(GaussNewtonOrdering::kArrival);
+    GaussNewtonSolver gn(SolverOptions::Ordering::kTime);
     gn.Extend(g);
     gn.AddPrior(priors[0]);
     Eigen::MatrixXd h, h_ceres;
@@ -138,6 +144,85 @@ PoseGraph Prefix(const PoseGraph& full, int k) {
   return p;
 }
 
+// The layout's two incremental branches against a fresh layout of the same
+// graph: nodes and edges that only add new variables (old columns gain rows
+// at their top, the old factors' slots move by a known shift), and an edge
+// between two old nodes (a new pair of old variables: every slot is laid
+// out again). After each, H, the gradient and the cost equal a fresh
+// solver's, and one step equals the dense solve.
+TEST(GaussNewtonTest, IncrementalRelayoutEqualsAFreshLayout) {
+  PoseGraph g;
+  Node origin;
+  origin.fixed = true;
+  g.AddNode(origin);
+  Eigen::Matrix3d odo = Eigen::Vector3d(100.0, 400.0, 2500.0).asDiagonal();
+  Eigen::Matrix3d fix = Eigen::Vector3d(0.25, 0.25, 0.0).asDiagonal();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01;
+  auto add_node = [&](int i) {
+    Node n;
+    n.world_T_node =
+        Pose2(5.0 * i + 0.3 * n01(rng), 0.3 * n01(rng), 0.05 * n01(rng));
+    const int id = g.AddNode(n);
+    if (id > 1) {
+      g.AddEdge({EdgeKind::kOdometry, id - 1, id, Pose2(5.0, 0.0, 0.0), odo});
+    }
+    if (i % 3 == 0) {
+      g.AddEdge({EdgeKind::kGnss, 0, id, Pose2(5.0 * i, 0.0, 0.0), fix});
+    }
+  };
+  for (int i = 0; i < 10; ++i) add_node(i);
+  GaussNewtonSolver extended(SolverOptions::Ordering::kTime);
+  extended.Extend(g);
+  auto expect_fresh = [&](const char* stage) {
+    extended.Extend(g);
+    GaussNewtonSolver fresh(SolverOptions::Ordering::kTime);
+    fresh.Extend(g);
+    Eigen::MatrixXd h_e, h_f;
+    Eigen::VectorXd g_e, g_f;
+    double c_e = 0, c_f = 0;
+    std::vector<int> o_e, o_f;
+    extended.Linearization(&h_e, &g_e, &c_e, &o_e);
+    fresh.Linearization(&h_f, &g_f, &c_f, &o_f);
+    ASSERT_EQ(o_e, o_f) << stage;
+    // Equal to rounding: after a solve the fresh solver reads the state
+    // back from absolute coordinates (the extended one keeps its shifted
+    // values); before the first solve they are bit-identical.
+    EXPECT_NEAR(c_e, c_f, 1e-13 * c_f) << stage;
+    EXPECT_LE((h_e - h_f).cwiseAbs().maxCoeff(),
+              1e-13 * h_f.cwiseAbs().maxCoeff())
+        << stage;
+    EXPECT_LE((g_e - g_f).cwiseAbs().maxCoeff(),
+              1e-12 * g_f.cwiseAbs().maxCoeff())
+        << stage;
+    // One step of the extended solver equals the dense solve.
+    const Eigen::VectorXd dx = -h_f.ldlt().solve(g_f);
+    PoseGraph work = g;
+    SolverOptions so;
+    so.max_iterations = 1;
+    so.evaluate_final_cost = false;
+    ASSERT_TRUE(extended.Solve(so, &work).usable) << stage;
+    int c = 0;
+    for (int id : o_f) {
+      EXPECT_NEAR(
+          work.nodes[id].world_T_node.x_m - g.nodes[id].world_T_node.x_m, dx[c],
+          1e-9)
+          << stage << " node " << id;
+      c += 3;
+    }
+    g = work;  // the extended solver's state is the newer one
+  };
+  for (int i = 10; i < 15; ++i) add_node(i);
+  expect_fresh("new variables only");
+  // A loop closure between two old nodes: a new pair of old variables.
+  const Pose2 rel = g.nodes[3].world_T_node.Inverse() * g.nodes[8].world_T_node;
+  g.AddEdge({EdgeKind::kOdometry, 3, 8, rel * Pose2(0.5, -0.2, 0.01), odo});
+  add_node(15);
+  expect_fresh("an old pair");
+  for (int i = 16; i < 20; ++i) add_node(i);
+  expect_fresh("new variables after the re-layout");
+}
+
 // A persistent solver extended between updates gives what a fresh solve of
 // the same graph gives (one iteration per update, as the hopping window).
 TEST(GaussNewtonTest, ExtendedProblemEqualsFreshSolve) {
@@ -146,7 +231,7 @@ TEST(GaussNewtonTest, ExtendedProblemEqualsFreshSolve) {
   SolverOptions so;
   so.max_iterations = 1;
   so.evaluate_final_cost = false;
-  GaussNewtonSolver gn(GaussNewtonOrdering::kArrival);
+  GaussNewtonSolver gn(SolverOptions::Ordering::kTime);
   PoseGraph work = Prefix(full, 20);
   for (int k = 20; k <= n; k += 7) {
     const PoseGraph stage = Prefix(full, std::min(k, n));
@@ -224,7 +309,7 @@ TEST(GaussNewtonTest, EveryOrderingStepsAsTheDenseSolve) {
   double cost = 0;
   std::vector<int> order;
   {
-    GaussNewtonSolver gn(GaussNewtonOrdering::kCholmod);
+    GaussNewtonSolver gn(SolverOptions::Ordering::kAmd);
     gn.Extend(g);
     gn.AddPrior(priors[0]);
     gn.Linearization(&h, &grad, &cost, &order);
@@ -235,11 +320,9 @@ TEST(GaussNewtonTest, EveryOrderingStepsAsTheDenseSolve) {
   SolverOptions so;
   so.max_iterations = 1;
   so.evaluate_final_cost = false;
-  for (GaussNewtonOrdering o :
-       {GaussNewtonOrdering::kCholmod, GaussNewtonOrdering::kArrival,
-        GaussNewtonOrdering::kArrivalFused}) {
+  for (const auto& [o, fused] : kBackEnds) {
     PoseGraph work = g;
-    GaussNewtonSolver gn(o);
+    GaussNewtonSolver gn(o, fused);
     gn.Extend(work);
     gn.AddPrior(priors[0]);
     const SolverReport r = gn.Solve(so, &work);
@@ -317,12 +400,11 @@ TEST(GaussNewtonTest, SingularProblemLeavesTheGraphUnchanged) {
   Eigen::Matrix3d info = Eigen::Matrix3d::Identity();
   g.AddEdge({EdgeKind::kOdometry, 0, 1, Pose2(5.0, 0.0, 0.0), info});
   const PoseGraph before = g;
-  for (GaussNewtonOrdering o :
-       {GaussNewtonOrdering::kCholmod, GaussNewtonOrdering::kArrival,
-        GaussNewtonOrdering::kArrivalFused}) {
-    GaussNewtonSolver gn(o);
+  for (const auto& [o, fused] : kBackEnds) {
+    GaussNewtonSolver gn(o, fused);
     const SolverReport r = gn.Solve(SolverOptions(), &g);
     EXPECT_FALSE(r.usable);
+    EXPECT_EQ(r.termination, SolverTermination::kFailure);
     EXPECT_NE(r.message.find("singular"), std::string::npos);
     for (size_t i = 0; i < g.nodes.size(); ++i) {
       EXPECT_EQ(g.nodes[i].world_T_node.x_m, before.nodes[i].world_T_node.x_m);
@@ -389,19 +471,18 @@ TEST(GaussNewtonTest, ParkedCarConvergesDampedToTheLmCost) {
     so.method = SolverMethod::kLevenbergMarquardt;
     const SolverReport l = SolvePoseGraph(so, &lm);
     ASSERT_TRUE(l.converged) << l.message;
-    for (GaussNewtonOrdering order :
-         {GaussNewtonOrdering::kCholmod, GaussNewtonOrdering::kArrival,
-          GaussNewtonOrdering::kArrivalFused}) {
+    for (const auto& [order, fused] : kBackEnds) {
       // Undamped: the step turns the unobserved heading by radians and the
       // cost jumps up and down until max_iterations.
       PoseGraph g = start;
       SolverOptions o;
       o.damping = false;
-      const SolverReport u = GaussNewtonSolver(order).Solve(o, &g);
+      const SolverReport u = GaussNewtonSolver(order, fused).Solve(o, &g);
       EXPECT_FALSE(u.converged) << seed << " " << u.message;
+      EXPECT_EQ(u.termination, SolverTermination::kNoConvergence);
       g = start;
       o.damping = true;
-      const SolverReport d = GaussNewtonSolver(order).Solve(o, &g);
+      const SolverReport d = GaussNewtonSolver(order, fused).Solve(o, &g);
       EXPECT_TRUE(d.converged) << seed << " " << d.message;
       EXPECT_TRUE(d.usable);
       EXPECT_GT(d.rejected_steps, 0);
