@@ -16,6 +16,7 @@
 #include "common/angles.h"
 #include "solve/factors/dense_prior_factor.h"
 #include "solve/factors/edge_factor.h"
+#include "solve/factors/robust_correction.h"
 #include "solve/huge_page_allocator.h"
 #include "solve/sparse_cholesky.h"
 
@@ -483,7 +484,7 @@ inline void Accumulate(const Factor& f, const PairSlot* slots,
 }  // namespace
 
 // The cost 1/2 sum rho(|r|^2) and, with `jacobians`, H = J^T J (upper) and
-// gradient = J^T r. Robust losses as Ceres' Corrector (residual_block.cc).
+// gradient = J^T r. Robust losses as Ceres' Corrector (robust_correction.h).
 double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
   double cost = 0.0;
   if (jacobians) {
@@ -498,32 +499,16 @@ double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
     if (f.loss == nullptr) {
       cost += 0.5 * sq;
     } else {
-      double rho[3];
-      f.loss->Evaluate(sq, rho);
-      cost += 0.5 * rho[0];
-      const double sqrt_rho1 = std::sqrt(rho[1]);
-      double residual_scaling = sqrt_rho1, alpha_sq_norm = 0.0;
-      if (sq != 0.0 && rho[2] > 0.0) {
-        const double d = 1.0 + 2.0 * sq * rho[2] / rho[1];
-        const double alpha = 1.0 - std::sqrt(d);
-        residual_scaling = sqrt_rho1 / (1 - alpha);
-        alpha_sq_norm = alpha / sq;
-      }
+      const RobustCorrection correction(sq, *f.loss);
+      cost += correction.cost();
       if (jacobians) {
         for (int k = 0; k < f.num_nodes; ++k) {
           if (node_column[f.first_node + k] < 0) continue;
-          const int size = node_size[f.first_node + k];
-          double* j = jacobian.data() + jacobian_offset[k];
-          for (int c = 0; c < size; ++c) {
-            double rj = 0.0;
-            for (int i = 0; i < m; ++i) rj += r[i] * j[i * size + c];
-            for (int i = 0; i < m; ++i)
-              j[i * size + c] =
-                  sqrt_rho1 * (j[i * size + c] - alpha_sq_norm * r[i] * rj);
-          }
+          correction.CorrectJacobian(m, node_size[f.first_node + k], r,
+                                     jacobian.data() + jacobian_offset[k]);
         }
       }
-      for (int i = 0; i < m; ++i) r[i] *= residual_scaling;
+      correction.CorrectResiduals(m, r);
     }
     if (!jacobians) continue;
     const PairSlot* s = slots.data() + f.first_slot;
