@@ -11,8 +11,8 @@
 // Information matrices are upper triangles, row-major, in the edge frame,
 // which is what PoseGraph::Edge::information holds: g2o's EdgeSE2 error is
 // (Z^-1 * Xi^-1 * Xj).toVector(), the chart of pgloc's residual (see
-// solve/relative_pose_error.h), and EdgeSE2XYPrior's error is t_j - z. So
-// g2o optimises exactly pgloc's cost.
+// solve/factors/relative_pose_factor.h), and EdgeSE2XYPrior's error is
+// t_j - z. So g2o optimises exactly pgloc's cost.
 //
 // WriteG2o (default): every node as VERTEX_SE2 (id = node index), one FIX
 // line with the fixed nodes, every edge as EDGE_SE2, except an edge from a
