@@ -1,7 +1,6 @@
 #include "solve/gauss_newton.h"
 
 #include <ceres/loss_function.h>
-#include <cholmod.h>
 #include <glog/logging.h>
 #include <sys/resource.h>
 
@@ -11,57 +10,18 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "common/angles.h"
+#include "solve/factors/dense_prior_factor.h"
+#include "solve/factors/edge_factor.h"
+#include "solve/factors/robust_correction.h"
 #include "solve/huge_page_allocator.h"
-#include "solve/relative_pose_error.h"
+#include "solve/sparse_cholesky.h"
 
 namespace pgloc {
 namespace {
-
-// e = RelativePoseError(pose_i, pose_j, z) (the same operations in the same
-// order, so the same values; cz, sz = cos, sin of z's yaw) and, if not null,
-// the row-major 3x3 Jacobians de/dpose_i, de/dpose_j. With
-// l = R(θi)^T (tj - ti) and A = R(θz)^T R(θi)^T: de_xy/dt_j = A = -de_xy/dt_i,
-// de_xy/dθi = R(θz)^T dl/dθi, de_θ/dθj = 1 = -de_θ/dθi.
-inline void ErrorAndJacobians(const double* pose_i, const double* pose_j,
-                              const double* z, double cz, double sz, double* e,
-                              double* de_di, double* de_dj) {
-  const double dx = pose_j[0] - pose_i[0];
-  const double dy = pose_j[1] - pose_i[1];
-  const double ci = std::cos(pose_i[2]), si = std::sin(pose_i[2]);
-  const double lx = ci * dx + si * dy - z[0];
-  const double ly = -si * dx + ci * dy - z[1];
-  e[0] = cz * lx + sz * ly;
-  e[1] = -sz * lx + cz * ly;
-  e[2] = WrapAngle(pose_j[2] - pose_i[2] - z[2]);
-  if (de_di == nullptr && de_dj == nullptr) return;
-  const double a00 = cz * ci - sz * si, a01 = cz * si + sz * ci;
-  const double a10 = -sz * ci - cz * si, a11 = -sz * si + cz * ci;
-  if (de_dj != nullptr) {
-    const double j[9] = {a00, a01, 0.0, a10, a11, 0.0, 0.0, 0.0, 1.0};
-    std::copy(j, j + 9, de_dj);
-  }
-  if (de_di != nullptr) {
-    const double u = -si * dx + ci * dy, w = -ci * dx - si * dy;
-    const double j[9] = {-a00, -a01, cz * u + sz * w,   //
-                         -a10, -a11, -sz * u + cz * w,  //
-                         0.0,  0.0,  -1.0};
-    std::copy(j, j + 9, de_di);
-  }
-}
-
-// out = S * in for row-major 3 x cols `in`.
-void Whiten3(const Eigen::Matrix3d& s, const double* in, int cols,
-             double* out) {
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      out[r * cols + c] =
-          s(r, 0) * in[c] + s(r, 1) * in[cols + c] + s(r, 2) * in[2 * cols + c];
-    }
-  }
-}
 
 using Clock = std::chrono::steady_clock;
 
@@ -73,79 +33,20 @@ long MinorPageFaults() {
 
 }  // namespace
 
-void RelativePoseResidual(const double* pose_i, const double* pose_j,
-                          const double* z, const Eigen::Matrix3d& sqrt_info,
-                          double* residual, double* jacobian_i,
-                          double* jacobian_j) {
-  RelativePoseResidual(pose_i, pose_j, z, std::cos(z[2]), std::sin(z[2]),
-                       sqrt_info, residual, jacobian_i, jacobian_j);
-}
-
-void RelativePoseResidual(const double* pose_i, const double* pose_j,
-                          const double* z, double cos_z, double sin_z,
-                          const Eigen::Matrix3d& sqrt_info, double* residual,
-                          double* jacobian_i, double* jacobian_j) {
-  double e[3], ei[9], ej[9];
-  ErrorAndJacobians(pose_i, pose_j, z, cos_z, sin_z, e,
-                    jacobian_i ? ei : nullptr, jacobian_j ? ej : nullptr);
-  Whiten(sqrt_info, e, residual);
-  if (jacobian_i != nullptr) Whiten3(sqrt_info, ei, 3, jacobian_i);
-  if (jacobian_j != nullptr) Whiten3(sqrt_info, ej, 3, jacobian_j);
-}
-
-void OdometryWithBiasResidual(const double* pose_i, const double* pose_j,
-                              double bias, const Pose2& z, double duration_s,
-                              const Eigen::Matrix3d& sqrt_info,
-                              double* residual, double* jacobian_i,
-                              double* jacobian_j, double* jacobian_b) {
-  double zc[3];
-  CorrectForYawRateBias(z, duration_s, bias, zc);
-  const double cz = std::cos(zc[2]), sz = std::sin(zc[2]);
-  double e[3], ei[9], ej[9];
-  ErrorAndJacobians(pose_i, pose_j, zc, cz, sz, e, jacobian_i ? ei : nullptr,
-                    jacobian_j ? ej : nullptr);
-  Whiten(sqrt_info, e, residual);
-  if (jacobian_i != nullptr) Whiten3(sqrt_info, ei, 3, jacobian_i);
-  if (jacobian_j != nullptr) Whiten3(sqrt_info, ej, 3, jacobian_j);
-  if (jacobian_b != nullptr) {
-    // z(b): translation rotated by a = -b dt / 2, heading - b dt, so
-    // dz_xy/db = (z_y, -z_x) dt / 2 and dz_θ/db = -dt; e_xy = R(z_θ)^T
-    // (l - z_xy) gives de_xy/dz_θ = (e_y, -e_x), de_θ/dz_θ = -1.
-    const double vx = 0.5 * duration_s * zc[1];
-    const double vy = -0.5 * duration_s * zc[0];
-    const double eb[3] = {-(cz * vx + sz * vy) - duration_s * e[1],
-                          -(-sz * vx + cz * vy) + duration_s * e[0],
-                          duration_s};
-    Whiten3(sqrt_info, eb, 1, jacobian_b);
-  }
-}
-
 namespace {
 
-enum class FactorType {
-  kRelativePose,      // nodes i, j
-  kOdometryWithBias,  // nodes i, j, bias
-  kScalarPrior,       // node b
-  kScalarDifference,  // nodes b_i, b_j
-  kDensePrior,        // the prior's nodes
-};
-
+// One residual block: a cost function of lib/solve/factors/ (the same
+// objects a Ceres problem holds) on up to three nodes, or on a dense prior's
+// nodes. Factors are streamed at every linearisation: the measurement lives
+// in the cost function, not here.
 struct Factor {
-  FactorType type = FactorType::kRelativePose;
+  const ceres::CostFunction* cost = nullptr;
+  const ceres::LossFunction* loss = nullptr;  // null: plain least squares
   int num_residuals = 3;
   int num_nodes = 0;
-  std::array<int, 3> nodes = {-1, -1, -1};  // not for kDensePrior
-  int prior = -1;                           // kDensePrior: into priors_
-  // Measurement (kOdometryWithBias: the odometry before the bias
-  // correction). Factors are streamed at every linearisation, so they hold
-  // nothing twice.
-  double z[3] = {0.0, 0.0, 0.0};
-  double cos_z = 1.0, sin_z = 0.0;  // of z[2]
-  double duration_s = 0.0;
-  Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Zero();
-  double mean = 0.0, sqrt_scalar = 0.0;  // scalar factors
-  const ceres::LossFunction* loss = nullptr;
-  int first_slot = 0;  // into slots_: its pair records
+  std::array<int, 3> nodes = {-1, -1, -1};  // not for a dense prior
+  int prior = -1;                           // a dense prior: into prior_nodes
+  int first_slot = 0;                       // into slots_: its pair records
   int num_pairs = 0;
   // Into node_column/node_size: per node its column in H (-1: fixed) and
   // its size, set with the slots.
@@ -167,31 +68,11 @@ struct PairSlot {
 };
 static_assert(sizeof(PairSlot) == 16, "PairSlot is streamed; keep it small");
 
-struct DensePrior {
-  std::vector<int> nodes, sizes;
-  Eigen::VectorXd x0;  // translations relative to the shift
-  Eigen::MatrixXd sqrt_information;
-  Eigen::VectorXd offset;
-};
-
 }  // namespace
 
 struct GaussNewtonSolver::Impl {
-  explicit Impl(GaussNewtonOrdering o) : ordering(o) {
-    cholmod_start(&common);
-    // As Eigen's CholmodSimplicialLLT: on these chain-like graphs the
-    // simplicial factorisation beats the supernodal one (README).
-    common.final_asis = 0;
-    common.final_ll = 1;
-    common.supernodal = CHOLMOD_SIMPLICIAL;
-  }
-  ~Impl() {
-    if (factor != nullptr) cholmod_free_factor(&factor, &common);
-    if (x_dense != nullptr) cholmod_free_dense(&x_dense, &common);
-    if (y_dense != nullptr) cholmod_free_dense(&y_dense, &common);
-    if (e_dense != nullptr) cholmod_free_dense(&e_dense, &common);
-    cholmod_finish(&common);
-  }
+  Impl(SolverOptions::Ordering ordering, bool fuse_forward_substitution)
+      : linear(MakeSparseCholesky(ordering, fuse_forward_substitution)) {}
 
   void Extend(const PoseGraph& graph);
   void AddPrior(const MarginalPrior& prior);
@@ -200,11 +81,10 @@ struct GaussNewtonSolver::Impl {
   void ComputeSlots(Factor* f);
   int EvaluateFactor(const Factor& f, bool jacobians);
   double Linearize(bool jacobians);
-  // Adds the symbolic and numeric times to *analyse_s, *factorize_s.
-  bool AnalyseAndFactorize(std::string* message, double* analyse_s,
-                           double* factorize_s);
-  void LdlSymbolic();
-  bool LdlNumeric();
+  // Factorises H for the step dx = -H^-1 gradient (the symbolic analysis
+  // when the pattern changed); false when H is not positive definite. Adds
+  // the symbolic and numeric times to *analyse_s, *factorize_s.
+  bool Factorize(double* analyse_s, double* factorize_s);
   void SolveStep();  // dx for -gradient, into `step`
   // x += dx; false if the state became non-finite (checked on the way, not
   // in another sweep over the state).
@@ -219,11 +99,9 @@ struct GaussNewtonSolver::Impl {
   void WriteBack(PoseGraph* graph) const;
   void Reload(const PoseGraph& graph);
   int FactorNode(const Factor& f, int k) const {
-    return f.type == FactorType::kDensePrior ? priors[f.prior].nodes[k]
-                                             : f.nodes[k];
+    return f.prior >= 0 ? prior_nodes[f.prior][k] : f.nodes[k];
   }
 
-  const GaussNewtonOrdering ordering;
   // Nodes, by graph node id.
   bool have_shift = false;
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();
@@ -247,8 +125,9 @@ struct GaussNewtonSolver::Impl {
   // Factors.
   // The big arrays of a long drive on huge pages (huge_page_allocator.h).
   HugeVector<Factor> factors;
-  std::vector<DensePrior> priors;
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  std::vector<std::vector<int>> prior_nodes;
   HugeVector<PairSlot> slots;
   std::vector<int> slot_column_block;       // per slot: l's block
   std::vector<int> node_column, node_size;  // per factor node, flat
@@ -269,25 +148,18 @@ struct GaussNewtonSolver::Impl {
   // Per-factor scratch: residuals and Jacobians (row-major m x size).
   std::vector<double> residual, jacobian;
   std::vector<int> jacobian_offset;
-  // kArrival: H is stored in elimination order, so an up-looking sparse
-  // LDL^T needs no permutation, and its symbolic step (elimination tree,
-  // column counts) is linear in nnz(L). CHOLMOD would permute (two
-  // transposes per factorisation of an upper triangle) and redo its general
-  // analysis at every pattern change, i.e. at nearly every update.
-  std::vector<int> ldl_parent, ldl_count, ldl_lp, ldl_flag, ldl_pattern;
-  HugeVector<int> ldl_li;
-  HugeVector<double> ldl_lx;
-  std::vector<double> ldl_d, ldl_y;
+  std::vector<const double*> parameter_ptrs;
+  std::vector<double*> jacobian_ptrs;
+  // H's back end (sparse_cholesky.h): SparseLdl on H as stored (its
+  // elimination order, newest block first), or CHOLMOD with AMD.
+  std::unique_ptr<SparseCholesky> linear;
+  Eigen::VectorXd rhs;  // -gradient
   Eigen::VectorXd step;
   // Damping: H's diagonal as linearised (valid while `damped`, i.e. until
   // the next Linearize with Jacobians), and the state before a step.
   std::vector<double> undamped_diagonal;
   bool damped = false;
   std::vector<std::array<double, 3>> saved_values;
-  // kCholmod.
-  cholmod_common common;
-  cholmod_factor* factor = nullptr;
-  cholmod_dense *x_dense = nullptr, *y_dense = nullptr, *e_dense = nullptr;
 };
 
 void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
@@ -318,47 +190,17 @@ void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
   for (; edges_taken < graph.edges.size(); ++edges_taken) {
     const Edge& e = graph.edges[edges_taken];
     // The same residual blocks as AddEdgeResidual (ceres_problem.cc).
+    std::optional<EdgeFactor> edge = MakeEdgeFactor(graph, e);
+    if (!edge) continue;  // both nodes fixed: nothing to optimise
     Factor f;
-    if (e.kind == EdgeKind::kBiasPrior) {
-      f.type = FactorType::kScalarPrior;
-      f.num_residuals = 1;
-      f.num_nodes = 1;
-      f.nodes[0] = e.to;
-      f.mean = e.from_T_to.x_m;
-      f.sqrt_scalar = std::sqrt(e.information(0, 0));
-    } else if (e.kind == EdgeKind::kBiasWalk) {
-      f.type = FactorType::kScalarDifference;
-      f.num_residuals = 1;
-      f.num_nodes = 2;
-      f.nodes = {e.from, e.to, -1};
-      f.mean = 0.0;
-      f.sqrt_scalar = std::sqrt(e.information(0, 0));
-    } else if (e.bias >= 0) {
-      f.type = FactorType::kOdometryWithBias;
-      f.num_nodes = 3;
-      f.nodes = {e.from, e.to, e.bias};
-      f.z[0] = e.from_T_to.x_m;
-      f.z[1] = e.from_T_to.y_m;
-      f.z[2] = e.from_T_to.yaw_rad;
-      f.duration_s = e.duration_s;
-      f.sqrt_information = SqrtInformation(e.information);
-    } else {
-      if (fixed[e.from] && fixed[e.to]) continue;  // nothing to optimise
-      f.type = FactorType::kRelativePose;
-      f.num_nodes = 2;
-      f.nodes = {e.from, e.to, -1};
-      f.z[0] = e.from_T_to.x_m;
-      f.z[1] = e.from_T_to.y_m;
-      f.z[2] = e.from_T_to.yaw_rad;
-      f.cos_z = std::cos(f.z[2]);
-      f.sin_z = std::sin(f.z[2]);
-      f.sqrt_information = SqrtInformation(e.information);
-      if (e.loss == LossKind::kHuber) {
-        losses.push_back(std::make_unique<ceres::HuberLoss>(e.loss_scale));
-      } else if (e.loss == LossKind::kCauchy) {
-        losses.push_back(std::make_unique<ceres::CauchyLoss>(e.loss_scale));
-      }
-      if (e.loss != LossKind::kNone) f.loss = losses.back().get();
+    f.cost = edge->cost.get();
+    f.num_residuals = edge->cost->num_residuals();
+    f.num_nodes = edge->num_nodes;
+    f.nodes = edge->nodes;
+    costs.push_back(std::move(edge->cost));
+    if (edge->loss != nullptr) {
+      f.loss = edge->loss.get();
+      losses.push_back(std::move(edge->loss));
     }
     AddFactor(f);
   }
@@ -370,28 +212,19 @@ void GaussNewtonSolver::Impl::AddPrior(const MarginalPrior& prior) {
   CHECK_EQ(prior.x0.size(), prior.dimension());
   CHECK_EQ(prior.sqrt_information.cols(), prior.dimension());
   CHECK_EQ(prior.offset.size(), prior.sqrt_information.rows());
-  DensePrior p;
-  p.nodes = prior.nodes;
-  p.sizes = prior.sizes;
-  p.x0 = prior.x0;
-  p.sqrt_information = prior.sqrt_information;
-  p.offset = prior.offset;
-  int o = 0;
-  for (size_t k = 0; k < p.nodes.size(); ++k) {
-    const int id = p.nodes[k];
+  for (size_t k = 0; k < prior.nodes.size(); ++k) {
+    const int id = prior.nodes[k];
     CHECK(id >= 0 && id < static_cast<int>(values.size()))
         << "prior on node " << id << " not taken in";
-    CHECK_EQ(p.sizes[k], scalar[id] ? 1 : 3);
-    if (p.sizes[k] == 3) {
-      p.x0[o] -= shift.x();
-      p.x0[o + 1] -= shift.y();
-    }
-    o += p.sizes[k];
+    CHECK_EQ(prior.sizes[k], scalar[id] ? 1 : 3);
   }
-  priors.push_back(std::move(p));
+  // The cost function a Ceres problem gets (AddPriorResidual), on the same
+  // shifted state.
+  costs.push_back(std::make_unique<DensePriorFactor>(prior, shift));
+  prior_nodes.push_back(prior.nodes);
   Factor f;
-  f.type = FactorType::kDensePrior;
-  f.prior = static_cast<int>(priors.size()) - 1;
+  f.cost = costs.back().get();
+  f.prior = static_cast<int>(prior_nodes.size()) - 1;
   f.num_residuals = static_cast<int>(prior.sqrt_information.rows());
   f.num_nodes = static_cast<int>(prior.nodes.size());
   AddFactor(f);
@@ -435,8 +268,11 @@ void GaussNewtonSolver::Impl::AddFactor(Factor f) {
   if (static_cast<int>(residual.size()) < f.num_residuals)
     residual.resize(f.num_residuals);
   if (static_cast<int>(jacobian.size()) < jac_size) jacobian.resize(jac_size);
-  if (static_cast<int>(jacobian_offset.size()) < f.num_nodes)
+  if (static_cast<int>(jacobian_offset.size()) < f.num_nodes) {
     jacobian_offset.resize(f.num_nodes);
+    parameter_ptrs.resize(f.num_nodes);
+    jacobian_ptrs.resize(f.num_nodes);
+  }
   factors.push_back(f);
 }
 
@@ -559,68 +395,25 @@ void GaussNewtonSolver::Impl::ComputeSlots(Factor* f) {
 }
 
 // Residuals into `residual`; with `jacobians`, the Jacobian of every free
-// node k into jacobian + jacobian_offset[k] (row-major m x size).
+// node k into jacobian + jacobian_offset[k] (row-major m x size, Ceres'
+// layout), by the factor's own CostFunction::Evaluate; fixed nodes get no
+// Jacobian (Ceres' constant blocks).
 int GaussNewtonSolver::Impl::EvaluateFactor(const Factor& f, bool jacobians) {
-  double* r = residual.data();
+  const double** params = parameter_ptrs.data();
+  double** jac = jacobian_ptrs.data();
   int offset = 0;
-  double* jac[3] = {nullptr, nullptr, nullptr};
-  if (jacobians) {
-    for (int k = 0; k < f.num_nodes; ++k) {
-      const int id = FactorNode(f, k);
+  for (int k = 0; k < f.num_nodes; ++k) {
+    const int id = FactorNode(f, k);
+    params[k] = values[id].data();
+    if (jacobians) {
       jacobian_offset[k] = offset;
-      if (f.type != FactorType::kDensePrior && !fixed[id])
-        jac[k] = jacobian.data() + offset;
+      jac[k] = fixed[id] ? nullptr : jacobian.data() + offset;
       offset += f.num_residuals * (scalar[id] ? 1 : 3);
     }
   }
-  switch (f.type) {
-    case FactorType::kRelativePose:
-      RelativePoseResidual(values[f.nodes[0]].data(), values[f.nodes[1]].data(),
-                           f.z, f.cos_z, f.sin_z, f.sqrt_information, r, jac[0],
-                           jac[1]);
-      break;
-    case FactorType::kOdometryWithBias:
-      OdometryWithBiasResidual(values[f.nodes[0]].data(),
-                               values[f.nodes[1]].data(), values[f.nodes[2]][0],
-                               Pose2(f.z[0], f.z[1], f.z[2]), f.duration_s,
-                               f.sqrt_information, r, jac[0], jac[1], jac[2]);
-      break;
-    case FactorType::kScalarPrior:
-      r[0] = f.sqrt_scalar * (values[f.nodes[0]][0] - f.mean);
-      if (jac[0]) jac[0][0] = f.sqrt_scalar;
-      break;
-    case FactorType::kScalarDifference:
-      r[0] = f.sqrt_scalar *
-             (values[f.nodes[1]][0] - values[f.nodes[0]][0] - f.mean);
-      if (jac[0]) jac[0][0] = -f.sqrt_scalar;
-      if (jac[1]) jac[1][0] = f.sqrt_scalar;
-      break;
-    case FactorType::kDensePrior: {
-      // r = S (x ⊟ x0) + r0, as MarginalPriorCost (marginalization.cc).
-      const DensePrior& p = priors[f.prior];
-      Eigen::VectorXd delta(p.x0.size());
-      int o = 0;
-      for (size_t k = 0; k < p.nodes.size(); ++k) {
-        for (int i = 0; i < p.sizes[k]; ++i)
-          delta[o + i] = values[p.nodes[k]][i] - p.x0[o + i];
-        if (p.sizes[k] == 3) delta[o + 2] = WrapAngle(delta[o + 2]);
-        o += p.sizes[k];
-      }
-      const int m = f.num_residuals;
-      Eigen::Map<Eigen::VectorXd>(r, m) = p.sqrt_information * delta + p.offset;
-      if (jacobians) {
-        o = 0;
-        for (size_t k = 0; k < p.nodes.size(); ++k) {
-          Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                                   Eigen::RowMajor>>(
-              jacobian.data() + jacobian_offset[k], m, p.sizes[k]) =
-              p.sqrt_information.middleCols(o, p.sizes[k]);
-          o += p.sizes[k];
-        }
-      }
-      break;
-    }
-  }
+  const bool ok =
+      f.cost->Evaluate(params, residual.data(), jacobians ? jac : nullptr);
+  CHECK(ok) << "a pose-graph factor failed to evaluate";
   return f.num_residuals;
 }
 
@@ -691,7 +484,7 @@ inline void Accumulate(const Factor& f, const PairSlot* slots,
 }  // namespace
 
 // The cost 1/2 sum rho(|r|^2) and, with `jacobians`, H = J^T J (upper) and
-// gradient = J^T r. Robust losses as Ceres' Corrector (residual_block.cc).
+// gradient = J^T r. Robust losses as Ceres' Corrector (robust_correction.h).
 double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
   double cost = 0.0;
   if (jacobians) {
@@ -706,32 +499,16 @@ double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
     if (f.loss == nullptr) {
       cost += 0.5 * sq;
     } else {
-      double rho[3];
-      f.loss->Evaluate(sq, rho);
-      cost += 0.5 * rho[0];
-      const double sqrt_rho1 = std::sqrt(rho[1]);
-      double residual_scaling = sqrt_rho1, alpha_sq_norm = 0.0;
-      if (sq != 0.0 && rho[2] > 0.0) {
-        const double d = 1.0 + 2.0 * sq * rho[2] / rho[1];
-        const double alpha = 1.0 - std::sqrt(d);
-        residual_scaling = sqrt_rho1 / (1 - alpha);
-        alpha_sq_norm = alpha / sq;
-      }
+      const RobustCorrection correction(sq, *f.loss);
+      cost += correction.cost();
       if (jacobians) {
         for (int k = 0; k < f.num_nodes; ++k) {
           if (node_column[f.first_node + k] < 0) continue;
-          const int size = node_size[f.first_node + k];
-          double* j = jacobian.data() + jacobian_offset[k];
-          for (int c = 0; c < size; ++c) {
-            double rj = 0.0;
-            for (int i = 0; i < m; ++i) rj += r[i] * j[i * size + c];
-            for (int i = 0; i < m; ++i)
-              j[i * size + c] =
-                  sqrt_rho1 * (j[i * size + c] - alpha_sq_norm * r[i] * rj);
-          }
+          correction.CorrectJacobian(m, node_size[f.first_node + k], r,
+                                     jacobian.data() + jacobian_offset[k]);
         }
       }
-      for (int i = 0; i < m; ++i) r[i] *= residual_scaling;
+      correction.CorrectResiduals(m, r);
     }
     if (!jacobians) continue;
     const PairSlot* s = slots.data() + f.first_slot;
@@ -751,178 +528,23 @@ double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
   return cost;
 }
 
-// Elimination tree and the column counts of L (strictly below the
-// diagonal) from the upper triangle by columns: row k of L reaches, from
-// each A(i, k), up the tree to the first node already marked for k.
-void GaussNewtonSolver::Impl::LdlSymbolic() {
-  const int n = num_columns;
-  ldl_parent.assign(n, -1);
-  ldl_flag.assign(n, -1);
-  std::vector<int>& count = ldl_count;
-  count.assign(n, 0);
-  for (int k = 0; k < n; ++k) {
-    ldl_flag[k] = k;
-    for (int p = col_ptr[k]; p < col_ptr[k + 1]; ++p) {
-      for (int i = row_index[p]; ldl_flag[i] != k; i = ldl_parent[i]) {
-        if (ldl_parent[i] < 0) ldl_parent[i] = k;
-        ++count[i];
-        ldl_flag[i] = k;
-      }
-    }
-  }
-  ldl_lp.resize(n + 1);
-  ldl_lp[0] = 0;
-  for (int k = 0; k < n; ++k) ldl_lp[k + 1] = ldl_lp[k] + count[k];
-  ldl_li.resize(ldl_lp[n]);
-  ldl_lx.resize(ldl_lp[n]);
-  ldl_d.resize(n);
-  ldl_y.assign(n, 0.0);
-  ldl_pattern.resize(n);
-}
-
-// H = L D L^T row by row: row k of L solves L(0:k, 0:k) y = H(0:k, k) over
-// the pattern the tree gives. False when a pivot is not positive (H not
-// positive definite), as CHOLMOD's LL^T. kArrivalFused: row k of L is all that
-// the forward substitution L z = -gradient needs for z_k, so z goes into `step`
-// here and L is streamed through memory once less per iteration.
-bool GaussNewtonSolver::Impl::LdlNumeric() {
-  const int n = num_columns;
-  const bool fused = ordering == GaussNewtonOrdering::kArrivalFused;
-  if (fused) step.resize(n);
-  double* z = step.data();
-  const double* g = gradient.data();
-  std::vector<int>& filled = ldl_count;  // entries of each column so far
-  for (int k = 0; k < n; ++k) {
-    filled[k] = 0;
-    int top = n;
-    ldl_flag[k] = k;
-    for (int p = col_ptr[k]; p < col_ptr[k + 1]; ++p) {
-      int i = row_index[p];
-      ldl_y[i] += values_h[p];
-      int len = 0;
-      for (; ldl_flag[i] != k; i = ldl_parent[i]) {
-        ldl_pattern[len++] = i;
-        ldl_flag[i] = k;
-      }
-      while (len > 0) ldl_pattern[--top] = ldl_pattern[--len];
-    }
-    double d = ldl_y[k];
-    ldl_y[k] = 0.0;
-    double zk = fused ? -g[k] : 0.0;
-    for (; top < n; ++top) {
-      const int i = ldl_pattern[top];
-      const double yi = ldl_y[i];
-      ldl_y[i] = 0.0;
-      const int end = ldl_lp[i] + filled[i];
-      for (int p = ldl_lp[i]; p < end; ++p) ldl_y[ldl_li[p]] -= ldl_lx[p] * yi;
-      const double l_ki = yi / ldl_d[i];
-      d -= l_ki * yi;
-      if (fused) zk -= l_ki * z[i];
-      ldl_li[end] = k;
-      ldl_lx[end] = l_ki;
-      ++filled[i];
-    }
-    if (!(d > 0.0)) {
-      // Clear the scratch for the next factorisation.
-      std::fill(ldl_y.begin(), ldl_y.end(), 0.0);
-      return false;
-    }
-    ldl_d[k] = d;
-    if (fused) z[k] = zk;
-  }
-  return true;
+bool GaussNewtonSolver::Impl::Factorize(double* analyse_s,
+                                        double* factorize_s) {
+  UpperCsc h;
+  h.n = num_columns;
+  h.col_ptr = col_ptr.data();
+  h.row_index = row_index.data();
+  h.values = values_h.data();
+  rhs = -gradient;
+  const bool ok =
+      linear->Factorize(h, pattern_changed, rhs.data(), analyse_s, factorize_s);
+  pattern_changed = false;
+  return ok;
 }
 
 void GaussNewtonSolver::Impl::SolveStep() {
-  if (ordering != GaussNewtonOrdering::kCholmod) {
-    const int n = num_columns;
-    if (ordering == GaussNewtonOrdering::kArrival) {
-      step = -gradient;
-      double* x = step.data();
-      for (int j = 0; j < n; ++j) {  // L z = b (kArrivalFused: done)
-        const double xj = x[j];
-        for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
-          x[ldl_li[p]] -= ldl_lx[p] * xj;
-      }
-    }
-    // D w = z and L^T x = w in one sweep: x[j] is final once the rows
-    // below it are (the same operations in the same order as two sweeps).
-    double* x = step.data();
-    for (int j = n - 1; j >= 0; --j) {
-      double xj = x[j] / ldl_d[j];
-      for (int p = ldl_lp[j]; p < ldl_lp[j + 1]; ++p)
-        xj -= ldl_lx[p] * x[ldl_li[p]];
-      x[j] = xj;
-    }
-    return;
-  }
-  step = -gradient;
-  cholmod_dense b;
-  b.nrow = num_columns;
-  b.ncol = 1;
-  b.nzmax = b.d = num_columns;
-  b.x = step.data();
-  b.z = nullptr;
-  b.xtype = CHOLMOD_REAL;
-  b.dtype = CHOLMOD_DOUBLE;
-  cholmod_solve2(CHOLMOD_A, factor, &b, nullptr, &x_dense, nullptr, &y_dense,
-                 &e_dense, &common);
-  CHECK(x_dense != nullptr) << "CHOLMOD solve failed: " << common.status;
-  std::copy_n(static_cast<const double*>(x_dense->x), num_columns, step.data());
-}
-
-bool GaussNewtonSolver::Impl::AnalyseAndFactorize(std::string* message,
-                                                  double* analyse_s,
-                                                  double* factorize_s) {
-  auto t = Clock::now();
-  auto lap = [&t](double* total) {
-    const auto now = Clock::now();
-    *total += std::chrono::duration<double>(now - t).count();
-    t = now;
-  };
-  cholmod_sparse a;
-  a.nrow = a.ncol = num_columns;
-  a.nzmax = values_h.size();
-  a.p = col_ptr.data();
-  a.i = row_index.data();
-  a.nz = nullptr;
-  a.x = values_h.data();
-  a.z = nullptr;
-  a.stype = 1;  // upper triangle
-  a.itype = CHOLMOD_INT;
-  a.xtype = CHOLMOD_REAL;
-  a.dtype = CHOLMOD_DOUBLE;
-  a.sorted = 1;
-  a.packed = 1;
-  if (ordering != GaussNewtonOrdering::kCholmod) {
-    if (pattern_changed ||
-        ldl_lp.size() != static_cast<size_t>(num_columns) + 1) {
-      LdlSymbolic();
-      pattern_changed = false;
-    }
-    lap(analyse_s);
-    const bool ok = LdlNumeric();
-    lap(factorize_s);
-    if (!ok) {
-      *message = "normal equations are singular (rank-deficient graph)";
-      return false;
-    }
-    return true;
-  }
-  if (pattern_changed || factor == nullptr) {
-    if (factor != nullptr) cholmod_free_factor(&factor, &common);
-    factor = cholmod_analyze(&a, &common);
-    CHECK(factor != nullptr) << "CHOLMOD analysis failed: " << common.status;
-    pattern_changed = false;
-  }
-  lap(analyse_s);
-  cholmod_factorize(&a, factor, &common);
-  lap(factorize_s);
-  if (factor->minor != factor->n) {
-    *message = "normal equations are singular (rank-deficient graph)";
-    return false;
-  }
-  return true;
+  step.resize(num_columns);
+  linear->Solve(rhs.data(), step.data());
 }
 
 bool GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
@@ -1002,8 +624,9 @@ void GaussNewtonSolver::Impl::Reload(const PoseGraph& graph) {
   }
 }
 
-GaussNewtonSolver::GaussNewtonSolver(GaussNewtonOrdering ordering)
-    : impl_(std::make_unique<Impl>(ordering)) {}
+GaussNewtonSolver::GaussNewtonSolver(SolverOptions::Ordering ordering,
+                                     bool fuse_forward_substitution)
+    : impl_(std::make_unique<Impl>(ordering, fuse_forward_substitution)) {}
 
 GaussNewtonSolver::~GaussNewtonSolver() = default;
 
@@ -1055,9 +678,11 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
   lap(&report.setup_s);
   report.num_parameters = s.num_columns;
   report.num_residuals = s.num_residuals;
-  auto finish = [&]() {
-    report.usable = !report.diverged && s.AllFinite() &&
-                    report.message.rfind("normal equations", 0) != 0;
+  auto finish = [&](SolverTermination termination) {
+    // A state that is not finite is a failure whatever the loop decided.
+    if (termination != SolverTermination::kFailure && !s.AllFinite())
+      termination = SolverTermination::kFailure;
+    SetTermination(termination, &report);
     if (report.usable) {
       s.WriteBack(graph);
     } else {
@@ -1069,7 +694,7 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
   };
   if (s.num_columns == 0) {
     report.message = "nothing to optimise";
-    report.converged = report.usable = true;
+    SetTermination(SolverTermination::kConvergence, &report);
     report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
     return report;
   }
@@ -1097,16 +722,16 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
   if (o.damping) s.SaveState();  // the best state so far
   for (int it = 0; it < o.max_iterations; ++it) {
     if (lambda > 0.0) s.Damp(lambda);
-    const bool factorized = s.AnalyseAndFactorize(
-        &report.message, &report.analyse_s, &report.factorize_s);
+    const bool factorized = s.Factorize(&report.analyse_s, &report.factorize_s);
     t = Clock::now();
     if (!factorized) {
-      if (lambda == 0.0) return finish();
+      report.message = "normal equations are singular (rank-deficient graph)";
+      if (lambda == 0.0) return finish(SolverTermination::kFailure);
       // Damped and still not positive definite: more damping.
       ++report.iterations;
       ++report.rejected_steps;
       lambda *= 10.0;
-      if (lambda > kMaxDamping) return finish();
+      if (lambda > kMaxDamping) return finish(SolverTermination::kFailure);
       report.message.clear();
       continue;
     }
@@ -1127,8 +752,9 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
       if (!finite) {
         report.diverged = true;
         report.message = "state became non-finite";
+        return finish(SolverTermination::kFailure);
       }
-      return finish();
+      return finish(SolverTermination::kNoConvergence);
     }
     const double previous = cost;
     if (finite) {
@@ -1147,14 +773,13 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
       ++report.rejected_steps;
       if (!bad && step_max < o.step_tolerance) {
         // Even a step this short raises the cost: a minimum, to tolerance.
-        report.converged = true;
         report.message = "step below step_tolerance";
-        return finish();
+        return finish(SolverTermination::kConvergence);
       }
       lambda = lambda == 0.0 ? kFirstDamping : lambda * 10.0;
       if (lambda > kMaxDamping) {
         report.message = "no damped step lowers the cost";
-        return finish();
+        return finish(SolverTermination::kNoConvergence);
       }
       continue;
     }
@@ -1186,27 +811,26 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     if (!finite) {
       report.diverged = true;
       report.message = "state became non-finite";
-      return finish();
+      return finish(SolverTermination::kFailure);
     }
     // The state is as the finite one the step left.
     if (!std::isfinite(cost)) {
       report.diverged = true;
       report.message = "cost or state became non-finite";
-      return finish();
+      return finish(SolverTermination::kFailure);
     }
     if (cost > o.divergence_factor * std::max(report.initial_cost, 1e-12)) {
       report.diverged = true;
       report.message = "cost grew beyond the divergence factor";
-      return finish();
+      return finish(SolverTermination::kFailure);
     }
     const double decrease = (previous - cost) / std::max(previous, 1e-300);
     if (step_max < o.step_tolerance ||
         (decrease >= 0.0 && decrease < o.function_tolerance)) {
-      report.converged = true;
       report.message = step_max < o.step_tolerance
                            ? "step below step_tolerance"
                            : "cost decrease below function_tolerance";
-      return finish();
+      return finish(SolverTermination::kConvergence);
     }
   }
   if (o.damping && !monotone && cost > best_cost) {
@@ -1216,7 +840,7 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     report.final_cost = cost;
   }
   report.message = "reached max_iterations";
-  return finish();
+  return finish(SolverTermination::kNoConvergence);
 }
 
 }  // namespace pgloc
