@@ -11,7 +11,6 @@
 
 #include "commands/compare.h"
 #include "common/angles.h"
-#include "commands/compare.h"
 #include "graph/pseudorange_builder.h"
 #include "io/drive/kitti_reader.h"
 #include "io/drive/pgloc_reader.h"

@@ -8,11 +8,19 @@
 #include <cmath>
 #include <memory>
 
+#include "graph/pose_graph.h"
 #include "solve/ceres_problem.h"
+#include "solve/factors/clock_drift_factor.h"
+#include "solve/factors/dcs_loss.h"
+#include "solve/factors/max_mixture_pseudorange_factor.h"
+#include "solve/factors/odometry_bias_factor.h"
+#include "solve/factors/pose_prior_factor.h"
+#include "solve/factors/pseudorange_factor.h"
+#include "solve/factors/relative_pose_factor.h"
+#include "solve/factors/scalar_difference_factor.h"
+#include "solve/factors/scalar_prior_factor.h"
 #include "solve/marginalization.h"
 #include "solve/pose2_manifold.h"
-#include "solve/pseudorange_cost.h"
-#include "solve/relative_pose_error.h"
 
 namespace pgloc {
 

@@ -9,7 +9,13 @@
 #include "common/angles.h"
 #include "geo/ecef.h"
 #include "geo/utm.h"
-#include "solve/pseudorange_cost.h"
+#include "solve/factors/clock_drift_factor.h"
+#include "solve/factors/dcs_loss.h"
+#include "solve/factors/max_mixture_pseudorange_factor.h"
+#include "solve/factors/pose_prior_factor.h"
+#include "solve/factors/pseudorange_factor.h"
+#include "solve/factors/scalar_difference_factor.h"
+#include "solve/factors/scalar_prior_factor.h"
 
 namespace pgloc {
 namespace {
