@@ -152,17 +152,15 @@ std::string Converted(const ColumnBinding& b, const std::string& pgloc_unit) {
 }
 
 StatusOr<double> Value(const CsvReader& csv, const MappedColumn& m) {
-  StatusOr<double> v = csv.Double(m.col);
-  if (!v.ok()) return v.status();
-  return *v * m.binding.scale;
+  PGLOC_ASSIGN_OR_RETURN(double v, csv.Double(m.col));
+  return v * m.binding.scale;
 }
 
 StatusOr<std::optional<double>> OptionalValue(const CsvReader& csv,
                                               const MappedColumn& m) {
-  StatusOr<std::optional<double>> v = csv.OptionalDouble(m.col);
-  if (!v.ok()) return v.status();
-  if (!v->has_value()) return std::optional<double>();
-  return std::optional<double>(**v * m.binding.scale);
+  PGLOC_ASSIGN_OR_RETURN(std::optional<double> v, csv.OptionalDouble(m.col));
+  if (!v.has_value()) return std::optional<double>();
+  return std::optional<double>(*v * m.binding.scale);
 }
 
 // Checks t against the last row kept (previous, at previous_line); a skipped
@@ -299,49 +297,42 @@ StatusOr<std::vector<CanSample>> ReadCanCsvMapped(const std::string& path,
                                                   SkippedRows* skipped) {
   PGLOC_RETURN_IF_ERROR(CheckFields(map, /*can=*/true));
   PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
-  StatusOr<MappedColumn> t = Require(*csv, map, "t");
-  if (!t.ok()) return t.status();
-  StatusOr<MappedColumn> speed = Require(*csv, map, "speed");
-  if (!speed.ok()) return speed.status();
-  StatusOr<MappedColumn> yaw = Require(*csv, map, "yaw_rate");
-  if (!yaw.ok()) return yaw.status();
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
+  PGLOC_ASSIGN_OR_RETURN(MappedColumn t, Require(csv, map, "t"));
+  PGLOC_ASSIGN_OR_RETURN(MappedColumn speed, Require(csv, map, "speed"));
+  PGLOC_ASSIGN_OR_RETURN(MappedColumn yaw, Require(csv, map, "yaw_rate"));
 
   std::vector<CanSample> out;
   BadRowSink sink(bad_rows, skipped);
   std::optional<double> previous_t;
   int previous_line = 0;
   auto parse_row = [&](CanSample* s) -> Status {
-    StatusOr<double> tv = Value(*csv, *t);
-    if (!tv.ok()) return tv.status();
+    PGLOC_ASSIGN_OR_RETURN(double tv, Value(csv, t));
     PGLOC_RETURN_IF_ERROR(
-        CheckTime(*csv, *t, *tv, previous_t, previous_line, false));
-    StatusOr<double> v = Value(*csv, *speed);
-    if (!v.ok()) return v.status();
-    if (*v < -20.0 || *v > 100.0) {
-      return csv->ErrorAt(
-          speed->col,
+        CheckTime(csv, t, tv, previous_t, previous_line, false));
+    PGLOC_ASSIGN_OR_RETURN(double v, Value(csv, speed));
+    if (v < -20.0 || v > 100.0) {
+      return csv.ErrorAt(
+          speed.col,
           "speed outside [-20, 100] m/s: " +
-              QuoteForMessage(csv->Field(speed->col)) +
-              Converted(speed->binding, "is " + FormatFixed(*v, 3) + " m/s"));
+              QuoteForMessage(csv.Field(speed.col)) +
+              Converted(speed.binding, "is " + FormatFixed(v, 3) + " m/s"));
     }
-    StatusOr<double> w = Value(*csv, *yaw);
-    if (!w.ok()) return w.status();
-    if (std::fabs(*w) > 5.0) {
-      return csv->ErrorAt(
-          yaw->col,
+    PGLOC_ASSIGN_OR_RETURN(double w, Value(csv, yaw));
+    if (std::fabs(w) > 5.0) {
+      return csv.ErrorAt(
+          yaw.col,
           "yaw rate outside [-5, 5] rad/s: " +
-              QuoteForMessage(csv->Field(yaw->col)) +
-              Converted(yaw->binding, "is " + FormatFixed(*w, 3) + " rad/s"));
+              QuoteForMessage(csv.Field(yaw.col)) +
+              Converted(yaw.binding, "is " + FormatFixed(w, 3) + " rad/s"));
     }
-    s->t_s = *tv;
-    s->speed_mps = *v;
-    s->yaw_rate_radps = *w;
+    s->t_s = tv;
+    s->speed_mps = v;
+    s->yaw_rate_radps = w;
     return Status::Ok();
   };
   Status status;
-  while (csv->Next(&status, &sink)) {
+  while (csv.Next(&status, &sink)) {
     CanSample s;
     const Status row = parse_row(&s);
     if (!row.ok()) {
@@ -349,13 +340,12 @@ StatusOr<std::vector<CanSample>> ReadCanCsvMapped(const std::string& path,
       continue;
     }
     previous_t = s.t_s;
-    previous_line = csv->line();
+    previous_line = csv.line();
     out.push_back(s);
   }
   if (!status.ok()) return status;
   if (out.empty()) {
-    return sink.count() > 0 ? AllRowsBadError(path, sink.count())
-                            : NoRows(*csv);
+    return sink.count() > 0 ? AllRowsBadError(path, sink.count()) : NoRows(csv);
   }
   return out;
 }
@@ -366,25 +356,20 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
     SkippedRows* skipped) {
   PGLOC_RETURN_IF_ERROR(CheckFields(map, /*can=*/false));
   PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
-  StatusOr<MappedColumn> t = Require(*csv, map, "t");
-  if (!t.ok()) return t.status();
-  StatusOr<MappedColumn> lat = Require(*csv, map, "lat");
-  if (!lat.ok()) return lat.status();
-  StatusOr<MappedColumn> lon = Require(*csv, map, "lon");
-  if (!lon.ok()) return lon.status();
-  const MappedColumn alt = Optional(*csv, map, "alt");
-  const MappedColumn epx = Optional(*csv, map, "epx");
-  const MappedColumn epy = Optional(*csv, map, "epy");
-  const MappedColumn epv = Optional(*csv, map, "epv");
-  const MappedColumn mode = Optional(*csv, map, "mode");
-  const MappedColumn ns = Optional(*csv, map, "ns");
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
+  PGLOC_ASSIGN_OR_RETURN(MappedColumn t, Require(csv, map, "t"));
+  PGLOC_ASSIGN_OR_RETURN(MappedColumn lat, Require(csv, map, "lat"));
+  PGLOC_ASSIGN_OR_RETURN(MappedColumn lon, Require(csv, map, "lon"));
+  const MappedColumn alt = Optional(csv, map, "alt");
+  const MappedColumn epx = Optional(csv, map, "epx");
+  const MappedColumn epy = Optional(csv, map, "epy");
+  const MappedColumn epv = Optional(csv, map, "epv");
+  const MappedColumn mode = Optional(csv, map, "mode");
+  const MappedColumn ns = Optional(csv, map, "ns");
   // A column the spec names explicitly must exist.
   for (const char* f : {"alt", "epx", "epy", "epv", "mode", "ns"}) {
     if (map.fields.count(f) > 0) {
-      StatusOr<MappedColumn> m = Require(*csv, map, f);
-      if (!m.ok()) return m.status();
+      PGLOC_ASSIGN_OR_RETURN(MappedColumn m, Require(csv, map, f));
     }
   }
 
@@ -394,79 +379,70 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
   int previous_line = 0;
   int no_fix = 0;
   auto positive = [&](const MappedColumn& m, double* dst) -> Status {
-    StatusOr<std::optional<double>> v = OptionalValue(*csv, m);
-    if (!v.ok()) return v.status();
-    if (!v->has_value()) return Status::Ok();
-    if (!(**v > 0.0)) {
-      return csv->ErrorAt(m.col, "expected error must be > 0, got " +
-                                     QuoteForMessage(csv->Field(m.col)));
+    PGLOC_ASSIGN_OR_RETURN(std::optional<double> v, OptionalValue(csv, m));
+    if (!v.has_value()) return Status::Ok();
+    if (!(*v > 0.0)) {
+      return csv.ErrorAt(m.col, "expected error must be > 0, got " +
+                                    QuoteForMessage(csv.Field(m.col)));
     }
-    *dst = **v;
+    *dst = *v;
     return Status::Ok();
   };
   // Reads the current row into *fix; *is_fix false for a row with mode < 2.
   auto parse_row = [&](GnssFix* out_fix, bool* is_fix) -> Status {
     GnssFix& fix = *out_fix;
-    StatusOr<double> tv = Value(*csv, *t);
-    if (!tv.ok()) return tv.status();
+    PGLOC_ASSIGN_OR_RETURN(double tv, Value(csv, t));
     PGLOC_RETURN_IF_ERROR(
-        CheckTime(*csv, *t, *tv, previous_t, previous_line, true));
-    fix.t_s = *tv;
-    fix.line = csv->line();
+        CheckTime(csv, t, tv, previous_t, previous_line, true));
+    fix.t_s = tv;
+    fix.line = csv.line();
     *is_fix = true;
-    StatusOr<std::optional<int>> m = csv->OptionalInt(mode.col);
-    if (!m.ok()) return m.status();
-    if (m->has_value()) {
-      if (**m < 0 || **m > 3) {
-        return csv->ErrorAt(mode.col,
-                            "gpsd mode must be 0, 1, 2 or 3, got " +
-                                QuoteForMessage(csv->Field(mode.col)));
+    PGLOC_ASSIGN_OR_RETURN(std::optional<int> m, csv.OptionalInt(mode.col));
+    if (m.has_value()) {
+      if (*m < 0 || *m > 3) {
+        return csv.ErrorAt(mode.col, "gpsd mode must be 0, 1, 2 or 3, got " +
+                                         QuoteForMessage(csv.Field(mode.col)));
       }
-      fix.mode = **m;
+      fix.mode = *m;
       if (fix.mode < 2) {
         *is_fix = false;
         return Status::Ok();
       }
     }
-    StatusOr<double> la = Value(*csv, *lat);
-    if (!la.ok()) return la.status();
-    StatusOr<double> lo = Value(*csv, *lon);
-    if (!lo.ok()) return lo.status();
-    if (std::fabs(*la) > 90.0) {
-      return csv->ErrorAt(
-          lat->col,
-          "latitude outside [-90, 90]: " +
-              QuoteForMessage(csv->Field(lat->col)) +
-              Converted(lat->binding, "is " + FormatFixed(*la, 9) + " deg"));
+    PGLOC_ASSIGN_OR_RETURN(double la, Value(csv, lat));
+    PGLOC_ASSIGN_OR_RETURN(double lo, Value(csv, lon));
+    if (std::fabs(la) > 90.0) {
+      return csv.ErrorAt(
+          lat.col,
+          "latitude outside [-90, 90]: " + QuoteForMessage(csv.Field(lat.col)) +
+              Converted(lat.binding, "is " + FormatFixed(la, 9) + " deg"));
     }
-    if (std::fabs(*lo) > 180.0) {
-      return csv->ErrorAt(
-          lon->col,
+    if (std::fabs(lo) > 180.0) {
+      return csv.ErrorAt(
+          lon.col,
           "longitude outside [-180, 180]: " +
-              QuoteForMessage(csv->Field(lon->col)) +
-              Converted(lon->binding, "is " + FormatFixed(*lo, 9) + " deg"));
+              QuoteForMessage(csv.Field(lon.col)) +
+              Converted(lon.binding, "is " + FormatFixed(lo, 9) + " deg"));
     }
-    fix.lat_deg = *la;
-    fix.lon_deg = *lo;
-    StatusOr<std::optional<double>> a = OptionalValue(*csv, alt);
-    if (!a.ok()) return a.status();
-    if (a->has_value()) fix.alt_m = **a;
+    fix.lat_deg = la;
+    fix.lon_deg = lo;
+    PGLOC_ASSIGN_OR_RETURN(std::optional<double> a, OptionalValue(csv, alt));
+    if (a.has_value()) fix.alt_m = *a;
     PGLOC_RETURN_IF_ERROR(positive(epx, &fix.epx_m));
     PGLOC_RETURN_IF_ERROR(positive(epy, &fix.epy_m));
     PGLOC_RETURN_IF_ERROR(positive(epv, &fix.epv_m));
-    StatusOr<std::optional<int>> n = csv->OptionalInt(ns.col);
-    if (!n.ok()) return n.status();
-    if (n->has_value()) {
-      if (**n < 0) {
-        return csv->ErrorAt(ns.col, "number of satellites must be >= 0, got " +
-                                        QuoteForMessage(csv->Field(ns.col)));
+    PGLOC_ASSIGN_OR_RETURN(std::optional<int> n, csv.OptionalInt(ns.col));
+    if (n.has_value()) {
+      if (*n < 0) {
+        return csv.ErrorAt(ns.col, "number of satellites must be >= 0, got " +
+                                       QuoteForMessage(csv.Field(ns.col)));
       }
-      fix.num_satellites = **n;
+      fix.num_satellites = *n;
     }
     return Status::Ok();
   };
   Status status;
-  while (csv->Next(&status, &sink)) {
+  while (csv.Next(&status, &sink)) {
     GnssFix fix;
     bool is_fix = true;
     const Status row = parse_row(&fix, &is_fix);
@@ -475,7 +451,7 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
       continue;
     }
     previous_t = fix.t_s;
-    previous_line = csv->line();
+    previous_line = csv.line();
     if (is_fix) {
       out.push_back(fix);
     } else {
@@ -484,8 +460,7 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
   }
   if (!status.ok()) return status;
   if (out.empty() && no_fix == 0) {
-    return sink.count() > 0 ? AllRowsBadError(path, sink.count())
-                            : NoRows(*csv);
+    return sink.count() > 0 ? AllRowsBadError(path, sink.count()) : NoRows(csv);
   }
   if (out.empty()) {
     return DataError(FormatLocation(

@@ -327,9 +327,8 @@ bool Split(const std::string& line, std::string* text,
 }  // namespace
 
 StatusOr<CsvReader> CsvReader::Open(const std::string& path) {
-  StatusOr<LineReader> lines = LineReader::Open(path);
-  if (!lines.ok()) return lines.status();
-  CsvReader reader(std::move(*lines));
+  PGLOC_ASSIGN_OR_RETURN(LineReader lines, LineReader::Open(path));
+  CsvReader reader(std::move(lines));
   Status status;
   std::string line;
   while (true) {
@@ -449,9 +448,8 @@ StatusOr<double> CsvReader::Double(int col) const {
 
 StatusOr<std::optional<double>> CsvReader::OptionalDouble(int col) const {
   if (IsEmpty(col)) return std::optional<double>();
-  StatusOr<double> v = Double(col);
-  if (!v.ok()) return v.status();
-  return std::optional<double>(*v);
+  PGLOC_ASSIGN_OR_RETURN(double v, Double(col));
+  return std::optional<double>(v);
 }
 
 StatusOr<int> CsvReader::Int(int col) const {
@@ -465,9 +463,8 @@ StatusOr<int> CsvReader::Int(int col) const {
 
 StatusOr<std::optional<int>> CsvReader::OptionalInt(int col) const {
   if (IsEmpty(col)) return std::optional<int>();
-  StatusOr<int> v = Int(col);
-  if (!v.ok()) return v.status();
-  return std::optional<int>(*v);
+  PGLOC_ASSIGN_OR_RETURN(int v, Int(col));
+  return std::optional<int>(v);
 }
 
 }  // namespace pgloc

@@ -16,16 +16,14 @@
 // number: 'abc'".
 //
 // Typical use:
-//   StatusOr<CsvReader> csv = CsvReader::Open(path);
-//   if (!csv.ok()) return csv.status();
-//   StatusOr<int> t_col = csv->RequireColumn("t");
+//   PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
+//   PGLOC_ASSIGN_OR_RETURN(int t_col, csv.RequireColumn("t"));
 //   ...
 //   Status status;
-//   while (csv->Next(&status)) {
-//     StatusOr<double> t = csv->Double(*t_col);
-//     if (!t.ok()) return t.status();
+//   while (csv.Next(&status)) {
+//     PGLOC_ASSIGN_OR_RETURN(double t, csv.Double(t_col));
 //   }
-//   if (!status.ok()) return status;
+//   PGLOC_RETURN_IF_ERROR(status);
 #ifndef PGLOC_IO_CSV_TABLE_H_
 #define PGLOC_IO_CSV_TABLE_H_
 

@@ -44,12 +44,11 @@ Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
   // EuRoC's header is a '#' comment, so CsvReader (which takes the first
   // non-comment line as the header) does not fit; the fixed two columns are
   // split here.
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     const std::string_view text = TrimBlanks(line);
     if (text.empty() || text.front() == '#') continue;
     const size_t comma = text.find(',');
@@ -109,18 +108,16 @@ Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
 StatusOr<Eigen::Isometry3d> ReadTbs(const YamlLite& yaml) {
   for (const char* key : {"T_BS.rows", "T_BS.cols"}) {
     if (!yaml.Has(key)) continue;
-    StatusOr<int> v = yaml.Int(key);
-    if (!v.ok()) return v.status();
-    if (*v != 4) {
-      return yaml.ErrorAt(key, "T_BS must be 4x4, got " + std::to_string(*v));
+    PGLOC_ASSIGN_OR_RETURN(int v, yaml.Int(key));
+    if (v != 4) {
+      return yaml.ErrorAt(key, "T_BS must be 4x4, got " + std::to_string(v));
     }
   }
-  StatusOr<std::vector<double>> data = yaml.DoubleList("T_BS.data", 16);
-  if (!data.ok()) return data.status();
+  PGLOC_ASSIGN_OR_RETURN(std::vector<double> data,
+                         yaml.DoubleList("T_BS.data", 16));
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c)
-      m(r, c) = (*data)[static_cast<size_t>(4 * r + c)];
+    for (int c = 0; c < 4; ++c) m(r, c) = data[static_cast<size_t>(4 * r + c)];
   }
   if (m.row(3) != Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)) {
     return yaml.ErrorAt("T_BS.data", "last row must be 0 0 0 1");
@@ -153,65 +150,59 @@ double EurocNsToSeconds(int64_t ns) {
 }
 
 StatusOr<RawCamera> ReadEurocCameraYaml(const std::string& path) {
-  StatusOr<YamlLite> yaml = YamlLite::ReadFile(path);
-  if (!yaml.ok()) return yaml.status();
-  if (yaml->Has("sensor_type")) {
-    StatusOr<std::string> type = yaml->String("sensor_type");
-    if (!type.ok()) return type.status();
-    if (*type != "camera") {
-      return yaml->ErrorAt("sensor_type",
-                           "expected 'camera', got " + QuoteForMessage(*type));
+  PGLOC_ASSIGN_OR_RETURN(YamlLite yaml, YamlLite::ReadFile(path));
+  if (yaml.Has("sensor_type")) {
+    PGLOC_ASSIGN_OR_RETURN(std::string type, yaml.String("sensor_type"));
+    if (type != "camera") {
+      return yaml.ErrorAt("sensor_type",
+                          "expected 'camera', got " + QuoteForMessage(type));
     }
   }
-  if (yaml->Has("camera_model")) {
-    StatusOr<std::string> model = yaml->String("camera_model");
-    if (!model.ok()) return model.status();
-    if (*model != "pinhole") {
-      return yaml->ErrorAt("camera_model", "only 'pinhole' is supported, got " +
-                                               QuoteForMessage(*model));
+  if (yaml.Has("camera_model")) {
+    PGLOC_ASSIGN_OR_RETURN(std::string model, yaml.String("camera_model"));
+    if (model != "pinhole") {
+      return yaml.ErrorAt("camera_model", "only 'pinhole' is supported, got " +
+                                              QuoteForMessage(model));
     }
   }
   RawCamera cam;
-  StatusOr<Eigen::Isometry3d> tbs = ReadTbs(*yaml);
-  if (!tbs.ok()) return tbs.status();
-  cam.body_T_camera = *tbs;
+  PGLOC_ASSIGN_OR_RETURN(Eigen::Isometry3d tbs, ReadTbs(yaml));
+  cam.body_T_camera = tbs;
 
-  StatusOr<std::vector<int>> resolution = yaml->IntList("resolution", 2);
-  if (!resolution.ok()) return resolution.status();
-  if ((*resolution)[0] <= 0 || (*resolution)[1] <= 0) {
-    return yaml->ErrorAt("resolution", "width and height must be > 0");
+  PGLOC_ASSIGN_OR_RETURN(std::vector<int> resolution,
+                         yaml.IntList("resolution", 2));
+  if (resolution[0] <= 0 || resolution[1] <= 0) {
+    return yaml.ErrorAt("resolution", "width and height must be > 0");
   }
-  cam.width_px = (*resolution)[0];
-  cam.height_px = (*resolution)[1];
+  cam.width_px = resolution[0];
+  cam.height_px = resolution[1];
 
-  StatusOr<std::vector<double>> k = yaml->DoubleList("intrinsics", 4);
-  if (!k.ok()) return k.status();
-  if (!((*k)[0] > 0.0) || !((*k)[1] > 0.0)) {
-    return yaml->ErrorAt("intrinsics", "fu and fv must be > 0, got " +
-                                           FormatShortest((*k)[0]) + ", " +
-                                           FormatShortest((*k)[1]));
+  PGLOC_ASSIGN_OR_RETURN(std::vector<double> k,
+                         yaml.DoubleList("intrinsics", 4));
+  if (!(k[0] > 0.0) || !(k[1] > 0.0)) {
+    return yaml.ErrorAt("intrinsics", "fu and fv must be > 0, got " +
+                                          FormatShortest(k[0]) + ", " +
+                                          FormatShortest(k[1]));
   }
-  cam.K << (*k)[0], 0.0, (*k)[2],  //
-      0.0, (*k)[1], (*k)[3],       //
+  cam.K << k[0], 0.0, k[2],  //
+      0.0, k[1], k[3],       //
       0.0, 0.0, 1.0;
 
-  StatusOr<std::string> model = yaml->String("distortion_model");
-  if (!model.ok()) return model.status();
-  if (*model != "radial-tangential" && *model != "radtan") {
-    return yaml->ErrorAt("distortion_model",
-                         "only 'radial-tangential' is supported, got " +
-                             QuoteForMessage(*model));
+  PGLOC_ASSIGN_OR_RETURN(std::string model, yaml.String("distortion_model"));
+  if (model != "radial-tangential" && model != "radtan") {
+    return yaml.ErrorAt(
+        "distortion_model",
+        "only 'radial-tangential' is supported, got " + QuoteForMessage(model));
   }
-  StatusOr<std::vector<double>> d =
-      yaml->DoubleList("distortion_coefficients", 0);
-  if (!d.ok()) return d.status();
-  if (d->size() != 4 && d->size() != 5) {
-    return yaml->ErrorAt("distortion_coefficients",
-                         "expected 4 (k1, k2, p1, p2) or 5 (..., k3) values, "
-                         "got " +
-                             std::to_string(d->size()));
+  PGLOC_ASSIGN_OR_RETURN(std::vector<double> d,
+                         yaml.DoubleList("distortion_coefficients", 0));
+  if (d.size() != 4 && d.size() != 5) {
+    return yaml.ErrorAt("distortion_coefficients",
+                        "expected 4 (k1, k2, p1, p2) or 5 (..., k3) values, "
+                        "got " +
+                            std::to_string(d.size()));
   }
-  cam.distortion = *d;
+  cam.distortion = d;
   return cam;
 }
 
@@ -235,13 +226,12 @@ StatusOr<StereoSequence> ReadEurocStereo(const std::string& dir,
   StereoSequence seq;
   seq.source = mav0;
   seq.rectified = false;
-  StatusOr<RawCamera> left = ReadEurocCameraYaml(JoinPath(cam0, "sensor.yaml"));
-  if (!left.ok()) return left.status();
-  StatusOr<RawCamera> right =
-      ReadEurocCameraYaml(JoinPath(cam1, "sensor.yaml"));
-  if (!right.ok()) return right.status();
-  seq.left_raw = *left;
-  seq.right_raw = *right;
+  PGLOC_ASSIGN_OR_RETURN(RawCamera left,
+                         ReadEurocCameraYaml(JoinPath(cam0, "sensor.yaml")));
+  PGLOC_ASSIGN_OR_RETURN(RawCamera right,
+                         ReadEurocCameraYaml(JoinPath(cam1, "sensor.yaml")));
+  seq.left_raw = left;
+  seq.right_raw = right;
   // cam0 coordinates -> body -> cam1 coordinates.
   seq.right_T_left =
       seq.right_raw.body_T_camera.inverse() * seq.left_raw.body_T_camera;

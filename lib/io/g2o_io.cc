@@ -366,8 +366,7 @@ std::string WriteG2o(const PoseGraph& graph, bool ceres_compatible) {
 
 StatusOr<PoseGraph> ReadG2o(const std::string& path,
                             std::vector<std::string>* notes) {
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
 
   std::map<int, FileVertex> vertices;
   std::vector<FileEdge> edges;
@@ -377,8 +376,8 @@ StatusOr<PoseGraph> ReadG2o(const std::string& path,
   int ignored_meta = 0;
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     std::vector<std::string_view> tokens = SplitWhitespace(line);
     if (tokens.empty()) continue;
     // "#PGLOC <line>": a line only pgloc reads (bias states).

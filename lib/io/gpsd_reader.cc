@@ -462,8 +462,7 @@ Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
                     const BadRowPolicy& bad_rows, SkippedRows* skipped) {
   fixes->clear();
   PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   BadRowSink sink(bad_rows, skipped);
 
   int nmea_lines = 0, tpv_reports = 0, no_fix = 0, no_time = 0, merged = 0;
@@ -473,8 +472,8 @@ Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
   RecentTimes recent;
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos) continue;  // blank
     const char c = line[first];

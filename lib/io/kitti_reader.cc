@@ -62,14 +62,13 @@ bool Expect(std::string_view s, size_t* pos, char c) {
 class CalibFile {
  public:
   static StatusOr<CalibFile> Read(const std::string& path) {
-    StatusOr<LineReader> reader = LineReader::Open(path);
-    if (!reader.ok()) return reader.status();
+    PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
     CalibFile file;
     file.path_ = path;
     std::string line;
     Status status;
-    while (reader->Next(&line, &status)) {
-      const int n = reader->line_number();
+    while (reader.Next(&line, &status)) {
+      const int n = reader.line_number();
       if (line.find('\0') != std::string::npos) {
         return DataError(
             FormatLocation(path, n, "", "NUL byte: not a text file"));
@@ -139,11 +138,10 @@ class CalibFile {
 
 StatusOr<Eigen::Matrix3d> Rotation(const CalibFile& file,
                                    const std::string& key) {
-  StatusOr<std::vector<double>> v = file.Numbers(key, 9);
-  if (!v.ok()) return v.status();
+  PGLOC_ASSIGN_OR_RETURN(std::vector<double> v, file.Numbers(key, 9));
   Eigen::Matrix3d r;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) r(i, j) = (*v)[static_cast<size_t>(3 * i + j)];
+    for (int j = 0; j < 3; ++j) r(i, j) = v[static_cast<size_t>(3 * i + j)];
   }
   const double error =
       (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
@@ -161,23 +159,20 @@ StatusOr<Eigen::Matrix3d> Rotation(const CalibFile& file,
 
 // "R: 9 values" + "T: 3 values" as a to_T_from transform.
 StatusOr<Eigen::Isometry3d> RigidTransform(const CalibFile& file) {
-  StatusOr<Eigen::Matrix3d> r = Rotation(file, "R");
-  if (!r.ok()) return r.status();
-  StatusOr<std::vector<double>> t = file.Numbers("T", 3);
-  if (!t.ok()) return t.status();
+  PGLOC_ASSIGN_OR_RETURN(Eigen::Matrix3d r, Rotation(file, "R"));
+  PGLOC_ASSIGN_OR_RETURN(std::vector<double> t, file.Numbers("T", 3));
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = *r;
-  out.translation() = Eigen::Vector3d((*t)[0], (*t)[1], (*t)[2]);
+  out.linear() = r;
+  out.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
   return out;
 }
 
 StatusOr<Eigen::Matrix<double, 3, 4>> Projection(const CalibFile& file,
                                                  const std::string& key) {
-  StatusOr<std::vector<double>> v = file.Numbers(key, 12);
-  if (!v.ok()) return v.status();
+  PGLOC_ASSIGN_OR_RETURN(std::vector<double> v, file.Numbers(key, 12));
   Eigen::Matrix<double, 3, 4> p;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 4; ++j) p(i, j) = (*v)[static_cast<size_t>(4 * i + j)];
+    for (int j = 0; j < 4; ++j) p(i, j) = v[static_cast<size_t>(4 * i + j)];
   }
   if (p.row(2) != Eigen::RowVector4d(0.0, 0.0, 1.0, 0.0)) {
     return file.Error(key, "last row must be 0 0 1 0 (a rectified camera)");
@@ -205,77 +200,73 @@ StatusOr<CalibFile> FindCalib(const std::string& drive_dir,
 }
 
 Status ReadCalibration(const std::string& drive_dir, KittiRaw* kitti) {
-  StatusOr<CalibFile> cam = FindCalib(drive_dir, "calib_cam_to_cam.txt");
-  if (!cam.ok()) return cam.status();
-  StatusOr<CalibFile> velo = FindCalib(drive_dir, "calib_velo_to_cam.txt");
-  if (!velo.ok()) return velo.status();
-  StatusOr<CalibFile> imu = FindCalib(drive_dir, "calib_imu_to_velo.txt");
-  if (!imu.ok()) return imu.status();
+  PGLOC_ASSIGN_OR_RETURN(CalibFile cam,
+                         FindCalib(drive_dir, "calib_cam_to_cam.txt"));
+  PGLOC_ASSIGN_OR_RETURN(CalibFile velo,
+                         FindCalib(drive_dir, "calib_velo_to_cam.txt"));
+  PGLOC_ASSIGN_OR_RETURN(CalibFile imu,
+                         FindCalib(drive_dir, "calib_imu_to_velo.txt"));
 
-  StatusOr<Eigen::Matrix<double, 3, 4>> p0 = Projection(*cam, "P_rect_00");
-  if (!p0.ok()) return p0.status();
-  StatusOr<Eigen::Matrix<double, 3, 4>> p1 = Projection(*cam, "P_rect_01");
-  if (!p1.ok()) return p1.status();
-  const Eigen::Matrix3d k0 = p0->leftCols<3>();
-  const Eigen::Matrix3d k1 = p1->leftCols<3>();
-  if ((k0 - k1).cwiseAbs().maxCoeff() > 1e-6 * (*p0)(0, 0)) {
-    return cam->Error("P_rect_01",
-                      "intrinsics differ from P_rect_00's: not a rectified "
-                      "pair");
+  PGLOC_ASSIGN_OR_RETURN((Eigen::Matrix<double, 3, 4> p0),
+                         Projection(cam, "P_rect_00"));
+  PGLOC_ASSIGN_OR_RETURN((Eigen::Matrix<double, 3, 4> p1),
+                         Projection(cam, "P_rect_01"));
+  const Eigen::Matrix3d k0 = p0.leftCols<3>();
+  const Eigen::Matrix3d k1 = p1.leftCols<3>();
+  if ((k0 - k1).cwiseAbs().maxCoeff() > 1e-6 * p0(0, 0)) {
+    return cam.Error("P_rect_01",
+                     "intrinsics differ from P_rect_00's: not a rectified "
+                     "pair");
   }
   StereoCalibration& c = kitti->stereo.calibration;
-  c.fx_px = (*p0)(0, 0);
-  c.fy_px = (*p0)(1, 1);
-  c.cx_px = (*p0)(0, 2);
-  c.cy_px = (*p0)(1, 2);
-  c.baseline_m = -((*p1)(0, 3) - (*p0)(0, 3)) / (*p1)(0, 0);
+  c.fx_px = p0(0, 0);
+  c.fy_px = p0(1, 1);
+  c.cx_px = p0(0, 2);
+  c.cy_px = p0(1, 2);
+  c.baseline_m = -(p1(0, 3) - p0(0, 3)) / p1(0, 0);
   if (!(c.baseline_m > 0.0)) {
-    return cam->Error("P_rect_01",
-                      "baseline -P[0][3] / P[0][0] must be > 0 (right camera "
-                      "at +x), got " +
-                          FormatShortest(c.baseline_m) + " m");
+    return cam.Error("P_rect_01",
+                     "baseline -P[0][3] / P[0][0] must be > 0 (right camera "
+                     "at +x), got " +
+                         FormatShortest(c.baseline_m) + " m");
   }
   if (!std::isfinite(c.baseline_m)) {
-    return cam->Error("P_rect_01",
-                      "baseline -(P_rect_01[0][3] - P_rect_00[0][3]) / "
-                      "P_rect_01[0][0] is not a finite number");
+    return cam.Error("P_rect_01",
+                     "baseline -(P_rect_01[0][3] - P_rect_00[0][3]) / "
+                     "P_rect_01[0][0] is not a finite number");
   }
-  if (cam->Has("S_rect_00")) {
-    StatusOr<std::vector<double>> s = cam->Numbers("S_rect_00", 2);
-    if (!s.ok()) return s.status();
-    for (double v : *s) {
+  if (cam.Has("S_rect_00")) {
+    PGLOC_ASSIGN_OR_RETURN(std::vector<double> s, cam.Numbers("S_rect_00", 2));
+    for (double v : s) {
       if (!(v >= 1.0 && v <= 1e6 && v == std::round(v))) {
-        return cam->Error("S_rect_00",
-                          "width and height must be positive "
-                          "integers, got " +
-                              FormatShortest(v));
+        return cam.Error("S_rect_00",
+                         "width and height must be positive "
+                         "integers, got " +
+                             FormatShortest(v));
       }
     }
-    c.width_px = static_cast<int>((*s)[0]);
-    c.height_px = static_cast<int>((*s)[1]);
+    c.width_px = static_cast<int>(s[0]);
+    c.height_px = static_cast<int>(s[1]);
   }
-  if (cam->Has("R_rect_00")) {
-    StatusOr<Eigen::Matrix3d> r = Rotation(*cam, "R_rect_00");
-    if (!r.ok()) return r.status();
-    kitti->rect_T_cam0.linear() = *r;
+  if (cam.Has("R_rect_00")) {
+    PGLOC_ASSIGN_OR_RETURN(Eigen::Matrix3d r, Rotation(cam, "R_rect_00"));
+    kitti->rect_T_cam0.linear() = r;
   } else {
     kitti->drive.notes.push_back(
-        cam->path() +
+        cam.path() +
         ": no R_rect_00; the rectified left camera is taken as cam0");
   }
-  StatusOr<Eigen::Isometry3d> cam0_T_velo = RigidTransform(*velo);
-  if (!cam0_T_velo.ok()) return cam0_T_velo.status();
-  StatusOr<Eigen::Isometry3d> velo_T_imu = RigidTransform(*imu);
-  if (!velo_T_imu.ok()) return velo_T_imu.status();
-  kitti->cam0_T_velo = *cam0_T_velo;
-  kitti->velo_T_imu = *velo_T_imu;
+  PGLOC_ASSIGN_OR_RETURN(Eigen::Isometry3d cam0_T_velo, RigidTransform(velo));
+  PGLOC_ASSIGN_OR_RETURN(Eigen::Isometry3d velo_T_imu, RigidTransform(imu));
+  kitti->cam0_T_velo = cam0_T_velo;
+  kitti->velo_T_imu = velo_T_imu;
   kitti->vehicle_T_camera =
       (kitti->rect_T_cam0 * kitti->cam0_T_velo * kitti->velo_T_imu).inverse();
   if (!kitti->vehicle_T_camera.matrix().allFinite()) {
-    return imu->Error("T",
-                      "translation too large: the camera pose in the "
-                      "vehicle frame (with " +
-                          velo->path() + ") is not finite");
+    return imu.Error("T",
+                     "translation too large: the camera pose in the "
+                     "vehicle frame (with " +
+                         velo.path() + ") is not finite");
   }
   c.mount = MountFromVehicleTCamera(kitti->vehicle_T_camera);
   return Status::Ok();
@@ -293,12 +284,11 @@ struct Stamp {
 // not going backwards.
 Status ReadTimestamps(const std::string& path, bool strict,
                       std::vector<Stamp>* out) {
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     if (TrimBlanks(line).empty()) {
       return DataError(FormatLocation(
           path, n, "timestamp",
@@ -333,12 +323,11 @@ Status ReadTimestamps(const std::string& path, bool strict,
 }
 
 Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   std::string line;
   Status status;
   bool found = false;
-  while (reader->Next(&line, &status)) {
+  while (reader.Next(&line, &status)) {
     if (!TrimBlanks(line).empty()) {
       found = true;
       break;
@@ -346,7 +335,7 @@ Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
   }
   if (!status.ok()) return status;
   if (!found) return DataError(FormatLocation(path, 0, "", "empty oxts file"));
-  const int n = reader->line_number();
+  const int n = reader.line_number();
   const std::vector<std::string_view> tokens = SplitWhitespace(line);
   if (tokens.size() != kOxtsFields) {
     return DataError(FormatLocation(
@@ -372,10 +361,10 @@ Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
         "longitude outside [-180, 180]: " + QuoteForMessage(tokens[kLon])));
   }
   // One oxts record per file: anything after it is not silently dropped.
-  while (reader->Next(&line, &status)) {
+  while (reader.Next(&line, &status)) {
     if (!TrimBlanks(line).empty()) {
       return DataError(FormatLocation(
-          path, reader->line_number(), "",
+          path, reader.line_number(), "",
           "expected one line of oxts values, got another line (the values "
           "are at line " +
               std::to_string(n) + "): " + QuoteForMessage(line)));
@@ -513,12 +502,11 @@ StatusOr<KittiRaw> ReadKittiRaw(const std::string& drive_dir) {
     seq.frames.push_back(std::move(f));
   }
 
-  StatusOr<Drive> drive = ReadKittiOxtsDrive(drive_dir);
-  if (!drive.ok()) return drive.status();
+  PGLOC_ASSIGN_OR_RETURN(Drive drive, ReadKittiOxtsDrive(drive_dir));
   // Calibration notes first.
-  drive->notes.insert(drive->notes.begin(), kitti.drive.notes.begin(),
-                      kitti.drive.notes.end());
-  kitti.drive = std::move(*drive);
+  drive.notes.insert(drive.notes.begin(), kitti.drive.notes.begin(),
+                     kitti.drive.notes.end());
+  kitti.drive = std::move(drive);
   const std::string& name = kitti.drive.name;
   if (name.size() < 5 || name.compare(name.size() - 5, 5, "_sync") != 0) {
     kitti.drive.notes.push_back(drive_dir +

@@ -286,8 +286,7 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError(why);
   PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(options.bad_rows, skipped));
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   BadRowSink sink(options.bad_rows, skipped);
 
   int no_dollar = 0, bad_checksum = 0, no_checksum = 0, no_time = 0;
@@ -401,8 +400,8 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
 
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     const size_t dollar = line.find('$');
     if (dollar == std::string::npos) {
       ++no_dollar;

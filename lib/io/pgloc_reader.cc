@@ -57,8 +57,7 @@ bool YamlScalar(std::string_view raw, std::string* value) {
 
 // Reads `name` and `utm_zone` from dataset.yaml; other keys are ignored.
 Status ReadDatasetYaml(const std::string& path, Drive* drive) {
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   // True if the value after the colon is not quoted.
   auto raw_is_plain = [](const std::string& text, size_t colon) {
     const std::string_view v =
@@ -67,8 +66,8 @@ Status ReadDatasetYaml(const std::string& path, Drive* drive) {
   };
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     if (line.find('\0') != std::string::npos) {
       return DataError(
           FormatLocation(path, n, "", "NUL byte: not a text file"));
@@ -388,14 +387,13 @@ Status CheckLatLon(const CsvReader& csv, int lat_col, double lat, int lon_col,
 
 // Optional expected error: must be > 0 when given.
 Status OptionalPositive(const CsvReader& csv, int col, double* out) {
-  StatusOr<std::optional<double>> v = csv.OptionalDouble(col);
-  if (!v.ok()) return v.status();
-  if (!v->has_value()) return Status::Ok();
-  if (!(**v > 0.0)) {
+  PGLOC_ASSIGN_OR_RETURN(std::optional<double> v, csv.OptionalDouble(col));
+  if (!v.has_value()) return Status::Ok();
+  if (!(*v > 0.0)) {
     return csv.ErrorAt(col, "expected error must be > 0, got " +
                                 QuoteForMessage(csv.Field(col)));
   }
-  *out = **v;
+  *out = *v;
   return Status::Ok();
 }
 
@@ -405,51 +403,44 @@ struct CanColumns {
 };
 
 Status FindCanColumns(const CsvReader& csv, CanColumns* c) {
-  StatusOr<int> t_col = csv.RequireColumn("t");
-  if (!t_col.ok()) return t_col.status();
-  StatusOr<int> speed_col = csv.RequireColumn("speed");
-  if (!speed_col.ok()) return speed_col.status();
-  StatusOr<int> yaw_col = csv.RequireColumn("yaw_rate");
-  if (!yaw_col.ok()) return yaw_col.status();
-  *c = {*t_col, *speed_col, *yaw_col};
+  PGLOC_ASSIGN_OR_RETURN(int t_col, csv.RequireColumn("t"));
+  PGLOC_ASSIGN_OR_RETURN(int speed_col, csv.RequireColumn("speed"));
+  PGLOC_ASSIGN_OR_RETURN(int yaw_col, csv.RequireColumn("yaw_rate"));
+  *c = {t_col, speed_col, yaw_col};
   return Status::Ok();
 }
 
 Status ParseCanRow(const CsvReader& csv, const CanColumns& c,
                    const TimeOrder& order, CanSample* s) {
-  StatusOr<double> t = csv.Double(c.t);
-  if (!t.ok()) return t.status();
-  PGLOC_RETURN_IF_ERROR(CheckTime(csv, c.t, *t));
-  PGLOC_RETURN_IF_ERROR(order.Check(csv, c.t, *t, false));
-  StatusOr<double> speed = csv.Double(c.speed);
-  if (!speed.ok()) return speed.status();
-  if (*speed < kMinSpeedMps || *speed > kMaxSpeedMps) {
+  PGLOC_ASSIGN_OR_RETURN(double t, csv.Double(c.t));
+  PGLOC_RETURN_IF_ERROR(CheckTime(csv, c.t, t));
+  PGLOC_RETURN_IF_ERROR(order.Check(csv, c.t, t, false));
+  PGLOC_ASSIGN_OR_RETURN(double speed, csv.Double(c.speed));
+  if (speed < kMinSpeedMps || speed > kMaxSpeedMps) {
     return csv.ErrorAt(c.speed, "speed outside [-20, 100] m/s: " +
                                     QuoteForMessage(csv.Field(c.speed)));
   }
-  StatusOr<double> yaw = csv.Double(c.yaw);
-  if (!yaw.ok()) return yaw.status();
-  if (std::fabs(*yaw) > kMaxYawRateRadps) {
+  PGLOC_ASSIGN_OR_RETURN(double yaw, csv.Double(c.yaw));
+  if (std::fabs(yaw) > kMaxYawRateRadps) {
     return csv.ErrorAt(c.yaw, "yaw rate outside [-5, 5] rad/s: " +
                                   QuoteForMessage(csv.Field(c.yaw)));
   }
-  s->t_s = *t;
-  s->speed_mps = *speed;
-  s->yaw_rate_radps = *yaw;
+  s->t_s = t;
+  s->speed_mps = speed;
+  s->yaw_rate_radps = yaw;
   return Status::Ok();
 }
 
 Status ReadCan(const std::string& path, BadRowSink* bad_rows,
                std::vector<CanSample>* out, std::vector<std::string>* notes) {
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
   CanColumns cols;
-  PGLOC_RETURN_IF_ERROR(FindCanColumns(*csv, &cols));
+  PGLOC_RETURN_IF_ERROR(FindCanColumns(csv, &cols));
   TimeOrder order;
   auto parse_row = [&](CanSample* s) -> Status {
-    return ParseCanRow(*csv, cols, order, s);
+    return ParseCanRow(csv, cols, order, s);
   };
-  return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
+  return ReadRows(&csv, bad_rows, &order, parse_row, out, notes);
 }
 
 // gnss.csv's columns and row checks, shared by ReadGnssCsv and the row
@@ -460,15 +451,12 @@ struct GnssColumns {
 };
 
 Status FindGnssColumns(const CsvReader& csv, GnssColumns* c) {
-  StatusOr<int> t_col = csv.RequireColumn("t");
-  if (!t_col.ok()) return t_col.status();
-  StatusOr<int> lat_col = csv.RequireColumn("lat");
-  if (!lat_col.ok()) return lat_col.status();
-  StatusOr<int> lon_col = csv.RequireColumn("lon");
-  if (!lon_col.ok()) return lon_col.status();
-  c->t = *t_col;
-  c->lat = *lat_col;
-  c->lon = *lon_col;
+  PGLOC_ASSIGN_OR_RETURN(int t_col, csv.RequireColumn("t"));
+  PGLOC_ASSIGN_OR_RETURN(int lat_col, csv.RequireColumn("lat"));
+  PGLOC_ASSIGN_OR_RETURN(int lon_col, csv.RequireColumn("lon"));
+  c->t = t_col;
+  c->lat = lat_col;
+  c->lon = lon_col;
   c->alt = csv.ColumnIndex("alt");
   c->epx = csv.ColumnIndex("epx");
   c->epy = csv.ColumnIndex("epy");
@@ -488,68 +476,62 @@ Status ParseGnssRow(const CsvReader& csv_ref, const GnssColumns& c,
   const int* lon_col = &c.lon;
   const int alt_col = c.alt, epx_col = c.epx, epy_col = c.epy, epv_col = c.epv,
             mode_col = c.mode, ns_col = c.ns;
-  StatusOr<double> t = csv->Double(*t_col);
-  if (!t.ok()) return t.status();
-  PGLOC_RETURN_IF_ERROR(CheckTime(*csv, *t_col, *t));
-  PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, *t, true));
-  fix->t_s = *t;
+  PGLOC_ASSIGN_OR_RETURN(double t, csv->Double(*t_col));
+  PGLOC_RETURN_IF_ERROR(CheckTime(*csv, *t_col, t));
+  PGLOC_RETURN_IF_ERROR(order.Check(*csv, *t_col, t, true));
+  fix->t_s = t;
   fix->line = csv->line();
   *is_fix = true;
-  StatusOr<std::optional<int>> mode = csv->OptionalInt(mode_col);
-  if (!mode.ok()) return mode.status();
-  if (mode->has_value()) {
-    if (**mode < 0 || **mode > 3) {
+  PGLOC_ASSIGN_OR_RETURN(std::optional<int> mode, csv->OptionalInt(mode_col));
+  if (mode.has_value()) {
+    if (*mode < 0 || *mode > 3) {
       return csv->ErrorAt(mode_col, "gpsd mode must be 0, 1, 2 or 3, got " +
                                         QuoteForMessage(csv->Field(mode_col)));
     }
-    fix->mode = **mode;
+    fix->mode = *mode;
     if (fix->mode < 2) {  // not a fix; lat/lon may be empty
       *is_fix = false;
       return Status::Ok();
     }
   }
-  StatusOr<double> lat = csv->Double(*lat_col);
-  if (!lat.ok()) return lat.status();
-  StatusOr<double> lon = csv->Double(*lon_col);
-  if (!lon.ok()) return lon.status();
-  PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, *lat, *lon_col, *lon));
-  fix->lat_deg = *lat;
-  fix->lon_deg = *lon;
-  StatusOr<std::optional<double>> alt = csv->OptionalDouble(alt_col);
-  if (!alt.ok()) return alt.status();
-  if (alt->has_value()) fix->alt_m = **alt;
+  PGLOC_ASSIGN_OR_RETURN(double lat, csv->Double(*lat_col));
+  PGLOC_ASSIGN_OR_RETURN(double lon, csv->Double(*lon_col));
+  PGLOC_RETURN_IF_ERROR(CheckLatLon(*csv, *lat_col, lat, *lon_col, lon));
+  fix->lat_deg = lat;
+  fix->lon_deg = lon;
+  PGLOC_ASSIGN_OR_RETURN(std::optional<double> alt,
+                         csv->OptionalDouble(alt_col));
+  if (alt.has_value()) fix->alt_m = *alt;
   PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epx_col, &fix->epx_m));
   PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epy_col, &fix->epy_m));
   PGLOC_RETURN_IF_ERROR(OptionalPositive(*csv, epv_col, &fix->epv_m));
-  StatusOr<std::optional<int>> ns = csv->OptionalInt(ns_col);
-  if (!ns.ok()) return ns.status();
-  if (ns->has_value()) {
-    if (**ns < 0) {
+  PGLOC_ASSIGN_OR_RETURN(std::optional<int> ns, csv->OptionalInt(ns_col));
+  if (ns.has_value()) {
+    if (*ns < 0) {
       return csv->ErrorAt(ns_col, "number of satellites must be >= 0, got " +
                                       QuoteForMessage(csv->Field(ns_col)));
     }
-    fix->num_satellites = **ns;
+    fix->num_satellites = *ns;
   }
   return Status::Ok();
 }
 
 Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
                    std::vector<GnssFix>* out, std::vector<std::string>* notes) {
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
   GnssColumns cols;
-  PGLOC_RETURN_IF_ERROR(FindGnssColumns(*csv, &cols));
+  PGLOC_RETURN_IF_ERROR(FindGnssColumns(csv, &cols));
   TimeOrder order;
   int no_fix_rows = 0;
   auto parse_row = [&](GnssFix* fix, bool* is_fix) -> Status {
     *fix = GnssFix();
-    return ParseGnssRow(*csv, cols, order, fix, is_fix);
+    return ParseGnssRow(csv, cols, order, fix, is_fix);
   };
   RowPuller<GnssFix> puller;
-  puller.set_time_column(csv->header()[cols.t]);
+  puller.set_time_column(csv.header()[cols.t]);
   ParsedRow<GnssFix> row;
   Status status;
-  while (puller.Next(&*csv, bad_rows, &order, parse_row, &row, &status)) {
+  while (puller.Next(&csv, bad_rows, &order, parse_row, &row, &status)) {
     if (row.is_row) {
       out->push_back(row.value);
     } else {
@@ -558,7 +540,7 @@ Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
   }
   if (!status.ok()) return status;
   if (out->empty() && no_fix_rows == 0) {
-    return FinishFile(*csv, *bad_rows, true, notes);
+    return FinishFile(csv, *bad_rows, true, notes);
   }
   if (out->empty()) {
     return DataError(
@@ -570,7 +552,7 @@ Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
                                       " bad rows were skipped)"
                                 : std::string())));
   }
-  PGLOC_RETURN_IF_ERROR(FinishFile(*csv, *bad_rows, false, notes));
+  PGLOC_RETURN_IF_ERROR(FinishFile(csv, *bad_rows, false, notes));
   if (no_fix_rows > 0) {
     notes->push_back(path + ": skipped " + std::to_string(no_fix_rows) +
                      " rows with mode < 2 (no fix)");
@@ -600,86 +582,75 @@ struct TruthColumns {
 };
 
 Status FindTruthColumns(const CsvReader& csv, TruthColumns* c) {
-  StatusOr<int> t_col = csv.RequireColumn("t");
-  if (!t_col.ok()) return t_col.status();
-  StatusOr<int> lat_col = csv.RequireColumn("lat");
-  if (!lat_col.ok()) return lat_col.status();
-  StatusOr<int> lon_col = csv.RequireColumn("lon");
-  if (!lon_col.ok()) return lon_col.status();
-  *c = {*t_col, *lat_col, *lon_col, csv.ColumnIndex("alt")};
+  PGLOC_ASSIGN_OR_RETURN(int t_col, csv.RequireColumn("t"));
+  PGLOC_ASSIGN_OR_RETURN(int lat_col, csv.RequireColumn("lat"));
+  PGLOC_ASSIGN_OR_RETURN(int lon_col, csv.RequireColumn("lon"));
+  *c = {t_col, lat_col, lon_col, csv.ColumnIndex("alt")};
   return Status::Ok();
 }
 
 Status ParseTruthRow(const CsvReader& csv, const TruthColumns& c,
                      const TimeOrder& order, TruthSample* s) {
-  StatusOr<double> t = csv.Double(c.t);
-  if (!t.ok()) return t.status();
-  PGLOC_RETURN_IF_ERROR(CheckTime(csv, c.t, *t));
-  PGLOC_RETURN_IF_ERROR(order.Check(csv, c.t, *t, false));
-  StatusOr<double> lat = csv.Double(c.lat);
-  if (!lat.ok()) return lat.status();
-  StatusOr<double> lon = csv.Double(c.lon);
-  if (!lon.ok()) return lon.status();
-  PGLOC_RETURN_IF_ERROR(CheckLatLon(csv, c.lat, *lat, c.lon, *lon));
-  StatusOr<std::optional<double>> alt = csv.OptionalDouble(c.alt);
-  if (!alt.ok()) return alt.status();
-  s->t_s = *t;
-  s->lat_deg = *lat;
-  s->lon_deg = *lon;
+  PGLOC_ASSIGN_OR_RETURN(double t, csv.Double(c.t));
+  PGLOC_RETURN_IF_ERROR(CheckTime(csv, c.t, t));
+  PGLOC_RETURN_IF_ERROR(order.Check(csv, c.t, t, false));
+  PGLOC_ASSIGN_OR_RETURN(double lat, csv.Double(c.lat));
+  PGLOC_ASSIGN_OR_RETURN(double lon, csv.Double(c.lon));
+  PGLOC_RETURN_IF_ERROR(CheckLatLon(csv, c.lat, lat, c.lon, lon));
+  PGLOC_ASSIGN_OR_RETURN(std::optional<double> alt, csv.OptionalDouble(c.alt));
+  s->t_s = t;
+  s->lat_deg = lat;
+  s->lon_deg = lon;
   s->line = csv.line();
-  if (alt->has_value()) s->alt_m = **alt;
+  if (alt.has_value()) s->alt_m = *alt;
   return Status::Ok();
 }
 
 Status ReadRtk(const std::string& path, BadRowSink* bad_rows,
                std::vector<TruthSample>* out, std::vector<std::string>* notes) {
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
   TruthColumns cols;
-  PGLOC_RETURN_IF_ERROR(FindTruthColumns(*csv, &cols));
+  PGLOC_RETURN_IF_ERROR(FindTruthColumns(csv, &cols));
   TimeOrder order;
   auto parse_row = [&](TruthSample* s) -> Status {
-    return ParseTruthRow(*csv, cols, order, s);
+    return ParseTruthRow(csv, cols, order, s);
   };
-  return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes);
+  return ReadRows(&csv, bad_rows, &order, parse_row, out, notes);
 }
 
 // vo.csv: t0, t1, dx, dy, dyaw required, valid and inliers optional.
 Status ReadVoRows(const std::string& path, BadRowSink* bad_rows,
                   std::vector<VoMotion>* out, std::vector<std::string>* notes) {
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
   int cols[5];
   const char* names[5] = {"t0", "t1", "dx", "dy", "dyaw"};
   for (int i = 0; i < 5; ++i) {
-    StatusOr<int> c = csv->RequireColumn(names[i]);
-    if (!c.ok()) return c.status();
-    cols[i] = *c;
+    PGLOC_ASSIGN_OR_RETURN(int c, csv.RequireColumn(names[i]));
+    cols[i] = c;
   }
-  const int valid_col = csv->ColumnIndex("valid");
-  const int inliers_col = csv->ColumnIndex("inliers");
+  const int valid_col = csv.ColumnIndex("valid");
+  const int inliers_col = csv.ColumnIndex("inliers");
   TimeOrder order;
   auto parse_row = [&](VoMotion* m) -> Status {
     double v[5];
     for (int i = 0; i < 5; ++i) {
-      StatusOr<double> d = csv->Double(cols[i]);
-      if (!d.ok()) return d.status();
-      v[i] = *d;
+      PGLOC_ASSIGN_OR_RETURN(double d, csv.Double(cols[i]));
+      v[i] = d;
     }
-    PGLOC_RETURN_IF_ERROR(CheckTime(*csv, cols[0], v[0]));
-    PGLOC_RETURN_IF_ERROR(CheckTime(*csv, cols[1], v[1]));
-    PGLOC_RETURN_IF_ERROR(order.Check(*csv, cols[0], v[0], true));
+    PGLOC_RETURN_IF_ERROR(CheckTime(csv, cols[0], v[0]));
+    PGLOC_RETURN_IF_ERROR(CheckTime(csv, cols[1], v[1]));
+    PGLOC_RETURN_IF_ERROR(order.Check(csv, cols[0], v[0], true));
     if (!(v[1] > v[0])) {
-      return csv->ErrorAt(cols[1], "t1 must be after t0, got " +
-                                       QuoteForMessage(csv->Field(cols[1])));
+      return csv.ErrorAt(cols[1], "t1 must be after t0, got " +
+                                      QuoteForMessage(csv.Field(cols[1])));
     }
     if (std::fabs(v[2]) > 1e3 || std::fabs(v[3]) > 1e3) {
-      return csv->ErrorAt(std::fabs(v[2]) > 1e3 ? cols[2] : cols[3],
-                          "motion over 1 km between two frames");
+      return csv.ErrorAt(std::fabs(v[2]) > 1e3 ? cols[2] : cols[3],
+                         "motion over 1 km between two frames");
     }
     if (std::fabs(v[4]) > 2.0 * M_PI) {
-      return csv->ErrorAt(
-          cols[4], "|dyaw| over 2 pi: " + QuoteForMessage(csv->Field(cols[4])));
+      return csv.ErrorAt(
+          cols[4], "|dyaw| over 2 pi: " + QuoteForMessage(csv.Field(cols[4])));
     }
     m->t0_s = v[0];
     m->t1_s = v[1];
@@ -687,39 +658,39 @@ Status ReadVoRows(const std::string& path, BadRowSink* bad_rows,
     m->dy_m = v[3];
     m->dyaw_rad = v[4];
     if (valid_col >= 0) {
-      StatusOr<std::optional<double>> f = csv->OptionalDouble(valid_col);
-      if (!f.ok()) return f.status();
-      if (f->has_value()) {
-        if (**f != 0.0 && **f != 1.0) {
-          return csv->ErrorAt(valid_col,
-                              "valid must be 0 or 1, got " +
-                                  QuoteForMessage(csv->Field(valid_col)));
+      PGLOC_ASSIGN_OR_RETURN(std::optional<double> f,
+                             csv.OptionalDouble(valid_col));
+      if (f.has_value()) {
+        if (*f != 0.0 && *f != 1.0) {
+          return csv.ErrorAt(valid_col,
+                             "valid must be 0 or 1, got " +
+                                 QuoteForMessage(csv.Field(valid_col)));
         }
-        m->valid = **f == 1.0;
+        m->valid = *f == 1.0;
       }
     }
     if (inliers_col >= 0) {
-      StatusOr<std::optional<double>> f = csv->OptionalDouble(inliers_col);
-      if (!f.ok()) return f.status();
-      if (f->has_value()) {
-        if (**f < 0.0 || **f != std::floor(**f)) {
-          return csv->ErrorAt(inliers_col,
-                              "inliers must be a count >= 0, got " +
-                                  QuoteForMessage(csv->Field(inliers_col)));
+      PGLOC_ASSIGN_OR_RETURN(std::optional<double> f,
+                             csv.OptionalDouble(inliers_col));
+      if (f.has_value()) {
+        if (*f < 0.0 || *f != std::floor(*f)) {
+          return csv.ErrorAt(inliers_col,
+                             "inliers must be a count >= 0, got " +
+                                 QuoteForMessage(csv.Field(inliers_col)));
         }
         // An int holds it (a larger count is no RANSAC inlier count).
-        if (**f > 2147483647.0) {
-          return csv->ErrorAt(inliers_col,
-                              "inliers count too large for an int, got " +
-                                  QuoteForMessage(csv->Field(inliers_col)));
+        if (*f > 2147483647.0) {
+          return csv.ErrorAt(inliers_col,
+                             "inliers count too large for an int, got " +
+                                 QuoteForMessage(csv.Field(inliers_col)));
         }
-        m->inliers = static_cast<int>(**f);
+        m->inliers = static_cast<int>(*f);
       }
     }
     return Status::Ok();
   };
-  return ReadRows(&*csv, bad_rows, &order, parse_row, out, notes,
-                  csv->header()[cols[0]]);
+  return ReadRows(&csv, bad_rows, &order, parse_row, out, notes,
+                  csv.header()[cols[0]]);
 }
 
 }  // namespace
@@ -861,9 +832,8 @@ struct PglocDriveStream::Impl {
   int defaulted = 0;
 
   Status OpenFile(const std::string& path, File* f) {
-    StatusOr<CsvReader> csv = CsvReader::Open(path);
-    if (!csv.ok()) return csv.status();
-    f->csv.emplace(std::move(*csv));
+    PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
+    f->csv.emplace(std::move(csv));
     f->bad_rows = std::make_unique<BadRowSink>(options.bad_rows, &f->skipped);
     return Status::Ok();
   }

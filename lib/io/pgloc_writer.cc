@@ -236,9 +236,9 @@ Status WritePglocDrive(const Drive& drive, const std::string& folder,
 
   std::string vo;
   if (!drive.vo.empty()) {
-    StatusOr<std::string> formatted = FormatVoCsv(drive.vo, header_comment);
-    if (!formatted.ok()) return formatted.status();
-    vo = std::move(*formatted);
+    PGLOC_ASSIGN_OR_RETURN(std::string formatted,
+                           FormatVoCsv(drive.vo, header_comment));
+    vo = std::move(formatted);
   }
 
   std::string yaml = comments;

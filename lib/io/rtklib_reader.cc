@@ -251,8 +251,7 @@ StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
                                           const BadRowPolicy& bad_rows,
                                           SkippedRows* skipped) {
   PGLOC_RETURN_IF_ERROR(CheckBadRowArgs(bad_rows, skipped));
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   BadRowSink sink(bad_rows, skipped);
 
   Header header;
@@ -265,8 +264,8 @@ StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
   std::array<int, 7> per_quality = {0, 0, 0, 0, 0, 0, 0};
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos) continue;
     if (line[first] == '%') {
@@ -519,11 +518,10 @@ Status ReadRtklibPos(const std::string& path, std::vector<GnssFix>* fixes,
                      std::vector<std::string>* notes,
                      const BadRowPolicy& bad_rows, SkippedRows* skipped) {
   fixes->clear();
-  StatusOr<RtklibPosFile> file =
-      ReadRtklibPosFile(path, notes, bad_rows, skipped);
-  if (!file.ok()) return file.status();
-  fixes->reserve(file->solutions.size());
-  for (const RtklibSolution& s : file->solutions) fixes->push_back(s.fix);
+  PGLOC_ASSIGN_OR_RETURN(RtklibPosFile file,
+                         ReadRtklibPosFile(path, notes, bad_rows, skipped));
+  fixes->reserve(file.solutions.size());
+  for (const RtklibSolution& s : file.solutions) fixes->push_back(s.fix);
   return Status::Ok();
 }
 

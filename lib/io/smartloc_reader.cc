@@ -238,8 +238,7 @@ StatusOr<LineReader> OpenForReading(const std::string& path) {
 // line is known to be good (the parse functions below write to locals).
 Status ReadInput(const std::string& path, const BadRowPolicy& bad_rows,
                  Drive* drive) {
-  StatusOr<LineReader> in = OpenForReading(path);
-  if (!in.ok()) return in.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader in, OpenForReading(path));
   BadRowSink sink(bad_rows, &drive->skipped);
   LineParser p(path);
   std::string line;
@@ -333,8 +332,8 @@ Status ReadInput(const std::string& path, const BadRowPolicy& bad_rows,
   };
 
   Status status;
-  while (in->Next(&line, &status)) {
-    line_no = in->line_number();
+  while (in.Next(&line, &status)) {
+    line_no = in.line_number();
     SplitFields(line, &f);
     if (f.empty()) continue;
     ++records;
@@ -383,8 +382,7 @@ Status ReadInput(const std::string& path, const BadRowPolicy& bad_rows,
 
 Status ReadTruth(const std::string& path, const BadRowPolicy& bad_rows,
                  Drive* drive) {
-  StatusOr<LineReader> in = OpenForReading(path);
-  if (!in.ok()) return in.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader in, OpenForReading(path));
   BadRowSink sink(bad_rows, &drive->skipped);
   LineParser p(path);
   std::string line;
@@ -421,8 +419,8 @@ Status ReadTruth(const std::string& path, const BadRowPolicy& bad_rows,
     return Status::Ok();
   };
   Status status;
-  while (in->Next(&line, &status)) {
-    line_no = in->line_number();
+  while (in.Next(&line, &status)) {
+    line_no = in.line_number();
     SplitFields(line, &f);
     if (f.empty()) continue;
     ++records;

@@ -117,36 +117,32 @@ StatusOr<RawCamera> ReadKalibrCamera(const YamlLite& yaml,
                         "right)");
   }
   RawCamera c;
-  StatusOr<std::string> model = yaml.String(cam + ".camera_model");
-  if (!model.ok()) return model.status();
-  if (*model != "pinhole") {
+  PGLOC_ASSIGN_OR_RETURN(std::string model, yaml.String(cam + ".camera_model"));
+  if (model != "pinhole") {
     return yaml.ErrorAt(
         cam + ".camera_model",
-        "only 'pinhole' is supported, got " + QuoteForMessage(*model));
+        "only 'pinhole' is supported, got " + QuoteForMessage(model));
   }
-  StatusOr<std::vector<double>> k = yaml.DoubleList(cam + ".intrinsics", 4);
-  if (!k.ok()) return k.status();
-  if (!((*k)[0] > 0.0) || !((*k)[1] > 0.0)) {
+  PGLOC_ASSIGN_OR_RETURN(std::vector<double> k,
+                         yaml.DoubleList(cam + ".intrinsics", 4));
+  if (!(k[0] > 0.0) || !(k[1] > 0.0)) {
     return yaml.ErrorAt(cam + ".intrinsics", "fu and fv must be > 0, got " +
-                                                 FormatShortest((*k)[0]) +
-                                                 ", " +
-                                                 FormatShortest((*k)[1]));
+                                                 FormatShortest(k[0]) + ", " +
+                                                 FormatShortest(k[1]));
   }
-  c.K << (*k)[0], 0.0, (*k)[2],  //
-      0.0, (*k)[1], (*k)[3],     //
+  c.K << k[0], 0.0, k[2],  //
+      0.0, k[1], k[3],     //
       0.0, 0.0, 1.0;
-  StatusOr<std::string> dmodel = yaml.String(cam + ".distortion_model");
-  if (!dmodel.ok()) return dmodel.status();
+  PGLOC_ASSIGN_OR_RETURN(std::string dmodel,
+                         yaml.String(cam + ".distortion_model"));
   const std::string dkey = cam + ".distortion_coeffs";
-  if (*dmodel == "radtan" || *dmodel == "radial-tangential") {
-    StatusOr<std::vector<double>> d = yaml.DoubleList(dkey, 4);
-    if (!d.ok()) return d.status();
-    c.distortion = *d;
-  } else if (*dmodel == "none") {
+  if (dmodel == "radtan" || dmodel == "radial-tangential") {
+    PGLOC_ASSIGN_OR_RETURN(std::vector<double> d, yaml.DoubleList(dkey, 4));
+    c.distortion = d;
+  } else if (dmodel == "none") {
     if (yaml.Has(dkey)) {
-      StatusOr<std::vector<double>> d = yaml.DoubleList(dkey, 0);
-      if (!d.ok()) return d.status();
-      for (double v : *d) {
+      PGLOC_ASSIGN_OR_RETURN(std::vector<double> d, yaml.DoubleList(dkey, 0));
+      for (double v : d) {
         if (v != 0.0) {
           return yaml.ErrorAt(dkey,
                               "distortion_model none with a non-zero "
@@ -159,26 +155,25 @@ StatusOr<RawCamera> ReadKalibrCamera(const YamlLite& yaml,
     return yaml.ErrorAt(cam + ".distortion_model",
                         "only 'radtan' (radial-tangential) and 'none' are "
                         "supported, got " +
-                            QuoteForMessage(*dmodel));
+                            QuoteForMessage(dmodel));
   }
-  StatusOr<std::vector<int>> res = yaml.IntList(cam + ".resolution", 2);
-  if (!res.ok()) return res.status();
-  if ((*res)[0] <= 0 || (*res)[1] <= 0) {
+  PGLOC_ASSIGN_OR_RETURN(std::vector<int> res,
+                         yaml.IntList(cam + ".resolution", 2));
+  if (res[0] <= 0 || res[1] <= 0) {
     return yaml.ErrorAt(cam + ".resolution", "width and height must be > 0");
   }
-  c.width_px = (*res)[0];
-  c.height_px = (*res)[1];
+  c.width_px = res[0];
+  c.height_px = res[1];
   return c;
 }
 
 // An OpenCV camera matrix: 3x3, fx, fy > 0, last row 0 0 1.
 StatusOr<Eigen::Matrix3d> ReadOpenCvK(const YamlLite& yaml,
                                       const std::string& key) {
-  StatusOr<YamlMatrix> m = yaml.Matrix(key, 3, 3);
-  if (!m.ok()) return m.status();
+  PGLOC_ASSIGN_OR_RETURN(YamlMatrix m, yaml.Matrix(key, 3, 3));
   Eigen::Matrix3d k;
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) k(r, c) = m->at(r, c);
+    for (int c = 0; c < 3; ++c) k(r, c) = m.at(r, c);
   }
   if (k(1, 0) != 0.0 || k(2, 0) != 0.0 || k(2, 1) != 0.0 || k(2, 2) != 1.0) {
     return yaml.ErrorAt(key,
@@ -196,18 +191,17 @@ StatusOr<Eigen::Matrix3d> ReadOpenCvK(const YamlLite& yaml,
 // An OpenCV distortion vector: 1xN or Nx1, N = 4, 5, 8, 12 or 14.
 StatusOr<std::vector<double>> ReadOpenCvD(const YamlLite& yaml,
                                           const std::string& key) {
-  StatusOr<YamlMatrix> m = yaml.Matrix(key);
-  if (!m.ok()) return m.status();
-  const size_t n = m->data.size();
-  if ((m->rows != 1 && m->cols != 1) ||
+  PGLOC_ASSIGN_OR_RETURN(YamlMatrix m, yaml.Matrix(key));
+  const size_t n = m.data.size();
+  if ((m.rows != 1 && m.cols != 1) ||
       (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)) {
     return yaml.ErrorAt(key,
                         "expected 1xN or Nx1 with N = 4, 5, 8, 12 or 14 "
                         "(OpenCV's k1, k2, p1, p2[, k3, ...]), got " +
-                            std::to_string(m->rows) + "x" +
-                            std::to_string(m->cols));
+                            std::to_string(m.rows) + "x" +
+                            std::to_string(m.cols));
   }
-  return m->data;
+  return m.data;
 }
 
 // PNG size from its IHDR chunk (the first 24 bytes).
@@ -240,63 +234,58 @@ Status PngSize(const std::string& path, int* width, int* height) {
 
 Status ReadTimes(const std::string& stereo_dir, StereoSequence* seq) {
   const std::string path = JoinPath(stereo_dir, "times.csv");
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
-  StatusOr<int> frame_col = csv->RequireColumn("frame");
-  if (!frame_col.ok()) return frame_col.status();
-  StatusOr<int> t_col = csv->RequireColumn("t");
-  if (!t_col.ok()) return t_col.status();
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
+  PGLOC_ASSIGN_OR_RETURN(int frame_col, csv.RequireColumn("frame"));
+  PGLOC_ASSIGN_OR_RETURN(int t_col, csv.RequireColumn("t"));
 
   std::map<std::string, int, std::less<>> frame_lines;
   int previous_line = 0;
   Status status;
-  while (csv->Next(&status)) {
-    const std::string_view frame = csv->Field(*frame_col);
+  while (csv.Next(&status)) {
+    const std::string_view frame = csv.Field(frame_col);
     const std::string problem = FrameNameProblem(frame);
-    if (!problem.empty()) return csv->ErrorAt(*frame_col, problem);
+    if (!problem.empty()) return csv.ErrorAt(frame_col, problem);
     const auto seen = frame_lines.find(frame);
     if (seen != frame_lines.end()) {
-      return csv->ErrorAt(*frame_col, "duplicated frame " +
-                                          QuoteForMessage(frame) +
-                                          " (also at line " +
-                                          std::to_string(seen->second) + ")");
+      return csv.ErrorAt(frame_col, "duplicated frame " +
+                                        QuoteForMessage(frame) +
+                                        " (also at line " +
+                                        std::to_string(seen->second) + ")");
     }
-    StatusOr<double> t = csv->Double(*t_col);
-    if (!t.ok()) return t.status();
-    if (!seq->frames.empty() && !(*t > seq->frames.back().t_s)) {
-      return csv->ErrorAt(
-          *t_col, "time not strictly increasing: " +
-                      QuoteForMessage(csv->Field(*t_col)) + " is not after " +
-                      FormatShortest(seq->frames.back().t_s) + " at line " +
-                      std::to_string(previous_line));
+    PGLOC_ASSIGN_OR_RETURN(double t, csv.Double(t_col));
+    if (!seq->frames.empty() && !(t > seq->frames.back().t_s)) {
+      return csv.ErrorAt(
+          t_col,
+          "time not strictly increasing: " + QuoteForMessage(csv.Field(t_col)) +
+              " is not after " + FormatShortest(seq->frames.back().t_s) +
+              " at line " + std::to_string(previous_line));
     }
     StereoFrame f;
     f.frame = std::string(frame);
-    f.t_s = *t;
+    f.t_s = t;
     f.left_path = JoinPath(stereo_dir, "left/" + f.frame + ".png");
     f.right_path = JoinPath(stereo_dir, "right/" + f.frame + ".png");
     if (!IsRegularFile(f.left_path)) {
-      return csv->ErrorAt(
-          *frame_col,
+      return csv.ErrorAt(
+          frame_col,
           "left image not found: " +
               JoinPath(stereo_dir, "left/" + NameForMessage(f.frame) + ".png"));
     }
     if (!IsRegularFile(f.right_path)) {
-      return csv->ErrorAt(
-          *frame_col,
-          "right image not found: " +
-              JoinPath(stereo_dir,
-                       "right/" + NameForMessage(f.frame) + ".png"));
+      return csv.ErrorAt(
+          frame_col, "right image not found: " +
+                         JoinPath(stereo_dir,
+                                  "right/" + NameForMessage(f.frame) + ".png"));
     }
-    frame_lines.emplace(f.frame, csv->line());
-    previous_line = csv->line();
+    frame_lines.emplace(f.frame, csv.line());
+    previous_line = csv.line();
     seq->frames.push_back(std::move(f));
   }
   if (!status.ok()) return status;
   if (seq->frames.empty()) {
     return DataError(FormatLocation(path, 0, "",
                                     "file has no frames (header at line " +
-                                        std::to_string(csv->header_line()) +
+                                        std::to_string(csv.header_line()) +
                                         " only)"));
   }
   return Status::Ok();
@@ -342,20 +331,18 @@ StatusOr<StereoCalibration> PglocCalibration(const YamlLite& yaml) {
                                                   {"pitch", &c.mount.pitch_rad},
                                                   {"yaw", &c.mount.yaw_rad}};
   for (const auto& [key, out] : keys) {
-    StatusOr<double> v = yaml.Double(key);
-    if (!v.ok()) return v.status();
-    *out = *v;
+    PGLOC_ASSIGN_OR_RETURN(double v, yaml.Double(key));
+    *out = v;
   }
   for (const auto& [key, out] :
        {std::pair<const char*, int*>{"width", &c.width_px},
         std::pair<const char*, int*>{"height", &c.height_px}}) {
     if (!yaml.Has(key)) continue;
-    StatusOr<int> v = yaml.Int(key);
-    if (!v.ok()) return v.status();
-    if (*v <= 0) {
-      return yaml.ErrorAt(key, "must be > 0, got " + std::to_string(*v));
+    PGLOC_ASSIGN_OR_RETURN(int v, yaml.Int(key));
+    if (v <= 0) {
+      return yaml.ErrorAt(key, "must be > 0, got " + std::to_string(v));
     }
-    *out = *v;
+    *out = v;
   }
   if (const std::optional<CalibProblem> p = CheckCalibration(c)) {
     return yaml.ErrorAt(p->key, p->reason);
@@ -374,54 +361,40 @@ StatusOr<RawStereoRig> OpenCvRig(const YamlLite& yaml) {
   const std::string k1 = k_names ? "K1" : "M1";
   const std::string k2 = k_names ? "K2" : "M2";
   RawStereoRig rig;
-  StatusOr<Eigen::Matrix3d> k = ReadOpenCvK(yaml, k1);
-  if (!k.ok()) return k.status();
-  rig.left.K = *k;
-  k = ReadOpenCvK(yaml, k2);
-  if (!k.ok()) return k.status();
-  rig.right.K = *k;
-  StatusOr<std::vector<double>> d = ReadOpenCvD(yaml, "D1");
-  if (!d.ok()) return d.status();
-  rig.left.distortion = *d;
-  d = ReadOpenCvD(yaml, "D2");
-  if (!d.ok()) return d.status();
-  rig.right.distortion = *d;
+  PGLOC_ASSIGN_OR_RETURN(rig.left.K, ReadOpenCvK(yaml, k1));
+  PGLOC_ASSIGN_OR_RETURN(rig.right.K, ReadOpenCvK(yaml, k2));
+  PGLOC_ASSIGN_OR_RETURN(rig.left.distortion, ReadOpenCvD(yaml, "D1"));
+  PGLOC_ASSIGN_OR_RETURN(rig.right.distortion, ReadOpenCvD(yaml, "D2"));
 
-  StatusOr<YamlMatrix> r = yaml.Matrix("R", 3, 3);
-  if (!r.ok()) return r.status();
+  PGLOC_ASSIGN_OR_RETURN(YamlMatrix r, yaml.Matrix("R", 3, 3));
   Eigen::Matrix3d rot;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rot(i, j) = r->at(i, j);
+    for (int j = 0; j < 3; ++j) rot(i, j) = r.at(i, j);
   }
-  StatusOr<Eigen::Matrix3d> checked = CheckedRotation(yaml, "R", rot);
-  if (!checked.ok()) return checked.status();
-  StatusOr<YamlMatrix> t = yaml.Matrix("T");
-  if (!t.ok()) return t.status();
-  if (t->data.size() != 3 || (t->rows != 1 && t->cols != 1)) {
+  PGLOC_ASSIGN_OR_RETURN(Eigen::Matrix3d checked,
+                         CheckedRotation(yaml, "R", rot));
+  PGLOC_ASSIGN_OR_RETURN(YamlMatrix t, yaml.Matrix("T"));
+  if (t.data.size() != 3 || (t.rows != 1 && t.cols != 1)) {
     return yaml.ErrorAt("T", "expected 3x1 or 1x3, got " +
-                                 std::to_string(t->rows) + "x" +
-                                 std::to_string(t->cols));
+                                 std::to_string(t.rows) + "x" +
+                                 std::to_string(t.cols));
   }
-  const Eigen::Vector3d tv(t->data[0], t->data[1], t->data[2]);
+  const Eigen::Vector3d tv(t.data[0], t.data[1], t.data[2]);
   if (!(tv.norm() <= kMaxBaselineM)) {
     return yaml.ErrorAt("T", "the cameras are " + FormatShortest(tv.norm()) +
                                  " apart: pgloc wants T in metres (OpenCV "
                                  "gives it in the unit of the board's "
                                  "squares; divide by 1000 for mm)");
   }
-  rig.right_T_left.linear() = *checked;
+  rig.right_T_left.linear() = checked;
   rig.right_T_left.translation() = tv;
 
   // Image size: image_width / image_height, or imageSize / image_size.
   int w = 0;
   int h = 0;
   if (yaml.Has("image_width") || yaml.Has("image_height")) {
-    StatusOr<int> v = yaml.Int("image_width");
-    if (!v.ok()) return v.status();
-    w = *v;
-    v = yaml.Int("image_height");
-    if (!v.ok()) return v.status();
-    h = *v;
+    PGLOC_ASSIGN_OR_RETURN(w, yaml.Int("image_width"));
+    PGLOC_ASSIGN_OR_RETURN(h, yaml.Int("image_height"));
     if (w <= 0 || h <= 0) {
       return yaml.ErrorAt(w <= 0 ? "image_width" : "image_height",
                           "must be > 0, got " + std::to_string(w <= 0 ? w : h));
@@ -429,13 +402,12 @@ StatusOr<RawStereoRig> OpenCvRig(const YamlLite& yaml) {
   } else {
     for (const char* key : {"imageSize", "image_size"}) {
       if (!yaml.Has(key)) continue;
-      StatusOr<std::vector<int>> size = yaml.IntList(key, 2);
-      if (!size.ok()) return size.status();
-      if ((*size)[0] <= 0 || (*size)[1] <= 0) {
+      PGLOC_ASSIGN_OR_RETURN(std::vector<int> size, yaml.IntList(key, 2));
+      if (size[0] <= 0 || size[1] <= 0) {
         return yaml.ErrorAt(key, "width and height must be > 0");
       }
-      w = (*size)[0];
-      h = (*size)[1];
+      w = size[0];
+      h = size[1];
       break;
     }
   }
@@ -447,50 +419,42 @@ StatusOr<RawStereoRig> OpenCvRig(const YamlLite& yaml) {
 }  // namespace
 
 StatusOr<StereoCalibration> ReadStereoCalibYaml(const std::string& path) {
-  StatusOr<YamlLite> yaml = YamlLite::ReadFile(path);
-  if (!yaml.ok()) return yaml.status();
-  return PglocCalibration(*yaml);
+  PGLOC_ASSIGN_OR_RETURN(YamlLite yaml, YamlLite::ReadFile(path));
+  return PglocCalibration(yaml);
 }
 
 StatusOr<RawStereoRig> ReadOpenCvStereoCalib(const std::string& path) {
-  StatusOr<YamlLite> yaml = YamlLite::ReadFile(path);
-  if (!yaml.ok()) return yaml.status();
-  if (!IsOpenCvCalibration(*yaml)) {
-    return yaml->ErrorAt("K1",
-                         "required key not found (an OpenCV stereo "
-                         "calibration has K1 D1 K2 D2 R T or M1 D1 M2 D2 R T)");
+  PGLOC_ASSIGN_OR_RETURN(YamlLite yaml, YamlLite::ReadFile(path));
+  if (!IsOpenCvCalibration(yaml)) {
+    return yaml.ErrorAt("K1",
+                        "required key not found (an OpenCV stereo "
+                        "calibration has K1 D1 K2 D2 R T or M1 D1 M2 D2 R T)");
   }
-  return OpenCvRig(*yaml);
+  return OpenCvRig(yaml);
 }
 
 StatusOr<RawStereoRig> ReadKalibrCamchain(const std::string& path) {
-  StatusOr<YamlLite> yaml = YamlLite::ReadFile(path);
-  if (!yaml.ok()) return yaml.status();
+  PGLOC_ASSIGN_OR_RETURN(YamlLite yaml, YamlLite::ReadFile(path));
   RawStereoRig rig;
-  StatusOr<RawCamera> cam = ReadKalibrCamera(*yaml, "cam0");
-  if (!cam.ok()) return cam.status();
-  rig.left = *cam;
-  cam = ReadKalibrCamera(*yaml, "cam1");
-  if (!cam.ok()) return cam.status();
-  rig.right = *cam;
+  PGLOC_ASSIGN_OR_RETURN(rig.left, ReadKalibrCamera(yaml, "cam0"));
+  PGLOC_ASSIGN_OR_RETURN(rig.right, ReadKalibrCamera(yaml, "cam1"));
   const std::string key = "cam1.T_cn_cnm1";
-  StatusOr<YamlMatrix> m = yaml->Matrix(key, 4, 4);
-  if (!m.ok()) return m.status();
-  if (m->at(3, 0) != 0.0 || m->at(3, 1) != 0.0 || m->at(3, 2) != 0.0 ||
-      m->at(3, 3) != 1.0) {
-    return yaml->ErrorAt(key, "last row must be 0 0 0 1");
+  PGLOC_ASSIGN_OR_RETURN(YamlMatrix m, yaml.Matrix(key, 4, 4));
+  if (m.at(3, 0) != 0.0 || m.at(3, 1) != 0.0 || m.at(3, 2) != 0.0 ||
+      m.at(3, 3) != 1.0) {
+    return yaml.ErrorAt(key, "last row must be 0 0 0 1");
   }
   Eigen::Matrix3d rot;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rot(i, j) = m->at(i, j);
+    for (int j = 0; j < 3; ++j) rot(i, j) = m.at(i, j);
   }
-  StatusOr<Eigen::Matrix3d> checked = CheckedRotation(*yaml, key, rot);
-  if (!checked.ok()) return checked.status();
-  rig.right_T_left.linear() = *checked;
+  PGLOC_ASSIGN_OR_RETURN(Eigen::Matrix3d checked,
+                         CheckedRotation(yaml, key, rot));
+  rig.right_T_left.linear() = checked;
   rig.right_T_left.translation() =
-      Eigen::Vector3d(m->at(0, 3), m->at(1, 3), m->at(2, 3));
+      Eigen::Vector3d(m.at(0, 3), m.at(1, 3), m.at(2, 3));
   if (!(rig.right_T_left.translation().norm() <= kMaxBaselineM)) {
-    return yaml->ErrorAt(
+    return yaml.ErrorAt(
         key, "the cameras are " +
                  FormatShortest(rig.right_T_left.translation().norm()) +
                  " m apart (more than 10 m)");
@@ -499,17 +463,15 @@ StatusOr<RawStereoRig> ReadKalibrCamchain(const std::string& path) {
 }
 
 StatusOr<CameraMount> ReadCameraMountYaml(const std::string& path) {
-  StatusOr<YamlLite> yaml = YamlLite::ReadFile(path);
-  if (!yaml.ok()) return yaml.status();
+  PGLOC_ASSIGN_OR_RETURN(YamlLite yaml, YamlLite::ReadFile(path));
   CameraMount mount;
   const std::pair<const char*, double*> keys[] = {
       {"x", &mount.x_m},           {"y", &mount.y_m},
       {"z", &mount.z_m},           {"roll", &mount.roll_rad},
       {"pitch", &mount.pitch_rad}, {"yaw", &mount.yaw_rad}};
   for (const auto& [key, out] : keys) {
-    StatusOr<double> v = yaml->Double(key);
-    if (!v.ok()) return v.status();
-    *out = *v;
+    PGLOC_ASSIGN_OR_RETURN(double v, yaml.Double(key));
+    *out = v;
   }
   return mount;
 }
@@ -541,20 +503,16 @@ StatusOr<StereoSequence> ReadPglocStereo(const std::string& drive_dir) {
   }
   std::optional<RawStereoRig> rig;
   if (has_camchain) {
-    StatusOr<RawStereoRig> r = ReadKalibrCamchain(camchain);
-    if (!r.ok()) return r.status();
-    rig = *r;
+    PGLOC_ASSIGN_OR_RETURN(RawStereoRig r, ReadKalibrCamchain(camchain));
+    rig = r;
   } else {
-    StatusOr<YamlLite> yaml = YamlLite::ReadFile(calib);
-    if (!yaml.ok()) return yaml.status();
-    if (IsOpenCvCalibration(*yaml)) {
-      StatusOr<RawStereoRig> r = OpenCvRig(*yaml);
-      if (!r.ok()) return r.status();
-      rig = *r;
+    PGLOC_ASSIGN_OR_RETURN(YamlLite yaml, YamlLite::ReadFile(calib));
+    if (IsOpenCvCalibration(yaml)) {
+      PGLOC_ASSIGN_OR_RETURN(RawStereoRig r, OpenCvRig(yaml));
+      rig = r;
     } else {
-      StatusOr<StereoCalibration> c = PglocCalibration(*yaml);
-      if (!c.ok()) return c.status();
-      seq.calibration = *c;
+      PGLOC_ASSIGN_OR_RETURN(StereoCalibration c, PglocCalibration(yaml));
+      seq.calibration = c;
     }
   }
   if (rig) {
@@ -564,9 +522,8 @@ StatusOr<StereoSequence> ReadPglocStereo(const std::string& drive_dir) {
     seq.right_T_left = rig->right_T_left;
     const std::string mount = JoinPath(stereo_dir, "mount.yaml");
     if (IsRegularFile(mount)) {
-      StatusOr<CameraMount> m = ReadCameraMountYaml(mount);
-      if (!m.ok()) return m.status();
-      seq.calibration.mount = *m;
+      PGLOC_ASSIGN_OR_RETURN(CameraMount m, ReadCameraMountYaml(mount));
+      seq.calibration.mount = m;
     }
   }
   const std::string times = JoinPath(stereo_dir, "times.csv");

@@ -295,16 +295,15 @@ StatusOr<YamlLite> YamlLite::ReadFile(const std::string& path) {
         "file of " + std::to_string(size) +
             " bytes is too large for a calibration file (limit 1 MiB)"));
   }
-  StatusOr<LineReader> reader = LineReader::Open(path);
-  if (!reader.ok()) return reader.status();
+  PGLOC_ASSIGN_OR_RETURN(LineReader reader, LineReader::Open(path));
   // The text for yaml-cpp, line by line as LineReader counts lines (UTF-8
   // byte-order mark and '\r' removed), so yaml-cpp's marks are our lines.
   std::vector<std::string> lines;
   std::string text;
   std::string line;
   Status status;
-  while (reader->Next(&line, &status)) {
-    const int n = reader->line_number();
+  while (reader.Next(&line, &status)) {
+    const int n = reader.line_number();
     if (line.find('\0') != std::string::npos) {
       return DataError(
           FormatLocation(path, n, "", "NUL byte: not a text file"));
@@ -404,20 +403,18 @@ StatusOr<std::string> YamlLite::String(const std::string& key) const {
 }
 
 StatusOr<double> YamlLite::Double(const std::string& key) const {
-  StatusOr<std::string> text = String(key);
-  if (!text.ok()) return text.status();
+  PGLOC_ASSIGN_OR_RETURN(std::string text, String(key));
   double v = 0.0;
   std::string reason;
-  if (!ParseFiniteDouble(*text, &v, &reason)) return ErrorAt(key, reason);
+  if (!ParseFiniteDouble(text, &v, &reason)) return ErrorAt(key, reason);
   return v;
 }
 
 StatusOr<int> YamlLite::Int(const std::string& key) const {
-  StatusOr<std::string> text = String(key);
-  if (!text.ok()) return text.status();
+  PGLOC_ASSIGN_OR_RETURN(std::string text, String(key));
   int v = 0;
   std::string reason;
-  if (!ParseInt(*text, &v, &reason)) return ErrorAt(key, reason);
+  if (!ParseInt(text, &v, &reason)) return ErrorAt(key, reason);
   return v;
 }
 
@@ -482,30 +479,28 @@ StatusOr<YamlMatrix> YamlLite::Matrix(const std::string& key, int rows,
     for (const auto& [field, out] :
          {std::pair<const char*, int*>{"rows", &m.rows},
           std::pair<const char*, int*>{"cols", &m.cols}}) {
-      StatusOr<int> v = Int(key + "." + field);
-      if (!v.ok()) return v.status();
-      if (*v < 1 || *v > 1000) {
+      PGLOC_ASSIGN_OR_RETURN(int v, Int(key + "." + field));
+      if (v < 1 || v > 1000) {
         return ErrorAt(key + "." + field,
-                       "must be in [1, 1000], got " + std::to_string(*v));
+                       "must be in [1, 1000], got " + std::to_string(v));
       }
-      *out = *v;
+      *out = v;
     }
     if (Has(key + ".dt")) {
-      StatusOr<std::string> dt = String(key + ".dt");
-      if (!dt.ok()) return dt.status();
-      if (dt->size() != 1 ||
-          std::string_view("dfiswuc").find((*dt)[0]) == std::string::npos) {
+      PGLOC_ASSIGN_OR_RETURN(std::string dt, String(key + ".dt"));
+      if (dt.size() != 1 ||
+          std::string_view("dfiswuc").find(dt[0]) == std::string::npos) {
         return ErrorAt(key + ".dt",
                        "expected a one-channel type ('d', 'f', 'i', 's', "
                        "'w', 'u' or 'c'), got " +
-                           QuoteForMessage(*dt));
+                           QuoteForMessage(dt));
       }
     }
-    StatusOr<std::vector<double>> data =
+    PGLOC_ASSIGN_OR_RETURN(
+        std::vector<double> data,
         DoubleList(key + ".data",
-                   static_cast<size_t>(m.rows) * static_cast<size_t>(m.cols));
-    if (!data.ok()) return data.status();
-    m.data = std::move(*data);
+                   static_cast<size_t>(m.rows) * static_cast<size_t>(m.cols)));
+    m.data = std::move(data);
   } else if (entry->kind == YamlEntry::Kind::kList) {
     if (entry->items.empty()) return ErrorAt(key, "empty matrix");
     if (entry->row_sizes.empty()) {

@@ -95,9 +95,8 @@ Status CheckName(const MetricRecord& r, const char* what,
   } else {
     return Status::Ok();
   }
-  return InvalidArgumentError("metric record " +
-                              QuoteForMessage(KeyText(r)) + ": " + what +
-                              " " + reason);
+  return InvalidArgumentError("metric record " + QuoteForMessage(KeyText(r)) +
+                              ": " + what + " " + reason);
 }
 
 // A fixed-width table: each row is a list of cells; cells of a column are
@@ -183,9 +182,8 @@ Status ValidateRecords(const std::vector<MetricRecord>& records) {
                                   ": value is not finite");
     }
     if (!seen.insert(KeyOf(r)).second) {
-      return InvalidArgumentError("metric record " +
-                                  QuoteForMessage(KeyText(r)) +
-                                  ": duplicated key");
+      return InvalidArgumentError(
+          "metric record " + QuoteForMessage(KeyText(r)) + ": duplicated key");
     }
   }
   return Status::Ok();
@@ -209,24 +207,20 @@ Status WriteReferenceCsv(const std::string& path,
   return WriteFileAtomic(path, text);
 }
 
-StatusOr<std::vector<MetricRecord>> ReadReferenceCsv(
-    const std::string& path) {
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
+StatusOr<std::vector<MetricRecord>> ReadReferenceCsv(const std::string& path) {
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
   const char* kNames[] = {"suite", "drive", "method", "metric"};
   int name_col[4];
   for (int i = 0; i < 4; ++i) {
-    StatusOr<int> col = csv->RequireColumn(kNames[i]);
-    if (!col.ok()) return col.status();
-    name_col[i] = *col;
+    PGLOC_ASSIGN_OR_RETURN(int col, csv.RequireColumn(kNames[i]));
+    name_col[i] = col;
   }
-  StatusOr<int> value_col = csv->RequireColumn("value");
-  if (!value_col.ok()) return value_col.status();
+  PGLOC_ASSIGN_OR_RETURN(int value_col, csv.RequireColumn("value"));
 
   std::vector<MetricRecord> records;
   std::map<Key, int> first_line;
   Status status;
-  while (csv->Next(&status)) {
+  while (csv.Next(&status)) {
     std::string* fields[4];
     MetricRecord r;
     fields[0] = &r.suite;
@@ -234,20 +228,19 @@ StatusOr<std::vector<MetricRecord>> ReadReferenceCsv(
     fields[2] = &r.method;
     fields[3] = &r.metric;
     for (int i = 0; i < 4; ++i) {
-      if (csv->IsEmpty(name_col[i])) {
-        return csv->ErrorAt(name_col[i], "required value is empty");
+      if (csv.IsEmpty(name_col[i])) {
+        return csv.ErrorAt(name_col[i], "required value is empty");
       }
-      *fields[i] = std::string(csv->Field(name_col[i]));
+      *fields[i] = std::string(csv.Field(name_col[i]));
     }
-    StatusOr<double> value = csv->Double(*value_col);
-    if (!value.ok()) return value.status();
-    r.value = *value;
-    const auto [it, inserted] = first_line.emplace(KeyOf(r), csv->line());
+    PGLOC_ASSIGN_OR_RETURN(double value, csv.Double(value_col));
+    r.value = value;
+    const auto [it, inserted] = first_line.emplace(KeyOf(r), csv.line());
     if (!inserted) {
-      return csv->ErrorAt(name_col[3],
-                          "duplicated key " + QuoteForMessage(KeyText(r)) +
-                              " (first on line " +
-                              std::to_string(it->second) + ")");
+      return csv.ErrorAt(name_col[3], "duplicated key " +
+                                          QuoteForMessage(KeyText(r)) +
+                                          " (first on line " +
+                                          std::to_string(it->second) + ")");
     }
     records.push_back(std::move(r));
   }
@@ -259,8 +252,7 @@ double ToleranceOptions::ToleranceFor(const std::string& metric,
                                       double reference) const {
   const auto it = per_metric.find(metric);
   if (it != per_metric.end()) {
-    return std::max(it->second.first * std::fabs(reference),
-                    it->second.second);
+    return std::max(it->second.first * std::fabs(reference), it->second.second);
   }
   if (DirectionOf(metric) == MetricDirection::kLowerIsBetter) {
     return std::max(relative * std::fabs(reference), absolute_m);
@@ -342,9 +334,17 @@ RegressReport CompareToReference(const std::vector<MetricRecord>& reference,
 
 std::string FormatReport(const RegressReport& report) {
   // verdict, name, metric, "ref", value, "now", value, delta, %, "tol", value
-  TextTable table({{false, 2}, {false, 2}, {false, 2}, {false, 2},
-                   {true, 1}, {false, 2}, {true, 1}, {true, 2}, {true, 1},
-                   {false, 2}, {true, 1}});
+  TextTable table({{false, 2},
+                   {false, 2},
+                   {false, 2},
+                   {false, 2},
+                   {true, 1},
+                   {false, 2},
+                   {true, 1},
+                   {true, 2},
+                   {true, 1},
+                   {false, 2},
+                   {true, 1}});
   auto diff_rows = [&](const std::vector<Diff>& diffs, const char* verdict) {
     for (const Diff& d : diffs) {
       const MetricRecord& r = d.reference;
@@ -352,9 +352,8 @@ std::string FormatReport(const RegressReport& report) {
       table.AddRow({verdict, RecordName(r), r.metric, "ref",
                     FormatMetricValue(r.metric, r.value), "now",
                     FormatMetricValue(r.metric, d.current),
-                    FormatDelta(r.metric, delta),
-                    FormatPercent(r.value, delta), "tol",
-                    FormatMetricValue(r.metric, d.tolerance)});
+                    FormatDelta(r.metric, delta), FormatPercent(r.value, delta),
+                    "tol", FormatMetricValue(r.metric, d.tolerance)});
     }
   };
   if (!report.worse.empty()) {
@@ -407,8 +406,14 @@ std::string FormatReferenceDiff(const std::vector<MetricRecord>& old_ref,
   for (const auto& [key, r] : new_map) keys.insert(key);
 
   // kind, name, metric, old, "->", new, delta, %
-  TextTable table({{false, 2}, {false, 2}, {false, 2}, {true, 2},
-                   {false, 1}, {true, 1}, {true, 2}, {true, 1}});
+  TextTable table({{false, 2},
+                   {false, 2},
+                   {false, 2},
+                   {true, 2},
+                   {false, 1},
+                   {true, 1},
+                   {true, 2},
+                   {true, 1}});
   int changed = 0, added = 0, removed = 0, unchanged = 0;
   for (const Key& key : keys) {
     const auto o = old_map.find(key);

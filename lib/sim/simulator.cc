@@ -755,11 +755,11 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
   const Status left_zone = InvalidArgumentError(
       profile.name + ": the simulated path leaves UTM zone " +
       out.zone.ToString() + "'s legal range");
-  StatusOr<Trajectory> traj_or =
+  PGLOC_ASSIGN_OR_RETURN(
+      Trajectory traj_or,
       GenerateTrajectory(profile, options.trajectory, origin.x(), origin.y(),
-                         profile.start_alt_m, options.start_time_s, &path_rng);
-  if (!traj_or.ok()) return traj_or.status();
-  const Trajectory& traj = *traj_or;
+                         profile.start_alt_m, options.start_time_s, &path_rng));
+  const Trajectory& traj = traj_or;
   const double t0 = traj.start_time_s(), t1 = traj.end_time_s();
 
   Drive& drive = out.drive;
@@ -1139,9 +1139,9 @@ StatusOr<SimulatedDrive> SimulateDriveWithTruth(const DriveProfile& profile,
 
 StatusOr<Drive> SimulateDrive(const DriveProfile& profile,
                               const SimOptions& options, uint64_t seed) {
-  StatusOr<SimulatedDrive> sim = SimulateDriveWithTruth(profile, options, seed);
-  if (!sim.ok()) return sim.status();
-  return std::move(sim->drive);
+  PGLOC_ASSIGN_OR_RETURN(SimulatedDrive sim,
+                         SimulateDriveWithTruth(profile, options, seed));
+  return std::move(sim.drive);
 }
 
 Status WriteSuite(const std::vector<DriveProfile>& profiles,
@@ -1163,8 +1163,8 @@ Status WriteSuite(const std::vector<DriveProfile>& profiles,
   if (drive_dirs != nullptr) drive_dirs->clear();
   for (size_t i = 0; i < profiles.size(); ++i) {
     const uint64_t drive_seed = SuiteDriveSeed(seed, i);
-    StatusOr<Drive> drive = SimulateDrive(profiles[i], options, drive_seed);
-    if (!drive.ok()) return drive.status();
+    PGLOC_ASSIGN_OR_RETURN(Drive drive,
+                           SimulateDrive(profiles[i], options, drive_seed));
     const std::string dir = out_dir + "/" + profiles[i].name;
     PglocDatasetInfo info;
     info.environment = profiles[i].environment + " (simulated)";
@@ -1176,7 +1176,7 @@ Status WriteSuite(const std::vector<DriveProfile>& profiles,
         profiles[i].name + ", drive " + std::to_string(i) + " of suite seed " +
         std::to_string(seed) + " (drive seed " + std::to_string(drive_seed) +
         "); error model in dataset.yaml notes.";
-    PGLOC_RETURN_IF_ERROR(WritePglocDrive(*drive, dir, header, info));
+    PGLOC_RETURN_IF_ERROR(WritePglocDrive(drive, dir, header, info));
     if (drive_dirs != nullptr) drive_dirs->push_back(dir);
   }
   return Status::Ok();

@@ -268,14 +268,12 @@ StatusOr<std::pair<cv::Mat, cv::Mat>> LoadStereoPair(
         "StereoRectifier created from it");
   }
   const StereoFrame& f = seq.frames[index];
-  StatusOr<cv::Mat> left = LoadGrey(f.left_path, "left");
-  if (!left.ok()) return left.status();
-  StatusOr<cv::Mat> right = LoadGrey(f.right_path, "right");
-  if (!right.ok()) return right.status();
-  if (left->size() != right->size()) {
+  PGLOC_ASSIGN_OR_RETURN(cv::Mat left, LoadGrey(f.left_path, "left"));
+  PGLOC_ASSIGN_OR_RETURN(cv::Mat right, LoadGrey(f.right_path, "right"));
+  if (left.size() != right.size()) {
     return DataError(f.right_path + ": right image is " +
-                     SizeText(right->cols, right->rows) + " but the left (" +
-                     f.left_path + ") is " + SizeText(left->cols, left->rows));
+                     SizeText(right.cols, right.rows) + " but the left (" +
+                     f.left_path + ") is " + SizeText(left.cols, left.rows));
   }
   int want_w = seq.calibration.width_px;
   int want_h = seq.calibration.height_px;
@@ -283,16 +281,16 @@ StatusOr<std::pair<cv::Mat, cv::Mat>> LoadStereoPair(
     want_w = rectifier->raw_width_px();
     want_h = rectifier->raw_height_px();
   }
-  if ((want_w > 0 && left->cols != want_w) ||
-      (want_h > 0 && left->rows != want_h)) {
+  if ((want_w > 0 && left.cols != want_w) ||
+      (want_h > 0 && left.rows != want_h)) {
     return DataError(f.left_path + ": image is " +
-                     SizeText(left->cols, left->rows) +
+                     SizeText(left.cols, left.rows) +
                      " but the calibration is for " + SizeText(want_w, want_h));
   }
-  if (seq.rectified) return std::make_pair(*left, *right);
+  if (seq.rectified) return std::make_pair(left, right);
   std::pair<cv::Mat, cv::Mat> out;
   PGLOC_RETURN_IF_ERROR(
-      rectifier->Rectify(*left, *right, &out.first, &out.second));
+      rectifier->Rectify(left, right, &out.first, &out.second));
   return out;
 }
 
