@@ -249,7 +249,9 @@ class QuadRasterizer {
     for (const RenderModel::Quad& q : model.quads_) {
       DrawQuad(q, model.textures_[q.source.texture], r, t, label);
     }
+    work_.quads += model.quads_.size();
   }
+  const RenderWork& work() const { return work_; }
 
  private:
   void DrawQuad(const RenderModel::Quad& q, const RenderModel::Texture& tex,
@@ -373,6 +375,8 @@ class QuadRasterizer {
       for (int j = 0; j < 3; ++j) m.at<double>(i, j) = src_H_dst(i, j);
     }
     const cv::Size dst_size(x1 - x0 + 1, y1 - y0 + 1);
+    ++work_.quads_drawn;
+    work_.warped_px += static_cast<size_t>(dst_size.area());
     cv::warpPerspective(src(src_roi), warped_, m, dst_size,
                         cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                         cv::BORDER_REPLICATE);
@@ -403,9 +407,11 @@ class QuadRasterizer {
       const uint8_t* w_row = warped_.ptr<uint8_t>(y - y0);
       uint8_t* l_row = labels_ != nullptr ? labels_->ptr<uint8_t>(y) : nullptr;
       const double row_c = ib * yc + ic;
+      work_.tested_px += static_cast<size_t>(xb - xa + 1);
       for (int x = xa; x <= xb; ++x) {
         const float iz = static_cast<float>(ia * x + row_c);
         if (iz > z_row[x]) {
+          ++work_.written_px;
           z_row[x] = iz;
           img_row[x] = w_row[x - x0];
           if (l_row != nullptr) l_row[x] = static_cast<uint8_t>(label);
@@ -421,13 +427,14 @@ class QuadRasterizer {
   cv::Mat* labels_;
   Eigen::Matrix3d k_;
   cv::Mat warped_;  // scratch
+  RenderWork work_;
 };
 
 StatusOr<cv::Mat> RenderView(const std::vector<PlacedModel>& models,
                              const Eigen::Isometry3d& world_T_camera,
                              const StereoCalibration& calib,
-                             const RenderViewOptions& options,
-                             cv::Mat* labels) {
+                             const RenderViewOptions& options, cv::Mat* labels,
+                             RenderWork* work) {
   std::string error;
   if (!options.IsValid(&error)) {
     return InvalidArgumentError("render option: " + error);
@@ -478,6 +485,7 @@ StatusOr<cv::Mat> RenderView(const std::vector<PlacedModel>& models,
   for (const PlacedModel& m : models) {
     raster.DrawModel(*m.model, camera_T_world * m.world_T_model, m.label);
   }
+  if (work != nullptr) *work = raster.work();
   return image;
 }
 

@@ -129,15 +129,34 @@ struct RenderViewOptions {
   bool IsValid(std::string* error) const;
 };
 
+// What one RenderView did, counted (deterministic, unlike its run time):
+// tests bound the work per frame instead of timing it, so culling or
+// clipping that stops working fails a test on any machine.
+struct RenderWork {
+  size_t quads = 0;        // quads considered (all of every placed model)
+  size_t quads_drawn = 0;  // quads that survived culling and were warped
+  size_t warped_px = 0;    // pixels warpPerspective produced (bounding boxes)
+  size_t tested_px = 0;    // pixels inside a quad, depth-tested
+  size_t written_px = 0;   // pixels that passed the depth test
+  void Add(const RenderWork& o) {
+    quads += o.quads;
+    quads_drawn += o.quads_drawn;
+    warped_px += o.warped_px;
+    tested_px += o.tested_px;
+    written_px += o.written_px;
+  }
+};
+
 // Renders the placed models seen by a pinhole camera at world_T_camera
 // (camera axes as OpenCV's) with calib's fx, fy, cx, cy, width and height
 // (both > 0). Noise free, CV_8UC1. labels (optional) receives a CV_8UC1
 // image of the visible model's label per pixel. Fails on bad options or
-// calibration.
+// calibration. work (optional) receives the counts of what was drawn.
 StatusOr<cv::Mat> RenderView(const std::vector<PlacedModel>& models,
                              const Eigen::Isometry3d& world_T_camera,
                              const StereoCalibration& calib,
-                             const RenderViewOptions& options, cv::Mat* labels);
+                             const RenderViewOptions& options, cv::Mat* labels,
+                             RenderWork* work = nullptr);
 
 // Checks calib's intrinsics for RenderView (finite, fx, fy > 0, width,
 // height in [16, 8192]).

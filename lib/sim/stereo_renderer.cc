@@ -511,14 +511,14 @@ Status StereoScene::BuildTruck(const StereoSceneOptions& o, Rng* rng) {
   const double z0 = o.truck_clearance_m, z1 = z0 + h, t = o.object_texel_m;
   const Eigen::Vector3d down(0.0, 0.0, -h);
   const int rw = TexelsFor(w, t), rh = TexelsFor(h, t), sw = TexelsFor(l, t);
-  StatusOr<int> rear = truck_.AddTexture(MakeTruckRearTexture(rw, rh, t, rng));
-  if (!rear.ok()) return rear.status();
+  PGLOC_ASSIGN_OR_RETURN(
+      int rear, truck_.AddTexture(MakeTruckRearTexture(rw, rh, t, rng)));
   PGLOC_RETURN_IF_ERROR(truck_.AddRectangle(Eigen::Vector3d(0.0, w / 2, z1),
                                             Eigen::Vector3d(0.0, -w, 0.0), down,
-                                            *rear));
+                                            rear));
   for (int side = 0; side < 2; ++side) {
-    StatusOr<int> tex = truck_.AddTexture(MakeTruckSideTexture(sw, rh, t, rng));
-    if (!tex.ok()) return tex.status();
+    PGLOC_ASSIGN_OR_RETURN(
+        int tex, truck_.AddTexture(MakeTruckSideTexture(sw, rh, t, rng)));
     // Seen from outside: left side from the left (texture x from the front),
     // right side from the right (from the rear).
     const Eigen::Vector3d origin = side == 0 ? Eigen::Vector3d(l, w / 2, z1)
@@ -526,14 +526,14 @@ Status StereoScene::BuildTruck(const StereoSceneOptions& o, Rng* rng) {
     const Eigen::Vector3d u = side == 0 ? Eigen::Vector3d(-l, 0.0, 0.0)
                                         : Eigen::Vector3d(l, 0.0, 0.0);
     PGLOC_RETURN_IF_ERROR(
-        AddPanels(&truck_, origin, u, down, *tex, sw, rh, false, 4.0));
+        AddPanels(&truck_, origin, u, down, tex, sw, rh, false, 4.0));
   }
-  StatusOr<int> roof = truck_.AddTexture(
-      MakeCarRoofTexture(sw, rw, t, rng->Uniform(120.0, 200.0), rng));
-  if (!roof.ok()) return roof.status();
+  PGLOC_ASSIGN_OR_RETURN(int roof,
+                         truck_.AddTexture(MakeCarRoofTexture(
+                             sw, rw, t, rng->Uniform(120.0, 200.0), rng)));
   return AddPanels(&truck_, Eigen::Vector3d(0.0, w / 2, z1),
                    Eigen::Vector3d(l, 0.0, 0.0), Eigen::Vector3d(0.0, -w, 0.0),
-                   *roof, sw, rw, false, 4.0);
+                   roof, sw, rw, false, 4.0);
 }
 
 Status StereoScene::Build(const StereoSceneOptions& o, uint64_t seed) {
@@ -620,22 +620,19 @@ Status StereoScene::Build(const StereoSceneOptions& o, uint64_t seed) {
           "stereo scene: the road textures would exceed 600 Mtexels; use a "
           "shorter path or coarser road_texel_m / verge_texel_m");
     }
-    StatusOr<int> road =
-        model_.AddTexture(MakeRoadStrip(layout, s_end - s_begin, t, &rng));
-    if (!road.ok()) return road.status();
-    add_strip(*road, t, y_right, y_left,
+    PGLOC_ASSIGN_OR_RETURN(int road, model_.AddTexture(MakeRoadStrip(
+                                         layout, s_end - s_begin, t, &rng)));
+    add_strip(road, t, y_right, y_left,
               [&](double y) { return (y_left - y) / t; });
     if (o.verge_width_m > 0.0) {
       const double tv = o.verge_texel_m, w = o.verge_width_m;
-      StatusOr<int> left =
-          model_.AddTexture(MakeVergeStrip(s_end - s_begin, w, tv, &rng));
-      if (!left.ok()) return left.status();
-      add_strip(*left, tv, y_left, y_left + w,
+      PGLOC_ASSIGN_OR_RETURN(int left, model_.AddTexture(MakeVergeStrip(
+                                           s_end - s_begin, w, tv, &rng)));
+      add_strip(left, tv, y_left, y_left + w,
                 [&](double y) { return (y - y_left) / tv; });
-      StatusOr<int> right =
-          model_.AddTexture(MakeVergeStrip(s_end - s_begin, w, tv, &rng));
-      if (!right.ok()) return right.status();
-      add_strip(*right, tv, y_right - w, y_right,
+      PGLOC_ASSIGN_OR_RETURN(int right, model_.AddTexture(MakeVergeStrip(
+                                            s_end - s_begin, w, tv, &rng)));
+      add_strip(right, tv, y_right - w, y_right,
                 [&](double y) { return (y_right - y) / tv; });
     }
   }
@@ -698,22 +695,21 @@ Status StereoScene::Build(const StereoSceneOptions& o, uint64_t seed) {
         const Eigen::Vector3d down(0.0, 0.0, -height);
         const double ab = (b - a).norm();
         const int fw = TexelsFor(ab, t), fh = TexelsFor(height, t);
-        StatusOr<int> front =
-            model_.AddTexture(MakeFacadeTexture(fw, fh, t, &rng));
-        if (!front.ok()) return front.status();
+        PGLOC_ASSIGN_OR_RETURN(
+            int front, model_.AddTexture(MakeFacadeTexture(fw, fh, t, &rng)));
         // Read from the road: left-side fronts run a -> b, right-side b -> a.
         const Eigen::Vector2d o0 = side > 0 ? a : b;
         const Eigen::Vector2d o1 = side > 0 ? b : a;
         PGLOC_RETURN_IF_ERROR(AddPanels(&model_, Lift(o0, height),
-                                        Lift(o1 - o0, 0.0), down, *front, fw,
-                                        fh, false, 4.0));
+                                        Lift(o1 - o0, 0.0), down, front, fw, fh,
+                                        false, 4.0));
         for (const Eigen::Vector2d& corner : {a, b}) {
           const int dw = TexelsFor(depth, t);
-          StatusOr<int> wall =
-              model_.AddTexture(MakeSideWallTexture(dw, fh, t, &rng));
-          if (!wall.ok()) return wall.status();
+          PGLOC_ASSIGN_OR_RETURN(
+              int wall,
+              model_.AddTexture(MakeSideWallTexture(dw, fh, t, &rng)));
           PGLOC_RETURN_IF_ERROR(AddPanels(&model_, Lift(corner, height),
-                                          Lift(depth * out, 0.0), down, *wall,
+                                          Lift(depth * out, 0.0), down, wall,
                                           dw, fh, false, 4.0));
         }
         s += len + rng.Uniform(0.0, 1.5);
@@ -805,21 +801,19 @@ Status StereoScene::Build(const StereoSceneOptions& o, uint64_t seed) {
         const cv::Mat pole_tex = MakePoleTexture(8, 128, &rng);
         const cv::Mat sign_tex = MakeSignTexture(64, &rng);
         if (!index.Outside(base, -0.5 * lw - pw, 1.5 * lw + pw)) continue;
-        StatusOr<int> pt = model_.AddTexture(pole_tex);
-        if (!pt.ok()) return pt.status();
+        PGLOC_ASSIGN_OR_RETURN(int pt, model_.AddTexture(pole_tex));
         const Eigen::Vector3d down(0.0, 0.0, -h);
         PGLOC_RETURN_IF_ERROR(model_.AddRectangle(
-            Lift(base - 0.06 * n, h), Lift(0.12 * n, 0.0), down, *pt));
+            Lift(base - 0.06 * n, h), Lift(0.12 * n, 0.0), down, pt));
         PGLOC_RETURN_IF_ERROR(model_.AddRectangle(
-            Lift(base - 0.06 * d, h), Lift(0.12 * d, 0.0), down, *pt));
+            Lift(base - 0.06 * d, h), Lift(0.12 * d, 0.0), down, pt));
         if (sign) {
-          StatusOr<int> st = model_.AddTexture(sign_tex);
-          if (!st.ok()) return st.status();
+          PGLOC_ASSIGN_OR_RETURN(int st, model_.AddTexture(sign_tex));
           // Facing the oncoming vehicle (normal -d), read the right way round.
           const Eigen::Vector2d c = base - 0.07 * d;
           PGLOC_RETURN_IF_ERROR(model_.AddRectangle(
               Lift(c + 0.3 * n, h + 0.25), Lift(-0.6 * n, 0.0),
-              Eigen::Vector3d(0.0, 0.0, -0.6), *st));
+              Eigen::Vector3d(0.0, 0.0, -0.6), st));
         }
       }
     }
@@ -832,17 +826,18 @@ Status StereoScene::Build(const StereoSceneOptions& o, uint64_t seed) {
 StatusOr<cv::Mat> StereoScene::Render(const Eigen::Isometry3d& world_T_camera,
                                       const StereoCalibration& calib,
                                       const Pose2* world_T_truck,
-                                      double* truck_fraction) const {
+                                      double* truck_fraction,
+                                      RenderWork* work) const {
   std::vector<PlacedModel> models;
   models.push_back({&model_, Eigen::Isometry3d::Identity(), 0});
   if (world_T_truck != nullptr) {
     models.push_back({&truck_, Iso(*world_T_truck), kTruckLabel});
   }
   cv::Mat labels;
-  StatusOr<cv::Mat> img =
+  PGLOC_ASSIGN_OR_RETURN(
+      cv::Mat img,
       RenderView(models, world_T_camera, calib, view_,
-                 truck_fraction != nullptr ? &labels : nullptr);
-  if (!img.ok()) return img.status();
+                 truck_fraction != nullptr ? &labels : nullptr, work));
   if (truck_fraction != nullptr) {
     *truck_fraction = static_cast<double>(cv::countNonZero(labels)) /
                       static_cast<double>(labels.total());
@@ -870,13 +865,16 @@ StatusOr<StereoPair> StereoScene::RenderPair(
       world_T_left * Eigen::Translation3d(calib.baseline_m, 0.0, 0.0);
   const Pose2* truck = options.truck ? &options.world_T_truck : nullptr;
   StereoPair pair;
-  StatusOr<cv::Mat> left =
-      Render(world_T_left, calib, truck, &pair.truck_fraction);
-  if (!left.ok()) return left.status();
-  StatusOr<cv::Mat> right = Render(world_T_right, calib, truck, nullptr);
-  if (!right.ok()) return right.status();
-  pair.left = *left;
-  pair.right = *right;
+  RenderWork left_work, right_work;
+  PGLOC_ASSIGN_OR_RETURN(
+      cv::Mat left,
+      Render(world_T_left, calib, truck, &pair.truck_fraction, &left_work));
+  PGLOC_ASSIGN_OR_RETURN(
+      cv::Mat right, Render(world_T_right, calib, truck, nullptr, &right_work));
+  pair.work = left_work;
+  pair.work.Add(right_work);
+  pair.left = left;
+  pair.right = right;
   Rng left_rng(DeriveSeed(options.noise_seed, 0));
   Rng right_rng(DeriveSeed(options.noise_seed, 1));
   ApplyGainAndNoise(options.gain, options.noise_sigma, &left_rng, &pair.left);
@@ -906,9 +904,8 @@ StatusOr<std::vector<RenderedFrameTruth>> WriteRenderedDrive(
   profile.legs = {leg};
   if (!profile.IsValid(&error)) return InvalidArgumentError(error);
 
-  StatusOr<SimulatedDrive> sim =
-      SimulateDriveWithTruth(profile, options.sim, seed);
-  if (!sim.ok()) return sim.status();
+  PGLOC_ASSIGN_OR_RETURN(SimulatedDrive sim,
+                         SimulateDriveWithTruth(profile, options.sim, seed));
   // The simulator's exact path (same seed stream and origin as inside
   // SimulateDriveWithTruth), checked against its truth at every CAN sample.
   const UtmProjector projector(
@@ -920,12 +917,13 @@ StatusOr<std::vector<RenderedFrameTruth>> WriteRenderedDrive(
     return InvalidArgumentError(profile.name + ": start point not projectable");
   }
   Rng path_rng(DeriveSeed(seed, 1));
-  StatusOr<Trajectory> traj_or = GenerateTrajectory(
-      profile, options.sim.trajectory, origin.x(), origin.y(),
-      profile.start_alt_m, options.sim.start_time_s, &path_rng);
-  if (!traj_or.ok()) return traj_or.status();
-  const Trajectory& traj = *traj_or;
-  for (const TrueState& truth : sim->can_truth) {
+  PGLOC_ASSIGN_OR_RETURN(
+      Trajectory traj_or,
+      GenerateTrajectory(profile, options.sim.trajectory, origin.x(),
+                         origin.y(), profile.start_alt_m,
+                         options.sim.start_time_s, &path_rng));
+  const Trajectory& traj = traj_or;
+  for (const TrueState& truth : sim.can_truth) {
     const TrueState st = traj.At(truth.t_s);
     if (std::abs(st.x_m - truth.x_m) > 1e-6 ||
         std::abs(st.y_m - truth.y_m) > 1e-6 ||
@@ -949,10 +947,10 @@ StatusOr<std::vector<RenderedFrameTruth>> WriteRenderedDrive(
     }
     if (end) break;
   }
-  StatusOr<StereoScene> scene_or =
-      StereoScene::AlongPath(path, options.scene, DeriveSeed(seed, 7001));
-  if (!scene_or.ok()) return scene_or.status();
-  StereoScene& scene = *scene_or;
+  PGLOC_ASSIGN_OR_RETURN(
+      StereoScene scene_or,
+      StereoScene::AlongPath(path, options.scene, DeriveSeed(seed, 7001)));
+  StereoScene& scene = scene_or;
   scene.view_options() = options.view;
   const StereoCalibration calib = options.Calibration();
 
@@ -971,7 +969,7 @@ StatusOr<std::vector<RenderedFrameTruth>> WriteRenderedDrive(
     return st;
   };
 
-  const Drive& drive = sim->drive;
+  const Drive& drive = sim.drive;
   const double t_first = drive.can.front().t_s, t_last = drive.can.back().t_s;
   const double span = t_last - t_first;
   const size_t frames =
@@ -989,7 +987,7 @@ StatusOr<std::vector<RenderedFrameTruth>> WriteRenderedDrive(
   std::string truth_csv =
       "# SIMULATED ground truth of the rendered frames: vehicle reference "
       "point in UTM zone " +
-      drive.utm_zone.value_or(sim->zone.ToString()) +
+      drive.utm_zone.value_or(sim.zone.ToString()) +
       " (m), heading counter-clockwise from grid east (rad), speed (m/s), "
       "truck = lorry ahead in its window, truck_fraction = share of the left "
       "image on it\n"

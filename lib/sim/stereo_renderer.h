@@ -97,6 +97,7 @@ struct StereoPair {
   cv::Mat right;                // CV_8UC1
   double truck_fraction = 0.0;  // -, share of the left image showing the
                                 // lorry
+  RenderWork work;              // what rendering both views took, counted
 };
 
 // A straight path along world x from (0, 0), `step_m` apart (for tests).
@@ -137,10 +138,11 @@ class StereoScene {
   // One noise-free view from world_T_camera (OpenCV camera axes; intrinsics,
   // width and height from calib). world_T_truck: the lorry's pose, nullptr
   // for none. truck_fraction (optional): share of pixels showing the lorry.
+  // work (optional): the counts of what was drawn (RenderWork).
   StatusOr<cv::Mat> Render(const Eigen::Isometry3d& world_T_camera,
                            const StereoCalibration& calib,
-                           const Pose2* world_T_truck,
-                           double* truck_fraction) const;
+                           const Pose2* world_T_truck, double* truck_fraction,
+                           RenderWork* work = nullptr) const;
   // The rectified pair seen from a vehicle pose (world frame, planar):
   // left camera at world_T_vehicle * VehicleTCamera(calib.mount), right
   // camera calib.baseline_m further along the left camera's x axis, then

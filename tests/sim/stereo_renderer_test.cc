@@ -20,6 +20,7 @@
 #include "io/stereo_reader.h"
 #include "sim/random.h"
 #include "sim/simulator.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -479,6 +480,7 @@ TEST(StereoRendererTest, RenderSpeedAlongABuiltScene) {
   EXPECT_GT(scene->model().num_quads(), 200u);
   const int pairs = 24;
   double truck_fraction = 0.0;
+  RenderWork work;
   for (int i = 0; i < pairs; ++i) {
     const double s = 120.0 + i * 2.0;  // through the turn
     StereoPairOptions po;
@@ -489,6 +491,7 @@ TEST(StereoRendererTest, RenderSpeedAlongABuiltScene) {
         scene->RenderPair(scene->PathPoseAt(s), calib, po);
     ASSERT_TRUE(pair.ok());
     truck_fraction += pair->truck_fraction / pairs;
+    work.Add(pair->work);
     if (i == 0 && std::getenv("PGLOC_RENDER_DUMP") != nullptr) {
       cv::imwrite(std::string(std::getenv("PGLOC_RENDER_DUMP")) + "/left.png",
                   pair->left);
@@ -508,7 +511,34 @@ TEST(StereoRendererTest, RenderSpeedAlongABuiltScene) {
       scene->model().num_textures(), scene->model().texture_bytes() / 1e6,
       build_s, ms_per_pair, 100.0 * truck_fraction);
   EXPECT_GT(truck_fraction, 0.03);
-  EXPECT_LT(ms_per_pair, 1000.0);  // generous: shared CI machines
+
+  // The cost bounded by counted work, not by the clock (which a loaded
+  // machine stretches): culling keeps most quads from being warped, the
+  // warped bounding boxes and the depth-tested pixels stay a few times the
+  // image area. Deterministic (fixed scene seed, poses and noise seeds).
+  const double view_px = 2.0 * pairs * calib.width_px * calib.height_px;
+  const double drawn = static_cast<double>(work.quads_drawn) / work.quads;
+  const double warped = work.warped_px / view_px;
+  const double tested = work.tested_px / view_px;
+  const double written = work.written_px / view_px;
+  std::printf(
+      "work per view: %zu quads, %.1f %% drawn; warped %.2f, depth-tested "
+      "%.2f, written %.2f image areas\n",
+      work.quads / (2 * pairs), 100.0 * drawn, warped, tested, written);
+  EXPECT_EQ(work.quads, 2u * pairs *
+                            (scene->model().num_quads() +
+                             scene->truck_model().num_quads()));
+  // Measured (this scene, 24 pairs): 10.4 % of the quads drawn, 2.54 image
+  // areas warped, 1.26 depth-tested, 1.00 written. The bounds leave room
+  // for a changed scene and catch what a slower renderer would be: no far
+  // or frustum culling (most of the 1450 quads drawn), no bounding-box clip
+  // (warps of whole textures), heavy overdraw.
+  EXPECT_LT(drawn, 0.2);
+  EXPECT_LT(warped, 4.0);
+  EXPECT_LT(tested, 2.0);
+  // The street fills the view: about every pixel is written by some quad.
+  EXPECT_GT(written, 0.5);
+  EXPECT_LE(work.written_px, work.tested_px);
 }
 
 // key: value lines of calib.yaml.
@@ -538,13 +568,6 @@ std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
     rows.push_back(fields);
   }
   return rows;
-}
-
-std::string FileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 size_t CountPngs(const std::string& dir) {
@@ -714,15 +737,15 @@ TEST(StereoRendererTest, WriteRenderedDriveShortDrive) {
   for (size_t k = 0; k < n; ++k) {
     for (const char* cam : {"/stereo/left/", "/stereo/right/"}) {
       const std::string f = std::string(cam) + (*truths)[k].frame + ".png";
-      ASSERT_EQ(FileBytes(dir + f), FileBytes(dir2 + f)) << f;
+      ASSERT_EQ(testutil::ReadFile(dir + f), testutil::ReadFile(dir2 + f)) << f;
     }
   }
-  EXPECT_EQ(FileBytes(dir + "/stereo/truth.csv"),
-            FileBytes(dir2 + "/stereo/truth.csv"));
+  EXPECT_EQ(testutil::ReadFile(dir + "/stereo/truth.csv"),
+            testutil::ReadFile(dir2 + "/stereo/truth.csv"));
   // Rewriting into the same folder replaces stereo/ cleanly.
   ASSERT_TRUE(WriteRenderedDrive(o2, seed + 1, dir2).ok());
-  EXPECT_NE(FileBytes(dir + "/stereo/left/000000.png"),
-            FileBytes(dir2 + "/stereo/left/000000.png"));
+  EXPECT_NE(testutil::ReadFile(dir + "/stereo/left/000000.png"),
+            testutil::ReadFile(dir2 + "/stereo/left/000000.png"));
   fs::remove_all(dir);
   fs::remove_all(dir2);
 }
