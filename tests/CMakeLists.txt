@@ -2,13 +2,19 @@
 # <module>_<name>_test linked against that module (and the extra libraries
 # named below). Globbed so tests can be added without editing this file.
 include(GoogleTest)
+# Helpers shared by the tests (temp folders, byte-exact files, peak RSS):
+# tests/support/test_support.h, linked into every test executable.
+add_library(pgloc_test_support STATIC support/test_support.cc)
+target_include_directories(pgloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pgloc_test_support PUBLIC GTest::gtest)
 function(pgloc_module_tests module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
   foreach(src ${srcs})
     get_filename_component(stem ${src} NAME_WE)
     set(target ${module}_${stem})
     add_executable(${target} ${src})
-    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main)
+    target_link_libraries(${target} PRIVATE ${ARGN} pgloc_test_support
+                          GTest::gtest_main)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${target} PRIVATE
       PGLOC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

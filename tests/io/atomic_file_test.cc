@@ -10,32 +10,20 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/test_support.h"
+
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-class OutputFolderTest : public ::testing::Test {
+class OutputFolderTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    root_ =
-        (fs::temp_directory_path() /
-         ("pgloc_atomic_file_test_" +
-          std::string(
-              ::testing::UnitTest::GetInstance()->current_test_info()->name())))
-            .string();
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
   static void Write(const std::string& path, const std::string& text) {
-    std::ofstream(path) << text;
+    testutil::WriteFile(path, text);
   }
   static std::string Read(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    return testutil::ReadFile(path);
   }
   // A pid that is certainly not running: a child that has exited.
   static pid_t DeadPid() {
@@ -45,7 +33,7 @@ class OutputFolderTest : public ::testing::Test {
     ::waitpid(child, &st, 0);
     return child;
   }
-  std::string root_;
+  const std::string root_ = dir_.string();
 };
 
 TEST_F(OutputFolderTest, SecondOpenFailsNamingFolderAndHolder) {

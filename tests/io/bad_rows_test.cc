@@ -21,6 +21,7 @@
 #include "io/pgloc_reader.h"
 #include "io/rtklib_reader.h"
 #include "io/smartloc_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -34,28 +35,9 @@ BadRowPolicy Skip(int max_listed = 100) {
   return policy;
 }
 
-class BadRowsTest : public ::testing::Test {
+class BadRowsTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_bad_rows_test_" + std::to_string(::getpid()) + "_" +
-            info->name()) /
-           "drive";
-    fs::remove_all(dir_.parent_path());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_.parent_path()); }
-
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
-  std::string folder() const { return dir_.string(); }
-
-  fs::path dir_;
+  BadRowsTest() : TempDirTest("drive") {}
 };
 
 // ---------------------------------------------------------------------------

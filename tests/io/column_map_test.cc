@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "support/test_support.h"
+
 namespace pgloc {
 namespace {
 
@@ -171,17 +173,8 @@ TEST(ReadGnssCsvMappedTest, PglocGnssCsvWithDefaultMap) {
   EXPECT_FALSE(gnss->empty());
 }
 
-class MappedTempTest : public ::testing::Test {
+class MappedTempTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_column_map_test_" + std::to_string(::getpid()) + "_" +
-            info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& contents) {
     const std::string path = (dir_ / "log.csv").string();
     std::ofstream(path, std::ios::binary) << contents;
@@ -206,7 +199,6 @@ class MappedTempTest : public ::testing::Test {
     EXPECT_NE(g.status().message().find(what), std::string::npos)
         << "message: " << g.status().message() << "\nexpected: " << what;
   }
-  fs::path dir_;
 };
 
 TEST_F(MappedTempTest, CanErrorsNameFileLineAndForeignColumn) {

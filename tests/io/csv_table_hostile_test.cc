@@ -10,62 +10,21 @@
 #include <string>
 
 #include "io/csv_table.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-template <size_t N>
-std::string Bytes(const char (&s)[N]) {
-  return std::string(s, N - 1);
-}
+using testutil::Bytes;
 
-// Peak resident set size of this process in kB (VmHWM), -1 if unknown.
-long PeakRssKb() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      long kb = -1;
-      status >> kb;
-      return kb;
-    }
-    std::getline(status, key);
-  }
-  return -1;
-}
+using testutil::PeakRssKb;
 
-// Resets VmHWM to the current RSS (Linux >= 4.0); false if not permitted, in
-// which case the peak so far is the baseline (the growth is then a lower
-// bound, still meaningful because nothing before the read is that big).
-bool ResetPeakRss() {
-  std::ofstream clear("/proc/self/clear_refs");
-  clear << "5";
-  clear.flush();
-  return clear.good();
-}
+using testutil::ResetPeakRss;
 
-class CsvHostileTest : public ::testing::Test {
+class CsvHostileTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_csv_hostile_test_" + std::to_string(::getpid()) + "_" +
-            info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
-
-  fs::path dir_;
 };
 
 TEST_F(CsvHostileTest, FiftyMegabyteFileIsStreamedInConstantMemory) {
@@ -83,10 +42,10 @@ TEST_F(CsvHostileTest, FiftyMegabyteFileIsStreamedInConstantMemory) {
     while (written < kFileBytes) {
       chunk.clear();
       while (chunk.size() < (1u << 20)) {
-        const int n = std::snprintf(row, sizeof(row), "%.2f,%.2f,%.5f\n",
-                                    553950.0 + 0.04 * static_cast<double>(rows),
-                                    10.0 + static_cast<double>(rows % 500) / 100,
-                                    0.00258);
+        const int n = std::snprintf(
+            row, sizeof(row), "%.2f,%.2f,%.5f\n",
+            553950.0 + 0.04 * static_cast<double>(rows),
+            10.0 + static_cast<double>(rows % 500) / 100, 0.00258);
         chunk.append(row, static_cast<size_t>(n));
         ++rows;
       }
@@ -140,8 +99,9 @@ TEST_F(CsvHostileTest, LineOfExactlyTheLimitIsReadAndOneByteMoreIsRefused) {
   EXPECT_FALSE(csv->Next(&status));
   EXPECT_EQ(status.code(), StatusCode::kDataError);
   EXPECT_EQ(status.message(),
-            path + ":3: line longer than 1048576 bytes (binary or corrupt "
-                   "file?)");
+            path +
+                ":3: line longer than 1048576 bytes (binary or corrupt "
+                "file?)");
 }
 
 TEST_F(CsvHostileTest, HugeFileWithoutLineEndsFailsAfterTheLimit) {
@@ -155,8 +115,9 @@ TEST_F(CsvHostileTest, HugeFileWithoutLineEndsFailsAfterTheLimit) {
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   ASSERT_FALSE(csv.ok());
   EXPECT_EQ(csv.status().message(),
-            path + ":1: line longer than 1048576 bytes (binary or corrupt "
-                   "file?)");
+            path +
+                ":1: line longer than 1048576 bytes (binary or corrupt "
+                "file?)");
 }
 
 // Fuzz finding (tests/fuzz/corpus/csv_table_fuzz/
@@ -164,9 +125,9 @@ TEST_F(CsvHostileTest, HugeFileWithoutLineEndsFailsAfterTheLimit) {
 // were, so garbage in a header made an unprintable, unbounded message. They
 // are now escaped and cut like values.
 TEST_F(CsvHostileTest, GarbageHeaderNamesAreEscapedInMessages) {
-  const std::string path = Write(
-      "garbage.csv", "t," + std::string(116, '\xff') + "speed\n" +
-                         Bytes("\x01\x00\xff\xfe,\x00\x00\n\x89PNG\r\n"));
+  const std::string path =
+      Write("garbage.csv", "t," + std::string(116, '\xff') + "speed\n" +
+                               Bytes("\x01\x00\xff\xfe,\x00\x00\n\x89PNG\r\n"));
   StatusOr<CsvReader> csv = CsvReader::Open(path);
   ASSERT_TRUE(csv.ok());
   Status status;
@@ -187,8 +148,7 @@ TEST_F(CsvHostileTest, GarbageHeaderNamesAreEscapedInMessages) {
 }
 
 TEST_F(CsvHostileTest, NulBytesInHeaderAndFieldsAreEscaped) {
-  const std::string dup =
-      Write("dup.csv", Bytes("t,a\x00 b,a\x00 b\n1,2,3\n"));
+  const std::string dup = Write("dup.csv", Bytes("t,a\x00 b,a\x00 b\n1,2,3\n"));
   StatusOr<CsvReader> csv = CsvReader::Open(dup);
   ASSERT_FALSE(csv.ok());
   EXPECT_EQ(csv.status().message(),

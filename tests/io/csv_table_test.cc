@@ -8,40 +8,15 @@
 #include <random>
 #include <string>
 
+#include "support/test_support.h"
+
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A scratch directory per test, removed afterwards.
-// Test name usable as one path component ("Cases/Foo" -> "Cases_Foo").
-std::string SafeName(std::string name) {
-  for (char& c : name) {
-    if (c == '/') c = '_';
-  }
-  return name;
-}
-
-class CsvTableTest : public ::testing::Test {
+class CsvTableTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_csv_table_test_" + std::to_string(::getpid()) + "_" +
-            SafeName(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
-
-  fs::path dir_;
 };
 
 TEST_F(CsvTableTest, ReadsHeaderCommentsBlankLinesAndEmptyFields) {

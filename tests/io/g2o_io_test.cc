@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/angles.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -210,17 +211,8 @@ double CeresCost(const std::map<int, CeresPose>& poses,
   return cost;
 }
 
-class G2oTest : public ::testing::Test {
+class G2oTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ =
-        fs::temp_directory_path() /
-        ("pgloc_g2o_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& contents) {
     const std::string path = (dir_ / "graph.g2o").string();
     std::ofstream(path, std::ios::binary) << contents;
@@ -232,7 +224,6 @@ class G2oTest : public ::testing::Test {
     EXPECT_NE(g.status().message().find(what), std::string::npos)
         << "message: " << g.status().message() << "\nexpected: " << what;
   }
-  fs::path dir_;
 };
 
 void ExpectSameGraph(const PoseGraph& a, const PoseGraph& b) {

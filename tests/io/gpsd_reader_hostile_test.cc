@@ -19,41 +19,27 @@
 #include <vector>
 
 #include "io/gpsd_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-template <size_t N>
-std::string Bytes(const char (&s)[N]) {
-  return std::string(s, N - 1);
-}
+using testutil::Bytes;
 
 std::string Tpv(const std::string& members) {
   return "{\"class\":\"TPV\",\"device\":\"/dev/ttyACM0\"," + members + "}";
 }
 
-class GpsdHostileTest : public ::testing::Test {
+class GpsdHostileTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_gpsd_hostile_test_" + std::to_string(::getpid()) + "_" +
-            info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string Write(const std::string& contents) {
     const std::string path = (dir_ / "gnss.json").string();
     std::ofstream out(path, std::ios::binary);
     out << contents;
     return path;
   }
-
-  fs::path dir_;
 };
 
 const std::string kFix1 =
@@ -68,8 +54,9 @@ TEST_F(GpsdHostileTest, VeryLongLineIsRefused) {
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.code(), StatusCode::kDataError);
   EXPECT_EQ(status.message(),
-            path + ":2: line longer than 1048576 bytes (binary or corrupt "
-                   "file?)");
+            path +
+                ":2: line longer than 1048576 bytes (binary or corrupt "
+                "file?)");
 }
 
 TEST_F(GpsdHostileTest, NulByteInAStringIsAControlCharacter) {
@@ -79,15 +66,16 @@ TEST_F(GpsdHostileTest, NulByteInAStringIsAControlCharacter) {
   const Status status = ReadGpsdJson(path, &fixes, nullptr);
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.message(),
-            path + ":2: malformed JSON at byte 13: control character in "
-                   "string, found '\\x00'");
+            path +
+                ":2: malformed JSON at byte 13: control character in "
+                "string, found '\\x00'");
 }
 
 TEST_F(GpsdHostileTest, CompleteLastLineWithoutNewlineIsRead) {
-  const std::string path = Write(
-      kFix1 + "\n" +
-      Tpv("\"mode\":3,\"time\":\"2023-01-01T00:00:02Z\",\"lat\":1.5,"
-          "\"lon\":2.5"));
+  const std::string path =
+      Write(kFix1 + "\n" +
+            Tpv("\"mode\":3,\"time\":\"2023-01-01T00:00:02Z\",\"lat\":1.5,"
+                "\"lon\":2.5"));
   std::vector<GnssFix> fixes;
   const Status status = ReadGpsdJson(path, &fixes, nullptr);
   ASSERT_TRUE(status.ok()) << status.message();
@@ -119,8 +107,9 @@ TEST_F(GpsdHostileTest, DuplicatedTimestampsAreMergedLaterFieldsWinning) {
   EXPECT_DOUBLE_EQ(fixes[0].epy_m, 5.0);
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_EQ(notes[0],
-            path + ": merged 3 TPV reports into 1 fix (gpsd reports each "
-                   "epoch incrementally with the same time)");
+            path +
+                ": merged 3 TPV reports into 1 fix (gpsd reports each "
+                "epoch incrementally with the same time)");
 }
 
 TEST_F(GpsdHostileTest, ClockJumpIsAcceptedWithoutNote) {

@@ -9,44 +9,23 @@
 #include <string>
 #include <vector>
 
+#include "support/test_support.h"
+
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-template <size_t N>
-std::string Bytes(const char (&s)[N]) {
-  return std::string(s, N - 1);
-}
+using testutil::Bytes;
 
-// Test name usable as one path component ("Cases/Foo" -> "Cases_Foo").
-std::string SafeName(std::string name) {
-  for (char& c : name) {
-    if (c == '/') c = '_';
-  }
-  return name;
-}
-
-class GpsdReaderTest : public ::testing::Test {
+class GpsdReaderTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_gpsd_reader_test_" + std::to_string(::getpid()) + "_" +
-            SafeName(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string Write(const std::string& contents) {
     const std::string path = (dir_ / "gnss.json").string();
     std::ofstream out(path, std::ios::binary);
     out << contents;
     return path;
   }
-
-  fs::path dir_;
 };
 
 // A TPV line with the given extra members.

@@ -29,6 +29,7 @@
 #include "io/pgloc_reader.h"
 #include "io/stereo_reader.h"
 #include "io/yaml_lite.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -36,10 +37,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // String from a literal that may hold NUL bytes.
-template <size_t N>
-std::string Bytes(const char (&s)[N]) {
-  return std::string(s, N - 1);
-}
+using testutil::Bytes;
 
 // The start of a PNG file: binary garbage for a text reader.
 const std::string kPngHead =
@@ -68,32 +66,10 @@ std::string Replace(std::string text, const std::string& from,
 }
 
 // A fresh folder per test under the system temp folder.
-class HostileTest : public ::testing::Test {
+class HostileTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            ("pgloc_new_readers_hostile_" + std::to_string(::getpid()) + "_" +
-             info->test_suite_name() + "_" + info->name());
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-
   // Writes root/<name> (folders created) and returns its path.
-  std::string Write(const std::string& name, const std::string& contents) {
-    const fs::path path = root_ / name;
-    fs::create_directories(path.parent_path());
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    EXPECT_TRUE(out.good()) << path;
-    return path.string();
-  }
-  std::string Path(const std::string& name) const {
-    return (root_ / name).string();
-  }
-
-  fs::path root_;
+  std::string Path(const std::string& name) const { return tmp_.Path(name); }
 };
 
 // ---------------------------------------------------------------------------
@@ -595,7 +571,7 @@ class EurocHostileTest : public HostileTest {
 
   void ExpectError(const std::string& message,
                    StatusCode code = StatusCode::kDataError) {
-    StatusOr<StereoSequence> seq = ReadEurocStereo(root_.string());
+    StatusOr<StereoSequence> seq = ReadEurocStereo(dir_.string());
     ASSERT_FALSE(seq.ok()) << "accepted, expected: " << message;
     EXPECT_EQ(seq.status().message(), message);
     EXPECT_EQ(seq.status().code(), code) << seq.status().message();
@@ -632,7 +608,7 @@ TEST_F(EurocHostileTest, TruncatedLastLine) {
 TEST_F(EurocHostileTest, MissingHeaderOrKey) {
   // The "#timestamp [ns],filename" header is a comment: optional.
   WriteEuroc("1000000000,1000000000.png\n", kEurocCsv);
-  StatusOr<StereoSequence> seq = ReadEurocStereo(root_.string());
+  StatusOr<StereoSequence> seq = ReadEurocStereo(dir_.string());
   ASSERT_TRUE(seq.ok()) << seq.status().message();
   EXPECT_EQ(seq->frames.size(), 1u);
   // A header that is not a comment is a row with a bad timestamp.
@@ -697,12 +673,12 @@ TEST_F(EurocHostileTest, NanAndInf) {
 }
 
 TEST_F(EurocHostileTest, CrlfAndBomAreAccepted) {
-  StatusOr<StereoSequence> lf = ReadEurocStereo(root_.string());
+  StatusOr<StereoSequence> lf = ReadEurocStereo(dir_.string());
   ASSERT_TRUE(lf.ok()) << lf.status().message();
   WriteEuroc(WithBomCrlf(kEurocCsv), WithBomCrlf(kEurocCsv),
              WithBomCrlf(EurocYaml(kIdentity)),
              WithBomCrlf(EurocYaml(kRightOf)));
-  StatusOr<StereoSequence> crlf = ReadEurocStereo(root_.string());
+  StatusOr<StereoSequence> crlf = ReadEurocStereo(dir_.string());
   ASSERT_TRUE(crlf.ok()) << crlf.status().message();
   ASSERT_EQ(crlf->frames.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {

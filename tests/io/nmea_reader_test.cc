@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/gpsd_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -146,17 +147,8 @@ TEST(NmeaReaderTest, OptionsScaleAndChecksum) {
       StatusCode::kInvalidArgument);
 }
 
-class NmeaTempTest : public ::testing::Test {
+class NmeaTempTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ =
-        fs::temp_directory_path() /
-        ("pgloc_nmea_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& contents) {
     const std::string path = (dir_ / "log.nmea").string();
     std::ofstream(path, std::ios::binary) << contents;
@@ -169,7 +161,6 @@ class NmeaTempTest : public ::testing::Test {
     EXPECT_NE(s.message().find(what), std::string::npos)
         << "message: " << s.message() << "\nexpected: " << what;
   }
-  fs::path dir_;
 };
 
 const char kRmc[] =

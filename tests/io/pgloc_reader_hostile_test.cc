@@ -25,63 +25,25 @@
 #include <string>
 
 #include "io/pgloc_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-template <size_t N>
-std::string Bytes(const char (&s)[N]) {
-  return std::string(s, N - 1);
-}
+using testutil::Bytes;
 
-long PeakRssKb() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      long kb = -1;
-      status >> kb;
-      return kb;
-    }
-    std::getline(status, key);
-  }
-  return -1;
-}
+using testutil::PeakRssKb;
 
-bool ResetPeakRss() {
-  std::ofstream clear("/proc/self/clear_refs");
-  clear << "5";
-  clear.flush();
-  return clear.good();
-}
+using testutil::ResetPeakRss;
 
 const char kCan[] = "t,speed,yaw_rate\n0.0,1.0,0.0\n0.04,1.1,0.01\n";
 const char kGnss[] = "t,lat,lon,epx,epy\n0.0,48.0,11.0,3.0,4.0\n";
 
-class PglocHostileTest : public ::testing::Test {
+class PglocHostileTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_reader_hostile_test_" + std::to_string(::getpid()) + "_" +
-            info->name()) /
-           "drive";
-    fs::remove_all(dir_.parent_path());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_.parent_path()); }
-
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
-  std::string folder() const { return dir_.string(); }
-
-  fs::path dir_;
+  PglocHostileTest() : TempDirTest("drive") {}
 };
 
 TEST_F(PglocHostileTest, FiftyMegabyteCanCsvIsStreamed) {
@@ -104,10 +66,10 @@ TEST_F(PglocHostileTest, FiftyMegabyteCanCsvIsStreamed) {
     while (written < kFileBytes) {
       chunk.clear();
       while (chunk.size() < (1u << 20)) {
-        const int n = std::snprintf(row, sizeof(row), "%.2f,%.2f,%.5f,",
-                                    0.04 * static_cast<double>(rows),
-                                    static_cast<double>(rows % 3000) / 100,
-                                    -0.001);
+        const int n =
+            std::snprintf(row, sizeof(row), "%.2f,%.2f,%.5f,",
+                          0.04 * static_cast<double>(rows),
+                          static_cast<double>(rows % 3000) / 100, -0.001);
         chunk.append(row, static_cast<size_t>(n));
         chunk += pad;
         chunk += '\n';
@@ -140,8 +102,7 @@ TEST_F(PglocHostileTest, FiftyMegabyteCanCsvIsStreamed) {
   EXPECT_DOUBLE_EQ(drive->can.back().yaw_rate_radps, -0.001);
   // The samples vector (with growth slack up to 2x, and the old block during
   // the last reallocation) plus a few MB; far below the 50 MB file.
-  const long samples_kb =
-      static_cast<long>(rows * sizeof(CanSample) / 1024);
+  const long samples_kb = static_cast<long>(rows * sizeof(CanSample) / 1024);
   EXPECT_LT(growth_kb, 3 * samples_kb + 4 * 1024)
       << "peak RSS grew by " << growth_kb << " kB for " << samples_kb
       << " kB of samples (VmHWM reset: " << reset << ")";
@@ -152,21 +113,21 @@ TEST_F(PglocHostileTest, FiftyMegabyteCanCsvIsStreamed) {
 
 TEST_F(PglocHostileTest, VeryLongLineNamesFileAndLine) {
   Write("can.csv", kCan);
-  const std::string gnss = Write(
-      "gnss.csv", std::string(kGnss) + "1.0,48.0,11.0,3.0," +
-                      std::string(2u << 20, '4') + "\n");
+  const std::string gnss =
+      Write("gnss.csv", std::string(kGnss) + "1.0,48.0,11.0,3.0," +
+                            std::string(2u << 20, '4') + "\n");
   StatusOr<Drive> drive = ReadPglocDrive(folder(), PglocReadOptions());
   ASSERT_FALSE(drive.ok());
   EXPECT_EQ(drive.status().code(), StatusCode::kDataError);
   EXPECT_EQ(drive.status().message(),
-            gnss + ":3: line longer than 1048576 bytes (binary or corrupt "
-                   "file?)");
+            gnss +
+                ":3: line longer than 1048576 bytes (binary or corrupt "
+                "file?)");
 }
 
 TEST_F(PglocHostileTest, NulBytesAreErrorsWithEscapedText) {
   Write("can.csv", kCan);
-  const std::string gnss =
-      Write("gnss.csv", Bytes("t,lat,lon\n0,48\x00,11\n"));
+  const std::string gnss = Write("gnss.csv", Bytes("t,lat,lon\n0,48\x00,11\n"));
   StatusOr<Drive> drive = ReadPglocDrive(folder(), PglocReadOptions());
   ASSERT_FALSE(drive.ok());
   EXPECT_EQ(drive.status().message(),
@@ -184,20 +145,23 @@ TEST_F(PglocHostileTest, GarbageHeaderColumnIsEscaped) {
   StatusOr<Drive> drive = ReadPglocDrive(folder(), PglocReadOptions());
   ASSERT_FALSE(drive.ok());
   EXPECT_EQ(drive.status().message(),
-            rtk + ":2: column '\\x00\\x01': missing field (row has 3 fields, "
-                  "header has 4)");
+            rtk +
+                ":2: column '\\x00\\x01': missing field (row has 3 fields, "
+                "header has 4)");
 }
 
 TEST_F(PglocHostileTest, GarbageUtmZoneIsEscaped) {
   Write("can.csv", kCan);
   Write("gnss.csv", kGnss);
-  const std::string yaml =
-      Write("dataset.yaml", "name: x\nutm_zone: \xff\xfe" "32U\n");
+  const std::string yaml = Write("dataset.yaml",
+                                 "name: x\nutm_zone: \xff\xfe"
+                                 "32U\n");
   StatusOr<Drive> drive = ReadPglocDrive(folder(), PglocReadOptions());
   ASSERT_FALSE(drive.ok());
   EXPECT_EQ(drive.status().message(),
-            yaml + ":2: column 'utm_zone': bad UTM zone '\\xff\\xfe32U': "
-                   "expected a number 1-60 and a latitude band letter");
+            yaml +
+                ":2: column 'utm_zone': bad UTM zone '\\xff\\xfe32U': "
+                "expected a number 1-60 and a latitude band letter");
 }
 
 TEST_F(PglocHostileTest, TruncatedLastLine) {
@@ -216,8 +180,9 @@ TEST_F(PglocHostileTest, TruncatedLastLine) {
   drive = ReadPglocDrive(folder(), PglocReadOptions());
   ASSERT_FALSE(drive.ok());
   EXPECT_EQ(drive.status().message(),
-            can + ":3: column 'yaw_rate': missing field (row has 2 fields, "
-                  "header has 3)");
+            can +
+                ":3: column 'yaw_rate': missing field (row has 2 fields, "
+                "header has 3)");
 }
 
 TEST_F(PglocHostileTest, DuplicatedCanAndRtkTimestampsAreKeptInOrder) {
@@ -239,8 +204,9 @@ TEST_F(PglocHostileTest, DuplicatedCanAndRtkTimestampsAreKeptInOrder) {
 TEST_F(PglocHostileTest, ClockJumpsAreAcceptedAndKeptExactly) {
   // CAN jumps forward by a day, GNSS by an hour: no error, no note, no
   // sample added or dropped (gap handling is the front end's).
-  Write("can.csv",
-        "t,speed,yaw_rate\n100,1,0\n100.04,1,0\n86500.04,2,0.1\n86500.08,2,0\n");
+  Write(
+      "can.csv",
+      "t,speed,yaw_rate\n100,1,0\n100.04,1,0\n86500.04,2,0.1\n86500.08,2,0\n");
   Write("gnss.csv", "t,lat,lon,epx,epy\n100,48,11,3,4\n3700,48.1,11.1,3,4\n");
   StatusOr<Drive> drive = ReadPglocDrive(folder(), PglocReadOptions());
   ASSERT_TRUE(drive.ok()) << drive.status().message();

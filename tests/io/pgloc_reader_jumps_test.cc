@@ -12,26 +12,16 @@
 #include <vector>
 
 #include "io/pgloc_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-class PglocReaderJumpsTest : public ::testing::Test {
+class PglocReaderJumpsTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_reader_jumps_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const {
-    return (dir_ / name).string();
-  }
+  std::string Path(const std::string& name) const { return tmp_.Path(name); }
   void Write(const std::string& name, const std::string& text) {
     std::ofstream(Path(name), std::ios::binary) << text;
   }
@@ -76,8 +66,6 @@ class PglocReaderJumpsTest : public ::testing::Test {
     while ((*s)->NextTruth(&x, st)) out.push_back(x);
     return out;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(PglocReaderJumpsTest, TimeOf1e308IsTheBadRowAndThe500RowsAfterItStay) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "support/test_support.h"
+
 namespace pgloc {
 namespace {
 
@@ -17,36 +19,14 @@ namespace fs = std::filesystem;
 const char kCan[] = "t,speed,yaw_rate\n0.0,1.0,0.0\n0.04,1.1,0.01\n";
 const char kGnss[] = "t,lat,lon,epx,epy\n0.0,48.0,11.0,3.0,4.0\n";
 
-class PglocReaderTest : public ::testing::Test {
+class PglocReaderTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->name());
-    for (char& c : name) {
-      if (c == '/') c = '_';
-    }
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_reader_test_" + std::to_string(::getpid()) + "_" + name) /
-           "my_drive";
-    fs::remove_all(dir_.parent_path());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_.parent_path()); }
-
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
+  PglocReaderTest() : TempDirTest("my_drive") {}
   // A minimal valid drive.
   void WriteValidDrive() {
     Write("can.csv", kCan);
     Write("gnss.csv", kGnss);
   }
-  std::string folder() const { return dir_.string(); }
-
-  fs::path dir_;
 };
 
 TEST_F(PglocReaderTest, ReadsSmallFixtureWithExactValues) {
@@ -261,10 +241,7 @@ TEST_P(PglocReaderBadFileTest, FailsWithLocatedMessage) {
 }
 
 // String with embedded NUL bytes.
-template <size_t N>
-std::string Bytes(const char (&s)[N]) {
-  return std::string(s, N - 1);
-}
+using testutil::Bytes;
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, PglocReaderBadFileTest,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/csv_table.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -18,18 +19,8 @@ namespace fs = std::filesystem;
 
 const std::string kFormats = std::string(PGLOC_TEST_DATA_DIR) + "/formats/";
 
-class RtklibTempTest : public ::testing::Test {
+class RtklibTempTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_rtklib_test_" + std::to_string(::getpid()) + "_" +
-            info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string Write(const std::string& contents) {
     const std::string path = (dir_ / "sol.pos").string();
     std::ofstream(path, std::ios::binary) << contents;
@@ -43,7 +34,6 @@ class RtklibTempTest : public ::testing::Test {
     EXPECT_NE(s.message().find(what), std::string::npos)
         << "message: " << s.message() << "\nexpected: " << what;
   }
-  fs::path dir_;
 };
 
 const char kHeader[] =

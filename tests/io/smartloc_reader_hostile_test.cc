@@ -23,16 +23,14 @@
 #include <string>
 
 #include "io/smartloc_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-template <size_t N>
-std::string Bytes(const char (&s)[N]) {
-  return std::string(s, N - 1);
-}
+using testutil::Bytes;
 
 const std::string kOdom0 =
     "odom3 0 5.85 0 0 0 0 -0.0059 0.0025 0.0009 0.0009 4e-06 4e-06 4e-06\n";
@@ -42,24 +40,8 @@ const std::string kRange0 =
 const std::string kPoint0 =
     "point3 0 3785108 899901 5037234 0 0 0 0 0 0 0 0 0\n";
 
-class SmartLocHostileTest : public ::testing::Test {
+class SmartLocHostileTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_smartloc_hostile_test_" + std::to_string(::getpid()) + "_" +
-            info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
   // Reads `input` (and `gt` if not empty) and returns the error message, ""
   // if the read succeeded.
   std::string ErrorOf(const std::string& input, const std::string& gt = "") {
@@ -72,8 +54,6 @@ class SmartLocHostileTest : public ::testing::Test {
   }
   std::string in_path() const { return (dir_ / "x_Input.txt").string(); }
   std::string gt_path() const { return (dir_ / "x_GT.txt").string(); }
-
-  fs::path dir_;
 };
 
 // Fuzz finding (tests/fuzz/corpus/smartloc_reader_fuzz/
@@ -86,14 +66,14 @@ TEST_F(SmartLocHostileTest, GarbageRecordTypeIsEscapedAndCut) {
             in_path() + ":3: column 'record type': unknown record type '" +
                 shown + "...' (input files hold odom3 and pseudorange3)");
   EXPECT_EQ(ErrorOf(kOdom0, std::string("\x89PNG\x01 1 2\n")),
-            gt_path() + ":1: column 'record type': unknown record type "
-                        "'\\x89PNG\\x01' (ground truth files hold point3)");
+            gt_path() +
+                ":1: column 'record type': unknown record type "
+                "'\\x89PNG\\x01' (ground truth files hold point3)");
 }
 
 TEST_F(SmartLocHostileTest, NulByteInANumberIsEscaped) {
   EXPECT_EQ(ErrorOf(Bytes("odom3 0 5\x00 0 0 0 0 0 0 0 0 0 0 0\n")),
-            in_path() +
-                ":1: column 'velocity X-Axis': not a number: '5\\x00'");
+            in_path() + ":1: column 'velocity X-Axis': not a number: '5\\x00'");
 }
 
 TEST_F(SmartLocHostileTest, BomAndCrlfReadFine) {
@@ -120,8 +100,9 @@ TEST_F(SmartLocHostileTest, BomAndCrlfReadFine) {
 
 TEST_F(SmartLocHostileTest, VeryLongLineIsRefused) {
   EXPECT_EQ(ErrorOf(kOdom0 + "odom3 " + std::string(2u << 20, '1') + "\n"),
-            in_path() + ":2: line longer than 1048576 bytes (binary or corrupt "
-                        "file?)");
+            in_path() +
+                ":2: line longer than 1048576 bytes (binary or corrupt "
+                "file?)");
 }
 
 TEST_F(SmartLocHostileTest, FileWithoutLineEndsIsNotReadWhole) {
@@ -135,38 +116,48 @@ TEST_F(SmartLocHostileTest, FileWithoutLineEndsIsNotReadWhole) {
   StatusOr<Drive> d = ReadSmartLoc(path, "");
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.status().message(),
-            path + ":1: line longer than 1048576 bytes (binary or corrupt "
-                   "file?)");
+            path +
+                ":1: line longer than 1048576 bytes (binary or corrupt "
+                "file?)");
 }
 
 TEST_F(SmartLocHostileTest, AbsurdValuesAreErrors) {
   EXPECT_EQ(ErrorOf(kOdom0 + "odom3 0.3 500 0 0 0 0 0 0 0 0 0 0 0\n"),
-            in_path() + ":2: column 'velocity X-Axis': speed (m/s) outside "
-                        "[-20, 100]: '500'");
+            in_path() +
+                ":2: column 'velocity X-Axis': speed (m/s) outside "
+                "[-20, 100]: '500'");
   EXPECT_EQ(ErrorOf("odom3 0 -21 0 0 0 0 0 0 0 0 0 0 0\n"),
-            in_path() + ":1: column 'velocity X-Axis': speed (m/s) outside "
-                        "[-20, 100]: '-21'");
+            in_path() +
+                ":1: column 'velocity X-Axis': speed (m/s) outside "
+                "[-20, 100]: '-21'");
   EXPECT_EQ(ErrorOf("odom3 0 1 0 0 0 0 -6.5 0 0 0 0 0 0\n"),
-            in_path() + ":1: column 'turn rate Z-Axis': turn rate (rad/s) "
-                        "outside [-5, 5]: '-6.5'");
+            in_path() +
+                ":1: column 'turn rate Z-Axis': turn rate (rad/s) "
+                "outside [-5, 5]: '-6.5'");
   EXPECT_EQ(ErrorOf("pseudorange3 0 2e7 25 1e7 1e7 1e7 12 1 95 40\n"),
-            in_path() + ":1: column 'satellite elevation angle': elevation "
-                        "(deg) outside [-90, 90]: '95'");
+            in_path() +
+                ":1: column 'satellite elevation angle': elevation "
+                "(deg) outside [-90, 90]: '95'");
   EXPECT_EQ(ErrorOf("pseudorange3 0 1e9 25 1e7 1e7 1e7 12 1 45 40\n"),
-            in_path() + ":1: column 'pseudorange mean': pseudorange longer "
-                        "than 100000 km: '1e9'");
+            in_path() +
+                ":1: column 'pseudorange mean': pseudorange longer "
+                "than 100000 km: '1e9'");
   EXPECT_EQ(ErrorOf("pseudorange3 0 2e7 25 0 0 0 12 1 45 40\n"),
-            in_path() + ":1: column 'satellite position ECEF-X': satellite "
-                        "is not in a GNSS orbit (|ECEF| outside "
-                        "10000..100000 km)");
+            in_path() +
+                ":1: column 'satellite position ECEF-X': satellite "
+                "is not in a GNSS orbit (|ECEF| outside "
+                "10000..100000 km)");
   EXPECT_EQ(ErrorOf("pseudorange3 0 2e7 25 1e300 1e300 1e300 12 1 45 40\n"),
-            in_path() + ":1: column 'satellite position ECEF-X': satellite "
-                        "is not in a GNSS orbit (|ECEF| outside "
-                        "10000..100000 km)");
-  EXPECT_EQ(ErrorOf(kOdom0, "point3 0 3785108e2 899901 5037234 0 0 0 0 0 0 "
-                            "0 0 0\n"),
-            gt_path() + ":1: column 'ego position ECEF-X': position is not on "
-                        "the Earth (|ECEF| > 10000 km)");
+            in_path() +
+                ":1: column 'satellite position ECEF-X': satellite "
+                "is not in a GNSS orbit (|ECEF| outside "
+                "10000..100000 km)");
+  EXPECT_EQ(ErrorOf(kOdom0,
+                    "point3 0 3785108e2 899901 5037234 0 0 0 0 0 0 "
+                    "0 0 0\n"),
+            gt_path() +
+                ":1: column 'ego position ECEF-X': position is not on "
+                "the Earth (|ECEF| > 10000 km)");
 }
 
 TEST_F(SmartLocHostileTest, DuplicatedTimestamps) {
@@ -186,15 +177,16 @@ TEST_F(SmartLocHostileTest, DuplicatedTimestamps) {
 
   // A duplicated line: the same satellite twice in one epoch.
   EXPECT_EQ(ErrorOf(kOdom0 + kRange0 + kRange0),
-            in_path() + ":3: column 'satellite ID': satellite 12 of system 1 "
-                        "twice in one epoch (also at line 2)");
+            in_path() +
+                ":3: column 'satellite ID': satellite 12 of system 1 "
+                "twice in one epoch (also at line 2)");
 }
 
 TEST_F(SmartLocHostileTest, ClockJumpIsAcceptedAndKeptExactly) {
-  const std::string in = Write(
-      "j_Input.txt", kOdom0 + "odom3 86400 5 0 0 0 0 0 0 0 0 0 0 0\n" +
-                         kRange0 +
-                         "pseudorange3 3600 2e7 25 1e7 1e7 1e7 12 1 45 40\n");
+  const std::string in =
+      Write("j_Input.txt",
+            kOdom0 + "odom3 86400 5 0 0 0 0 0 0 0 0 0 0 0\n" + kRange0 +
+                "pseudorange3 3600 2e7 25 1e7 1e7 1e7 12 1 45 40\n");
   StatusOr<Drive> d = ReadSmartLoc(in, "");
   ASSERT_TRUE(d.ok()) << d.status().message();
   ASSERT_EQ(d->can.size(), 2u);
@@ -211,8 +203,9 @@ TEST_F(SmartLocHostileTest, TruncatedLastLine) {
   EXPECT_EQ(ErrorOf(whole), "");
   // Cut inside the record: too few fields, naming the first missing one.
   EXPECT_EQ(ErrorOf(kOdom0 + "odom3 0.3 5.9 0 0"),
-            in_path() + ":2: column 'turn rate X-Axis': missing: odom3 needs "
-                        "14 fields, line has 5");
+            in_path() +
+                ":2: column 'turn rate X-Axis': missing: odom3 needs "
+                "14 fields, line has 5");
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "io/calib_fixtures.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -36,20 +37,12 @@ const char kCalib[] =
     "pitch: -0.02\n"
     "yaw: 0.03\n";
 
-class StereoReaderTest : public ::testing::Test {
+class StereoReaderTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_stereo_reader_test_" + std::to_string(::getpid()) + "_" +
-            info->name()) /
-           "drive";
-    fs::remove_all(dir_.parent_path());
+  StereoReaderTest() : TempDirTest("drive") {
     fs::create_directories(dir_ / "stereo" / "left");
     fs::create_directories(dir_ / "stereo" / "right");
   }
-  void TearDown() override { fs::remove_all(dir_.parent_path()); }
-
   std::string Write(const std::string& name, const std::string& contents) {
     const std::string path = (dir_ / "stereo" / name).string();
     std::ofstream out(path, std::ios::binary);
@@ -77,8 +70,6 @@ class StereoReaderTest : public ::testing::Test {
           << "missing '" << piece << "' in: " << seq.status().message();
     }
   }
-
-  fs::path dir_;
 };
 
 TEST_F(StereoReaderTest, ReadsFixture) {
