@@ -2,11 +2,15 @@
 """Rewrites the hand-written early returns of lib/ into the status macros.
 
   StatusOr<T> x = expr;                 PGLOC_ASSIGN_OR_RETURN(T x, expr);
+  (or auto x = expr;)                   (auto x)
   if (!x.ok()) return x.status();  ->   ... x.f() ... x ...
   ... x->f() ... *x ...
 
   Status st = expr;                ->   PGLOC_RETURN_IF_ERROR(expr);
   if (!st.ok()) return st;              (only when st is not used again)
+
+  if (!st.ok()) return st;         ->   PGLOC_RETURN_IF_ERROR(st);
+                                        (st declared as a Status in the file)
 
 In the rest of x's block, `x->` becomes `x.`, unary `*x` and `(*x)` become
 `x`, `x.value()` becomes `x`. A site is left alone (and listed with --verbose)
@@ -23,7 +27,8 @@ import re
 import sys
 
 DECL = re.compile(
-    r'^(?P<indent>[ \t]*)(?P<const>const[ \t]+)?StatusOr<(?P<type>[^;{}=()\n]+?)>'
+    r'^(?P<indent>[ \t]*)(?P<const>const[ \t]+)?'
+    r'(?:StatusOr<(?P<type>[^;{}=()\n]+?)>|(?P<auto>auto))'
     r'[ \t]+(?P<name>\w+)[ \t]*=\s*(?P<expr>[^;{}]*?);[ \t]*\n'
     r'[ \t]*if \(!(?P=name)\.ok\(\)\) return (?P=name)\.status\(\);[ \t]*\n',
     re.M | re.S)
@@ -145,7 +150,7 @@ def convert(text, verbose, path):
                 print(f'  left alone: {path}:{line}: {name}')
             pos = m.end()
             continue
-        typ = m.group('type').strip()
+        typ = 'auto' if m.group('auto') else m.group('type').strip()
         lhs = ('const ' if m.group('const') else '') + typ + ' ' + name
         if ',' in typ:
             lhs = '(' + lhs + ')'
@@ -173,6 +178,18 @@ def convert(text, verbose, path):
         text = text[:m.start()] + repl + text[m.end():]
         pos = m.start() + len(repl)
         done += 1
+    # An existing Status returned when failed: `if (!st.ok()) return st;`,
+    # where st is declared as a Status in this file.
+    def plain(m):
+        nonlocal done
+        name = m.group('name')
+        if not re.search(r'\b(?:::pgloc::)?Status\s+' + re.escape(name) + r'\b',
+                         text):
+            return m.group(0)
+        done += 1
+        return f"{m.group('indent')}PGLOC_RETURN_IF_ERROR({name});"
+    text = re.sub(r'^(?P<indent>[ \t]*)if \(!(?P<name>\w+)\.ok\(\)\) '
+                  r'return (?P=name);', plain, text, flags=re.M)
     return text, done, skipped
 
 
