@@ -7,6 +7,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <climits>
 #include <csignal>
@@ -15,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 namespace pgloc {
 
@@ -299,11 +301,28 @@ Status TestStopPoint(const char* point) {
   const size_t colon = spec.find(':');
   if (colon == std::string::npos || spec.substr(0, colon) != point)
     return Status::Ok();
-  const std::string action = spec.substr(colon + 1);
+  std::string action = spec.substr(colon + 1);
+  long nth = 1;
+  const size_t at = action.find('@');
+  if (at != std::string::npos) {
+    nth = std::strtol(action.c_str() + at + 1, nullptr, 10);
+    action.resize(at);
+  }
+  // Hits of the named point in this process (threads of a sweep included).
+  static std::atomic<long> hits{0};
+  if (++hits != nth) return Status::Ok();
   if (action == "TERM") std::raise(SIGTERM);
   if (action == "INT") std::raise(SIGINT);
   if (action == "KILL") std::raise(SIGKILL);
-  if (action == "STOP") std::raise(SIGSTOP);  // holds its locks till SIGCONT
+  if (action == "STOP") {
+    // Tell a waiting test (blocks until it opens the FIFO), then stop,
+    // holding the locks till SIGCONT.
+    if (const char* ready = std::getenv("PGLOC_TEST_STOP_READY")) {
+      std::ofstream fifo(ready);
+      fifo << "stopped " << ::getpid() << "\n";
+    }
+    std::raise(SIGSTOP);
+  }
   if (action == "error") {
     return IoError(std::string("injected failure at '") + point +
                    "' (PGLOC_TEST_STOP_AT)");

@@ -63,11 +63,16 @@ void RemoveStagedOutputsForSignal();
 
 // Test hook, so tests can stop a run at a named point deterministically:
 // when the environment variable PGLOC_TEST_STOP_AT is "<point>:<action>"
-// and <point> is `point`, the action happens: TERM, INT, KILL or STOP raise
-// that signal (STOP: the process waits, holding its locks, for SIGCONT);
-// "error" returns an I/O error (an injected write failure). Points: "staged"
-// (run folder written, before the swap), "drive_written" (eval: after each
-// drive's folders), "sweep_row" (after each saved sweep row). Ok otherwise.
+// or "<point>:<action>@<n>" and <point> is `point`, the action happens the
+// n-th time (1 when not given) this process reaches the point: TERM, INT,
+// KILL or STOP raise that signal (STOP: the process waits, holding its
+// locks, for SIGCONT; when PGLOC_TEST_STOP_READY names a FIFO, "stopped
+// <pid>\n" is written to it first, so a test waits on the FIFO instead of
+// polling); "error" returns an I/O error (an injected write failure).
+// Points: "staged" (run folder written, before the swap), "drive_written"
+// (eval: after each drive's folders), "sweep_row" (after each saved sweep
+// row: "sweep_row:KILL@2" kills the sweep once exactly two rows are saved).
+// Ok otherwise.
 Status TestStopPoint(const char* point);
 
 }  // namespace pgloc

@@ -649,6 +649,7 @@ CommandResult SweepCommand(const CommandOptions& o, const SweepOptions& sw,
       SortRows(&snapshot);
       Status ws = WriteFileAtomic(csv_path, SweepCsv(snapshot));
       if (ws.ok()) ws = TestStopPoint("sweep_row");
+      if (sw.on_row_saved) sw.on_row_saved(finished);
       if (!ws.ok() && first_error.ok()) first_error = ws;
       if (sw.progress) {
         const double el = std::chrono::duration<double>(

@@ -6,6 +6,7 @@
 #define PGLOC_PIPELINE_SWEEP_H_
 
 #include <atomic>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -28,6 +29,11 @@ struct SweepOptions {
   // Set (e.g. by a SIGINT handler) to stop taking new configurations; the
   // finished ones are saved and a rerun resumes. Not owned; may be null.
   const std::atomic<bool>* cancel = nullptr;
+  // Called after each row is saved, with the number of rows this call has
+  // finished (under the sweep's lock, so calls are ordered). May set
+  // *cancel: with jobs = 1 a test stops after exactly n configurations,
+  // no timing involved. Empty = none.
+  std::function<void(size_t finished)> on_row_saved;
   bool IsValid(std::string* error) const;
 };
 

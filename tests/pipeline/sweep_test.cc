@@ -2,49 +2,44 @@
 #include "pipeline/sweep.h"
 
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "io/pgloc_writer.h"
 #include "sim/simulator.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-class SweepTest : public ::testing::Test {
+class SweepTest : public testutil::TempDirTest {
  protected:
   void SetUp() override {
-    // ctest runs each test in its own process, possibly in parallel: one
-    // folder per test.
-    root_ = (fs::temp_directory_path() /
-             ("pgloc_sweep_test_" +
-              std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())))
-                .string();
-    fs::remove_all(root_);
     const auto suite = ShortSuite();
     auto d = SimulateDrive(suite[5], SimOptions(), SuiteDriveSeed(1, 5));
     ASSERT_TRUE(d.ok());
     drive_ = root_ + "/drive";
     ASSERT_TRUE(WritePglocDrive(*d, drive_, "test drive").ok());
   }
-  void TearDown() override { fs::remove_all(root_); }
-
   CommandOptions Options(const std::string& out) {
     CommandOptions o;
     o.data = {drive_};
     o.out_dir = root_ + "/" + out;
     return o;
   }
-  std::string root_, drive_;
+  // One folder per test (ctest runs tests in parallel processes).
+  const std::string root_ = dir_.string();
+  std::string drive_;
 };
 
 TEST_F(SweepTest, CompleteAndShardsMergeToTheSameRows) {
@@ -67,10 +62,13 @@ TEST_F(SweepTest, CompleteAndShardsMergeToTheSameRows) {
     SweepOptions part = sw;
     part.shard_index = k;
     part.shard_count = 3;
-    ASSERT_TRUE(SweepCommand(Options("shard" + std::to_string(k)), part, log).status.ok());
+    ASSERT_TRUE(SweepCommand(Options("shard" + std::to_string(k)), part, log)
+                    .status.ok());
   }
-  ASSERT_TRUE(MergeCommand({root_ + "/shard1", root_ + "/shard2", root_ + "/shard3"},
-                           root_ + "/merged", log).status.ok());
+  ASSERT_TRUE(
+      MergeCommand({root_ + "/shard1", root_ + "/shard2", root_ + "/shard3"},
+                   root_ + "/merged", log)
+          .status.ok());
   auto merged = ReadSweepCsv(root_ + "/merged/sweep.csv");
   ASSERT_TRUE(merged.ok());
   ASSERT_EQ(merged->size(), all->size());
@@ -85,7 +83,8 @@ TEST_F(SweepTest, CompleteAndShardsMergeToTheSameRows) {
   // Resume: a second run finds every configuration done.
   std::ostringstream again;
   ASSERT_TRUE(SweepCommand(Options("all"), sw, again).status.ok());
-  EXPECT_NE(again.str().find("6 already done"), std::string::npos) << again.str();
+  EXPECT_NE(again.str().find("6 already done"), std::string::npos)
+      << again.str();
 }
 
 // Fault injection: a sweep killed (SIGKILL) part-way keeps its finished
@@ -106,29 +105,28 @@ TEST_F(SweepTest, KilledSweepResumesToTheSameResult) {
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
+    // The child kills itself (SIGKILL) right after saving its second row
+    // (PGLOC_TEST_STOP_AT, lib/io/atomic_file.h): no timing involved.
+    ::setenv("PGLOC_TEST_STOP_AT", "sweep_row:KILL@2", 1);
     std::ostringstream quiet;
     SweepCommand(Options("killed"), sw, quiet);
     ::_exit(0);
   }
-  // Kill the child once it has saved at least two configurations.
-  size_t saved = 0;
-  for (int i = 0; i < 6000 && saved < 2; ++i) {
-    ::usleep(5000);
-    auto rows = ReadSweepCsv(csv);
-    if (rows.ok()) saved = rows->size();
-  }
-  ::kill(child, SIGKILL);
   int wstatus = 0;
-  ::waitpid(child, &wstatus, 0);
-  ASSERT_GE(saved, 2u) << "the sweep never saved a row";
+  ASSERT_EQ(::waitpid(child, &wstatus, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(wstatus) && WTERMSIG(wstatus) == SIGKILL)
+      << "the sweep was not killed at its second row (status " << wstatus
+      << ")";
   auto partial = ReadSweepCsv(csv);
-  ASSERT_TRUE(partial.ok()) << "no half-written file: " << partial.status().message();
-  ASSERT_LT(partial->size(), 6u) << "killed too late to test a resume";
+  ASSERT_TRUE(partial.ok())
+      << "no half-written file: " << partial.status().message();
+  ASSERT_EQ(partial->size(), 2u);
 
   std::ostringstream again;
   ASSERT_TRUE(SweepCommand(Options("killed"), sw, again).status.ok());
   EXPECT_NE(again.str().find(std::to_string(partial->size()) + " already done"),
-            std::string::npos) << again.str();
+            std::string::npos)
+      << again.str();
   auto resumed = ReadSweepCsv(csv);
   ASSERT_TRUE(resumed.ok());
   ASSERT_EQ(resumed->size(), clean->size());
@@ -143,6 +141,46 @@ TEST_F(SweepTest, KilledSweepResumesToTheSameResult) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }
 
+// The cancellation token (SweepOptions::cancel, what SIGINT sets) stops the
+// sweep after exactly the configurations finished: set here by the
+// on_row_saved hook after the second row, deterministically.
+TEST_F(SweepTest, CancelledAfterTwoConfigurationsResumesTheRest) {
+  SweepOptions sw;
+  sw.window_m = {600};
+  sw.batch_m = {40, 100, 300};
+  sw.kept_m = {200};
+  sw.jobs = 1;
+  std::atomic<bool> cancel{false};
+  std::vector<size_t> calls;
+  sw.cancel = &cancel;
+  sw.on_row_saved = [&](size_t finished) {
+    calls.push_back(finished);
+    if (finished == 2) cancel = true;
+  };
+  std::ostringstream log;
+  const CommandResult stopped = SweepCommand(Options("cancel"), sw, log);
+  EXPECT_EQ(calls, (std::vector<size_t>{1, 2}));
+  ASSERT_EQ(stopped.status.code(), StatusCode::kInternal) << log.str();
+  EXPECT_EQ(stopped.status.message(),
+            "sweep interrupted: 1 configurations not finished; run the same "
+            "command again to resume");
+  auto partial = ReadSweepCsv(root_ + "/cancel/sweep.csv");
+  ASSERT_TRUE(partial.ok()) << partial.status().message();
+  ASSERT_EQ(partial->size(), 2u);
+
+  cancel = false;
+  calls.clear();
+  std::ostringstream again;
+  ASSERT_TRUE(SweepCommand(Options("cancel"), sw, again).status.ok())
+      << again.str();
+  EXPECT_NE(again.str().find("3 configurations in this shard, 2 already done"),
+            std::string::npos)
+      << again.str();
+  EXPECT_EQ(calls, (std::vector<size_t>{1}));
+  auto all = ReadSweepCsv(root_ + "/cancel/sweep.csv");
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->size(), 3u);
+}
 
 // Issue 16 item 4: resuming with other options, or after the drive's files
 // changed, is refused (naming what differs) unless --overwrite.
@@ -168,7 +206,8 @@ TEST_F(SweepTest, ResumeWithOtherOptionsOrChangedDriveIsRefused) {
   ASSERT_EQ(refused.status.code(), StatusCode::kInvalidArgument);
   const std::string& m = refused.status.message();
   EXPECT_NE(m.find("2 of 2 rows were computed with other options"),
-            std::string::npos) << m;
+            std::string::npos)
+      << m;
   EXPECT_NE(m.find("now run.graph.model=g1"), std::string::npos) << m;
   EXPECT_NE(m.find("then run.graph.model=g2"), std::string::npos) << m;
   EXPECT_NE(m.find("use --overwrite"), std::string::npos) << m;
@@ -185,18 +224,21 @@ TEST_F(SweepTest, ResumeWithOtherOptionsOrChangedDriveIsRefused) {
   std::ostringstream log3;
   ASSERT_TRUE(SweepCommand(other, sw, log3).status.ok()) << log3.str();
   EXPECT_NE(log3.str().find("2 configurations in this shard, 0 already done"),
-            std::string::npos) << log3.str();
+            std::string::npos)
+      << log3.str();
 
   // The drive's files change (a new mtime on can.csv): refused.
-  fs::last_write_time(drive_ + "/can.csv",
-                      fs::last_write_time(drive_ + "/can.csv") +
-                          std::chrono::seconds(5));
+  fs::last_write_time(
+      drive_ + "/can.csv",
+      fs::last_write_time(drive_ + "/can.csv") + std::chrono::seconds(5));
   other.overwrite = false;
   std::ostringstream log4;
   const CommandResult changed = SweepCommand(other, sw, log4);
   ASSERT_EQ(changed.status.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(changed.status.message().find("changed since its rows were computed"),
-            std::string::npos) << changed.status.message();
+  EXPECT_NE(
+      changed.status.message().find("changed since its rows were computed"),
+      std::string::npos)
+      << changed.status.message();
 }
 
 // A sweep.csv cut short in its last row: the row is reported and its
@@ -222,10 +264,12 @@ TEST_F(SweepTest, TruncatedRowIsRecomputed) {
   for (const size_t keep : {text.size() - 1, text.size() - 40}) {
     std::ofstream(csv, std::ios::trunc) << text.substr(0, keep);
     std::ostringstream again;
-    ASSERT_TRUE(SweepCommand(Options("cut"), sw, again).status.ok()) << again.str();
+    ASSERT_TRUE(SweepCommand(Options("cut"), sw, again).status.ok())
+        << again.str();
     EXPECT_NE(again.str().find("sweep.csv:3: truncated row"), std::string::npos)
         << again.str();
-    EXPECT_NE(again.str().find("1 already done"), std::string::npos) << again.str();
+    EXPECT_NE(again.str().find("1 already done"), std::string::npos)
+        << again.str();
     auto fixed = ReadSweepCsv(csv);
     ASSERT_TRUE(fixed.ok());
     ASSERT_EQ(fixed->size(), 2u);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Interrupted commands (issue 6, issue 16 items 2, 3, 8). Deterministic: the
-# run stops itself at a named point (PGLOC_TEST_STOP_AT=<point>:<action>,
-# lib/io/atomic_file.h), no sleep races the process.
+# run stops itself at a named point (PGLOC_TEST_STOP_AT=<point>:<action>[@n],
+# lib/io/atomic_file.h), and a stopped holder says so through a FIFO
+# (PGLOC_TEST_STOP_READY): no sleep, no polling, no timeout races a process.
 #  - SIGINT during `pgloc eval`: exit 130 with a message; an earlier run
 #    folder is untouched; nothing of the interrupted run is left (its staged
 #    folder <out>.tmp.<pid> is removed), the final table it did not reach is
@@ -12,7 +13,8 @@
 #    is removed by the next run, which then replaces the folder as a whole.
 #  - A second command on a folder in use fails at once: exit 2, naming the
 #    folder and the holder's pid.
-#  - `sweep` stopped by SIGTERM exits 143 (SIGINT 130) and resumes.
+#  - `sweep` stopped by SIGTERM exits 143 (SIGINT 130) after exactly its
+#    second row, and resumes with those two done.
 set -u
 pgloc="$1"
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/interrupt_test.XXXXXX")
@@ -66,14 +68,28 @@ grep -q "g1" "$tmp/prev/table.md" || fail "the new run did not replace the folde
 echo "ok: SIGKILL leaves the previous run; the next run removes the stale folder"
 
 # Two commands on one folder: the holder stops itself (SIGSTOP) with the
-# lock held; the second fails at once naming the folder and the pid.
-PGLOC_TEST_STOP_AT=staged:STOP "$pgloc" run --overwrite --out "$tmp/one" "$d1" >/dev/null 2>&1 &
-holder=$!
-for _ in $(seq 1 600); do
-  [ "$(awk '{print $3}' /proc/$holder/stat 2>/dev/null)" = T ] && break
-  sleep 0.05
+# lock held, after writing "stopped <pid>" to the FIFO; the wrapper writes
+# "exited <rc>" when the run ends, so the read below returns whether or not
+# the holder reached its stop point. The second command fails at once
+# naming the folder and the pid.
+ready="$tmp/ready.fifo"
+mkfifo "$ready" || fail "mkfifo"
+(
+  PGLOC_TEST_STOP_READY="$ready" PGLOC_TEST_STOP_AT=staged:STOP \
+    "$pgloc" run --overwrite --out "$tmp/one" "$d1" >/dev/null 2>&1
+  rc=$?
+  echo "exited $rc" >"$ready"
+  exit "$rc"
+) &
+wrapper=$!
+read -r word holder <"$ready"
+[ "$word" = stopped ] || fail "the first run never reached its stop point (it $word with $holder)"
+# It wrote the line just before raise(SIGSTOP): wait for that (certain,
+# immediate) state, so the SIGCONT below cannot come before the stop.
+until [ "$(awk '{print $3}' "/proc/$holder/stat" 2>/dev/null)" = T ]; do
+  [ -e "/proc/$holder" ] || fail "pid $holder exited instead of stopping"
+  sleep 0.01
 done
-[ "$(awk '{print $3}' /proc/$holder/stat 2>/dev/null)" = T ] || fail "the first run never reached its stop point"
 for cmd in "run --data $d2" "run --stream --mode hopping --data $d2" "eval $d2" "sweep --w 600 --b 100 $d2" "compare $d2"; do
   # shellcheck disable=SC2086
   "$pgloc" $cmd --overwrite --out "$tmp/one" >/dev/null 2>"$tmp/err.log"
@@ -83,22 +99,24 @@ for cmd in "run --data $d2" "run --stream --mode hopping --data $d2" "eval $d2" 
     || fail "$cmd: message does not name the folder and pid: $(cat "$tmp/err.log")"
 done
 kill -CONT "$holder"
-wait "$holder"
-rc=$?
 holder=""
-[ "$rc" -eq 0 ] || fail "the first run failed after SIGCONT: $rc"
+read -r word rc <"$ready"
+wait "$wrapper"
+[ "$word $rc" = "exited 0" ] || fail "the first run failed after SIGCONT: $word $rc"
 [ -e "$tmp/one/metrics.json" ] || fail "the first run's folder is missing"
 echo "ok: a second command on a folder in use exits 2 naming the folder and pid"
 
-# sweep: SIGTERM 143, SIGINT 130, after saving a row; the rerun resumes.
+# sweep: SIGTERM 143, SIGINT 130, after saving exactly its second row of
+# three; the rerun resumes with two done.
 for sig in TERM:143 INT:130; do
-  PGLOC_TEST_STOP_AT=sweep_row:${sig%:*} "$pgloc" sweep --jobs 1 --w 600 --b 100,300 \
+  PGLOC_TEST_STOP_AT=sweep_row:${sig%:*}@2 "$pgloc" sweep --jobs 1 --w 600 --b 40,100,300 \
     --out "$tmp/sweep_${sig%:*}" "$d1" >/dev/null 2>"$tmp/err.log"
   rc=$?
   [ "$rc" -eq "${sig#*:}" ] || fail "sweep SIG${sig%:*}: exit $rc, expected ${sig#*:} ($(cat "$tmp/err.log"))"
   grep -q "run the same command again to resume" "$tmp/err.log" || fail "sweep: no resume hint: $(cat "$tmp/err.log")"
-  "$pgloc" sweep --jobs 1 --w 600 --b 100,300 --out "$tmp/sweep_${sig%:*}" "$d1" >"$tmp/out.log" 2>&1 \
+  grep -q "1 configurations not finished" "$tmp/err.log" || fail "sweep: not stopped after its second row: $(cat "$tmp/err.log")"
+  "$pgloc" sweep --jobs 1 --w 600 --b 40,100,300 --out "$tmp/sweep_${sig%:*}" "$d1" >"$tmp/out.log" 2>&1 \
     || fail "sweep resume: $(cat "$tmp/out.log")"
-  grep -q "1 already done" "$tmp/out.log" || fail "sweep did not resume: $(cat "$tmp/out.log")"
+  grep -q "3 configurations in this shard, 2 already done" "$tmp/out.log" || fail "sweep did not resume: $(cat "$tmp/out.log")"
 done
-echo "ok: sweep exits 143 on SIGTERM, 130 on SIGINT, and resumes"
+echo "ok: sweep exits 143 on SIGTERM, 130 on SIGINT, after exactly two rows, and resumes"
