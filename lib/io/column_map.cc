@@ -343,7 +343,7 @@ StatusOr<std::vector<CanSample>> ReadCanCsvMapped(const std::string& path,
     previous_line = csv.line();
     out.push_back(s);
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (out.empty()) {
     return sink.count() > 0 ? AllRowsBadError(path, sink.count()) : NoRows(csv);
   }
@@ -458,7 +458,7 @@ StatusOr<std::vector<GnssFix>> ReadGnssCsvMapped(
       ++no_fix;
     }
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (out.empty() && no_fix == 0) {
     return sink.count() > 0 ? AllRowsBadError(path, sink.count()) : NoRows(csv);
   }

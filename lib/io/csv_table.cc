@@ -333,7 +333,7 @@ StatusOr<CsvReader> CsvReader::Open(const std::string& path) {
   std::string line;
   while (true) {
     if (!reader.lines_.Next(&line, &status)) {
-      if (!status.ok()) return status;
+      PGLOC_RETURN_IF_ERROR(status);
       return DataError(FormatLocation(
           path, 0, "", "file has no data rows (no header line found)"));
     }

@@ -97,7 +97,7 @@ Status ReadCamCsv(const std::string& cam_dir, std::vector<CamRow>* rows) {
     }
     rows->push_back(std::move(row));
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (rows->empty()) {
     return DataError(FormatLocation(path, 0, "", "file has no data rows"));
   }

@@ -472,7 +472,7 @@ StatusOr<PoseGraph> ReadG2o(const std::string& path,
     node_meta.reset();
     edge_meta.reset();
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (vertices.empty()) {
     return DataError(FormatLocation(path, 0, "", "no VERTEX_SE2 in the file"));
   }

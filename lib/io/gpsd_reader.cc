@@ -581,7 +581,7 @@ Status ReadGpsdJson(const std::string& path, std::vector<GnssFix>* fixes,
     if (sky_hdop && sky_hdop->first == tpv.t_s)
       pending->hdop = sky_hdop->second;
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (pending) fixes->push_back(pending->ToFix());
 
   if (fixes->empty()) {

@@ -91,7 +91,7 @@ class CalibFile {
                                             ")"));
       }
     }
-    if (!status.ok()) return status;
+    PGLOC_RETURN_IF_ERROR(status);
     return file;
   }
 
@@ -315,7 +315,7 @@ Status ReadTimestamps(const std::string& path, bool strict,
     }
     out->push_back(s);
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (out->empty()) {
     return DataError(FormatLocation(path, 0, "", "file has no timestamps"));
   }
@@ -333,7 +333,7 @@ Status ReadOxtsFile(const std::string& path, double values[kOxtsFields]) {
       break;
     }
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (!found) return DataError(FormatLocation(path, 0, "", "empty oxts file"));
   const int n = reader.line_number();
   const std::vector<std::string_view> tokens = SplitWhitespace(line);

@@ -546,7 +546,7 @@ Status ReadNmeaEpochs(const std::string& path, const NmeaReadOptions& options,
     pending = std::move(next);
     ++sentences_used;
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (pending) {
     const Status done = finish(*pending);
     if (!done.ok()) PGLOC_RETURN_IF_ERROR(sink.Reject(done));

@@ -361,7 +361,7 @@ Status ReadRows(CsvReader* csv, BadRowSink* bad_rows, TimeOrder* order,
   Status status;
   while (puller.Next(csv, bad_rows, order, parse, &row, &status))
     out->push_back(row.value);
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   return FinishFile(*csv, *bad_rows, out->empty(), notes);
 }
 
@@ -538,7 +538,7 @@ Status ReadGnssCsv(const std::string& path, BadRowSink* bad_rows,
       ++no_fix_rows;
     }
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (out->empty() && no_fix_rows == 0) {
     return FinishFile(csv, *bad_rows, true, notes);
   }

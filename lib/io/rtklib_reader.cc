@@ -468,7 +468,7 @@ StatusOr<RtklibPosFile> ReadRtklibPosFile(const std::string& path,
     if (sol.sdu_m > 0.0) sol.fix.epv_m = 2.0 * sol.sdu_m;
     file.solutions.push_back(sol);
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (file.solutions.empty()) {
     if (bad_quality == 0 && sink.count() > 0) {
       return AllRowsBadError(path, sink.count());

@@ -371,7 +371,7 @@ Status ReadInput(const std::string& path, const BadRowPolicy& bad_rows,
     }
     if (!row.ok()) PGLOC_RETURN_IF_ERROR(sink.Reject(row));
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
   if (records == sink.count()) return AllRowsBadError(path, sink.count());
   if (sink.count() > 0) {
@@ -434,7 +434,7 @@ Status ReadTruth(const std::string& path, const BadRowPolicy& bad_rows,
     last_line = line_no;
     drive->truth.push_back(s);
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
   if (records == sink.count()) return AllRowsBadError(path, sink.count());
   if (sink.count() > 0) {

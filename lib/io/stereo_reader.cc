@@ -281,7 +281,7 @@ Status ReadTimes(const std::string& stereo_dir, StereoSequence* seq) {
     previous_line = csv.line();
     seq->frames.push_back(std::move(f));
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   if (seq->frames.empty()) {
     return DataError(FormatLocation(path, 0, "",
                                     "file has no frames (header at line " +

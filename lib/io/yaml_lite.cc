@@ -323,7 +323,7 @@ StatusOr<YamlLite> YamlLite::ReadFile(const std::string& path) {
           path, n, "", "too large for a calibration file (limit 1 MiB)"));
     }
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   // yaml-cpp 0.7 takes a quote left open before the final line breaks for a
   // multi-line scalar; without them it reports "illegal EOF in scalar".
   while (!text.empty() &&

@@ -219,7 +219,7 @@ int OdometryStream::EmitNode(double t_s) {
 }
 
 Status OdometryStream::AddSample(const CanSample& c) {
-  if (!status_.ok()) return status_;
+  PGLOC_RETURN_IF_ERROR(status_);
   if (samples_++ == 0) {
     previous_ = c;
     EmitNode(c.t_s);
@@ -290,7 +290,7 @@ Status OdometryStream::AddSample(const CanSample& c) {
 }
 
 Status OdometryStream::Finish() {
-  if (!status_.ok()) return status_;
+  PGLOC_RETURN_IF_ERROR(status_);
   if (samples_ < 2) {
     status_ = DataError("odometry: need at least 2 CAN samples, have " +
                         std::to_string(samples_));

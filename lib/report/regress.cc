@@ -244,7 +244,7 @@ StatusOr<std::vector<MetricRecord>> ReadReferenceCsv(const std::string& path) {
     }
     records.push_back(std::move(r));
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   return records;
 }
 
