@@ -15,6 +15,7 @@
 #include "io/euroc_reader.h"
 #include "io/stereo_reader.h"
 #include "io/yaml_lite.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -22,24 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace calib_fixtures;  // NOLINT: the fixture texts
 
-class YamlTest : public ::testing::Test {
+class YamlTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ =
-        fs::temp_directory_path() /
-        ("pgloc_yaml_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
   // `text` with the first occurrence of `from` replaced by `to`.
   static std::string With(std::string text, const std::string& from,
                           const std::string& to) {
@@ -83,8 +68,6 @@ class YamlTest : public ::testing::Test {
   std::string Path(const std::string& name) const {
     return (dir_ / name).string();
   }
-
-  fs::path dir_;
 };
 
 TEST_F(YamlTest, NestedListsKeepTheirRowsAndLines) {

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "support/test_support.h"
+
 namespace pgloc {
 namespace {
 
@@ -20,25 +22,8 @@ MetricRecord Rec(const std::string& drive, const std::string& method,
   return MetricRecord{"sim-short", drive, method, metric, value};
 }
 
-std::string SafeName(std::string name) {
-  for (char& c : name) {
-    if (c == '/') c = '_';
-  }
-  return name;
-}
-
-class RegressFileTest : public ::testing::Test {
+class RegressFileTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_regress_test_" + std::to_string(::getpid()) + "_" +
-            SafeName(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string Path(const std::string& name) { return (dir_ / name).string(); }
   std::string Write(const std::string& name, const std::string& contents) {
     const std::string path = Path(name);
@@ -46,14 +31,6 @@ class RegressFileTest : public ::testing::Test {
     out << contents;
     return path;
   }
-  static std::string Read(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
-  fs::path dir_;
 };
 
 TEST_F(RegressFileTest, RoundTripSortedWithFixedPrecision) {
@@ -67,7 +44,7 @@ TEST_F(RegressFileTest, RoundTripSortedWithFixedPrecision) {
   };
   const std::string path = Path("sim-short.csv");
   ASSERT_TRUE(WriteReferenceCsv(path, records).ok());
-  EXPECT_EQ(Read(path),
+  EXPECT_EQ(testutil::ReadFile(path),
             "# pgloc regression reference; regenerate with `pgloc regress "
             "--update`, do not edit by hand\n"
             "suite,drive,method,metric,value\n"
@@ -94,7 +71,7 @@ TEST_F(RegressFileTest, RoundTripSortedWithFixedPrecision) {
   // reference with the full-precision values passes.
   const std::string again = Path("again.csv");
   ASSERT_TRUE(WriteReferenceCsv(again, *read).ok());
-  EXPECT_EQ(Read(again), Read(path));
+  EXPECT_EQ(testutil::ReadFile(again), testutil::ReadFile(path));
   const RegressReport report =
       CompareToReference(*read, records, ToleranceOptions());
   EXPECT_TRUE(report.passed()) << FormatReport(report);
@@ -197,8 +174,8 @@ TEST_F(RegressFileTest, MissingFileIsNotFound) {
 
 TEST_F(RegressFileTest, WriteRefusesInvalidRecordsAndLeavesNoFile) {
   const std::string path = Path("w.csv");
-  Status s = WriteReferenceCsv(path, {Rec("d", "g2", "acc_m", 0.5),
-                                      Rec("d", "g2", "acc_m", 0.6)});
+  Status s = WriteReferenceCsv(
+      path, {Rec("d", "g2", "acc_m", 0.5), Rec("d", "g2", "acc_m", 0.6)});
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("duplicated key"), std::string::npos);
   EXPECT_FALSE(fs::exists(path));
@@ -299,7 +276,7 @@ TEST(RegressCompareTest, NonFiniteCurrentFails) {
 
 TEST(RegressCompareTest, PerMetricOverride) {
   ToleranceOptions options;
-  options.per_metric["max_m"] = {0.05, 0.5};     // max error is noisy
+  options.per_metric["max_m"] = {0.05, 0.5};      // max error is noisy
   options.per_metric["iterations"] = {0.0, 2.0};  // allow +-2 iterations
   std::string error;
   ASSERT_TRUE(options.IsValid(&error)) << error;
@@ -360,12 +337,12 @@ TEST(RegressCompareTest, MissingAndAddedRecords) {
 }
 
 TEST(RegressCompareTest, ListsAreSortedByKey) {
-  const std::vector<MetricRecord> reference = {
-      Rec("b", "g2", "acc_m", 1.0), Rec("a", "g2", "acc_m", 1.0),
-      Rec("c", "g2", "acc_m", 1.0)};
-  const std::vector<MetricRecord> current = {
-      Rec("c", "g2", "acc_m", 2.0), Rec("a", "g2", "acc_m", 2.0),
-      Rec("b", "g2", "acc_m", 2.0)};
+  const std::vector<MetricRecord> reference = {Rec("b", "g2", "acc_m", 1.0),
+                                               Rec("a", "g2", "acc_m", 1.0),
+                                               Rec("c", "g2", "acc_m", 1.0)};
+  const std::vector<MetricRecord> current = {Rec("c", "g2", "acc_m", 2.0),
+                                             Rec("a", "g2", "acc_m", 2.0),
+                                             Rec("b", "g2", "acc_m", 2.0)};
   const RegressReport r =
       CompareToReference(reference, current, ToleranceOptions());
   ASSERT_EQ(r.worse.size(), 3u);
@@ -403,11 +380,11 @@ TEST(RegressFormatTest, SectionsInOrderAndAligned) {
       Rec("short-04", "g2", "rmse_m", 0.0),
   };
   const std::vector<MetricRecord> current = {
-      Rec("short-01", "g2", "acc_m", 0.20),            // better
-      Rec("short-01", "g2", "fixes_accepted", 809),    // changed
+      Rec("short-01", "g2", "acc_m", 0.20),                     // better
+      Rec("short-01", "g2", "fixes_accepted", 809),             // changed
       Rec("short-03", "g2-hopping-w1500-b40", "prec_m", 0.61),  // worse
-      Rec("short-04", "g2", "rmse_m", 0.1),            // worse, ref 0
-      Rec("short-05", "g2", "acc_m", 0.3),             // added
+      Rec("short-04", "g2", "rmse_m", 0.1),                     // worse, ref 0
+      Rec("short-05", "g2", "acc_m", 0.3),                      // added
   };
   const RegressReport r =
       CompareToReference(reference, current, ToleranceOptions());

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "io/euroc_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -271,23 +272,9 @@ TEST(RectifySyntheticTest, RefusesBadPairsAndInputs) {
                    .ok());
 }
 
-class LoadStereoPairTest : public ::testing::Test {
+class LoadStereoPairTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pgloc_rectify_test_" + std::to_string(::getpid()) + "_" +
-            info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const {
-    return (dir_ / name).string();
-  }
-
-  fs::path dir_;
+  std::string Path(const std::string& name) const { return tmp_.Path(name); }
 };
 
 TEST_F(LoadStereoPairTest, RectifiedSequenceAndErrors) {
