@@ -13,18 +13,12 @@
 
 #include "io/pgloc_reader.h"
 #include "sim/simulator.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // A minimal CSV parse: comment lines, header, rows of raw fields.
 struct Csv {
@@ -47,7 +41,7 @@ std::vector<std::string> Split(const std::string& line) {
 
 Csv ParseCsv(const fs::path& path) {
   Csv csv;
-  std::istringstream in(ReadText(path));
+  std::istringstream in(testutil::ReadFile(path));
   std::string line;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] == '#') {
@@ -138,7 +132,7 @@ TEST_F(PglocWriterTest, WritesTheSpecColumnsAndEmptyFieldsForNaN) {
   EXPECT_EQ(rtk.rows[1], (std::vector<std::string>{"101.0000", "51.4401000000",
                                                    "5.4701000000", ""}));
 
-  const std::string yaml = ReadText(dir_ / "dataset.yaml");
+  const std::string yaml = testutil::ReadFile(dir_ / "dataset.yaml");
   EXPECT_NE(yaml.find("name: 'small: test #1'\n"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("utm_zone: \"31U\"\n"), std::string::npos);
   EXPECT_NE(yaml.find("notes: >\n  first note\n\n  second note\n"),
@@ -157,7 +151,7 @@ TEST_F(PglocWriterTest, DatasetInfoFieldsAreWritten) {
   d.utm_zone.reset();
   d.notes.clear();
   ASSERT_TRUE(WritePglocDrive(d, dir_.string(), "", info).ok());
-  const std::string yaml = ReadText(dir_ / "dataset.yaml");
+  const std::string yaml = testutil::ReadFile(dir_ / "dataset.yaml");
   EXPECT_EQ(yaml,
             "name: 'small: test #1'\n"
             "environment: Highway, Underpass\n"

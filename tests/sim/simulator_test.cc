@@ -13,6 +13,7 @@
 #include "common/angles.h"
 #include "eval/metrics.h"
 #include "geo/utm.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -540,8 +541,7 @@ TEST(Simulator, RejectsInvalidInput) {
 
 TEST(Simulator, WriteSuiteWritesOneFolderPerDrive) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() /
-                       ("pgloc_sim_suite_test_" + std::to_string(::getpid()));
+  const fs::path dir = testutil::UniqueTempPath("pgloc_sim_suite_test");
   fs::remove_all(dir);
   std::vector<DriveProfile> suite = ShortSuite();
   suite.resize(2);
