@@ -19,6 +19,7 @@
 #include "io/euroc_reader.h"
 #include "io/pgloc_reader.h"
 #include "pipeline/vo_command.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -29,22 +30,13 @@ const std::string kEuroc =
     std::string(PGLOC_SHARED_DIR) + "/datasets/euroc-micro-stereo";
 constexpr int kFrames = 8;
 
-class CalibFormatsVoTest : public ::testing::Test {
+class CalibFormatsVoTest : public testutil::TempDirTest {
  protected:
-  void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("pgloc_calib_formats_vo_test_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-
   // DRIVE/stereo/ with the first kFrames EuRoC pairs (times.csv, left/,
   // right/) and `name` = `calib`.
   std::string MakeDrive(const std::string& drive, const std::string& name,
                         const std::string& calib) {
-    const fs::path stereo = root_ / drive / "stereo";
+    const fs::path stereo = dir_ / drive / "stereo";
     fs::create_directories(stereo / "left");
     fs::create_directories(stereo / "right");
     std::ofstream times(stereo / "times.csv");
@@ -65,14 +57,13 @@ class CalibFormatsVoTest : public ::testing::Test {
       ++n;
     }
     std::ofstream(stereo / name) << calib;
-    return (root_ / drive).string();
+    return (dir_ / drive).string();
   }
   // vo.csv of `pgloc vo --data data --max_frames kFrames`.
   std::vector<VoMotion> RunVo(const std::string& data) {
     VoCommandOptions o;
     o.data = data;
-    o.out_dir =
-        (root_ / ("out_" + fs::path(data).filename().string())).string();
+    o.out_dir = (dir_ / ("out_" + fs::path(data).filename().string())).string();
     o.max_frames = kFrames;
     std::ostringstream log;
     const Status s = VoCommand(o, log);
@@ -81,8 +72,6 @@ class CalibFormatsVoTest : public ::testing::Test {
     EXPECT_TRUE(ReadVoCsv(o.out_dir + "/vo.csv", BadRowPolicy(), &d).ok());
     return d.vo;
   }
-
-  fs::path root_;
 };
 
 void ExpectSameMotions(const std::vector<VoMotion>& a,
@@ -103,7 +92,7 @@ TEST_F(CalibFormatsVoTest, KalibrAndOpenCvRunLikeEuroc) {
   const std::vector<VoMotion> euroc = [&] {
     VoCommandOptions o;
     o.data = kEuroc;
-    o.out_dir = (root_ / "out_euroc").string();
+    o.out_dir = (dir_ / "out_euroc").string();
     o.max_frames = kFrames;
     std::ostringstream log;
     EXPECT_TRUE(VoCommand(o, log).ok()) << log.str();
@@ -131,7 +120,7 @@ TEST_F(CalibFormatsVoTest, BrokenCalibrationStopsWithFileAndLine) {
   const std::string data = MakeDrive("broken", "camchain.yaml", camchain);
   VoCommandOptions o;
   o.data = data;
-  o.out_dir = (root_ / "out_broken").string();
+  o.out_dir = (dir_ / "out_broken").string();
   std::ostringstream log;
   const Status s = VoCommand(o, log);
   ASSERT_FALSE(s.ok());

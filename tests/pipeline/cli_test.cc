@@ -14,6 +14,7 @@
 #include "common/range.h"
 #include "pipeline/commands.h"
 #include "pipeline/pipeline.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -160,9 +161,7 @@ TEST(CliTest, HelpWrapsLongDescriptions) {
 class LayoutTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = (fs::temp_directory_path() /
-            ("pgloc_cli_test_" + std::to_string(::getpid())))
-               .string();
+    dir_ = testutil::UniqueTempPath("pgloc_cli_test").string();
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -9,6 +9,7 @@
 #include "pipeline/outputs.h"
 #include "pipeline/pipeline.h"
 #include "sim/simulator.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -34,9 +35,7 @@ TEST(EkfModeTest, RunsScoresAndWritesARunFolder) {
   ASSERT_TRUE(global.ok());
   EXPECT_LT(global->fused.metrics.prec_m, ekf->fused.metrics.prec_m);
   const std::string dir =
-      (std::filesystem::temp_directory_path() /
-       ("pgloc_ekf_mode_test." + std::to_string(::getpid())))
-          .string();
+      testutil::UniqueTempPath("pgloc_ekf_mode_test").string();
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(WriteRunOutputs(*ekf, o, dir).ok());
   EXPECT_TRUE(std::filesystem::exists(dir + "/trajectory.csv"));

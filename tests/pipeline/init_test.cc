@@ -17,6 +17,7 @@
 #include "pipeline/outputs.h"
 #include "sim/random.h"
 #include "sim/simulator.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -223,9 +224,7 @@ TEST(InitTest, GateOffWithOutliersReachesTheGlobalMinimum) {
   EXPECT_LE(run->solver.final_cost, lowest * (1.0 + 1e-6));
   EXPECT_FALSE(run->start.empty());
   // metrics.json says which start won and what each reached.
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("pgloc_init_test_" + std::to_string(::getpid())))
-                              .string();
+  const std::string dir = testutil::UniqueTempPath("pgloc_init_test").string();
   std::filesystem::create_directories(dir);
   ASSERT_TRUE(WriteRunOutputs(*run, o, dir).ok());
   std::ifstream file(dir + "/metrics.json");

@@ -17,6 +17,7 @@
 #include "io/pgloc_writer.h"
 #include "pipeline/commands.h"
 #include "sim/simulator.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -38,13 +39,13 @@ TEST(OutputsTest, RunFolderHoldsEveryFormatAndNoTemporaryFile) {
   ASSERT_TRUE(drive.ok());
   auto r = RunDrive(*drive, RunOptions());
   ASSERT_TRUE(r.ok());
-  const std::string dir =
-      (fs::temp_directory_path() / ("pgloc_outputs_" + std::to_string(::getpid()))).string();
+  const std::string dir = testutil::UniqueTempPath("pgloc_outputs").string();
   fs::remove_all(dir);
   ASSERT_TRUE(WriteRunOutputs(*r, RunOptions(), dir).ok());
-  for (const char* f : {"trajectory.csv", "fixes.csv", "metrics.json", "table.md",
-                        "trajectory.tum", "trajectory.kitti", "trajectory.kitti.times",
-                        "map.geojson", "map.kml", "graph.g2o"}) {
+  for (const char* f :
+       {"trajectory.csv", "fixes.csv", "metrics.json", "table.md",
+        "trajectory.tum", "trajectory.kitti", "trajectory.kitti.times",
+        "map.geojson", "map.kml", "graph.g2o"}) {
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
   }
   for (const auto& e : fs::directory_iterator(dir))
@@ -69,10 +70,12 @@ TEST(OutputsTest, RunFolderHoldsEveryFormatAndNoTemporaryFile) {
       size_t k = 0;
       while (k + 1 < r->t_s.size() && r->t_s[k] < v[0]) ++k;
       const double yaw = 2.0 * std::atan2(v[6], v[7]);
-      if (std::abs(WrapAngle(yaw - r->world_T_vehicle[k].yaw_rad)) < 0.2) ++facing;
+      if (std::abs(WrapAngle(yaw - r->world_T_vehicle[k].yaw_rad)) < 0.2)
+        ++facing;
     }
     EXPECT_EQ(comment,
-              "# truth; yaw from the direction of travel over 2 m, held through standstill");
+              "# truth; yaw from the direction of travel over 2 m, held "
+              "through standstill");
     EXPECT_GT(facing, 0.9 * rows) << facing << " of " << rows;
   }
   EXPECT_EQ(CountLines(dir + "/trajectory.tum"), poses);
@@ -90,7 +93,7 @@ TEST(OutputsTest, RunFolderHoldsEveryFormatAndNoTemporaryFile) {
 // folder holding files that are not a pgloc run is never replaced.
 TEST(OutputsTest, EvalGivesSameNameDrivesDistinctRowsAndFolders) {
   const std::string root =
-      (fs::temp_directory_path() / ("pgloc_eval_twins_" + std::to_string(::getpid()))).string();
+      testutil::UniqueTempPath("pgloc_eval_twins").string();
   fs::remove_all(root);
   const auto suite = ShortSuite();
   auto a = SimulateDrive(suite[0], SimOptions(), SuiteDriveSeed(1, 0));
@@ -120,8 +123,9 @@ TEST(OutputsTest, EvalGivesSameNameDrivesDistinctRowsAndFolders) {
   o.overwrite = true;
   const CommandResult refused = EvalCommand(o, log, nullptr);
   EXPECT_EQ(refused.status.message(),
-            root + "/mine: exists and holds files that are not a pgloc run (a run "
-                   "folder is replaced as a whole); choose another --out");
+            root +
+                "/mine: exists and holds files that are not a pgloc run (a run "
+                "folder is replaced as a whole); choose another --out");
   EXPECT_TRUE(fs::exists(root + "/mine/thesis.tex"));
   fs::remove_all(root);
 }
@@ -143,43 +147,51 @@ TEST(OutputsTest, TruthWithoutOverlapIsNotAPerfectScore) {
   for (const auto& w : r->warnings)
     if (w.find("no overlap") != std::string::npos) warning = w;
   char want[160];
-  std::snprintf(want, sizeof(want), "truth covers t = %.3f .. %.3f s, the fix epochs t = ",
+  std::snprintf(want, sizeof(want),
+                "truth covers t = %.3f .. %.3f s, the fix epochs t = ",
                 drive->truth.front().t_s, drive->truth.back().t_s);
   EXPECT_EQ(warning.rfind(want, 0), 0u) << warning;
   EXPECT_NE(warning.find("no overlap, nothing scored; Max/Acc/Prec are n/a"),
-            std::string::npos) << warning;
+            std::string::npos)
+      << warning;
 
   const std::string json = MetricsJson(*r, RunOptions());
   EXPECT_NE(json.find("\"fused\":{\"max\":null,\"acc\":null,\"prec\":null,"
                       "\"rmse\":null,\"mean_east\":null,\"mean_north\":null,"
                       "\"n\":0,"),
-            std::string::npos) << json;
+            std::string::npos)
+      << json;
   EXPECT_NE(json.find("\"improvement_percent\":{\"max\":null,\"acc\":null,"
                       "\"prec\":null}"),
-            std::string::npos) << json;
+            std::string::npos)
+      << json;
   MetricTable t;
   t.rows.push_back(ToTableRow(*r, "g2"));
   const std::string md = TableMarkdown(t, "x");
   EXPECT_NE(md.find("| " + r->name + " | n/a | n/a | n/a | n/a | n/a | n/a |"),
-            std::string::npos) << md;
+            std::string::npos)
+      << md;
   EXPECT_EQ(md.find("0.00"), std::string::npos) << md;
   const std::string csv = TableCsv(t);
-  EXPECT_NE(csv.find(r->name + ",g2,n/a,n/a,n/a,n/a,0,"), std::string::npos) << csv;
-  EXPECT_NE(TableJson(t).find("\"gnss\":{\"max\":null,\"acc\":null,\"prec\":null,"
-                              "\"rmse\":null,\"n\":0}"),
-            std::string::npos) << TableJson(t);
+  EXPECT_NE(csv.find(r->name + ",g2,n/a,n/a,n/a,n/a,0,"), std::string::npos)
+      << csv;
+  EXPECT_NE(
+      TableJson(t).find("\"gnss\":{\"max\":null,\"acc\":null,\"prec\":null,"
+                        "\"rmse\":null,\"n\":0}"),
+      std::string::npos)
+      << TableJson(t);
 
   // A scored drive beside it: the average is over the scored one only.
-  auto scored = RunDrive(*SimulateDrive(suite[0], SimOptions(), SuiteDriveSeed(1, 0)),
-                         RunOptions());
+  auto scored =
+      RunDrive(*SimulateDrive(suite[0], SimOptions(), SuiteDriveSeed(1, 0)),
+               RunOptions());
   ASSERT_TRUE(scored.ok());
   t.rows.push_back(ToTableRow(*scored, "g2"));
   const auto avg = t.Averages();
   EXPECT_DOUBLE_EQ(avg[1].prec_m, scored->fused.metrics.prec_m);
 
   // rtk.csv as a directory, then as a FIFO (never opened: no hang).
-  const std::string dir =
-      (fs::temp_directory_path() / ("pgloc_rtk_kind_" + std::to_string(::getpid()))).string();
+  const std::string dir = testutil::UniqueTempPath("pgloc_rtk_kind").string();
   fs::remove_all(dir);
   ASSERT_TRUE(WritePglocDrive(*drive, dir, "").ok());
   fs::remove(dir + "/rtk.csv");
@@ -188,13 +200,17 @@ TEST(OutputsTest, TruthWithoutOverlapIsNotAPerfectScore) {
   ASSERT_FALSE(as_dir.ok());
   EXPECT_EQ(as_dir.status().code(), StatusCode::kIoError);
   EXPECT_EQ(as_dir.status().message(),
-            dir + "/rtk.csv: is a directory, expected the truth CSV (or no rtk.csv at all)");
+            dir +
+                "/rtk.csv: is a directory, expected the truth CSV (or no "
+                "rtk.csv at all)");
   fs::remove(dir + "/rtk.csv");
   ASSERT_EQ(::mkfifo((dir + "/rtk.csv").c_str(), 0600), 0);
   auto as_fifo = LoadDrive(dir, LoadOptions());
   ASSERT_FALSE(as_fifo.ok());
-  EXPECT_EQ(as_fifo.status().message(),
-            dir + "/rtk.csv: is a FIFO, expected the truth CSV (or no rtk.csv at all)");
+  EXPECT_EQ(
+      as_fifo.status().message(),
+      dir +
+          "/rtk.csv: is a FIFO, expected the truth CSV (or no rtk.csv at all)");
   fs::remove_all(dir);
 }
 

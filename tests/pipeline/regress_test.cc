@@ -1,13 +1,13 @@
 // The regression gate: deterministic records, and a deliberately degraded
 // parameter (the outlier gate disabled) fails with a readable message.
-#include "pipeline/regress_command.h"
-
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
 #include <sstream>
+
+#include "pipeline/regress_command.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -37,8 +37,7 @@ TEST(RegressTest, TwoRunsGiveIdenticalRecords) {
 
 TEST(RegressTest, DisablingTheOutlierGateFailsWithReadableMessage) {
   const std::string dir =
-      (std::filesystem::temp_directory_path() /
-       ("pgloc_regress_test_" + std::to_string(::getpid()))).string();
+      testutil::UniqueTempPath("pgloc_regress_test").string();
   std::filesystem::remove_all(dir);
   RegressOptions o = SmallOptions(dir);
   std::ostringstream log;
@@ -57,7 +56,9 @@ TEST(RegressTest, DisablingTheOutlierGateFailsWithReadableMessage) {
   const std::string text = log.str();
   // Names the drive, the configuration, the metric, and says FAIL.
   EXPECT_NE(text.find("FAIL"), std::string::npos) << text;
-  EXPECT_NE(text.find("sim-short/short-01-highway-underpass/g2 "), std::string::npos) << text;
+  EXPECT_NE(text.find("sim-short/short-01-highway-underpass/g2 "),
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("max_m"), std::string::npos);
   EXPECT_NE(text.find("FAILED"), std::string::npos);
   // The paper configuration did not change, so it is not blamed.
@@ -95,7 +96,8 @@ TEST(RegressTest, PaperCarSuiteHoldsTheTable2AndTable4Rows) {
 TEST(RegressTest, MissingReferenceIsAnError) {
   std::ostringstream log;
   bool passed = true;
-  const auto r = RegressCommand(SmallOptions("/nonexistent-pgloc-ref"), log, &passed);
+  const auto r =
+      RegressCommand(SmallOptions("/nonexistent-pgloc-ref"), log, &passed);
   EXPECT_FALSE(r.status.ok());
   EXPECT_NE(r.status.message().find("--update"), std::string::npos);
   EXPECT_FALSE(passed);

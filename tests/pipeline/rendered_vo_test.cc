@@ -15,6 +15,7 @@
 #include "io/stereo_reader.h"
 #include "pipeline/vo_command.h"
 #include "sim/stereo_renderer.h"
+#include "support/test_support.h"
 #include "vo/camera_motion.h"
 #include "vo/stereo_vo.h"
 
@@ -57,9 +58,7 @@ TEST(RenderedVoTest, RecoversAKnownMotionToMillimetres) {
 
 TEST(RenderedVoTest, LorryAheadDragsPlainVoAndTheSelectorCatchesIt) {
   const std::string dir =
-      (std::filesystem::temp_directory_path() /
-       ("pgloc_rendered_vo_test." + std::to_string(::getpid())))
-          .string();
+      testutil::UniqueTempPath("pgloc_rendered_vo_test").string();
   std::filesystem::remove_all(dir);
   StereoRenderOptions ro;
   ro.drive_duration_s = 18.0;

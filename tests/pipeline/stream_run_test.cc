@@ -15,18 +15,12 @@
 #include "io/pgloc_reader.h"
 #include "pipeline/outputs.h"
 #include "sim/simulator.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A per-process scratch folder (tests may run concurrently).
 class StreamRunTest : public ::testing::Test {
@@ -78,7 +72,8 @@ class StreamRunTest : public ::testing::Test {
     ASSERT_TRUE(stream.ok()) << stream.status().message();
     for (const char* f :
          {"trajectory.csv", "trajectory_window_final.csv", "fixes.csv"}) {
-      const std::string a = Slurp(bdir + "/" + f), b = Slurp(sdir + "/" + f);
+      const std::string a = testutil::ReadFile(bdir + "/" + f),
+                        b = testutil::ReadFile(sdir + "/" + f);
       EXPECT_FALSE(a.empty()) << f;
       EXPECT_TRUE(a == b) << f << " differs";
     }

@@ -14,6 +14,7 @@
 
 #include "io/drive.h"
 #include "io/pgloc_reader.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -56,9 +57,7 @@ TEST(VoCommandTest, WritesVoCsvThatTheReaderTakesBack) {
     GTEST_SKIP() << "SKIP: " << kEuroc << " not found";
   }
   const std::string out =
-      (std::filesystem::temp_directory_path() /
-       ("pgloc_vo_command_test." + std::to_string(::getpid())))
-          .string();
+      testutil::UniqueTempPath("pgloc_vo_command_test").string();
   std::filesystem::remove_all(out);
   VoCommandOptions o;
   o.data = kEuroc;
@@ -81,9 +80,7 @@ TEST(VoCommandTest, WritesVoCsvThatTheReaderTakesBack) {
 }
 
 TEST(VoCommandTest, NoStereoIsAClearError) {
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("pgloc_vo_nothing." + std::to_string(::getpid())))
-                              .string();
+  const std::string dir = testutil::UniqueTempPath("pgloc_vo_nothing").string();
   std::filesystem::create_directories(dir);
   VoCommandOptions o;
   o.data = dir;
