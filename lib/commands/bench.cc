@@ -80,18 +80,17 @@ Status BenchVo(const BenchOptions& o, std::ostream& log) {
     path.push_back(path.back() *
                    Pose2(1.0, 0.0, i > 150 && i < 200 ? 0.02 : 0.0));
   }
-  auto scene = StereoScene::AlongPath(path, StereoSceneOptions(), o.seed);
-  if (!scene.ok()) return scene.status();
+  PGLOC_ASSIGN_OR_RETURN(
+      auto scene, StereoScene::AlongPath(path, StereoSceneOptions(), o.seed));
   std::vector<std::pair<cv::Mat, cv::Mat>> pairs;
   Pose2 pose(20.0, 0.0, 0.0);
   for (int k = 0; k < o.vo_frames; ++k) {
     // 10 Hz at 10 m/s along the path.
-    pose = scene->PathPoseAt(20.0 + 1.0 * k);
+    pose = scene.PathPoseAt(20.0 + 1.0 * k);
     StereoPairOptions po;
     po.noise_seed = static_cast<uint64_t>(k) + 1;
-    auto pair = scene->RenderPair(pose, calib, po);
-    if (!pair.ok()) return pair.status();
-    pairs.emplace_back(pair->left, pair->right);
+    PGLOC_ASSIGN_OR_RETURN(auto pair, scene.RenderPair(pose, calib, po));
+    pairs.emplace_back(pair.left, pair.right);
   }
   char buf[256];
   for (int threads : {1, 2}) {

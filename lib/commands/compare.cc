@@ -31,9 +31,8 @@ StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
   if (drive.can.size() < 2) return DataError("EKF: fewer than 2 CAN samples");
   if (drive.gnss.empty()) return DataError("EKF: no GNSS fix");
   // RunDrive's zone: forced, else the zone of most fixes.
-  StatusOr<UtmZone> drive_zone = DriveZone(drive);
-  if (!drive_zone.ok()) return drive_zone.status();
-  const UtmZone zone = *drive_zone;
+  PGLOC_ASSIGN_OR_RETURN(UtmZone drive_zone, DriveZone(drive));
+  const UtmZone zone = drive_zone;
   const UtmProjector utm(zone);
   const std::string gnss_path =
       drive.gnss_path.empty() ? drive.source : drive.gnss_path;

@@ -56,25 +56,24 @@ std::string EvalShardJson(const EvalShardInfo& s) {
 }
 
 StatusOr<EvalShardInfo> ReadEvalShardJson(const std::string& path) {
-  auto j = ReadJsonFile(path);
-  if (!j.ok()) return j.status();
+  PGLOC_ASSIGN_OR_RETURN(auto j, ReadJsonFile(path));
   EvalShardInfo s;
   for (const char* key : {"shard", "count", "entries", "first", "last"}) {
-    if (!j->contains(key) || !(*j)[key].is_number_integer())
+    if (!j.contains(key) || !j[key].is_number_integer())
       return DataError(path + ": field '" + key +
                        "' missing or not an integer");
   }
-  s.shard_index = (*j)["shard"].get<int>();
-  s.shard_count = (*j)["count"].get<int>();
-  s.entries = (*j)["entries"].get<int>();
-  s.first = (*j)["first"].get<int>();
-  s.last = (*j)["last"].get<int>();
-  if (j->contains("manifest") && (*j)["manifest"].is_string())
-    s.manifest = (*j)["manifest"].get<std::string>();
-  if (j->contains("title") && (*j)["title"].is_string())
-    s.title = (*j)["title"].get<std::string>();
-  if (j->contains("failed") && (*j)["failed"].is_array())
-    for (const Json& f : (*j)["failed"])
+  s.shard_index = j["shard"].get<int>();
+  s.shard_count = j["count"].get<int>();
+  s.entries = j["entries"].get<int>();
+  s.first = j["first"].get<int>();
+  s.last = j["last"].get<int>();
+  if (j.contains("manifest") && j["manifest"].is_string())
+    s.manifest = j["manifest"].get<std::string>();
+  if (j.contains("title") && j["title"].is_string())
+    s.title = j["title"].get<std::string>();
+  if (j.contains("failed") && j["failed"].is_array())
+    for (const Json& f : j["failed"])
       if (f.is_string()) s.failed.push_back(f.get<std::string>());
   if (s.shard_count < 1 || s.shard_index < 1 || s.shard_index > s.shard_count)
     return DataError(path + ": shard " + std::to_string(s.shard_index) + "/" +
@@ -83,13 +82,12 @@ StatusOr<EvalShardInfo> ReadEvalShardJson(const std::string& path) {
 }
 
 StatusOr<MetricTable> ReadTableJson(const std::string& path) {
-  auto j = ReadJsonFile(path);
-  if (!j.ok()) return j.status();
-  if (!j->contains("drives") || !(*j)["drives"].is_array())
+  PGLOC_ASSIGN_OR_RETURN(auto j, ReadJsonFile(path));
+  if (!j.contains("drives") || !j["drives"].is_array())
     return DataError(path + ": no 'drives' list (not a pgloc table.json)");
   MetricTable t;
   int k = 0;
-  for (const Json& d : (*j)["drives"]) {
+  for (const Json& d : j["drives"]) {
     ++k;
     if (!d.is_object() || !d.contains("drive") || !d["drive"].is_string() ||
         !d.contains("methods") || !d["methods"].is_object()) {

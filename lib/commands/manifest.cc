@@ -245,9 +245,8 @@ StatusOr<Drive> LoadEntryDrive(const ManifestEntry& e,
         e.sim_suite == "paper" ? PaperSuite() : ShortSuite();
     const size_t index = static_cast<size_t>(e.sim_drive - 1);
     CHECK_LT(index, suite.size());  // ReadEntry checked 1 .. 8
-    const StatusOr<SimCar> car = ParseSimCar(e.sim_car);
-    if (!car.ok()) return car.status();
-    drive = SimulateDrive(suite[index], SimOptionsForCar(*car),
+    PGLOC_ASSIGN_OR_RETURN(const SimCar car, ParseSimCar(e.sim_car));
+    drive = SimulateDrive(suite[index], SimOptionsForCar(car),
                           SuiteDriveSeed(e.sim_seed, index));
   } else {
     drive = LoadDrive(e.path, EntryLoadOptions(e, base));

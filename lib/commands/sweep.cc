@@ -157,8 +157,7 @@ std::string SweepAverageCsv(const std::vector<SweepRow>& rows) {
 }
 
 StatusOr<std::vector<SweepRow>> ReadSweepCsv(const std::string& path) {
-  auto csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
+  PGLOC_ASSIGN_OR_RETURN(auto csv, CsvReader::Open(path));
   std::vector<std::string> names = {"drive",
                                     "w_m",
                                     "b_m",
@@ -182,45 +181,41 @@ StatusOr<std::vector<SweepRow>> ReadSweepCsv(const std::string& path) {
                                     "update_rate_hz"};
   std::vector<int> col;
   for (const auto& n : names) {
-    auto c = csv->RequireColumn(n);
-    if (!c.ok()) return c.status();
-    col.push_back(*c);
+    PGLOC_ASSIGN_OR_RETURN(auto c, csv.RequireColumn(n));
+    col.push_back(c);
   }
   // Absent in a sweep.csv written before resume keys existed.
-  const int drive_id_col = csv->ColumnIndex("drive_id");
-  const int options_id_col = csv->ColumnIndex("options_id");
+  const int drive_id_col = csv.ColumnIndex("drive_id");
+  const int options_id_col = csv.ColumnIndex("options_id");
   std::vector<SweepRow> rows;
   Status st;
-  while (csv->Next(&st)) {
+  while (csv.Next(&st)) {
     SweepRow r;
-    r.drive = std::string(csv->Field(col[0]));
+    r.drive = std::string(csv.Field(col[0]));
     const std::array<double*, 11> d = NumericFields(&r);
     for (int i = 0; i < 11; ++i) {
-      auto v = csv->Double(col[i + 1]);
-      if (!v.ok()) return v.status();
-      *d[i] = *v;
+      PGLOC_ASSIGN_OR_RETURN(auto v, csv.Double(col[i + 1]));
+      *d[i] = v;
     }
     int* n[] = {&r.online.n, &r.windows, &r.iterations};
     for (int i = 0; i < 3; ++i) {
-      auto v = csv->Int(col[12 + i]);
-      if (!v.ok()) return v.status();
-      *n[i] = *v;
+      PGLOC_ASSIGN_OR_RETURN(auto v, csv.Int(col[12 + i]));
+      *n[i] = v;
     }
     double* t[] = {&r.total_s,          &r.iteration_mean_ms,
                    &r.iteration_p50_ms, &r.iteration_p99_ms,
                    &r.iteration_max_ms, &r.update_rate_hz};
     for (int i = 0; i < 6; ++i) {
-      auto v = csv->Double(col[15 + i]);
-      if (!v.ok()) return v.status();
-      *t[i] = *v;
+      PGLOC_ASSIGN_OR_RETURN(auto v, csv.Double(col[15 + i]));
+      *t[i] = v;
     }
     r.window_final.n = r.online.n;
-    if (drive_id_col >= 0) r.drive_id = std::string(csv->Field(drive_id_col));
+    if (drive_id_col >= 0) r.drive_id = std::string(csv.Field(drive_id_col));
     if (options_id_col >= 0)
-      r.options_id = std::string(csv->Field(options_id_col));
+      r.options_id = std::string(csv.Field(options_id_col));
     rows.push_back(r);
   }
-  if (!st.ok()) return st;
+  PGLOC_RETURN_IF_ERROR(st);
   return rows;
 }
 

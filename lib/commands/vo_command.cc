@@ -34,10 +34,9 @@ StatusOr<StereoSequence> ReadAnyStereo(const std::string& data,
   }
   if (fs::is_directory(data + "/image_00", ec)) {
     *layout = "kitti";
-    auto kitti = ReadKittiRaw(data);
-    if (!kitti.ok()) return kitti.status();
-    for (const auto& n : kitti->drive.notes) notes->push_back(n);
-    return kitti->stereo;
+    PGLOC_ASSIGN_OR_RETURN(auto kitti, ReadKittiRaw(data));
+    for (const auto& n : kitti.drive.notes) notes->push_back(n);
+    return kitti.stereo;
   }
   if (!fs::exists(data, ec)) return NotFoundError(data + ": not found");
   return NotFoundError(data +
@@ -51,9 +50,8 @@ StatusOr<VoRunResult> RunStereoVo(const StereoSequence& seq,
                                   int max_frames, std::ostream* progress) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError("vo: " + why);
-  auto rectifier = StereoRectifier::Create(seq);
-  if (!rectifier.ok()) return rectifier.status();
-  const StereoCalibration& calib = rectifier->calibration();
+  PGLOC_ASSIGN_OR_RETURN(auto rectifier, StereoRectifier::Create(seq));
+  const StereoCalibration& calib = rectifier.calibration();
   StereoVo vo(calib, options);
   if (!vo.status().ok()) return vo.status();
   const Eigen::Isometry3d vehicle_T_camera = VehicleTCamera(calib.mount);
@@ -63,12 +61,12 @@ StatusOr<VoRunResult> RunStereoVo(const StereoSequence& seq,
   double inlier_sum = 0.0;
   double t_prev = 0.0;
   for (size_t i = 0; i < n; ++i) {
-    auto pair = LoadStereoPair(
-        seq, i, rectifier->passthrough() ? nullptr : &*rectifier);
-    if (!pair.ok()) return pair.status();
+    PGLOC_ASSIGN_OR_RETURN(
+        auto pair,
+        LoadStereoPair(seq, i, rectifier.passthrough() ? nullptr : &rectifier));
     const auto t0 = std::chrono::steady_clock::now();
     const StereoVoResult r =
-        vo.Process(pair->first, pair->second, seq.frames[i].t_s);
+        vo.Process(pair.first, pair.second, seq.frames[i].t_s);
     out.seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
             .count();
@@ -102,27 +100,24 @@ StatusOr<VoRunResult> RunStereoVo(const StereoSequence& seq,
 
 StatusOr<std::vector<std::pair<double, Pose2>>> ReadFrameTruth(
     const std::string& path) {
-  StatusOr<CsvReader> csv = CsvReader::Open(path);
-  if (!csv.ok()) return csv.status();
+  PGLOC_ASSIGN_OR_RETURN(CsvReader csv, CsvReader::Open(path));
   int cols[4];
   const char* names[4] = {"t", "x", "y", "yaw"};
   for (int i = 0; i < 4; ++i) {
-    StatusOr<int> c = csv->RequireColumn(names[i]);
-    if (!c.ok()) return c.status();
-    cols[i] = *c;
+    PGLOC_ASSIGN_OR_RETURN(int c, csv.RequireColumn(names[i]));
+    cols[i] = c;
   }
   std::vector<std::pair<double, Pose2>> out;
   Status status;
-  while (csv->Next(&status, nullptr)) {
+  while (csv.Next(&status, nullptr)) {
     double v[4];
     for (int i = 0; i < 4; ++i) {
-      StatusOr<double> d = csv->Double(cols[i]);
-      if (!d.ok()) return d.status();
-      v[i] = *d;
+      PGLOC_ASSIGN_OR_RETURN(double d, csv.Double(cols[i]));
+      v[i] = d;
     }
     out.emplace_back(v[0], Pose2(v[1], v[2], v[3]));
   }
-  if (!status.ok()) return status;
+  PGLOC_RETURN_IF_ERROR(status);
   return out;
 }
 
@@ -138,9 +133,9 @@ StatusOr<VoDriftReport> EvaluateVoDrift(
   }
   auto chain = BuildOdometryChain(can, {}, odometry);
   if (!chain.ok()) return chain.status();
-  auto selection =
-      ApplySourceSelection(can, motions, selector, odometry, &*chain);
-  if (!selection.ok()) return selection.status();
+  PGLOC_ASSIGN_OR_RETURN(
+      auto selection,
+      ApplySourceSelection(can, motions, selector, odometry, &*chain));
   VoDriftReport r;
   std::vector<Pose2> vo(1), dr(1), sel(1), gt(1, truth[0].second);
   int used = 0;
@@ -156,7 +151,7 @@ StatusOr<VoDriftReport> EvaluateVoDrift(
       break;  // past the CAN coverage
     }
     const Pose2 v = m.valid ? Pose2(m.dx_m, m.dy_m, m.dyaw_rad) : Pose2();
-    const bool use_vo = selection->vo_used[k];
+    const bool use_vo = selection.vo_used[k];
     used += use_vo;
     vo.push_back(vo.back() * v);
     dr.push_back(dr.back() * c);
@@ -192,29 +187,27 @@ Status VoCommand(const VoCommandOptions& o, std::ostream& log) {
   }
   std::vector<std::string> notes;
   std::string layout;
-  auto seq = ReadAnyStereo(o.data, &layout, &notes);
-  if (!seq.ok()) return seq.status();
-  if (seq->frames.size() < 2) {
+  PGLOC_ASSIGN_OR_RETURN(auto seq, ReadAnyStereo(o.data, &layout, &notes));
+  if (seq.frames.size() < 2) {
     return DataError(o.data + ": need at least 2 stereo frames");
   }
   for (const auto& n : notes) log << "  note: " << n << "\n";
-  auto r = RunStereoVo(*seq, o.vo, o.max_frames, &log);
-  if (!r.ok()) return r.status();
-  auto text =
-      FormatVoCsv(r->motions, "pgloc vo (" + layout + " layout) of " + o.data +
-                                  ": stereo VO motions in the vehicle frame");
-  if (!text.ok()) return text.status();
+  PGLOC_ASSIGN_OR_RETURN(auto r, RunStereoVo(seq, o.vo, o.max_frames, &log));
+  PGLOC_ASSIGN_OR_RETURN(
+      auto text,
+      FormatVoCsv(r.motions, "pgloc vo (" + layout + " layout) of " + o.data +
+                                 ": stereo VO motions in the vehicle frame"));
   PGLOC_RETURN_IF_ERROR(MakeDirectories(o.out_dir));
-  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(o.out_dir + "/vo.csv", *text));
+  PGLOC_RETURN_IF_ERROR(WriteFileAtomic(o.out_dir + "/vo.csv", text));
   char buf[256];
-  const double ms = r->frames > 0 ? 1e3 * r->seconds / r->frames : 0.0;
+  const double ms = r.frames > 0 ? 1e3 * r.seconds / r.frames : 0.0;
   std::snprintf(buf, sizeof(buf),
                 "%s (%s): %d frames, %d of %zu motions valid (%.1f %%), mean "
                 "%.0f inliers; %.1f ms/frame (%.1f frames/s, %d thread%s)\n",
-                o.data.c_str(), layout.c_str(), r->frames, r->valid,
-                r->motions.size(),
-                r->motions.empty() ? 0.0 : 100.0 * r->valid / r->motions.size(),
-                r->mean_inliers, ms, ms > 0 ? 1e3 / ms : 0.0, o.vo.num_threads,
+                o.data.c_str(), layout.c_str(), r.frames, r.valid,
+                r.motions.size(),
+                r.motions.empty() ? 0.0 : 100.0 * r.valid / r.motions.size(),
+                r.mean_inliers, ms, ms > 0 ? 1e3 / ms : 0.0, o.vo.num_threads,
                 o.vo.num_threads == 1 ? "" : "s");
   log << buf << "wrote " << o.out_dir << "/vo.csv\n";
 
@@ -222,15 +215,13 @@ Status VoCommand(const VoCommandOptions& o, std::ostream& log) {
   const std::string truth_csv = o.data + "/stereo/truth.csv";
   if (layout == "pgloc" && fs::exists(truth_csv, ec) &&
       fs::exists(o.data + "/can.csv", ec)) {
-    auto truth = ReadFrameTruth(truth_csv);
-    if (!truth.ok()) return truth.status();
-    auto drive = ReadPglocDrive(o.data, PglocReadOptions());
-    if (!drive.ok()) return drive.status();
-    auto d =
-        EvaluateVoDrift(r->motions, *truth, drive->can, o.selector, o.odometry);
-    if (!d.ok()) return d.status();
+    PGLOC_ASSIGN_OR_RETURN(auto truth, ReadFrameTruth(truth_csv));
+    PGLOC_ASSIGN_OR_RETURN(auto drive,
+                           ReadPglocDrive(o.data, PglocReadOptions()));
+    PGLOC_ASSIGN_OR_RETURN(auto d, EvaluateVoDrift(r.motions, truth, drive.can,
+                                                   o.selector, o.odometry));
     std::string lengths;
-    for (double l : d->segment_lengths_m)
+    for (double l : d.segment_lengths_m)
       lengths +=
           (lengths.empty() ? "" : ",") + std::to_string(static_cast<int>(l));
     std::string table =
@@ -244,12 +235,12 @@ Status VoCommand(const VoCommandOptions& o, std::ostream& log) {
       log << buf;
     };
     log << "drift against stereo/truth.csv (KITTI-style segments of " << lengths
-        << " m, " << d->frames << " frames):\n";
-    row("vo", d->vo);
-    row("can", d->can);
-    row("selected", d->selected);
+        << " m, " << d.frames << " frames):\n";
+    row("vo", d.vo);
+    row("can", d.can);
+    row("selected", d.selected);
     std::snprintf(buf, sizeof(buf), "  selector: VO on %.1f %% of the frames\n",
-                  100.0 * d->vo_share);
+                  100.0 * d.vo_share);
     log << buf;
     PGLOC_RETURN_IF_ERROR(WriteFileAtomic(o.out_dir + "/vo_drift.csv", table));
   }

@@ -150,17 +150,16 @@ Status ReadGnssFile(const LoadOptions& o, Drive* d) {
   } else if (EndsWith(f, ".json") || EndsWith(f, ".chk")) {
     st = ReadGpsdJson(f, &fixes, &d->notes, o.bad_rows, &d->skipped);
   } else if (EndsWith(f, ".csv")) {
-    auto map = MapOrDefault(o.gnss_columns);
-    if (!map.ok()) return map.status();
-    auto r = ReadGnssCsvMapped(f, *map, &d->notes, o.bad_rows, &d->skipped);
-    if (!r.ok()) return r.status();
-    fixes = std::move(*r);
+    PGLOC_ASSIGN_OR_RETURN(auto map, MapOrDefault(o.gnss_columns));
+    PGLOC_ASSIGN_OR_RETURN(
+        auto r, ReadGnssCsvMapped(f, map, &d->notes, o.bad_rows, &d->skipped));
+    fixes = std::move(r);
   } else {
     return InvalidArgumentError(f +
                                 ": unknown GNSS log type (expected .pos, "
                                 ".nmea, .log, .json, .chk or .csv)");
   }
-  if (!st.ok()) return st;
+  PGLOC_RETURN_IF_ERROR(st);
   d->gnss = std::move(fixes);
   d->gnss_path = f;
   d->pseudoranges.clear();
@@ -215,23 +214,21 @@ Status RejectWildTruth(const std::string& path, const BadRowPolicy& policy,
 // Applies the foreign-log overrides of `o` to `d`.
 Status ApplyOverrides(const LoadOptions& o, Drive* d) {
   if (!o.can_file.empty()) {
-    auto map = MapOrDefault(o.can_columns);
-    if (!map.ok()) return map.status();
-    auto can = ReadCanCsvMapped(o.can_file, *map, o.bad_rows, &d->skipped);
-    if (!can.ok()) return can.status();
-    d->can = std::move(*can);
+    PGLOC_ASSIGN_OR_RETURN(auto map, MapOrDefault(o.can_columns));
+    PGLOC_ASSIGN_OR_RETURN(
+        auto can, ReadCanCsvMapped(o.can_file, map, o.bad_rows, &d->skipped));
+    d->can = std::move(can);
     d->notes.push_back("CAN from " + o.can_file);
   }
   if (!o.gnss_file.empty()) PGLOC_RETURN_IF_ERROR(ReadGnssFile(o, d));
   if (!o.truth_file.empty()) {
-    auto map = MapOrDefault(o.truth_columns);
-    if (!map.ok()) return map.status();
-    auto pts =
-        ReadGnssCsvMapped(o.truth_file, *map, nullptr, o.bad_rows, &d->skipped);
-    if (!pts.ok()) return pts.status();
+    PGLOC_ASSIGN_OR_RETURN(auto map, MapOrDefault(o.truth_columns));
+    PGLOC_ASSIGN_OR_RETURN(
+        auto pts,
+        ReadGnssCsvMapped(o.truth_file, map, nullptr, o.bad_rows, &d->skipped));
     d->truth.clear();
     d->truth_path = o.truth_file;
-    for (const GnssFix& p : *pts)
+    for (const GnssFix& p : pts)
       d->truth.push_back({p.t_s, p.lat_deg, p.lon_deg, p.alt_m, p.line});
     PGLOC_RETURN_IF_ERROR(RejectWildTruth(o.truth_file, o.bad_rows, d));
   }
@@ -681,13 +678,12 @@ void ScoreAtFixEpochs(const Drive& drive, const UtmProjector& utm,
 StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
                                   DriveResult result) {
   EkfTrack track;
-  auto e = RunEkfBaseline(drive, o, o.ekf, &track);
-  if (!e.ok()) return e.status();
+  PGLOC_ASSIGN_OR_RETURN(auto e, RunEkfBaseline(drive, o, o.ekf, &track));
   result.mode = BackEnd::kEkf;
   result.zone = track.zone;
   result.solver.method = "ekf";
   result.solver.converged = result.solver.usable = true;
-  result.solver.time_s = e->compute_s;
+  result.solver.time_s = e.compute_s;
   result.solver.message = "filter";
   const double t_first = drive.can.front().t_s, t_last = drive.can.back().t_s;
   for (size_t i = 0; i < track.t_s.size(); ++i) {
@@ -938,9 +934,8 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     result.warnings.push_back(w);
   // One UTM zone for the whole drive: forced, else the zone of most fixes.
   {
-    auto z = DriveZone(drive);
-    if (!z.ok()) return z.status();
-    result.zone = *z;
+    PGLOC_ASSIGN_OR_RETURN(auto z, DriveZone(drive));
+    result.zone = z;
   }
   const std::string gnss_path =
       drive.gnss_path.empty() ? drive.source : drive.gnss_path;
@@ -1046,10 +1041,10 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
                        ": --odometry svo+can needs visual odometry (vo.csv, "
                        "or run `pgloc vo` on the drive's stereo/ first)");
     }
-    auto selection = ApplySourceSelection(drive.can, drive.vo, o.selector,
-                                          o.odometry, chain);
-    if (!selection.ok()) return selection.status();
-    result.selection = std::move(*selection);
+    PGLOC_ASSIGN_OR_RETURN(auto selection,
+                           ApplySourceSelection(drive.can, drive.vo, o.selector,
+                                                o.odometry, chain));
+    result.selection = std::move(selection);
     for (FixRecord& f : sink.fixes) {
       late_gate.Next(
           f.vehicle >= 0 ? &chain->nodes[f.vehicle].world_T_vehicle : nullptr,

@@ -222,9 +222,9 @@ StatusOr<MarginalizationResult> MarginalizeNodes(
     out.prior.nodes.push_back(id);
     out.prior.sizes.push_back(state.free_sizes[k]);
   }
-  auto system = LinearizeAndEliminate(&problem, drop_blocks, keep_blocks);
-  if (!system.ok()) return system.status();
-  FactorInformation(*system, options, &out.prior.sqrt_information,
+  PGLOC_ASSIGN_OR_RETURN(
+      auto system, LinearizeAndEliminate(&problem, drop_blocks, keep_blocks));
+  FactorInformation(system, options, &out.prior.sqrt_information,
                     &out.prior.offset);
   out.prior.x0.resize(out.prior.dimension());
   int o = 0;
