@@ -15,7 +15,6 @@
 
 #include "commands/vo_command.h"
 #include "core/drive.h"
-#include "io/calib_fixtures.h"
 #include "io/drive/euroc_reader.h"
 #include "io/drive/pgloc_reader.h"
 #include "io/stereo/calib_fixtures.h"

@@ -12,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#include "io/calib_fixtures.h"
 #include "io/drive/euroc_reader.h"
 #include "io/stereo/calib_fixtures.h"
 #include "io/stereo/stereo_reader.h"

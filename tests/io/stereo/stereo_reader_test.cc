@@ -9,7 +9,6 @@
 #include <fstream>
 #include <string>
 
-#include "io/calib_fixtures.h"
 #include "io/stereo/calib_fixtures.h"
 #include "support/test_support.h"
 
