@@ -669,27 +669,27 @@ StatusOr<DriveResult> StreamHoppingRunOnce(const std::string& folder,
   ro.bad_rows = load.bad_rows;
   PGLOC_ASSIGN_OR_RETURN(auto in, PglocDriveStream::Open(folder, ro));
   DriveResult result;
-  result.name = in.name();
+  result.name = in->name();
   // One UTM zone for the whole drive (ChooseDriveZone, as the batch run):
   // the fix vote comes from a first pass over gnss.csv, one row in memory
   // at a time; the stream then re-reads it from its start. The truth
   // fallback never applies: the reader refuses a gnss.csv without a fix.
-  const bool forced = in.utm_zone().has_value();
+  const bool forced = in->utm_zone().has_value();
   ZoneVote fix_vote, truth_vote;
   if (!forced) {
     PGLOC_ASSIGN_OR_RETURN(auto probe, PglocDriveStream::Open(folder, ro));
     GnssFix fix;
     Status st;
-    while (probe.NextFix(&fix, &st))
+    while (probe->NextFix(&fix, &st))
       if (fix.mode >= 2) fix_vote.Add(fix.lat_deg, fix.lon_deg);
     PGLOC_RETURN_IF_ERROR(st);
   }
-  PGLOC_ASSIGN_OR_RETURN(auto zone, ChooseDriveZone(in.utm_zone(), fix_vote,
-                                                    truth_vote, in.source()));
+  PGLOC_ASSIGN_OR_RETURN(auto zone, ChooseDriveZone(in->utm_zone(), fix_vote,
+                                                    truth_vote, in->source()));
   result.zone = zone;
   PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
   StreamRun run(options, in.get(), result.zone, forced, load.bad_rows, &result);
-  run.set_has_truth(in.has_truth());
+  run.set_has_truth(in->has_truth());
   PGLOC_RETURN_IF_ERROR(run.Run(out_dir));
   return result;
 }

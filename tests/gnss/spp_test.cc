@@ -852,7 +852,8 @@ void ExpectRobustBands(const DriveScore& s, int epochs) {
   EXPECT_GE(s.inside_north, 0.90);
   EXPECT_GE(s.inside_both, 0.88);
   EXPECT_GT(s.stats.excluded_satellites, 5000);
-  EXPECT_LT(s.seconds, 5.0);
+  // s.seconds is printed above, not asserted: speed is the benchmarks'
+  // business (a sanitizer build on a loaded machine takes 4x as long).
 }
 
 TEST(SppRealDataTest, RobustDefault) {

@@ -250,8 +250,10 @@ TEST(MarginalizationTest, Se2ReducedSolveEqualsFullSolveAtTheOptimum) {
       if (reduced.nodes[id].fixed) continue;
       const Node& a = reduced.nodes[id];
       const Node& b = full.nodes[id];
-      EXPECT_NEAR(a.world_T_node.x_m, b.world_T_node.x_m, 1e-6) << id;
-      EXPECT_NEAR(a.world_T_node.y_m, b.world_T_node.y_m, 1e-6) << id;
+      // 10 um at UTM northings of 3.9e6 m: both solves stop at the solver's
+      // tolerance, and clang's and g++'s roundings differ by ~1.5 um there.
+      EXPECT_NEAR(a.world_T_node.x_m, b.world_T_node.x_m, 1e-5) << id;
+      EXPECT_NEAR(a.world_T_node.y_m, b.world_T_node.y_m, 1e-5) << id;
       EXPECT_NEAR(a.world_T_node.yaw_rad, b.world_T_node.yaw_rad, 1e-6) << id;
       EXPECT_NEAR(a.value, b.value, 1e-6) << id;
     }
