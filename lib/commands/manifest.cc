@@ -63,7 +63,9 @@ void ReadEntry(const YAML::Node& item, const std::string& root,
       continue;
     }
     const std::string key = it->first.Scalar();
-    const YAML::Node& v = it->second;
+    // A copy (a Node is a handle): it-> is a proxy that dies with the
+    // statement, so a reference to its second dangles (ASan found it).
+    const YAML::Node v = it->second;
     if (!kKeys.count(key)) {
       fail("unknown key '" + key +
            "' (name, path, sim, smartloc_variant, can, can_columns, gnss, "
@@ -79,7 +81,7 @@ void ReadEntry(const YAML::Node& item, const std::string& root,
       e->simulated = true;
       for (auto s = v.begin(); s != v.end(); ++s) {
         const std::string k = s->first.IsScalar() ? s->first.Scalar() : "";
-        const YAML::Node& x = s->second;
+        const YAML::Node x = s->second;  // a copy: s-> is a proxy
         const std::string text = x.IsScalar() ? x.Scalar() : "";
         char* end = nullptr;
         if (k == "suite") {
