@@ -195,7 +195,7 @@ bool ParseObject(std::string_view s, JsonObject* object, std::string* column,
     byte = TooDeepByte(s);
     reason = "nested too deeply";
   } else if (sax.id() == 406) {  // number overflow
-    column->assign(sax.key());
+    column->assign(NameForMessage(sax.key()));  // a key may hold \u0013
     *error = "not a finite number: " + QuoteForMessage(sax.last_token());
     return false;
   } else {
