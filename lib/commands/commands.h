@@ -1,7 +1,7 @@
 // The sub-commands behind the pgloc binary, as library calls: the app only
 // turns flags into these option structs and picks the exit code.
-#ifndef PGLOC_PIPELINE_COMMANDS_H_
-#define PGLOC_PIPELINE_COMMANDS_H_
+#ifndef PGLOC_COMMANDS_COMMANDS_H_
+#define PGLOC_COMMANDS_COMMANDS_H_
 
 #include <ostream>
 #include <set>
@@ -73,4 +73,4 @@ CommandResult StreamRunCommand(const CommandOptions& options,
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_COMMANDS_H_
+#endif  // PGLOC_COMMANDS_COMMANDS_H_

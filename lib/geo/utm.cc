@@ -61,7 +61,8 @@ StatusOr<UtmZone> ParseUtmZone(const std::string& text) {
                                 "band letter, e.g. 32U (or UPS-N / UPS-S)");
   }
   UtmZone z;
-  z.zone = std::stoi(t.substr(0, i));
+  z.zone =
+      std::atoi(t.substr(0, i).c_str());  // 1-2 digits, checked above; no throw
   const char band = static_cast<char>(std::toupper(t[i]));
   if (z.zone < 1 || z.zone > 60 || band < 'C' || band > 'X' || band == 'I' ||
       band == 'O') {

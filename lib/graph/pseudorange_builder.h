@@ -3,8 +3,8 @@
 // weighting of the SPP options, a reference point at each epoch's initial
 // vehicle position with the local UTM-to-ECEF Jacobian, and the Sagnac
 // rotation at that point.
-#ifndef PGLOC_PIPELINE_PSEUDORANGE_INPUTS_H_
-#define PGLOC_PIPELINE_PSEUDORANGE_INPUTS_H_
+#ifndef PGLOC_GRAPH_PSEUDORANGE_BUILDER_H_
+#define PGLOC_GRAPH_PSEUDORANGE_BUILDER_H_
 
 #include <vector>
 
@@ -36,4 +36,4 @@ std::vector<double> CausalHeightGuess(
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_PSEUDORANGE_INPUTS_H_
+#endif  // PGLOC_GRAPH_PSEUDORANGE_BUILDER_H_
