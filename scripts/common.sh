@@ -35,7 +35,8 @@ build() {
 # (tests/fuzz/CMakeLists.txt), line tables only for the stack traces. Built
 # once instead of twice (g++ ASan + clang fuzz), that took CI from 44 min to
 # the figure in the README. Both scripts configure it identically, so the
-# second configure is a no-op.
+# second configure is a no-op. Its tests link one executable per module
+# (tests/CMakeLists.txt, PGLOC_TESTS_PER_MODULE): 19 ASan links instead of 88.
 SAN_BUILD="${PGLOC_SANITIZE_BUILD_DIR:-$ROOT/build-san}"
 SAN_PACKAGES=(clang libclang-rt-dev)
 configure_instrumented() {
@@ -44,6 +45,6 @@ configure_instrumented() {
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-    -DPGLOC_FUZZ=ON -DBUILD_TESTING=ON \
+    -DPGLOC_FUZZ=ON -DBUILD_TESTING=ON -DPGLOC_TESTS_PER_MODULE=ON \
     -DPGLOC_WERROR="${PGLOC_SAN_WERROR:-OFF}" "$@" >/dev/null
 }

@@ -9,20 +9,34 @@ include(GoogleTest)
 add_library(pgloc_test_support STATIC support/test_support.cc)
 target_include_directories(pgloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pgloc_test_support PUBLIC GTest::gtest)
+# PGLOC_TESTS_PER_MODULE=ON links one executable per module instead
+# (<module>_tests, all of its *_test.cc): the same ctest test names, 19 links
+# instead of 88. The instrumented CI build uses it, where every link of an
+# ASan executable costs seconds (scripts/common.sh).
+option(PGLOC_TESTS_PER_MODULE "one test executable per module" OFF)
+function(pgloc_test_executable target)
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE ${libs} pgloc_test_support
+                        GTest::gtest_main)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE
+    PGLOC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    PGLOC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+endfunction()
 function(pgloc_module_tests module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
   string(REPLACE "/" "_" prefix ${module})
+  set(libs ${ARGN})
+  if(PGLOC_TESTS_PER_MODULE)
+    if(srcs)
+      pgloc_test_executable(${prefix}_tests ${srcs})
+    endif()
+    return()
+  endif()
   foreach(src ${srcs})
     get_filename_component(stem ${src} NAME_WE)
-    set(target ${prefix}_${stem})
-    add_executable(${target} ${src})
-    target_link_libraries(${target} PRIVATE ${ARGN} pgloc_test_support
-                          GTest::gtest_main)
-    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_compile_definitions(${target} PRIVATE
-      PGLOC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
-      PGLOC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+    pgloc_test_executable(${prefix}_${stem} ${src})
   endforeach()
 endfunction()
 
@@ -125,3 +139,10 @@ add_test(NAME scripts_paper_tables_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/paper_tables_test.sh)
 set_tests_properties(scripts_paper_tables_test PROPERTIES
                      SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 60)
+
+# The documentation tooling's tests (plots, the figures generator, the paper
+# tables): label "docs". They run the pgloc binary dozens of times to test
+# Python scripts, so the sanitized CI run leaves them out (scripts/test runs
+# it with -LE 'scale|docs'); the plain ctest runs them.
+set_property(TEST scripts_plot_test scripts_figures_check scripts_figures_test
+             scripts_paper_tables_test APPEND PROPERTY LABELS docs)
