@@ -1,22 +1,14 @@
 #include "commands/compare.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 
 #include "commands/regress_command.h"
 #include "io/text/atomic_file.h"
 #include "io/text/format_util.h"
-#include "pipeline/front_end.h"
 
 namespace pgloc {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
 
 std::string F(double v, int d = 2) { return FormatPrintfFixed(v, d); }
 
@@ -24,144 +16,43 @@ std::string F(double v, int d = 2) { return FormatPrintfFixed(v, d); }
 
 StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
                                          const RunOptions& run,
-                                         const EkfOptions& ekf,
-                                         EkfTrack* track) {
-  std::string why;
-  if (!ekf.IsValid(&why)) return InvalidArgumentError(why);
-  if (drive.can.size() < 2) return DataError("EKF: fewer than 2 CAN samples");
-  if (drive.gnss.empty()) return DataError("EKF: no GNSS fix");
-  // RunDrive's zone: forced, else the zone of most fixes.
-  PGLOC_ASSIGN_OR_RETURN(UtmZone drive_zone, DriveZone(drive));
-  const UtmZone zone = drive_zone;
-  const UtmProjector utm(zone);
-  const std::string gnss_path =
-      drive.gnss_path.empty() ? drive.source : drive.gnss_path;
-  struct Fix {
-    double t;
-    Eigen::Vector2d p;
-    Eigen::Matrix2d r;
-  };
-  std::vector<Fix> fixes;
-  for (const GnssFix& g : drive.gnss) {
-    if (g.mode < 2) continue;
-    double ex = 0.0, ey = 0.0;
-    const std::string source = FixExpectedErrors(g, run, &ex, &ey);
-    ex = std::max(ex, run.min_epx_m);
-    ey = std::max(ey, run.min_epx_m);
-    Eigen::Matrix2d r = Eigen::Matrix2d::Zero();
-    r(0, 0) = ex * ex / 4.0;
-    r(1, 1) = ey * ey / 4.0;
-    Eigen::Vector2d p;
-    std::string unprojectable;
-    if (!utm.Forward(g.lat_deg, g.lon_deg, &p, &unprojectable)) {
-      return UnprojectableError(gnss_path, g.line, "fix", g.t_s, g.lat_deg,
-                                g.lon_deg, zone, drive.utm_zone.has_value(),
-                                unprojectable);
-    }
-    fixes.push_back({g.t_s, p, r});
-    if (track != nullptr) {
-      track->epx_m.push_back(ex);
-      track->epy_m.push_back(ey);
-      track->sigma_source.push_back(source);
-    }
-  }
-  if (track != nullptr) {
-    track->zone = zone;
-    for (const Fix& f : fixes) {
-      track->t_s.push_back(f.t);
-      track->fix_utm_m.push_back(f.p);
-    }
-    track->world_T_vehicle.assign(fixes.size(), Pose2());
-    track->started.assign(fixes.size(), false);
-    track->accepted.assign(fixes.size(), false);
-    track->chi2.assign(fixes.size(), -1.0);
-  }
-  // Start: the first fix init_heading_distance_m from an earlier one
-  // (within kCourseWindowS).
-  size_t start = fixes.size();
-  double heading = 0.0;
-  for (size_t b = 1; b < fixes.size() && start == fixes.size(); ++b) {
-    for (size_t a = 0; a < b; ++a) {
-      if (fixes[b].t - fixes[a].t > kCourseWindowS) continue;
-      const Eigen::Vector2d d = fixes[b].p - fixes[a].p;
-      if (d.norm() >= run.init_heading_distance_m) {
-        start = b;
-        heading = std::atan2(d.y(), d.x());
-        break;
-      }
-    }
-  }
+                                         const EkfOptions& ekf) {
+  PGLOC_ASSIGN_OR_RETURN(const EkfTrack track, RunEkfOnDrive(drive, run, ekf));
   EstimatorResult out;
   out.drive = drive.name;
   out.method = "ekf";
-  std::vector<double> t;
-  std::vector<Eigen::Vector2d> est;
-  std::vector<double> updates_s;
-  const auto t_all = Clock::now();
-  for (size_t i = 0; i < std::min(start, fixes.size()); ++i) {
-    t.push_back(fixes[i].t);
-    est.push_back(fixes[i].p);
-  }
-  if (start < fixes.size()) {
-    Ekf filter(ekf, Pose2(fixes[start].p.x(), fixes[start].p.y(), heading));
-    t.push_back(fixes[start].t);
-    est.push_back(fixes[start].p);
-    if (track != nullptr) {
-      track->world_T_vehicle[start] = filter.pose();
-      track->started[start] = true;
-      track->accepted[start] = true;
-    }
-    size_t k = 0;  // CAN interval index
-    while (k + 1 < drive.can.size() && drive.can[k + 1].t_s <= fixes[start].t)
-      ++k;
-    double now = fixes[start].t;
-    for (size_t i = start + 1; i < fixes.size(); ++i) {
-      const auto t0 = Clock::now();
-      // Predict through the CAN samples up to the fix time.
-      while (now < fixes[i].t && k + 1 < drive.can.size()) {
-        const CanSample& a = drive.can[k];
-        const CanSample& b = drive.can[k + 1];
-        const double end = std::min(b.t_s, fixes[i].t);
-        const bool gap = b.t_s - a.t_s > run.odometry.max_can_gap_s;
-        const double v = gap ? 0.0 : 0.5 * (a.speed_mps + b.speed_mps);
-        const double w =
-            gap ? 0.0 : 0.5 * (a.yaw_rate_radps + b.yaw_rate_radps);
-        if (end > now) filter.Predict(v, w, end - now);
-        now = end;
-        if (now >= b.t_s) ++k;
-      }
-      double chi2 = -1.0;
-      const bool used = filter.Update(fixes[i].p, fixes[i].r, &chi2);
-      updates_s.push_back(Seconds(t0, Clock::now()));
-      if (track != nullptr) {
-        track->world_T_vehicle[i] = filter.pose();
-        track->started[i] = true;
-        track->accepted[i] = used;
-        track->chi2[i] = chi2;
-      }
-      t.push_back(fixes[i].t);
-      est.push_back(filter.pose().Translation());
-    }
-  }
-  out.compute_s = Seconds(t_all, Clock::now());
+  out.compute_s = track.compute_s;
   if (!drive.truth.empty()) {
-    const TruthInterpolator truth(drive.truth, utm);
-    // Score on the epochs that have odometry, like the pose graph.
+    const TruthInterpolator truth(drive.truth, UtmProjector(track.zone));
+    // Score on the epochs that have odometry, like the pose graph; before
+    // its start the filter has only the fix.
     std::vector<double> ts;
     std::vector<Eigen::Vector2d> es;
-    for (size_t i = 0; i < t.size(); ++i) {
-      if (t[i] < drive.can.front().t_s || t[i] > drive.can.back().t_s) continue;
-      ts.push_back(t[i]);
-      es.push_back(est[i]);
+    for (size_t i = 0; i < track.fixes.size(); ++i) {
+      const double t = track.fixes[i].t_s;
+      if (t < drive.can.front().t_s || t > drive.can.back().t_s) continue;
+      ts.push_back(t);
+      es.push_back(track.started[i] ? track.world_T_vehicle[i].Translation()
+                                    : track.fixes[i].utm_m);
     }
     out.metrics = ScoreTrack(ts, es, truth).metrics;
   }
-  const TimingStats st = Summarise(updates_s);
+  const TimingStats st = Summarise(track.update_s);
   out.update_p50_ms = 1e3 * st.p50_s;
   out.update_p99_ms = 1e3 * st.p99_s;
   const double duration = drive.can.back().t_s - drive.can.front().t_s;
   out.realtime_factor = duration / std::max(out.compute_s, 1e-9);
   return out;
+}
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
 }
 
 namespace {
@@ -293,11 +184,11 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
           (online ? F(r.update_p50_ms, 3) : "") + " | " +
           (online ? F(r.update_p99_ms, 3) : "") + " | " +
           (r.realtime_factor > 0 ? F(r.realtime_factor, 0) : "") + " |\n";
-    csv += r.drive + "," + r.method + "," + F(r.metrics.max_m, 4) + "," +
-           F(r.metrics.acc_m, 4) + "," + F(r.metrics.prec_m, 4) + "," +
-           F(r.metrics.rmse_m, 4) + "," + std::to_string(r.metrics.n) + "," +
-           F(r.update_p50_ms, 4) + "," + F(r.update_p99_ms, 4) + "," +
-           F(r.realtime_factor, 1) + "\n";
+    csv += CsvField(r.drive) + "," + CsvField(r.method) + "," +
+           F(r.metrics.max_m, 4) + "," + F(r.metrics.acc_m, 4) + "," +
+           F(r.metrics.prec_m, 4) + "," + F(r.metrics.rmse_m, 4) + "," +
+           std::to_string(r.metrics.n) + "," + F(r.update_p50_ms, 4) + "," +
+           F(r.update_p99_ms, 4) + "," + F(r.realtime_factor, 1) + "\n";
   }
   md +=
       "\nOnline estimators output, at every GNSS epoch, the pose known at that "

@@ -10,6 +10,7 @@
 
 #include "commands/commands.h"
 #include "filter/ekf.h"
+#include "pipeline/ekf_back_end.h"
 
 namespace pgloc {
 
@@ -21,27 +22,16 @@ struct EstimatorResult {
   double realtime_factor = 0.0;  // driving time / compute time
 };
 
-// Per fix epoch, what the EKF knew right after it (for `run --mode ekf`).
-struct EkfTrack {
-  std::vector<double> t_s;
-  std::vector<Pose2> world_T_vehicle;  // UTM
-  std::vector<bool> started;           // false: before the filter starts
-  std::vector<bool> accepted;          // fix used (false: gated out)
-  std::vector<double> chi2;            // innovation Mahalanobis^2, -1 = none
-  std::vector<Eigen::Vector2d> fix_utm_m;
-  std::vector<double> epx_m, epy_m;
-  std::vector<std::string> sigma_source;  // FixRecord::sigma_source
-  UtmZone zone;
-};
-
-// The EKF on every fix (with ekf.gate_chi2 > 0, a chi-square gate), started
-// like the hopping window once two fixes 20 m apart give the heading; before
-// that the fix itself is scored. `track` (optional) receives the per-fix
-// states.
+// The EKF back end (pipeline/ekf_back_end.h; with ekf.gate_chi2 > 0, a
+// chi-square gate) scored like the pose graph: at the fix epochs inside the
+// CAN coverage, each before the filter's start by the fix itself.
 StatusOr<EstimatorResult> RunEkfBaseline(const Drive& drive,
                                          const RunOptions& run,
-                                         const EkfOptions& ekf,
-                                         EkfTrack* track = nullptr);
+                                         const EkfOptions& ekf);
+
+// One CSV field: as is, or in double quotes (inner quotes doubled, RFC 4180)
+// when it holds a comma, a quote or a line break.
+std::string CsvField(const std::string& text);
 
 CommandResult CompareCommand(const CommandOptions& options, std::ostream& log);
 

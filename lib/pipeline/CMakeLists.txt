@@ -7,8 +7,3 @@ target_link_libraries(pgloc_pipeline PUBLIC pgloc_common pgloc_core pgloc_eval
   pgloc_filter pgloc_geo pgloc_gnss pgloc_graph pgloc_io_text pgloc_io_gnss
   pgloc_io_drive pgloc_io_export pgloc_odometry pgloc_report pgloc_sim
   pgloc_solve)
-# Known cycle (scripts/check-includes lists it): `run --mode ekf` in
-# pipeline.cc runs RunEkfBaseline, which lives with `pgloc compare` in
-# commands/compare.cc. CMake links the two static libraries as a group; the
-# cycle goes when the EKF back end joins the one data path (issue 17 item 3).
-target_link_libraries(pgloc_pipeline PUBLIC pgloc_commands)

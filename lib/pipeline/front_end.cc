@@ -104,6 +104,7 @@ void FrontEnd::AddFix(const FixRecord& fix, int request) {
 }
 
 Status FrontEnd::AddCan(const CanSample& sample) {
+  sink_->OnCan(sample);
   PGLOC_RETURN_IF_ERROR(odometry_.AddSample(sample));
   return HandleEvents();
 }
@@ -113,7 +114,7 @@ Status FrontEnd::Finish() {
   PGLOC_RETURN_IF_ERROR(HandleEvents());
   PGLOC_RETURN_IF_ERROR(DrainFixes());
   CHECK(pending_.empty()) << "a fix refers to a request never added";
-  return Status::Ok();
+  return sink_->OnFinish();
 }
 
 Status FrontEnd::HandleEvents() {

@@ -110,6 +110,11 @@ class FrontEndSink {
     (void)request;
     (void)vehicle;
   }
+  // Each CAN sample, before the odometry sees it (the EKF back end predicts
+  // with the samples themselves, not the odometry edges).
+  virtual void OnCan(const CanSample& sample) { (void)sample; }
+  // After the last sample, request and fix (FrontEnd::Finish).
+  virtual Status OnFinish() { return Status::Ok(); }
 };
 
 // The streamed front end. Feed: requests and fixes before the first CAN

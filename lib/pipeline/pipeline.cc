@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "commands/compare.h"
 #include "common/angles.h"
 #include "graph/pseudorange_builder.h"
 #include "io/drive/kitti_reader.h"
@@ -20,6 +19,7 @@
 #include "io/gnss/smartloc_reader.h"
 #include "io/text/column_map.h"
 #include "io/text/format_util.h"
+#include "pipeline/ekf_back_end.h"
 #include "pipeline/front_end.h"
 #include "pipeline/initial_guess.h"
 #include "pipeline/run_report.h"
@@ -674,27 +674,25 @@ void ScoreAtFixEpochs(const Drive& drive, const UtmProjector& utm,
                      result->fused.metrics, no_odometry, &result->warnings);
 }
 
-// --mode ekf: the filter baseline through the same outputs as the graph.
+// --mode ekf: the filter baseline, a back end of the same front end, through
+// the same outputs as the graph.
 StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
+                                  const std::vector<FixRecord>& fixes,
                                   DriveResult result) {
-  EkfTrack track;
-  PGLOC_ASSIGN_OR_RETURN(auto e, RunEkfBaseline(drive, o, o.ekf, &track));
+  PGLOC_ASSIGN_OR_RETURN(
+      const EkfTrack track,
+      RunEkf(drive.can, fixes, result.zone, o, o.ekf, drive.source));
   result.mode = BackEnd::kEkf;
-  result.zone = track.zone;
   result.solver.method = "ekf";
   result.solver.converged = result.solver.usable = true;
-  result.solver.time_s = e.compute_s;
+  result.solver.time_s = track.compute_s;
   result.solver.message = "filter";
   const double t_first = drive.can.front().t_s, t_last = drive.can.back().t_s;
-  for (size_t i = 0; i < track.t_s.size(); ++i) {
-    FixRecord f;
-    f.t_s = track.t_s[i];
-    f.utm_m = track.fix_utm_m[i];
-    f.epx_m = track.epx_m[i];
-    f.epy_m = track.epy_m[i];
-    if (i < track.sigma_source.size()) f.sigma_source = track.sigma_source[i];
+  for (size_t i = 0; i < track.fixes.size(); ++i) {
+    FixRecord f = track.fixes[i];
     const bool covered = f.t_s >= t_first && f.t_s <= t_last;
     f.vehicle = covered ? static_cast<int>(result.t_s.size()) : -1;
+    f.gate = GateDecision();
     f.gate.accepted = track.accepted[i] || !track.started[i];
     if (track.started[i] && !track.accepted[i]) {
       f.gate.reason = "EKF chi-square gate: " + std::to_string(track.chi2[i]) +
@@ -900,6 +898,35 @@ bool MakeFixRecord(const GnssFix& g, const UtmProjector& utm,
   return true;
 }
 
+StatusOr<std::vector<FixRecord>> DriveFixRecords(
+    const Drive& drive, const UtmProjector& utm, const RunOptions& o,
+    std::vector<std::string>* warnings) {
+  const std::string gnss_path =
+      drive.gnss_path.empty() ? drive.source : drive.gnss_path;
+  std::vector<FixRecord> fixes;
+  bool defaulted = false;
+  for (const GnssFix& g : drive.gnss) {
+    if (g.mode < 2) continue;
+    FixRecord f;
+    Status unprojectable;
+    if (!MakeFixRecord(g, utm, o, gnss_path, &defaulted, &f, &unprojectable))
+      return unprojectable;
+    fixes.push_back(f);
+  }
+  if (defaulted) warnings->push_back(DefaultedFixesWarning(o));
+  int from_hdop = 0;
+  for (const FixRecord& f : fixes)
+    from_hdop += f.sigma_source == "uere_hdop" ? 1 : 0;
+  if (from_hdop > 0) {
+    warnings->push_back(
+        std::to_string(from_hdop) + " of " + std::to_string(fixes.size()) +
+        " fixes have no epx/epy: epx = epy = 2 x UERE x HDOP / sqrt(2), "
+        "UERE " +
+        FormatShortest(o.uere_m) + " m (--uere_m)");
+  }
+  return fixes;
+}
+
 namespace {
 // RunDrive's end of the front end: what it emits, collected.
 class CollectingSink : public FrontEndSink {
@@ -950,38 +977,19 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
                                           "the GNSS (" + gnss_path + ")",
                                           fix_t));
   }
-  if (o.mode == BackEnd::kEkf) {
-    if (drive.can.size() < 2) {
-      return DataError(drive.source + ": EKF needs at least 2 CAN samples");
-    }
-    return RunEkfDrive(drive, o, std::move(result));
-  }
   const UtmProjector utm(result.zone);
-
   // GNSS fixes in UTM, with the receiver's accuracy.
+  PGLOC_ASSIGN_OR_RETURN(result.fixes,
+                         DriveFixRecords(drive, utm, o, &result.warnings));
+  if (o.mode == BackEnd::kEkf) {
+    if (drive.gnss.empty())
+      return DataError(drive.source + ": EKF: no GNSS fix");
+    std::vector<FixRecord> fixes = std::move(result.fixes);
+    result.fixes.clear();
+    return RunEkfDrive(drive, o, fixes, std::move(result));
+  }
   std::vector<double> fix_times;
-  bool defaulted = false;
-  for (const GnssFix& g : drive.gnss) {
-    if (g.mode < 2) continue;
-    FixRecord f;
-    Status unprojectable;
-    if (!MakeFixRecord(g, utm, o, gnss_path, &defaulted, &f, &unprojectable))
-      return unprojectable;
-    result.fixes.push_back(f);
-    fix_times.push_back(f.t_s);
-  }
-  if (defaulted) result.warnings.push_back(DefaultedFixesWarning(o));
-  int from_hdop = 0;
-  for (const FixRecord& f : result.fixes)
-    from_hdop += f.sigma_source == "uere_hdop" ? 1 : 0;
-  if (from_hdop > 0) {
-    result.warnings.push_back(
-        std::to_string(from_hdop) + " of " +
-        std::to_string(result.fixes.size()) +
-        " fixes have no epx/epy: epx = epy = 2 x UERE x HDOP / sqrt(2), "
-        "UERE " +
-        FormatShortest(o.uere_m) + " m (--uere_m)");
-  }
+  for (const FixRecord& f : result.fixes) fix_times.push_back(f.t_s);
 
   // Tightly coupled: a node at every pseudorange epoch (fixes come from
   // those epochs, and map to their nodes by time).

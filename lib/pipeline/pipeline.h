@@ -243,6 +243,14 @@ bool MakeFixRecord(const GnssFix& fix, const UtmProjector& utm,
                    const RunOptions& options, const std::string& path,
                    bool* defaulted, FixRecord* record, Status* error);
 
+// The fixes every back end of a drive sees (RunDrive's graph and EKF back
+// ends): each fix with mode >= 2 through MakeFixRecord in utm's zone, in
+// file order; the warnings about errors defaulted or taken from HDOP are
+// appended to *warnings. The first unprojectable fix is the error.
+StatusOr<std::vector<FixRecord>> DriveFixRecords(
+    const Drive& drive, const UtmProjector& utm, const RunOptions& options,
+    std::vector<std::string>* warnings);
+
 // The rows a drive's readers left out, for a run's warnings: a first line
 // with the count and the policy that dropped them, then one line per kind
 // (file, column and reason without its values) with its count, its first
