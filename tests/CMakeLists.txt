@@ -43,6 +43,8 @@ pgloc_module_tests(report pgloc_report)
 pgloc_module_tests(sim pgloc_sim pgloc_io pgloc_eval)
 pgloc_module_tests(vo pgloc_vo pgloc_io pgloc_sim)
 pgloc_module_tests(filter pgloc_filter)
+# The front end's tests project fixes and simulate drives as a run does.
+pgloc_module_tests(frontend pgloc_frontend pgloc_pipeline pgloc_sim)
 pgloc_module_tests(pipeline pgloc_pipeline)
 pgloc_module_tests(commands pgloc_commands)
 

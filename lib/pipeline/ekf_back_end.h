@@ -18,8 +18,8 @@
 #include "common/status.h"
 #include "core/drive.h"
 #include "filter/ekf.h"
+#include "frontend/front_end.h"
 #include "geo/utm.h"
-#include "pipeline/front_end.h"
 #include "pipeline/pipeline.h"
 
 namespace pgloc {

@@ -10,6 +10,9 @@
 #include <filesystem>
 
 #include "common/angles.h"
+#include "frontend/front_end.h"
+#include "frontend/initial_guess.h"
+#include "frontend/pseudorange_fde.h"
 #include "graph/pseudorange_builder.h"
 #include "io/drive/kitti_reader.h"
 #include "io/drive/pgloc_reader.h"
@@ -20,23 +23,10 @@
 #include "io/text/column_map.h"
 #include "io/text/format_util.h"
 #include "pipeline/ekf_back_end.h"
-#include "pipeline/front_end.h"
-#include "pipeline/initial_guess.h"
+#include "pipeline/multi_start.h"
 #include "pipeline/run_report.h"
 
 namespace pgloc {
-
-StatusOr<InitMode> ParseInitMode(const std::string& text) {
-  if (text == "odometry") return InitMode::kOdometry;
-  if (text == "gnss_anchored" || text == "gnss-anchored")
-    return InitMode::kGnssAnchored;
-  return InvalidArgumentError("unknown init mode '" + text +
-                              "' (expected odometry|gnss_anchored)");
-}
-
-std::string InitModeName(InitMode mode) {
-  return mode == InitMode::kOdometry ? "odometry" : "gnss_anchored";
-}
 
 bool RunOptions::IsValid(std::string* error) const {
   if (!odometry.IsValid(error) || !selector.IsValid(error) ||
@@ -72,27 +62,7 @@ bool RunOptions::IsValid(std::string* error) const {
       return false;
     }
   }
-  if (anchor_neighbours < 1 || anchor_neighbours > 100) {
-    if (error) *error = "anchor_neighbours must be in [1, 100]";
-    return false;
-  }
-  if (!(anchor_window_s > 0 && anchor_window_s <= 3600)) {
-    if (error) *error = "anchor_window_s must be in (0, 3600] s";
-    return false;
-  }
-  if (!(anchor_tolerance_m > 0 && anchor_tolerance_m <= 1e4)) {
-    if (error) *error = "anchor_tolerance_m must be in (0, 10000] m";
-    return false;
-  }
-  if (!(anchor_tolerance_fraction >= 0 && anchor_tolerance_fraction <= 1)) {
-    if (error) *error = "anchor_tolerance_fraction must be in [0, 1]";
-    return false;
-  }
-  if (!(init_heading_distance_m > 0)) {
-    if (error) *error = "init_heading_distance_m must be > 0";
-    return false;
-  }
-  return true;
+  return FrontEndOptions::IsValid(error);
 }
 
 StatusOr<GnssInput> ParseGnssInput(const std::string& text) {
@@ -1112,27 +1082,9 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   if (tight) {
     std::vector<PseudorangeEpoch> kept;
     if (o.pseudorange_fde) {
-      std::vector<SppEpochReport> reports;
-      ComputeFixes(drive.pseudoranges, o.pseudorange_weighting, nullptr,
-                   &reports);
-      kept = drive.pseudoranges;
       int dropped = 0;
-      for (size_t k = 0; k < kept.size() && k < reports.size(); ++k) {
-        if (!reports[k].solution) continue;
-        auto& ranges = kept[k].ranges;
-        const auto& excluded = reports[k].solution->excluded;
-        const size_t before = ranges.size();
-        ranges.erase(std::remove_if(ranges.begin(), ranges.end(),
-                                    [&](const Pseudorange& pr) {
-                                      for (const SatelliteId& id : excluded)
-                                        if (id.system == pr.system &&
-                                            id.sat_id == pr.sat_id)
-                                          return true;
-                                      return false;
-                                    }),
-                     ranges.end());
-        dropped += static_cast<int>(before - ranges.size());
-      }
+      kept = DropFdeExcludedRanges(drive.pseudoranges, o.pseudorange_weighting,
+                                   &dropped);
       result.warnings.push_back("pseudorange FDE dropped " +
                                 std::to_string(dropped) + " ranges");
     }

@@ -1,4 +1,4 @@
-// One drive end to end: readers -> the front end (front_end.h: odometry,
+// One drive end to end: readers -> the front end (frontend/: odometry,
 // GNSS gate, online start; fed from memory, as the streamed run feeds it
 // from the files) -> graph model -> global, hopping or tightly-coupled back
 // end -> PPS poses scored against truth.
@@ -15,6 +15,9 @@
 #include "core/drive.h"
 #include "eval/metrics.h"
 #include "filter/ekf.h"
+#include "frontend/fix_record.h"
+#include "frontend/front_end_options.h"
+#include "frontend/initial_guess.h"
 #include "geo/utm.h"
 #include "gnss/gate.h"
 #include "gnss/spp.h"
@@ -27,19 +30,6 @@
 #include "solve/tight_coupling.h"
 
 namespace pgloc {
-
-// How vehicle nodes are initialised before optimisation.
-enum class InitMode {
-  // The paper: dead reckoning from the first accepted fix, heading from the
-  // GNSS course at the start.
-  kOdometry,
-  // Dead reckoning re-anchored at every accepted fix (rotation from the GNSS
-  // course, position error spread along each segment): robust to yaw-rate
-  // bias, which turns plain dead reckoning hundreds of metres off.
-  kGnssAnchored,
-};
-StatusOr<InitMode> ParseInitMode(const std::string& text);
-std::string InitModeName(InitMode mode);
 
 struct LoadOptions {
   // Used where a source gives no epx/epy, 95 % metres.
@@ -142,7 +132,9 @@ StatusOr<GnssInput> ParseGnssInput(
     const std::string& text);  // fixes|pseudorange
 std::string GnssInputName(GnssInput input);
 
-struct RunOptions {
+// The front end's fields (odometry, gate, init_heading_*, anchor_*) are
+// FrontEndOptions' (frontend/front_end_options.h).
+struct RunOptions : FrontEndOptions {
   BackEnd mode = BackEnd::kGlobal;
   GnssInput gnss_input = GnssInput::kFixes;
   // --gnss pseudorange: error model, clock model, online window.
@@ -164,12 +156,10 @@ struct RunOptions {
     e.gate_chi2 = 9.21;
     return e;
   }();
-  OdometryOptions odometry;
   // Odometry edges from CAN only (the paper's GO1/LO1) or from stereo VO
   // where it agrees with CAN (GO2/LO2, section 5.2; needs vo.csv).
   OdometrySource odometry_source = OdometrySource::kCan;
   SelectorOptions selector;
-  GateOptions gate;
   GraphOptions graph;
   SolverOptions solver;
   // Measured default: GNSS-anchored. From the paper's odometry initial
@@ -179,22 +169,14 @@ struct RunOptions {
   // in 4-10 iterations (README, "Measured defaults").
   InitMode init = InitMode::kGnssAnchored;
   // Global mode: solve again from the other InitMode's guess and keep the
-  // lowest final cost (SolveFromStarts, initial_guess.h): Gauss-Newton ends
-  // in the minimum nearest its start, and a start anchored at bad fixes can
-  // end in a local one that meets every tolerance. Measured: ppc-nagoya with
+  // lowest final cost (SolveFromStarts, pipeline/multi_start.h): Gauss-Newton
+  // ends in the minimum nearest its start, and a start anchored at bad fixes
+  // can end in a local one that meets every tolerance. Measured: ppc-nagoya
+  // with
   // --gate off, Max 46.5 -> 9.9 m (README, "Measured defaults"). Costs one
   // more solve. Not for --mode hopping (its window is warm-started from the
   // previous solution) nor --gnss pseudorange.
   bool multi_start = true;
-  // Anchors of the initial guess in global mode (ConsistentAnchors): an
-  // accepted fix anchors the dead reckoning when at least half of its
-  // anchor_neighbours neighbours on each side (within anchor_window_s) lie
-  // at the odometry's distance from it, within anchor_tolerance_m +
-  // anchor_tolerance_fraction x that distance.
-  int anchor_neighbours = 5;                // per side, [1, 100]
-  double anchor_window_s = 30.0;            // s, (0, 3600]
-  double anchor_tolerance_m = 10.0;         // m, (0, 1e4]
-  double anchor_tolerance_fraction = 0.05;  // of the distance, [0, 1]
   double default_epx_m = 5.0;  // where a fix has no epx/epy nor HDOP, 95 % m
   double min_epx_m = 0.1;      // floor so information stays finite, m
   // User equivalent range error, 1 sigma, m; valid (0, 100]. A fix without
@@ -208,12 +190,6 @@ struct RunOptions {
   // gpsd JSON get the same weight. Textbook budgets for modern receivers
   // without Selective Availability are ~5-6 m 1 sigma (set --uere_m 5.5).
   double uere_m = 7.5;
-  // Start heading from the GNSS course (true), or the odometry frame's own
-  // heading, i.e. east (false: a poor initial heading, for convergence
-  // studies).
-  bool init_heading_from_gnss = true;
-  // Distance over which the start heading is taken from GNSS, m.
-  double init_heading_distance_m = 20.0;
   bool IsValid(std::string* error) const;
 };
 
@@ -221,18 +197,6 @@ struct RunOptions {
 struct RunRanges {
   static constexpr ValueRange default_epx_m{0.01, 1000.0, "m"};
   static constexpr ValueRange pseudorange_sigma_scale{0.01, 100.0, ""};
-};
-
-struct FixRecord {
-  double t_s = 0.0;
-  Eigen::Vector2d utm_m;
-  double epx_m = 0.0, epy_m = 0.0;
-  // Where epx/epy come from (fixes.csv column sigma_source): "gst" / "gbs"
-  // (NMEA 1-sigma errors), "receiver_ep" (epx/epy given by the log),
-  // "uere_hdop" (RunOptions::uere_m x HDOP), "default" (default_epx_m).
-  std::string sigma_source;
-  int vehicle = -1;  // vehicle index, -1 = no odometry at that time
-  GateDecision gate;
 };
 
 // A receiver fix as the back ends use it: UTM, epx/epy defaulted where the
@@ -272,7 +236,7 @@ std::vector<std::string> CondenseWarnings(
 std::string FixExpectedErrors(const GnssFix& fix, const RunOptions& options,
                               double* epx_m, double* epy_m);
 
-// One start of the global solve (SolveFromStarts, initial_guess.h).
+// One start of the global solve (SolveFromStarts, pipeline/multi_start.h).
 struct SolverStart {
   std::string init;  // InitModeName of its initial guess
   double initial_cost = 0.0, final_cost = 0.0;

@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "common/angles.h"
+#include "frontend/front_end.h"
 #include "io/drive/pgloc_reader.h"
 #include "io/text/atomic_file.h"
-#include "pipeline/front_end.h"
 #include "pipeline/outputs.h"
 #include "pipeline/run_report.h"
 

@@ -12,8 +12,9 @@
 #include <set>
 
 #include "common/angles.h"
+#include "frontend/initial_guess.h"
 #include "geo/utm.h"
-#include "pipeline/initial_guess.h"
+#include "pipeline/multi_start.h"
 #include "pipeline/outputs.h"
 #include "sim/random.h"
 #include "sim/simulator.h"

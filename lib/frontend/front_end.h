@@ -7,8 +7,8 @@
 // time-ordered merge, the online-start rule, the course rotation, the
 // odometry edge -> graph item conversion and the UTM zone choice exist
 // once, here.
-#ifndef PGLOC_PIPELINE_FRONT_END_H_
-#define PGLOC_PIPELINE_FRONT_END_H_
+#ifndef PGLOC_FRONTEND_FRONT_END_H_
+#define PGLOC_FRONTEND_FRONT_END_H_
 
 #include <Eigen/Core>
 #include <deque>
@@ -18,11 +18,13 @@
 
 #include "common/pose2.h"
 #include "common/status.h"
+#include "core/drive.h"
+#include "frontend/fix_record.h"
+#include "frontend/front_end_options.h"
 #include "geo/utm.h"
 #include "gnss/gate.h"
 #include "graph/pose_graph.h"
 #include "odometry/odometry.h"
-#include "pipeline/pipeline.h"
 
 namespace pgloc {
 
@@ -46,16 +48,16 @@ bool PairRotation(const CourseFix& a, const CourseFix& b, double distance_m,
 
 // The online start (the hopping window and the tightly-coupled window
 // start there): the first accepted fix b that lies
-// RunOptions::init_heading_distance_m from an earlier accepted fix a within
-// kCourseWindowS (in both GNSS and odometry), so that the start heading is
-// known from data up to b only. The start node is b's vehicle, at b's fix
+// FrontEndOptions::init_heading_distance_m from an earlier accepted fix a
+// within kCourseWindowS (in both GNSS and odometry), so that the start heading
+// is known from data up to b only. The start node is b's vehicle, at b's fix
 // with that heading (with init_heading_from_gnss false: the odometry's own
 // heading). Also the start-heading check of InitialGuess: whether the first
 // accepted fix has such a partner (course_found). Holds the accepted fixes
 // of the last kCourseWindowS until the start.
 class OnlineStart {
  public:
-  explicit OnlineStart(const RunOptions& options);
+  explicit OnlineStart(const FrontEndOptions& options);
   // Each accepted fix (it has odometry) in time order, with its vehicle.
   void Add(const CourseFix& fix, int vehicle);
   bool found() const { return vehicle_ >= 0; }
@@ -126,7 +128,7 @@ class FrontEnd {
   // nor seen by online_start(); the caller gates them later with FixGate
   // (the batch run with --odometry svo+can, whose source selection
   // re-integrates the whole chain before the gate may see it).
-  FrontEnd(const RunOptions& options, FrontEndSink* sink,
+  FrontEnd(const FrontEndOptions& options, FrontEndSink* sink,
            bool gate_fixes = true);
 
   // A node request at t_s (a fix's or a pseudorange epoch's time); returns
@@ -152,7 +154,7 @@ class FrontEnd {
   // The gate and the online start, fed fixes in order.
   class Gate {
    public:
-    explicit Gate(const RunOptions& options)
+    explicit Gate(const FrontEndOptions& options)
         : gate_(options.gate), start_(options) {}
     void Next(const Pose2* dr, FixRecord* fix);
     const OnlineStart& start() const { return start_; }
@@ -190,7 +192,7 @@ class FrontEnd {
 // FrontEnd's gate_fixes): the same decisions in the same order.
 class FixGate {
  public:
-  explicit FixGate(const RunOptions& options) : gate_(options) {}
+  explicit FixGate(const FrontEndOptions& options) : gate_(options) {}
   // `dr`: the fix's vehicle's dead reckoning (null: no vehicle).
   void Next(const Pose2* dr, FixRecord* fix) { gate_.Next(dr, fix); }
   const OnlineStart& online_start() const { return gate_.start(); }
@@ -211,4 +213,4 @@ Status FeedDrive(const std::vector<CanSample>& can,
 
 }  // namespace pgloc
 
-#endif  // PGLOC_PIPELINE_FRONT_END_H_
+#endif  // PGLOC_FRONTEND_FRONT_END_H_

@@ -3,13 +3,14 @@
 // (BuildOdometryChain, GateFixes) give; the online start and the
 // start-heading check on hand-made fixes; one UTM zone choice with its
 // fallbacks.
-#include "pipeline/front_end.h"
+#include "frontend/front_end.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "common/angles.h"
+#include "pipeline/pipeline.h"
 #include "sim/simulator.h"
 
 namespace pgloc {

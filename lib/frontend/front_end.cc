@@ -1,4 +1,4 @@
-#include "pipeline/front_end.h"
+#include "frontend/front_end.h"
 
 #include <glog/logging.h>
 
@@ -21,7 +21,7 @@ bool PairRotation(const CourseFix& a, const CourseFix& b, double distance_m,
   return true;
 }
 
-OnlineStart::OnlineStart(const RunOptions& options)
+OnlineStart::OnlineStart(const FrontEndOptions& options)
     : distance_m_(options.init_heading_distance_m),
       heading_from_gnss_(options.init_heading_from_gnss) {}
 
@@ -92,7 +92,7 @@ void FrontEnd::Gate::Next(const Pose2* dr, FixRecord* f) {
     start_.Add({f->t_s, f->utm_m, *dr}, f->vehicle);
 }
 
-FrontEnd::FrontEnd(const RunOptions& options, FrontEndSink* sink,
+FrontEnd::FrontEnd(const FrontEndOptions& options, FrontEndSink* sink,
                    bool gate_fixes)
     : sink_(sink),
       gate_fixes_(gate_fixes),
