@@ -179,12 +179,28 @@ Status FeedDrive(const std::vector<CanSample>& can,
       if (q >= 0 ? q >= static_cast<int>(r) : fixes[f].t_s > t) break;
       front_end->AddFix(fixes[f], q);
     }
+    return Status::Ok();
   };
-  for (const CanSample& sample : can) {
-    feed_until(sample.t_s);
+  size_t k = 0;
+  auto next_can = [&](CanSample* sample, Status*) {
+    if (k == can.size()) return false;
+    *sample = can[k++];
+    return true;
+  };
+  return MergeInTimeOrder(next_can, feed_until, front_end);
+}
+
+Status MergeInTimeOrder(
+    const std::function<bool(CanSample* sample, Status* status)>& next_can,
+    const std::function<Status(double t_s)>& feed_until, FrontEnd* front_end) {
+  CanSample sample;
+  Status status;
+  while (next_can(&sample, &status)) {
+    PGLOC_RETURN_IF_ERROR(feed_until(sample.t_s));
     PGLOC_RETURN_IF_ERROR(front_end->AddCan(sample));
   }
-  feed_until(std::numeric_limits<double>::infinity());
+  PGLOC_RETURN_IF_ERROR(status);
+  PGLOC_RETURN_IF_ERROR(feed_until(std::numeric_limits<double>::infinity()));
   return front_end->Finish();
 }
 

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <deque>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -200,6 +201,17 @@ class FixGate {
  private:
   FrontEnd::Gate gate_;
 };
+
+// The time-ordered merge, the front end's input contract, written once for
+// a drive in memory (FeedDrive) and one read row by row (the streamed run):
+// for each CAN sample next_can gives, feed_until(t) first adds to the front
+// end every GNSS item (request, fix) at or before the sample's time t, then
+// the sample goes in; after the last sample (next_can false; a read error
+// in its *status ends the merge), feed_until(+infinity) adds the items
+// after the CAN coverage, then Finish.
+Status MergeInTimeOrder(
+    const std::function<bool(CanSample* sample, Status* status)>& next_can,
+    const std::function<Status(double t_s)>& feed_until, FrontEnd* front_end);
 
 // Feeds a drive in memory through `front_end` in the streamed order: each
 // fix (and request) before the first CAN sample at or after its time.

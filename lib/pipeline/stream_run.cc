@@ -264,43 +264,34 @@ class StreamRun : public FrontEndSink {
                        "estimate)"));
     fixes_file_.Write(FixesCsvHeader());
 
-    // The time-ordered merge: every fix at or before a CAN sample goes to
-    // the odometry before that sample.
+    // The time-ordered merge (MergeInTimeOrder): every fix at or before a
+    // CAN sample goes to the odometry before that sample.
     std::optional<GnssFix> next_fix;
     bool fixes_done = false;
-    auto peek_fix = [&]() -> Status {
-      if (next_fix || fixes_done) return Status::Ok();
-      GnssFix f;
-      Status st;
-      if (in_->NextFix(&f, &st)) {
-        next_fix = f;
-      } else {
-        fixes_done = true;
-      }
-      return st;
-    };
-    CanSample sample;
-    Status st;
-    while (in_->NextCan(&sample, &st)) {
-      if (!can_first_t_s_) can_first_t_s_ = sample.t_s;
-      can_last_t_s_ = sample.t_s;
-      PGLOC_RETURN_IF_ERROR(peek_fix());
-      while (next_fix && next_fix->t_s <= sample.t_s) {
+    auto feed_until = [&](double t_s) -> Status {
+      while (true) {
+        if (!next_fix && !fixes_done) {
+          GnssFix f;
+          Status st;
+          if (in_->NextFix(&f, &st)) {
+            next_fix = f;
+          } else {
+            fixes_done = true;
+          }
+          PGLOC_RETURN_IF_ERROR(st);
+        }
+        if (!next_fix || next_fix->t_s > t_s) return Status::Ok();
         PGLOC_RETURN_IF_ERROR(AddFix(*next_fix));
         next_fix.reset();
-        PGLOC_RETURN_IF_ERROR(peek_fix());
       }
-      PGLOC_RETURN_IF_ERROR(front_.AddCan(sample));
-    }
-    PGLOC_RETURN_IF_ERROR(st);
-    // Fixes after the CAN coverage.
-    PGLOC_RETURN_IF_ERROR(peek_fix());
-    while (next_fix) {
-      PGLOC_RETURN_IF_ERROR(AddFix(*next_fix));
-      next_fix.reset();
-      PGLOC_RETURN_IF_ERROR(peek_fix());
-    }
-    PGLOC_RETURN_IF_ERROR(front_.Finish());
+    };
+    auto next_can = [&](CanSample* sample, Status* st) {
+      if (!in_->NextCan(sample, st)) return false;
+      if (!can_first_t_s_) can_first_t_s_ = sample->t_s;
+      can_last_t_s_ = sample->t_s;
+      return true;
+    };
+    PGLOC_RETURN_IF_ERROR(MergeInTimeOrder(next_can, feed_until, &front_));
     if (newest_ >= 0) {
       // The last vehicle has no edge leaving it: complete now.
       AddPendingGnss();
