@@ -45,7 +45,8 @@ pgloc_module_tests(vo pgloc_vo pgloc_io pgloc_sim)
 pgloc_module_tests(filter pgloc_filter)
 # The front end's tests project fixes and simulate drives as a run does.
 pgloc_module_tests(frontend pgloc_frontend pgloc_pipeline pgloc_sim)
-pgloc_module_tests(pipeline pgloc_pipeline)
+# Some pipeline tests drive whole commands (run, eval) as a user would.
+pgloc_module_tests(pipeline pgloc_pipeline pgloc_commands)
 pgloc_module_tests(commands pgloc_commands)
 
 # scripts/plot: PNGs from run and sweep folders (skips without matplotlib).

@@ -227,6 +227,10 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
   opt["estimate_yaw_rate_bias"] = o.graph.estimate_yaw_rate_bias;
   opt["gnss_loss"] = LossKindName(o.graph.gnss_loss);
   opt["gnss_loss_scale"] = JsonNumber(o.graph.gnss_loss_scale);
+  // G1/G2 switches (issue 19): a sweep over them must be told apart.
+  opt["gnss_node_start"] = GnssNodeStartName(o.graph.gnss_node_start);
+  opt["gnss_heading_information"] =
+      JsonNumber(o.graph.gnss_heading_information);
   opt["init_heading"] = o.init_heading_from_gnss ? "gnss_course" : "odometry";
   opt["solver"] = SolverMethodName(o.solver.method);
   w["options"] = std::move(opt);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "commands/commands.h"
@@ -231,6 +232,30 @@ TEST(OutputsTest, RtklibPosAndMappedCsvGiveTheSameDriveAsPglocFormat) {
   ASSERT_TRUE(ra.ok() && rb.ok());
   EXPECT_NEAR(ra->fused.metrics.prec_m, rb->fused.metrics.prec_m, 1e-3);
   EXPECT_NEAR(ra->gnss.metrics.max_m, rb->gnss.metrics.max_m, 1e-3);
+}
+
+}  // namespace
+}  // namespace pgloc
+
+namespace pgloc {
+namespace {
+
+// The G1/G2 switches are in metrics.json's options, beside the other graph
+// options, so runs that differ only in them can be told apart.
+TEST(OutputsTest, MetricsJsonNamesTheGnssNodeStartAndHeadingInformation) {
+  DriveResult r;
+  r.name = "d";
+  RunOptions o;
+  auto options = [&]() {
+    return nlohmann::json::parse(MetricsJson(r, o)).at("options");
+  };
+  EXPECT_EQ(options().at("gnss_node_start"), "vehicle");
+  EXPECT_EQ(options().at("gnss_heading_information").get<double>(), 0.0);
+  o.graph.gnss_node_start = GraphOptions::GnssNodeStart::kReading;
+  o.graph.gnss_heading_information = 2500.0;
+  EXPECT_EQ(options().at("gnss_node_start"), "reading");
+  EXPECT_EQ(options().at("gnss_heading_information").get<double>(), 2500.0);
+  EXPECT_EQ(options().at("gnss_loss_scale").get<double>(), 3.0);
 }
 
 }  // namespace
