@@ -9,8 +9,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "commands/compare.h"
 #include "common/angles.h"
+#include "frontend/front_end.h"
+#include "frontend/initial_guess.h"
+#include "frontend/pseudorange_fde.h"
 #include "graph/pseudorange_builder.h"
 #include "io/drive/kitti_reader.h"
 #include "io/drive/pgloc_reader.h"
@@ -20,23 +22,11 @@
 #include "io/gnss/smartloc_reader.h"
 #include "io/text/column_map.h"
 #include "io/text/format_util.h"
-#include "pipeline/front_end.h"
-#include "pipeline/initial_guess.h"
+#include "pipeline/ekf_back_end.h"
+#include "pipeline/multi_start.h"
 #include "pipeline/run_report.h"
 
 namespace pgloc {
-
-StatusOr<InitMode> ParseInitMode(const std::string& text) {
-  if (text == "odometry") return InitMode::kOdometry;
-  if (text == "gnss_anchored" || text == "gnss-anchored")
-    return InitMode::kGnssAnchored;
-  return InvalidArgumentError("unknown init mode '" + text +
-                              "' (expected odometry|gnss_anchored)");
-}
-
-std::string InitModeName(InitMode mode) {
-  return mode == InitMode::kOdometry ? "odometry" : "gnss_anchored";
-}
 
 bool RunOptions::IsValid(std::string* error) const {
   if (!odometry.IsValid(error) || !selector.IsValid(error) ||
@@ -72,27 +62,7 @@ bool RunOptions::IsValid(std::string* error) const {
       return false;
     }
   }
-  if (anchor_neighbours < 1 || anchor_neighbours > 100) {
-    if (error) *error = "anchor_neighbours must be in [1, 100]";
-    return false;
-  }
-  if (!(anchor_window_s > 0 && anchor_window_s <= 3600)) {
-    if (error) *error = "anchor_window_s must be in (0, 3600] s";
-    return false;
-  }
-  if (!(anchor_tolerance_m > 0 && anchor_tolerance_m <= 1e4)) {
-    if (error) *error = "anchor_tolerance_m must be in (0, 10000] m";
-    return false;
-  }
-  if (!(anchor_tolerance_fraction >= 0 && anchor_tolerance_fraction <= 1)) {
-    if (error) *error = "anchor_tolerance_fraction must be in [0, 1]";
-    return false;
-  }
-  if (!(init_heading_distance_m > 0)) {
-    if (error) *error = "init_heading_distance_m must be > 0";
-    return false;
-  }
-  return true;
+  return FrontEndOptions::IsValid(error);
 }
 
 StatusOr<GnssInput> ParseGnssInput(const std::string& text) {
@@ -674,27 +644,25 @@ void ScoreAtFixEpochs(const Drive& drive, const UtmProjector& utm,
                      result->fused.metrics, no_odometry, &result->warnings);
 }
 
-// --mode ekf: the filter baseline through the same outputs as the graph.
+// --mode ekf: the filter baseline, a back end of the same front end, through
+// the same outputs as the graph.
 StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
+                                  const std::vector<FixRecord>& fixes,
                                   DriveResult result) {
-  EkfTrack track;
-  PGLOC_ASSIGN_OR_RETURN(auto e, RunEkfBaseline(drive, o, o.ekf, &track));
+  PGLOC_ASSIGN_OR_RETURN(
+      const EkfTrack track,
+      RunEkf(drive.can, fixes, result.zone, o, o.ekf, drive.source));
   result.mode = BackEnd::kEkf;
-  result.zone = track.zone;
   result.solver.method = "ekf";
   result.solver.converged = result.solver.usable = true;
-  result.solver.time_s = e.compute_s;
+  result.solver.time_s = track.compute_s;
   result.solver.message = "filter";
   const double t_first = drive.can.front().t_s, t_last = drive.can.back().t_s;
-  for (size_t i = 0; i < track.t_s.size(); ++i) {
-    FixRecord f;
-    f.t_s = track.t_s[i];
-    f.utm_m = track.fix_utm_m[i];
-    f.epx_m = track.epx_m[i];
-    f.epy_m = track.epy_m[i];
-    if (i < track.sigma_source.size()) f.sigma_source = track.sigma_source[i];
+  for (size_t i = 0; i < track.fixes.size(); ++i) {
+    FixRecord f = track.fixes[i];
     const bool covered = f.t_s >= t_first && f.t_s <= t_last;
     f.vehicle = covered ? static_cast<int>(result.t_s.size()) : -1;
+    f.gate = GateDecision();
     f.gate.accepted = track.accepted[i] || !track.started[i];
     if (track.started[i] && !track.accepted[i]) {
       f.gate.reason = "EKF chi-square gate: " + std::to_string(track.chi2[i]) +
@@ -900,6 +868,35 @@ bool MakeFixRecord(const GnssFix& g, const UtmProjector& utm,
   return true;
 }
 
+StatusOr<std::vector<FixRecord>> DriveFixRecords(
+    const Drive& drive, const UtmProjector& utm, const RunOptions& o,
+    std::vector<std::string>* warnings) {
+  const std::string gnss_path =
+      drive.gnss_path.empty() ? drive.source : drive.gnss_path;
+  std::vector<FixRecord> fixes;
+  bool defaulted = false;
+  for (const GnssFix& g : drive.gnss) {
+    if (g.mode < 2) continue;
+    FixRecord f;
+    Status unprojectable;
+    if (!MakeFixRecord(g, utm, o, gnss_path, &defaulted, &f, &unprojectable))
+      return unprojectable;
+    fixes.push_back(f);
+  }
+  if (defaulted) warnings->push_back(DefaultedFixesWarning(o));
+  int from_hdop = 0;
+  for (const FixRecord& f : fixes)
+    from_hdop += f.sigma_source == "uere_hdop" ? 1 : 0;
+  if (from_hdop > 0) {
+    warnings->push_back(
+        std::to_string(from_hdop) + " of " + std::to_string(fixes.size()) +
+        " fixes have no epx/epy: epx = epy = 2 x UERE x HDOP / sqrt(2), "
+        "UERE " +
+        FormatShortest(o.uere_m) + " m (--uere_m)");
+  }
+  return fixes;
+}
+
 namespace {
 // RunDrive's end of the front end: what it emits, collected.
 class CollectingSink : public FrontEndSink {
@@ -950,38 +947,19 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
                                           "the GNSS (" + gnss_path + ")",
                                           fix_t));
   }
-  if (o.mode == BackEnd::kEkf) {
-    if (drive.can.size() < 2) {
-      return DataError(drive.source + ": EKF needs at least 2 CAN samples");
-    }
-    return RunEkfDrive(drive, o, std::move(result));
-  }
   const UtmProjector utm(result.zone);
-
   // GNSS fixes in UTM, with the receiver's accuracy.
+  PGLOC_ASSIGN_OR_RETURN(result.fixes,
+                         DriveFixRecords(drive, utm, o, &result.warnings));
+  if (o.mode == BackEnd::kEkf) {
+    if (drive.gnss.empty())
+      return DataError(drive.source + ": EKF: no GNSS fix");
+    std::vector<FixRecord> fixes = std::move(result.fixes);
+    result.fixes.clear();
+    return RunEkfDrive(drive, o, fixes, std::move(result));
+  }
   std::vector<double> fix_times;
-  bool defaulted = false;
-  for (const GnssFix& g : drive.gnss) {
-    if (g.mode < 2) continue;
-    FixRecord f;
-    Status unprojectable;
-    if (!MakeFixRecord(g, utm, o, gnss_path, &defaulted, &f, &unprojectable))
-      return unprojectable;
-    result.fixes.push_back(f);
-    fix_times.push_back(f.t_s);
-  }
-  if (defaulted) result.warnings.push_back(DefaultedFixesWarning(o));
-  int from_hdop = 0;
-  for (const FixRecord& f : result.fixes)
-    from_hdop += f.sigma_source == "uere_hdop" ? 1 : 0;
-  if (from_hdop > 0) {
-    result.warnings.push_back(
-        std::to_string(from_hdop) + " of " +
-        std::to_string(result.fixes.size()) +
-        " fixes have no epx/epy: epx = epy = 2 x UERE x HDOP / sqrt(2), "
-        "UERE " +
-        FormatShortest(o.uere_m) + " m (--uere_m)");
-  }
+  for (const FixRecord& f : result.fixes) fix_times.push_back(f.t_s);
 
   // Tightly coupled: a node at every pseudorange epoch (fixes come from
   // those epochs, and map to their nodes by time).
@@ -1104,27 +1082,9 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   if (tight) {
     std::vector<PseudorangeEpoch> kept;
     if (o.pseudorange_fde) {
-      std::vector<SppEpochReport> reports;
-      ComputeFixes(drive.pseudoranges, o.pseudorange_weighting, nullptr,
-                   &reports);
-      kept = drive.pseudoranges;
       int dropped = 0;
-      for (size_t k = 0; k < kept.size() && k < reports.size(); ++k) {
-        if (!reports[k].solution) continue;
-        auto& ranges = kept[k].ranges;
-        const auto& excluded = reports[k].solution->excluded;
-        const size_t before = ranges.size();
-        ranges.erase(std::remove_if(ranges.begin(), ranges.end(),
-                                    [&](const Pseudorange& pr) {
-                                      for (const SatelliteId& id : excluded)
-                                        if (id.system == pr.system &&
-                                            id.sat_id == pr.sat_id)
-                                          return true;
-                                      return false;
-                                    }),
-                     ranges.end());
-        dropped += static_cast<int>(before - ranges.size());
-      }
+      kept = DropFdeExcludedRanges(drive.pseudoranges, o.pseudorange_weighting,
+                                   &dropped);
       result.warnings.push_back("pseudorange FDE dropped " +
                                 std::to_string(dropped) + " ranges");
     }

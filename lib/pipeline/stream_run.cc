@@ -18,9 +18,10 @@
 #include <vector>
 
 #include "common/angles.h"
+#include "eval/running_metrics.h"
+#include "frontend/front_end.h"
 #include "io/drive/pgloc_reader.h"
 #include "io/text/atomic_file.h"
-#include "pipeline/front_end.h"
 #include "pipeline/outputs.h"
 #include "pipeline/run_report.h"
 
@@ -74,49 +75,6 @@ class StreamedFile {
   std::string path_, tmp_;
   std::FILE* f_ = nullptr;
   bool failed_ = false;
-};
-
-// ComputeMetrics in one pass. n, the mean, Max and RMSE come from the same
-// sums in the same order, so they are bit-identical; Prec needs the sum of
-// squared distances to the mean, taken here from sums shifted by the first
-// error (no cancellation when the mean is far from 0), equal to the
-// two-pass value to rounding (~1e-12 relative).
-class RunningMetrics {
- public:
-  void Add(const Eigen::Vector2d& e) {
-    if (n_ == 0) shift_ = e;
-    ++n_;
-    sum_ += e;
-    max_ = std::max(max_, e.norm());
-    sum_sq_ += e.squaredNorm();
-    const Eigen::Vector2d d = e - shift_;
-    sum_shifted_ += d;
-    sum_shifted_sq_ += d.squaredNorm();
-  }
-  Metrics Get() const {
-    Metrics m;
-    m.n = n_;
-    if (n_ == 0) return m;
-    const Eigen::Vector2d mean = sum_ / n_;
-    m.max_m = max_;
-    m.mean_east_m = mean.x();
-    m.mean_north_m = mean.y();
-    m.acc_m = mean.norm();
-    m.rmse_m = std::sqrt(sum_sq_ / n_);
-    if (n_ >= 2) {
-      const double d2 = sum_shifted_sq_ -
-                        sum_shifted_.squaredNorm() / static_cast<double>(n_);
-      m.prec_m = std::sqrt(std::max(0.0, d2) / (n_ - 1));
-    }
-    return m;
-  }
-
- private:
-  int n_ = 0;
-  Eigen::Vector2d shift_ = Eigen::Vector2d::Zero();
-  Eigen::Vector2d sum_ = Eigen::Vector2d::Zero();
-  Eigen::Vector2d sum_shifted_ = Eigen::Vector2d::Zero();
-  double max_ = 0.0, sum_sq_ = 0.0, sum_shifted_sq_ = 0.0;
 };
 
 // Rows that cannot be projected in the drive's zone, as LoadDrive's
@@ -306,43 +264,34 @@ class StreamRun : public FrontEndSink {
                        "estimate)"));
     fixes_file_.Write(FixesCsvHeader());
 
-    // The time-ordered merge: every fix at or before a CAN sample goes to
-    // the odometry before that sample.
+    // The time-ordered merge (MergeInTimeOrder): every fix at or before a
+    // CAN sample goes to the odometry before that sample.
     std::optional<GnssFix> next_fix;
     bool fixes_done = false;
-    auto peek_fix = [&]() -> Status {
-      if (next_fix || fixes_done) return Status::Ok();
-      GnssFix f;
-      Status st;
-      if (in_->NextFix(&f, &st)) {
-        next_fix = f;
-      } else {
-        fixes_done = true;
-      }
-      return st;
-    };
-    CanSample sample;
-    Status st;
-    while (in_->NextCan(&sample, &st)) {
-      if (!can_first_t_s_) can_first_t_s_ = sample.t_s;
-      can_last_t_s_ = sample.t_s;
-      PGLOC_RETURN_IF_ERROR(peek_fix());
-      while (next_fix && next_fix->t_s <= sample.t_s) {
+    auto feed_until = [&](double t_s) -> Status {
+      while (true) {
+        if (!next_fix && !fixes_done) {
+          GnssFix f;
+          Status st;
+          if (in_->NextFix(&f, &st)) {
+            next_fix = f;
+          } else {
+            fixes_done = true;
+          }
+          PGLOC_RETURN_IF_ERROR(st);
+        }
+        if (!next_fix || next_fix->t_s > t_s) return Status::Ok();
         PGLOC_RETURN_IF_ERROR(AddFix(*next_fix));
         next_fix.reset();
-        PGLOC_RETURN_IF_ERROR(peek_fix());
       }
-      PGLOC_RETURN_IF_ERROR(front_.AddCan(sample));
-    }
-    PGLOC_RETURN_IF_ERROR(st);
-    // Fixes after the CAN coverage.
-    PGLOC_RETURN_IF_ERROR(peek_fix());
-    while (next_fix) {
-      PGLOC_RETURN_IF_ERROR(AddFix(*next_fix));
-      next_fix.reset();
-      PGLOC_RETURN_IF_ERROR(peek_fix());
-    }
-    PGLOC_RETURN_IF_ERROR(front_.Finish());
+    };
+    auto next_can = [&](CanSample* sample, Status* st) {
+      if (!in_->NextCan(sample, st)) return false;
+      if (!can_first_t_s_) can_first_t_s_ = sample->t_s;
+      can_last_t_s_ = sample->t_s;
+      return true;
+    };
+    PGLOC_RETURN_IF_ERROR(MergeInTimeOrder(next_can, feed_until, &front_));
     if (newest_ >= 0) {
       // The last vehicle has no edge leaving it: complete now.
       AddPendingGnss();

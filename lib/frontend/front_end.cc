@@ -1,4 +1,4 @@
-#include "pipeline/front_end.h"
+#include "frontend/front_end.h"
 
 #include <glog/logging.h>
 
@@ -21,7 +21,7 @@ bool PairRotation(const CourseFix& a, const CourseFix& b, double distance_m,
   return true;
 }
 
-OnlineStart::OnlineStart(const RunOptions& options)
+OnlineStart::OnlineStart(const FrontEndOptions& options)
     : distance_m_(options.init_heading_distance_m),
       heading_from_gnss_(options.init_heading_from_gnss) {}
 
@@ -92,7 +92,7 @@ void FrontEnd::Gate::Next(const Pose2* dr, FixRecord* f) {
     start_.Add({f->t_s, f->utm_m, *dr}, f->vehicle);
 }
 
-FrontEnd::FrontEnd(const RunOptions& options, FrontEndSink* sink,
+FrontEnd::FrontEnd(const FrontEndOptions& options, FrontEndSink* sink,
                    bool gate_fixes)
     : sink_(sink),
       gate_fixes_(gate_fixes),
@@ -104,6 +104,7 @@ void FrontEnd::AddFix(const FixRecord& fix, int request) {
 }
 
 Status FrontEnd::AddCan(const CanSample& sample) {
+  sink_->OnCan(sample);
   PGLOC_RETURN_IF_ERROR(odometry_.AddSample(sample));
   return HandleEvents();
 }
@@ -113,7 +114,7 @@ Status FrontEnd::Finish() {
   PGLOC_RETURN_IF_ERROR(HandleEvents());
   PGLOC_RETURN_IF_ERROR(DrainFixes());
   CHECK(pending_.empty()) << "a fix refers to a request never added";
-  return Status::Ok();
+  return sink_->OnFinish();
 }
 
 Status FrontEnd::HandleEvents() {
@@ -178,12 +179,28 @@ Status FeedDrive(const std::vector<CanSample>& can,
       if (q >= 0 ? q >= static_cast<int>(r) : fixes[f].t_s > t) break;
       front_end->AddFix(fixes[f], q);
     }
+    return Status::Ok();
   };
-  for (const CanSample& sample : can) {
-    feed_until(sample.t_s);
+  size_t k = 0;
+  auto next_can = [&](CanSample* sample, Status*) {
+    if (k == can.size()) return false;
+    *sample = can[k++];
+    return true;
+  };
+  return MergeInTimeOrder(next_can, feed_until, front_end);
+}
+
+Status MergeInTimeOrder(
+    const std::function<bool(CanSample* sample, Status* status)>& next_can,
+    const std::function<Status(double t_s)>& feed_until, FrontEnd* front_end) {
+  CanSample sample;
+  Status status;
+  while (next_can(&sample, &status)) {
+    PGLOC_RETURN_IF_ERROR(feed_until(sample.t_s));
     PGLOC_RETURN_IF_ERROR(front_end->AddCan(sample));
   }
-  feed_until(std::numeric_limits<double>::infinity());
+  PGLOC_RETURN_IF_ERROR(status);
+  PGLOC_RETURN_IF_ERROR(feed_until(std::numeric_limits<double>::infinity()));
   return front_end->Finish();
 }
 
