@@ -1,8 +1,10 @@
 #include "commands/regress_command.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "io/text/atomic_file.h"
+#include "sim/gnss_ranges.h"
 #include "sim/simulator.h"
 
 namespace pgloc {
@@ -124,6 +126,27 @@ std::vector<MetricRecord> DriveRecords(const std::string& suite,
   return ConfigRecords(suite, drive, configs, status);
 }
 
+std::vector<MetricRecord> CanyonDriveRecords(const std::string& suite,
+                                             const Drive& drive,
+                                             const RunOptions& run,
+                                             Status* status) {
+  // Issue 18: raw SPP, loosely coupled offline / online / EKF, tightly
+  // coupled offline / online, on ranges with reflected groups.
+  std::vector<std::pair<std::string, RunOptions>> configs = {{"g2", run}};
+  RunOptions online = run;
+  online.mode = BackEnd::kHopping;
+  configs.push_back({"g2-online", online});
+  RunOptions ekf = run;
+  ekf.mode = BackEnd::kEkf;
+  configs.push_back({"ekf", ekf});
+  RunOptions tight = run;
+  tight.gnss_input = GnssInput::kPseudorange;
+  configs.push_back({"g2-pseudorange", tight});
+  tight.mode = BackEnd::kHopping;
+  configs.push_back({"g2-pseudorange-online", tight});
+  return ConfigRecords(suite, drive, configs, status);
+}
+
 std::vector<SuiteRecords> ComputeRegressSuites(const RegressOptions& o,
                                                Status* status) {
   std::vector<SuiteRecords> suites;
@@ -184,6 +207,28 @@ std::vector<SuiteRecords> ComputeRegressSuites(const RegressOptions& o,
         return {};
       }
       auto rec = PaperCarDriveRecords(s.suite, *drive, o.run, status);
+      if (!status->ok()) return {};
+      s.records.insert(s.records.end(), rec.begin(), rec.end());
+    }
+    suites.push_back(std::move(s));
+  }
+  {
+    // Issue 18: simulated canyon drives with pseudoranges (sim/gnss_ranges.h:
+    // street-canyon masking, reflected groups that agree with each other,
+    // fixes from pgloc's own SPP), data nobody tuned on.
+    SuiteRecords s;
+    s.suite = "sim-canyon";
+    const int drives = std::min(2, o.max_sim_drives);
+    for (int i = 0; i < drives; ++i) {
+      DriveProfile profile = CanyonDriveProfile();
+      profile.name = "canyon-0" + std::to_string(i + 1);
+      auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
+                                     SuiteDriveSeed(o.seed, 100 + i), nullptr);
+      if (!sim.ok()) {
+        *status = sim.status();
+        return {};
+      }
+      auto rec = CanyonDriveRecords(s.suite, sim->drive, o.run, status);
       if (!status->ok()) return {};
       s.records.insert(s.records.end(), rec.begin(), rec.end());
     }

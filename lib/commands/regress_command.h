@@ -1,7 +1,9 @@
 // `pgloc regress`: recompute the reference metrics and compare (issue 8).
 // Suites: "sim-short" (the short simulated suite, in memory, seed 1),
 // "real" (the real drives in ../shared/datasets, skipped when absent) and
-// "sim-paper-car" (the short suite on the paper car, PaperCarDriveRecords).
+// "sim-paper-car" (the short suite on the paper car, PaperCarDriveRecords)
+// and "sim-canyon" (two simulated canyon drives with pseudoranges,
+// CanyonDriveRecords; issue 18).
 // Each drive runs twice: "g2" with the options given (the defaults unless flags
 // change them) and "g2-paper" with the paper preset, so a change to either
 // configuration is caught.
@@ -49,6 +51,14 @@ std::vector<MetricRecord> PaperCarDriveRecords(const std::string& suite,
                                                const Drive& drive,
                                                const RunOptions& run,
                                                Status* status);
+
+// Records of one drive of the "sim-canyon" suite: GNSS (pgloc's SPP), `run`
+// global ("g2"), online ("g2-online"), the EKF ("ekf"), tightly coupled
+// global ("g2-pseudorange") and online ("g2-pseudorange-online").
+std::vector<MetricRecord> CanyonDriveRecords(const std::string& suite,
+                                             const Drive& drive,
+                                             const RunOptions& run,
+                                             Status* status);
 
 // Records of one drive: GNSS and both configurations.
 std::vector<MetricRecord> DriveRecords(const std::string& suite,
