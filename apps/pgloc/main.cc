@@ -117,6 +117,28 @@ DEFINE_string(hop_window_start, "copy",
 DEFINE_int32(
     hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
     "hopping: Gauss-Newton iterations per update, at most (1 = paper)");
+DEFINE_bool(hop_fix_start_position,
+            pgloc::HoppingOptions().fix_start_position,
+            "hopping, with --hop_fix_start: also fix the start node's "
+            "position (the paper); false = hold only its heading, by a prior "
+            "of --hop_start_heading_sigma_rad");
+DEFINE_double(hop_start_heading_sigma_rad,
+              pgloc::HoppingOptions().start_heading_sigma_rad,
+              "hopping: heading prior of the start node when its position is "
+              "free, 1 sigma, rad");
+DEFINE_double(hop_fix_gate_chi2, pgloc::HoppingOptions().fix_gate_chi2,
+              "hopping: chi-square gate of each fix against the window's "
+              "odometry-predicted position (2 dof; 0 = off)");
+DEFINE_double(hop_fix_gate_floor_m, pgloc::HoppingOptions().fix_gate_floor_m,
+              "hopping: the prediction's 1-sigma position uncertainty after "
+              "an update, m");
+DEFINE_double(hop_fix_gate_drift_fraction,
+              pgloc::HoppingOptions().fix_gate_drift_fraction,
+              "hopping: the prediction's uncertainty growth per metre since "
+              "the last fix that entered");
+DEFINE_int32(hop_fix_gate_max_rejections,
+             pgloc::HoppingOptions().fix_gate_max_rejections,
+             "hopping: after this many gated fixes in a row the next enters");
 DEFINE_string(solver, "gn",
               "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(
@@ -393,6 +415,12 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.fix_batch = FLAGS_hop_fix_batch;
   r.hopping.fix_start_node = FLAGS_hop_fix_start;
   r.hopping.max_iterations_per_update = FLAGS_hop_iterations;
+  r.hopping.fix_start_position = FLAGS_hop_fix_start_position;
+  r.hopping.start_heading_sigma_rad = FLAGS_hop_start_heading_sigma_rad;
+  r.hopping.fix_gate_chi2 = FLAGS_hop_fix_gate_chi2;
+  r.hopping.fix_gate_floor_m = FLAGS_hop_fix_gate_floor_m;
+  r.hopping.fix_gate_drift_fraction = FLAGS_hop_fix_gate_drift_fraction;
+  r.hopping.fix_gate_max_rejections = FLAGS_hop_fix_gate_max_rejections;
   r.ekf.gate_chi2 = FLAGS_ekf_gate_chi2;
   auto gnss_input = pgloc::ParseGnssInput(
       FLAGS_gnss == "pseudorange" || FLAGS_gnss == "fixes" ? FLAGS_gnss

@@ -21,6 +21,7 @@ RunOptions PaperRunOptions() {
   o.hopping.fix_batch = 0;
   o.hopping.max_iterations_per_update = 1;
   o.hopping.fix_start_node = true;
+  o.hopping.fix_start_position = true;
   return o;
 }
 

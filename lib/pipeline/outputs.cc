@@ -122,6 +122,9 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
     h["updates"] = r.hopping.updates;
     h["fix_batch"] = o.hopping.fix_batch;
     h["max_iterations_per_update"] = o.hopping.max_iterations_per_update;
+    h["fix_gate_chi2"] = JsonNumber(o.hopping.fix_gate_chi2);
+    h["fixes_gated"] = r.hopping.fixes_gated;
+    h["fixes_forced"] = r.hopping.fixes_forced;
     h["total_s"] = JsonNumber(r.hopping.total_s);
     for (const auto& [name, t] :
          {std::pair<const char*, TimingStats>{"iteration", it},

@@ -2,6 +2,7 @@
 
 #include <glog/logging.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,7 +40,16 @@ bool HoppingOptions::IsValid(std::string* error) const {
       !CheckRange("kept length (l) kept_m", kept_m, R::kept_m, error) ||
       !CheckRange("fix_batch", fix_batch, R::fix_batch, error) ||
       !CheckRange("max_iterations_per_update", max_iterations_per_update,
-                  R::max_iterations_per_update, error)) {
+                  R::max_iterations_per_update, error) ||
+      !CheckRange("start_heading_sigma_rad", start_heading_sigma_rad,
+                  R::start_heading_sigma_rad, error) ||
+      !CheckRange("fix_gate_chi2", fix_gate_chi2, R::fix_gate_chi2, error) ||
+      !CheckRange("fix_gate_floor_m", fix_gate_floor_m, R::fix_gate_floor_m,
+                  error) ||
+      !CheckRange("fix_gate_drift_fraction", fix_gate_drift_fraction,
+                  R::fix_gate_drift_fraction, error) ||
+      !CheckRange("fix_gate_max_rejections", fix_gate_max_rejections,
+                  R::fix_gate_max_rejections, error)) {
     return false;
   }
   if (kept_m >= window_m)
@@ -172,7 +182,9 @@ struct HoppingWindowStream::Impl {
     started_ = true;
     Rec(VehicleNode(v)).estimate = pose;
     NewWindow({v}, o_.fix_start_node);
+    if (o_.fix_start_node && !o_.fix_start_position) HoldStartHeading(v, pose);
     window_start_distance_ = Distance(v);
+    last_fix_distance_ = window_start_distance_;
     out_->window_info.back().start_distance_m = window_start_distance_;
     Record(v);
     out_->recreation_s.push_back(Since(t0));
@@ -291,9 +303,98 @@ struct HoppingWindowStream::Impl {
     return id;
   }
 
+  // fix_start_position = false: the start node stays free, and a prior
+  // edge from the origin holds its heading at the start pose's
+  // (start_heading_sigma_rad); its position is left to its fixes (the x, y
+  // information of the prior is negligible, 1e-12 / m^2, so that the edge's
+  // information matrix stays positive definite).
+  void HoldStartHeading(int v, const Pose2& pose) {
+    int origin = -1;
+    for (const auto& [id, r] : nodes_)
+      if (r.node.kind == NodeKind::kOrigin) origin = id;
+    CHECK_GE(origin, 0) << "hopping window: no origin node before the start";
+    win_.nodes[local_[VehicleNode(v)]].fixed = false;
+    Edge prior;
+    prior.kind = EdgeKind::kGnss;
+    prior.from = Local(origin);
+    prior.to = local_[VehicleNode(v)];
+    prior.from_T_to = pose;
+    const double sy = o_.start_heading_sigma_rad;
+    prior.information =
+        Eigen::Vector3d(1e-12, 1e-12, 1.0 / (sy * sy)).asDiagonal();
+    win_.AddEdge(prior);
+  }
+
+  // The fix that an arrival edge brings (G1/G2: a GNSS edge from the
+  // origin; G3: an identity edge from a fixed GNSS node), in world
+  // coordinates, with its covariance; false for any other edge.
+  bool FixOf(const Edge& e, Eigen::Vector2d* fix, Eigen::Matrix2d* cov) {
+    const bool gnss = e.kind == EdgeKind::kGnss;
+    const bool g3 = e.kind == EdgeKind::kIdentity && nodes_.count(e.from) &&
+                    Rec(e.from).node.kind == NodeKind::kGnss &&
+                    Rec(e.from).node.fixed;
+    if (!gnss && !g3) return false;
+    const Pose2 from = Rec(e.from).node.world_T_node;
+    const Pose2 at = gnss ? from * e.from_T_to : from;
+    *fix = Eigen::Vector2d(at.x_m, at.y_m);
+    const Eigen::Matrix2d info = e.information.topLeftCorner<2, 2>();
+    if (!(info.determinant() > 0)) return false;
+    const double c = std::cos(from.yaw_rad), s = std::sin(from.yaw_rad);
+    Eigen::Matrix2d R;
+    R << c, -s, s, c;
+    *cov = R * info.inverse() * R.transpose();
+    return true;
+  }
+
+  // fix_gate_chi2: drops the fixes arriving with vehicle v (just predicted)
+  // that disagree with the prediction, with every edge of a dropped G2
+  // GNSS node (its identity edge), from the vehicle's arrivals for good.
+  void GateFixes(int v) {
+    VehicleRecord& rec = Vehicle(v);
+    const Pose2& pred = Rec(rec.node_id).estimate;
+    const double travel = Distance(v) - last_fix_distance_;
+    const double sigma = o_.fix_gate_floor_m +
+                         o_.fix_gate_drift_fraction * std::max(0.0, travel);
+    std::vector<int> dropped_nodes;
+    std::vector<bool> drop(rec.arrivals.size(), false);
+    for (size_t k = 0; k < rec.arrivals.size(); ++k) {
+      Eigen::Vector2d fix;
+      Eigen::Matrix2d cov;
+      if (!FixOf(rec.arrivals[k], &fix, &cov)) continue;
+      const Eigen::Vector2d r = fix - Eigen::Vector2d(pred.x_m, pred.y_m);
+      const Eigen::Matrix2d C =
+          cov + sigma * sigma * Eigen::Matrix2d::Identity();
+      const double d2 = r.dot(C.ldlt().solve(r));
+      if (d2 <= o_.fix_gate_chi2 ||
+          gated_in_a_row_ >= o_.fix_gate_max_rejections) {
+        if (d2 > o_.fix_gate_chi2) ++out_->fixes_forced;
+        gated_in_a_row_ = 0;
+        last_fix_distance_ = Distance(v);
+        continue;
+      }
+      ++gated_in_a_row_;
+      ++out_->fixes_gated;
+      drop[k] = true;
+      const Edge& e = rec.arrivals[k];
+      if (e.kind == EdgeKind::kGnss && nodes_.count(e.to) &&
+          Rec(e.to).node.kind == NodeKind::kGnss) {
+        dropped_nodes.push_back(e.to);  // G2: its identity edge goes too
+      }
+    }
+    std::vector<Edge> kept;
+    for (size_t k = 0; k < rec.arrivals.size(); ++k) {
+      const Edge& e = rec.arrivals[k];
+      bool gone = drop[k];
+      for (int id : dropped_nodes) gone = gone || e.from == id || e.to == id;
+      if (!gone) kept.push_back(e);
+    }
+    rec.arrivals = std::move(kept);
+  }
+
   void AddVehicle(int v, bool seeded) {
     const int gid = VehicleNode(v);
     const std::vector<Edge>& arrivals = Vehicle(v).arrivals;
+    bool predicted = false;
     if (!seeded) {
       // Initial value: previous node's current estimate plus odometry.
       for (const Edge& edge : arrivals) {
@@ -310,9 +411,11 @@ struct HoppingWindowStream::Impl {
             z = Pose2(c[0], c[1], c[2]);
           }
           Rec(gid).estimate = win_.nodes[local_[edge.from]].world_T_node * z;
+          predicted = true;
           break;
         }
       }
+      if (predicted && o_.fix_gate_chi2 > 0) GateFixes(v);
     }
     Local(gid);
     window_vehicles_.push_back(v);
@@ -459,6 +562,10 @@ struct HoppingWindowStream::Impl {
   int next_batch_ = 1;
   int gnss_edges_ = 0;
   int fixes_since_update_ = 0;
+  // fix_gate_chi2: travel at the last fix that entered, and how many in a
+  // row were dropped since.
+  double last_fix_distance_ = 0.0;
+  int gated_in_a_row_ = 0;
 };
 
 HoppingWindowStream::HoppingWindowStream(const HoppingOptions& options,

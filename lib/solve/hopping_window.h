@@ -58,8 +58,45 @@ struct HoppingOptions {
   int max_window_nodes = 2000;
   // Fix the first window's start node (the paper) or leave it free.
   bool fix_start_node = true;
+  // With fix_start_node: true = position and heading fixed (the paper, the
+  // default); false = only the heading is held, by a prior of
+  // start_heading_sigma_rad, and the position is left to the fixes (issue
+  // 18). The start position is one raw fix (on smartLoc ~10 m off) and a
+  // fixed node keeps that offset for the whole first window (on smartLoc the
+  // whole drive); a node left entirely free (fix_start_node = false) lets
+  // the heading swing with the first reflected fixes. Measured (README,
+  // "Online mode: the hopping window"): false takes smartLoc online from
+  // RMSE 14.17 / 9.94 m to 12.08 / 7.89 m (plain / RTKLIB variant; the EKF
+  // gives 13.33 / 10.24), ppc-nagoya unchanged, but the simulated canyon
+  // drive canyon-01 from 16.8 to 20.9 m (canyon-02: 34.8 to 18.8 m), so the
+  // default stays the paper's.
+  bool fix_start_position = true;
+  // Heading prior of the start node when only its heading is held, 1 sigma
+  // [rad], [1e-6, 3.2]. The README's sweep: 0.001-0.05 rad within 0.2 m.
+  double start_heading_sigma_rad = 0.01;
   int max_iterations_per_update = 1;
   WindowStart window_start = WindowStart::kCopyAndFix;  // the paper
+  // Beyond the paper (issue 18): the odometry gate of section 5.5 applied
+  // to the position, not only to fix-to-fix motion. Each fix that arrives
+  // is compared with the position the window predicts for its vehicle (the
+  // last estimate plus odometry, what the car knows then) before it enters:
+  // innovation r = fix - prediction, covariance C = C_fix (its edge
+  // information) + s^2 I with s = fix_gate_floor_m + fix_gate_drift_fraction
+  // * distance since the last fix that entered; the fix is dropped when
+  // r^T C^-1 r > fix_gate_chi2. A group of consistently reflected fixes
+  // that moves with the car passes the fix-to-fix gate but not this one.
+  // 0 = off.
+  double fix_gate_chi2 = 0.0;  // -, [0, 1e6] (2 dof: 9.21 = 99 %)
+  // Position uncertainty of the window's estimate right after an update,
+  // 1 sigma per axis [m], [0, 1000].
+  double fix_gate_floor_m = 3.0;
+  // Growth of the prediction's uncertainty with travel since the last fix
+  // that entered (dead reckoning: heading error times distance) [-], [0, 1].
+  double fix_gate_drift_fraction = 0.02;
+  // After this many fixes in a row are dropped, the next one enters
+  // anyway, so a window that drifted off can recover (as the EKF does) [-],
+  // [1, 100000].
+  int fix_gate_max_rejections = 10;
   bool IsValid(std::string* error) const;
 };
 
@@ -72,6 +109,11 @@ struct HoppingRanges {
   static constexpr ValueRange kept_m{0.0, 1e6, "m"};  // and < window_m
   static constexpr ValueRange fix_batch{0.0, 1000.0, ""};
   static constexpr ValueRange max_iterations_per_update{1.0, 100.0, ""};
+  static constexpr ValueRange start_heading_sigma_rad{1e-6, 3.2, "rad"};
+  static constexpr ValueRange fix_gate_chi2{0.0, 1e6, ""};
+  static constexpr ValueRange fix_gate_floor_m{0.0, 1000.0, "m"};
+  static constexpr ValueRange fix_gate_drift_fraction{0.0, 1.0, ""};
+  static constexpr ValueRange fix_gate_max_rejections{1.0, 100000.0, ""};
 };
 
 struct TimingStats {
@@ -102,6 +144,10 @@ struct HoppingResult {
   // kMarginalize: windows whose marginalisation failed (singular dropped
   // block); they fall back to fixing the first node.
   int marginalization_failures = 0;
+  // fix_gate_chi2 > 0: fixes dropped by the window's position gate, and
+  // fixes taken after fix_gate_max_rejections in a row.
+  int fixes_gated = 0;
+  int fixes_forced = 0;
   std::vector<double> iteration_s;   // compute time of each update
   std::vector<double> recreation_s;  // compute time of each window creation
   double total_s = 0.0;

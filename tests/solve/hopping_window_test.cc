@@ -94,6 +94,71 @@ TEST(HoppingWindowTest, FixTriggeredUpdates) {
   EXPECT_EQ(r3.updates, 100);
 }
 
+// Issue 18: the start node held in heading only. The start pose is put
+// 5 m north of the truth (a raw fix's error) with the true heading; the
+// fixes say y = 1.
+TEST(HoppingWindowTest, StartHeldInHeadingOnlyMovesToTheFixes) {
+  HoppingOptions o;
+  o.window_m = 1000.0;
+  o.batch_m = 10.0;
+  o.kept_m = 300.0;
+  o.fix_batch = 0;
+  const PoseGraph g = StraightDrive(GraphModel::kG2);
+  const Pose2 start(0.0, 5.0, 0.0);
+  const HoppingResult fixed = RunHoppingWindow(g, 0, start, o, SolverOptions());
+  // The paper: the raw start stays where it was put, and pulls its window.
+  EXPECT_EQ(fixed.window_final[0].y_m, 5.0);
+  o.fix_start_position = false;
+  const HoppingResult held = RunHoppingWindow(g, 0, start, o, SolverOptions());
+  EXPECT_EQ(held.unusable_iterations, 0);
+  // Free in position: the window moves the start onto the fixes ...
+  EXPECT_NEAR(held.window_final[0].y_m, 1.0, 0.1);
+  EXPECT_NEAR(held.window_final[50].y_m, 1.0, 0.1);
+  // ... held in heading (exact odometry and fixes agree on heading 0).
+  EXPECT_NEAR(held.window_final[0].yaw_rad, 0.0, 1e-3);
+  o.start_heading_sigma_rad = 0.0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("start_heading_sigma_rad"), std::string::npos) << why;
+}
+
+// Issue 18: the window's position gate drops a fix that disagrees with the
+// odometry-predicted position, and only that one.
+TEST(HoppingWindowTest, FixGateDropsAnOutlierAgainstThePrediction) {
+  GraphInputs in;
+  for (int i = 0; i <= 200; ++i) {
+    in.vehicle_t_s.push_back(i);
+    in.vehicle_distance_m.push_back(10.0 * i);
+    in.vehicle_initial.push_back(Pose2(10.0 * i, 0.0, 0.0));
+    if (i > 0) {
+      in.odometry.push_back({i - 1, i, Pose2(10.0, 0.0, 0.0),
+                             Eigen::Matrix3d::Identity() * 100.0});
+    }
+    // sigma 1 m (epx 2 m); node 120's fix is 40 m north.
+    const double y = i == 120 ? 40.0 : 0.0;
+    in.gnss.push_back({i, Eigen::Vector2d(10.0 * i, y), GnssInformation(2, 2)});
+  }
+  const PoseGraph g = BuildPoseGraph(in, GraphOptions());
+  HoppingOptions o;
+  o.fix_batch = 1;
+  const HoppingResult off = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
+  EXPECT_EQ(off.fixes_gated, 0);
+  EXPECT_GT(off.online[120].y_m, 5.0);  // one iteration towards 40 m
+  o.fix_gate_chi2 = 9.21;
+  const HoppingResult on = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
+  EXPECT_EQ(on.fixes_gated, 1);
+  EXPECT_EQ(on.fixes_forced, 0);
+  EXPECT_NEAR(on.online[120].y_m, 0.0, 1e-3);
+  EXPECT_NEAR(on.window_final[120].y_m, 0.0, 1e-3);
+  // A window that is off by more than the gate recovers: after
+  // fix_gate_max_rejections fixes in a row, the next enters.
+  o.fix_gate_max_rejections = 3;
+  const HoppingResult lost =
+      RunHoppingWindow(g, 0, Pose2(0.0, 30.0, 0.0), o, SolverOptions());
+  EXPECT_GE(lost.fixes_forced, 1);
+  EXPECT_NEAR(lost.online[200].y_m, 0.0, 0.5);
+}
+
 TEST(HoppingWindowTest, NodesBeforeTheStartAreNotInTheGraph) {
   const PoseGraph g = StraightDrive(GraphModel::kG2, 500.0);
   const HoppingResult r = RunHoppingWindow(g, 5, Pose2(50.0, 0.0, 0.0),
