@@ -75,8 +75,10 @@ TEST(RegressTest, PaperCarSuiteHoldsTheTable2AndTable4Rows) {
   Status status;
   const auto suites = ComputeRegressSuites(o, &status);
   ASSERT_TRUE(status.ok()) << status.message();
-  ASSERT_EQ(suites.size(), 3u);
+  ASSERT_EQ(suites.size(), 4u);
   ASSERT_EQ(suites[2].suite, "sim-paper-car");
+  ASSERT_EQ(suites[3].suite, "sim-canyon");  // issue 18: one drive here
+  EXPECT_EQ(suites[3].records.size(), 50u);  // gnss + 5 rows x (5 + 4)
   auto value = [&](const std::string& method, const std::string& metric) {
     for (const auto& r : suites[2].records) {
       if (r.method == method && r.metric == metric) return r.value;
