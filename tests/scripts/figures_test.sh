@@ -3,7 +3,9 @@
 # temp copy of README.md and docs/, a figure edited by hand, a timing cell
 # emptied and a provenance line removed each fail --check naming file, line,
 # table, row, column, expected and found; regenerating the copy restores the
-# figure and changes nothing but the table's timing cell and provenance line.
+# figure and changes nothing but the table's timing cell and provenance line;
+# a cell without a command (damping's "before") is kept, while its measured
+# neighbour and a figure a unit test measures (odometry drift) are checked.
 #   figures_test.sh PGLOC ROOT
 set -uo pipefail
 PGLOC="$1"
@@ -36,6 +38,12 @@ copy() {  # a fresh copy of the documents in $T/tree
 # Options: exit 1, named.
 expect 1 "--runs=0 is out of range: valid 1 .. 100" -- "$FIG" --pgloc "$PGLOC" --runs 0
 expect 1 "unknown table 'nosuch'" -- "$FIG" --pgloc "$PGLOC" --only nosuch
+expect 1 "--timings-only takes no --only, --check or --keep-timings" -- \
+  "$FIG" --pgloc "$PGLOC" --timings-only --check
+# --list: every table, whether --check covers it, whether it holds timings.
+"$FIG" --list >"$T/list" 2>&1 || fail "--list exited $?"
+grep -qE '^odometry-drift +README.md +check +- ' "$T/list" || fail "--list: $(grep odometry-drift "$T/list")"
+grep -qE '^throughput +docs/scale.md +- +timings ' "$T/list" || fail "--list: $(grep throughput "$T/list")"
 
 # Broken markers: exit 2 / 4 with file and line, before any pgloc command.
 copy
@@ -121,6 +129,38 @@ EOF2
 "$FIG" --pgloc "$PGLOC" --root "$T/tree" --check --only real-drives \
   >"$T/out" 2>"$T/err" || fail "--check after regenerate exited $?: $(tail -3 "$T/err")"
 ls -a "$T/tree" | grep -q '^\.figures\.' && fail "temp file left in the tree"
+
+# A cell with no command (the damping table's "before": code the tree no
+# longer has) may be edited freely; its "after" cell and the drift that a
+# unit test measures may not.
+copy
+python3 - "$R" <<'EOF3'
+import sys
+path = sys.argv[1]
+lines = open(path).read().split("\n")
+def edit(prefix, col, old, new):
+    i = [k for k, l in enumerate(lines) if l.startswith(prefix)]
+    assert len(i) == 1, (prefix, i)
+    cells = lines[i[0]].split(" | ")
+    assert old in cells[col], (cells, old)
+    cells[col] = cells[col].replace(old, new)
+    lines[i[0]] = " | ".join(cells)
+edit("| ppc-nagoya `--gate off` | ", 1, "46.47", "46.00")   # before: kept
+edit("| ppc-nagoya `--gate off` | ", 2, "9.94 / 3.21", "9.94 / 3.20")
+edit("| harsh | ", 2, "0.59-8.45 %", "0.59-8.40 %")
+open(path, "w").write("\n".join(lines))
+EOF3
+"$FIG" --pgloc "$PGLOC" --root "$T/tree" --check --only damping,odometry-drift \
+  >"$T/out" 2>"$T/err"
+rc=$?
+[ "$rc" -eq 4 ] || fail "--check damping,odometry-drift exited $rc, want 4: $(tail -3 "$T/err")"
+grep -qF "table damping, row 'ppc-nagoya \`--gate off\`', column 'after': expected '9.94 / 3.21 (1,980)', found '9.94 / 3.20 (1,980)'" "$T/err" ||
+  fail "damping after-cell edit not reported: $(cat "$T/err")"
+grep -qF "table odometry-drift, row 'harsh', column 'per drive': expected '0.59-8.45 %', found '0.59-8.40 %'" "$T/err" ||
+  fail "odometry-drift edit not reported: $(cat "$T/err")"
+grep -qF "figures: 2 problem(s)" "$T/err" || fail "want exactly 2 problems (the before cell is kept): $(cat "$T/err")"
+grep -qF "damping: kept as written (no command): sim short seed 1" "$T/err" ||
+  fail "kept rows not listed: $(cat "$T/err")"
 
 [ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
 echo "figures_test: ok"
