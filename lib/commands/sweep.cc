@@ -332,6 +332,11 @@ std::string SweepOptionsText(const CommandOptions& o) {
                   " " + G(r.graph.gnss_loss_scale));
   lines.push_back("run.graph.identity_information=" +
                   G(r.graph.identity_information));
+  // G1/G2 switches (issue 19's experiment): each changes the rows.
+  lines.push_back("run.graph.gnss_node_start=" +
+                  GnssNodeStartName(r.graph.gnss_node_start));
+  lines.push_back("run.graph.gnss_heading_information=" +
+                  G(r.graph.gnss_heading_information));
   lines.push_back("run.graph.estimate_yaw_rate_bias=" +
                   std::to_string(r.graph.estimate_yaw_rate_bias) + " " +
                   G(r.graph.bias_segment_s));

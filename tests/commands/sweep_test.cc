@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -218,6 +219,27 @@ TEST_F(SweepTest, ResumeWithOtherOptionsOrChangedDriveIsRefused) {
   CommandOptions out_only = o;
   out_only.config_used = "--out=elsewhere\n--jobs=4\n--w=1,2\n";
   EXPECT_EQ(SweepOptionsText(out_only), SweepOptionsText(o));
+
+  // The G1/G2 switches count: a sweep over them gets distinct ids (set on
+  // the options struct, as a caller without the CLI would).
+  CommandOptions reading = o;
+  reading.run.graph.gnss_node_start = GraphOptions::GnssNodeStart::kReading;
+  CommandOptions heading = o;
+  heading.run.graph.gnss_heading_information = 100.0;
+  CommandOptions heading2 = o;
+  heading2.run.graph.gnss_heading_information = 400.0;
+  const std::set<std::string> ids = {
+      HashId(SweepOptionsText(o)), HashId(SweepOptionsText(reading)),
+      HashId(SweepOptionsText(heading)), HashId(SweepOptionsText(heading2))};
+  EXPECT_EQ(ids.size(), 4u);
+  EXPECT_NE(
+      SweepOptionsText(reading).find("run.graph.gnss_node_start=reading\n"),
+      std::string::npos)
+      << SweepOptionsText(reading);
+  EXPECT_NE(SweepOptionsText(heading2).find(
+                "run.graph.gnss_heading_information=400\n"),
+            std::string::npos)
+      << SweepOptionsText(heading2);
 
   // --overwrite discards the old rows and computes them again.
   other.overwrite = true;
