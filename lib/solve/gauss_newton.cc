@@ -70,45 +70,38 @@ static_assert(sizeof(PairSlot) == 16, "PairSlot is streamed; keep it small");
 
 }  // namespace
 
-struct GaussNewtonSolver::Impl {
-  Impl(SolverOptions::Ordering ordering, bool fuse_forward_substitution)
-      : linear(MakeSparseCholesky(ordering, fuse_forward_substitution)) {}
-
-  void Extend(const PoseGraph& graph);
-  void AddPrior(const MarginalPrior& prior);
-  void AddFactor(Factor f);
-  void UpdatePattern();
-  void ComputeSlots(Factor* f);
-  int EvaluateFactor(const Factor& f, bool jacobians);
-  double Linearize(bool jacobians);
-  // Factorises H for the step dx = -H^-1 gradient (the symbolic analysis
-  // when the pattern changed); false when H is not positive definite. Adds
-  // the symbolic and numeric times to *analyse_s, *factorize_s.
-  bool Factorize(double* analyse_s, double* factorize_s);
-  void SolveStep();  // dx for -gradient, into `step`
-  // x += dx; false if the state became non-finite (checked on the way, not
-  // in another sweep over the state).
-  bool Step(const Eigen::VectorXd& dx, double* step_max);
-  bool AllFinite() const;
-  // Damping: adds lambda max(H_ii, 1e-6) to H's diagonal (the undamped
-  // diagonal is kept, so a retry damps from it); SaveState/RestoreState
-  // keep the free nodes' values across a step that may be undone.
-  void Damp(double lambda);
-  void SaveState();
-  void RestoreState();
-  void WriteBack(PoseGraph* graph) const;
-  void Reload(const PoseGraph& graph);
-  int FactorNode(const Factor& f, int k) const {
-    return f.prior >= 0 ? prior_nodes[f.prior][k] : f.nodes[k];
-  }
-
-  // Nodes, by graph node id.
+// The solver's state, by concern. Nodes: the variables, by graph node id.
+struct NodeState {
   bool have_shift = false;
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();
   std::vector<std::array<double, 3>> values;
   std::vector<bool> fixed, scalar;
   std::vector<int> block_of;  // -1: no column (fixed or not referenced)
   size_t edges_taken = 0;
+  // The free nodes' values (per column block) before a step that may be
+  // undone, or the best state of the undamped steps.
+  std::vector<std::array<double, 3>> saved_values;
+};
+
+// The residual blocks and what evaluating one needs.
+struct FactorStore {
+  // The big arrays of a long drive on huge pages (huge_page_allocator.h).
+  HugeVector<Factor> factors;
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  std::vector<std::vector<int>> prior_nodes;
+  int num_residuals = 0;
+  // Per-factor scratch, sized for the largest factor: residuals and
+  // Jacobians (row-major m x size).
+  std::vector<double> residual, jacobian;
+  std::vector<int> jacobian_offset;
+  std::vector<const double*> parameter_ptrs;
+  std::vector<double*> jacobian_ptrs;
+};
+
+// Where everything goes in H: the column blocks, the sparsity pattern of
+// H's upper triangle (CSC, column order) and each factor's pair slots.
+struct HessianLayout {
   // Column blocks (free nodes) in the order they were first referenced
   // (block ids). H is stored in reverse block order, newest first: block b
   // holds the columns from block_offset[b] on. The upper triangle then
@@ -122,21 +115,12 @@ struct GaussNewtonSolver::Impl {
   // writes that block of H (PairSlot::assign).
   std::vector<std::vector<uint8_t>> written;
   int num_columns = 0;
-  // Factors.
-  // The big arrays of a long drive on huge pages (huge_page_allocator.h).
-  HugeVector<Factor> factors;
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
-  std::vector<std::unique_ptr<ceres::LossFunction>> losses;
-  std::vector<std::vector<int>> prior_nodes;
   HugeVector<PairSlot> slots;
   std::vector<int> slot_column_block;       // per slot: l's block
   std::vector<int> node_column, node_size;  // per factor node, flat
-  int num_residuals = 0;
-  size_t factors_slotted = 0;  // factors whose slots are current
-  // H's upper triangle (CSC) and the gradient, both in column order.
+  size_t factors_slotted = 0;               // factors whose slots are current
   std::vector<int> col_ptr = {0};
   HugeVector<int> row_index;
-  HugeVector<double> values_h;  // every entry written by a PairSlot::assign
   bool pattern_changed = true;
   // The layout's blocks, and whether a pair of two of them was added since
   // (otherwise new rows only enter old columns at their top, and the old
@@ -144,51 +128,93 @@ struct GaussNewtonSolver::Impl {
   int laid_out_blocks = 0;
   bool old_pairs_added = false;
   std::vector<int> old_col_ptr, inserted_rows;
-  Eigen::VectorXd gradient;
-  // Per-factor scratch: residuals and Jacobians (row-major m x size).
-  std::vector<double> residual, jacobian;
-  std::vector<int> jacobian_offset;
-  std::vector<const double*> parameter_ptrs;
-  std::vector<double*> jacobian_ptrs;
+};
+
+// The numbers of the normal equations H dx = -gradient and their solution.
+struct NormalEquations {
+  explicit NormalEquations(std::unique_ptr<SparseCholesky> back_end)
+      : linear(std::move(back_end)) {}
+  HugeVector<double> values_h;  // every entry written by a PairSlot::assign
+  Eigen::VectorXd gradient;     // in column order
   // H's back end (sparse_cholesky.h): SparseLdl on H as stored (its
   // elimination order, newest block first), or CHOLMOD with AMD.
   std::unique_ptr<SparseCholesky> linear;
   Eigen::VectorXd rhs;  // -gradient
   Eigen::VectorXd step;
   // Damping: H's diagonal as linearised (valid while `damped`, i.e. until
-  // the next Linearize with Jacobians), and the state before a step.
+  // the next Linearize with Jacobians).
   std::vector<double> undamped_diagonal;
   bool damped = false;
-  std::vector<std::array<double, 3>> saved_values;
 };
 
+struct GaussNewtonSolver::Impl {
+  Impl(SolverOptions::Ordering ordering, bool fuse_forward_substitution)
+      : system(MakeSparseCholesky(ordering, fuse_forward_substitution)) {}
+
+  // Taking in the graph: nodes, factors, and the layout of H.
+  void Extend(const PoseGraph& graph);
+  void AddPrior(const MarginalPrior& prior);
+  void AddFactor(Factor f);
+  void UpdatePattern();
+  void ComputeSlots(Factor* f);
+  // Linearising and assembling: residuals (and Jacobians) of one factor,
+  // and the cost with (`jacobians`) H and the gradient.
+  int EvaluateFactor(const Factor& f, bool jacobians);
+  double Linearize(bool jacobians);
+  // Factorises H for the step dx = -H^-1 gradient (the symbolic analysis
+  // when the pattern changed); false when H is not positive definite. Adds
+  // the symbolic and numeric times to *analyse_s, *factorize_s.
+  bool Factorize(double* analyse_s, double* factorize_s);
+  void SolveStep();  // dx for -gradient, into system.step
+  // x += dx; false if the state became non-finite (checked on the way, not
+  // in another sweep over the state).
+  bool Step(const Eigen::VectorXd& dx, double* step_max);
+  bool AllFinite() const;
+  // Damping: adds lambda max(H_ii, 1e-6) to H's diagonal (the undamped
+  // diagonal is kept, so a retry damps from it); SaveState/RestoreState
+  // keep the free nodes' values across a step that may be undone.
+  void Damp(double lambda);
+  void SaveState();
+  void RestoreState();
+  void WriteBack(PoseGraph* graph) const;
+  void Reload(const PoseGraph& graph);
+  int FactorNode(const Factor& f, int k) const {
+    return f.prior >= 0 ? store.prior_nodes[f.prior][k] : f.nodes[k];
+  }
+
+  NodeState nodes;
+  FactorStore store;
+  HessianLayout layout;
+  NormalEquations system;
+};
 void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
-  const size_t first_new = values.size();
-  if (!have_shift) {
+  const size_t first_new = nodes.values.size();
+  if (!nodes.have_shift) {
     // As the Ceres builder: the first free pose node (ceres_problem.h).
     for (const Node& n : graph.nodes) {
       if (!n.fixed && n.kind != NodeKind::kBias) {
-        shift = n.world_T_node.Translation();
+        nodes.shift = n.world_T_node.Translation();
         break;
       }
     }
-    have_shift = true;
+    nodes.have_shift = true;
   }
   CHECK_GE(graph.nodes.size(), first_new) << "the graph shrank";
   for (size_t i = first_new; i < graph.nodes.size(); ++i) {
     const Node& n = graph.nodes[i];
     const Pose2& p = n.world_T_node;
-    values.push_back(n.kind == NodeKind::kBias
-                         ? std::array<double, 3>{n.value, 0.0, 0.0}
-                         : std::array<double, 3>{p.x_m - shift.x(),
-                                                 p.y_m - shift.y(), p.yaw_rad});
-    fixed.push_back(n.fixed);
-    scalar.push_back(n.kind == NodeKind::kBias);
-    block_of.push_back(-1);
+    nodes.values.push_back(n.kind == NodeKind::kBias
+                               ? std::array<double, 3>{n.value, 0.0, 0.0}
+                               : std::array<double, 3>{p.x_m - nodes.shift.x(),
+                                                       p.y_m - nodes.shift.y(),
+                                                       p.yaw_rad});
+    nodes.fixed.push_back(n.fixed);
+    nodes.scalar.push_back(n.kind == NodeKind::kBias);
+    nodes.block_of.push_back(-1);
   }
-  CHECK_GE(graph.edges.size(), edges_taken) << "the graph lost edges";
-  for (; edges_taken < graph.edges.size(); ++edges_taken) {
-    const Edge& e = graph.edges[edges_taken];
+  CHECK_GE(graph.edges.size(), nodes.edges_taken) << "the graph lost edges";
+  for (; nodes.edges_taken < graph.edges.size(); ++nodes.edges_taken) {
+    const Edge& e = graph.edges[nodes.edges_taken];
     // The same residual blocks as AddEdgeResidual (ceres_problem.cc).
     std::optional<EdgeFactor> edge = MakeEdgeFactor(graph, e);
     if (!edge) continue;  // both nodes fixed: nothing to optimise
@@ -197,10 +223,10 @@ void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
     f.num_residuals = edge->cost->num_residuals();
     f.num_nodes = edge->num_nodes;
     f.nodes = edge->nodes;
-    costs.push_back(std::move(edge->cost));
+    store.costs.push_back(std::move(edge->cost));
     if (edge->loss != nullptr) {
       f.loss = edge->loss.get();
-      losses.push_back(std::move(edge->loss));
+      store.losses.push_back(std::move(edge->loss));
     }
     AddFactor(f);
   }
@@ -214,17 +240,17 @@ void GaussNewtonSolver::Impl::AddPrior(const MarginalPrior& prior) {
   CHECK_EQ(prior.offset.size(), prior.sqrt_information.rows());
   for (size_t k = 0; k < prior.nodes.size(); ++k) {
     const int id = prior.nodes[k];
-    CHECK(id >= 0 && id < static_cast<int>(values.size()))
+    CHECK(id >= 0 && id < static_cast<int>(nodes.values.size()))
         << "prior on node " << id << " not taken in";
-    CHECK_EQ(prior.sizes[k], scalar[id] ? 1 : 3);
+    CHECK_EQ(prior.sizes[k], nodes.scalar[id] ? 1 : 3);
   }
   // The cost function a Ceres problem gets (AddPriorResidual), on the same
   // shifted state.
-  costs.push_back(std::make_unique<DensePriorFactor>(prior, shift));
-  prior_nodes.push_back(prior.nodes);
+  store.costs.push_back(std::make_unique<DensePriorFactor>(prior, nodes.shift));
+  store.prior_nodes.push_back(prior.nodes);
   Factor f;
-  f.cost = costs.back().get();
-  f.prior = static_cast<int>(prior_nodes.size()) - 1;
+  f.cost = store.costs.back().get();
+  f.prior = static_cast<int>(store.prior_nodes.size()) - 1;
   f.num_residuals = static_cast<int>(prior.sqrt_information.rows());
   f.num_nodes = static_cast<int>(prior.nodes.size());
   AddFactor(f);
@@ -232,163 +258,173 @@ void GaussNewtonSolver::Impl::AddPrior(const MarginalPrior& prior) {
 }
 
 void GaussNewtonSolver::Impl::AddFactor(Factor f) {
-  num_residuals += f.num_residuals;
+  store.num_residuals += f.num_residuals;
   // Columns for free nodes met for the first time; then the pairs.
   std::vector<int> blocks;
   for (int k = 0; k < f.num_nodes; ++k) {
     const int id = FactorNode(f, k);
-    if (fixed[id]) continue;
-    if (block_of[id] < 0) {
-      block_of[id] = static_cast<int>(block_node.size());
-      block_node.push_back(id);
-      block_size.push_back(scalar[id] ? 1 : 3);
-      num_columns += block_size.back();
-      lower_blocks.emplace_back();
-      rows_before.emplace_back();
-      written.emplace_back();
+    if (nodes.fixed[id]) continue;
+    if (nodes.block_of[id] < 0) {
+      nodes.block_of[id] = static_cast<int>(layout.block_node.size());
+      layout.block_node.push_back(id);
+      layout.block_size.push_back(nodes.scalar[id] ? 1 : 3);
+      layout.num_columns += layout.block_size.back();
+      layout.lower_blocks.emplace_back();
+      layout.rows_before.emplace_back();
+      layout.written.emplace_back();
     }
-    blocks.push_back(block_of[id]);
+    blocks.push_back(nodes.block_of[id]);
   }
   for (int a : blocks) {
     for (int b : blocks) {
       if (a < b) continue;
-      std::vector<int>& rows = lower_blocks[b];
+      std::vector<int>& rows = layout.lower_blocks[b];
       const auto it = std::lower_bound(rows.begin(), rows.end(), a);
       if (it != rows.end() && *it == a) continue;
-      written[b].insert(written[b].begin() + (it - rows.begin()), 0);
+      layout.written[b].insert(layout.written[b].begin() + (it - rows.begin()),
+                               0);
       rows.insert(it, a);
-      pattern_changed = true;
-      if (a < laid_out_blocks) old_pairs_added = true;
+      layout.pattern_changed = true;
+      if (a < layout.laid_out_blocks) layout.old_pairs_added = true;
     }
   }
   // Scratch for the largest factor.
   int jac_size = 0;
   for (int k = 0; k < f.num_nodes; ++k)
-    jac_size += f.num_residuals * (scalar[FactorNode(f, k)] ? 1 : 3);
-  if (static_cast<int>(residual.size()) < f.num_residuals)
-    residual.resize(f.num_residuals);
-  if (static_cast<int>(jacobian.size()) < jac_size) jacobian.resize(jac_size);
-  if (static_cast<int>(jacobian_offset.size()) < f.num_nodes) {
-    jacobian_offset.resize(f.num_nodes);
-    parameter_ptrs.resize(f.num_nodes);
-    jacobian_ptrs.resize(f.num_nodes);
+    jac_size += f.num_residuals * (nodes.scalar[FactorNode(f, k)] ? 1 : 3);
+  if (static_cast<int>(store.residual.size()) < f.num_residuals)
+    store.residual.resize(f.num_residuals);
+  if (static_cast<int>(store.jacobian.size()) < jac_size)
+    store.jacobian.resize(jac_size);
+  if (static_cast<int>(store.jacobian_offset.size()) < f.num_nodes) {
+    store.jacobian_offset.resize(f.num_nodes);
+    store.parameter_ptrs.resize(f.num_nodes);
+    store.jacobian_ptrs.resize(f.num_nodes);
   }
-  factors.push_back(f);
+  store.factors.push_back(f);
 }
 
 void GaussNewtonSolver::Impl::UpdatePattern() {
-  if (!pattern_changed && factors_slotted == factors.size()) return;
-  if (pattern_changed) {
+  if (!layout.pattern_changed && layout.factors_slotted == store.factors.size())
+    return;
+  if (layout.pattern_changed) {
     // Every new block moves all columns: lay H out again, newest block
     // first; in block b's columns the rows of the blocks a >= b met, the
     // newest first, ending on the diagonal block.
-    const int num_blocks = static_cast<int>(block_node.size());
-    const int old_blocks = laid_out_blocks;
+    const int num_blocks = static_cast<int>(layout.block_node.size());
+    const int old_blocks = layout.laid_out_blocks;
     const int delta =
-        old_blocks > 0 ? num_columns - static_cast<int>(col_ptr.size() - 1) : 0;
-    old_col_ptr.swap(col_ptr);
-    block_offset.resize(num_blocks);
+        old_blocks > 0
+            ? layout.num_columns - static_cast<int>(layout.col_ptr.size() - 1)
+            : 0;
+    layout.old_col_ptr.swap(layout.col_ptr);
+    layout.block_offset.resize(num_blocks);
     int offset = 0;
     for (int b = num_blocks - 1; b >= 0; --b) {
-      block_offset[b] = offset;
-      offset += block_size[b];
+      layout.block_offset[b] = offset;
+      offset += layout.block_size[b];
     }
-    col_ptr.resize(num_columns + 1);
-    inserted_rows.assign(old_blocks, 0);
+    layout.col_ptr.resize(layout.num_columns + 1);
+    layout.inserted_rows.assign(old_blocks, 0);
     int nnz = 0;
     for (int b = num_blocks - 1; b >= 0; --b) {
-      const std::vector<int>& rows = lower_blocks[b];
-      std::vector<int>& before = rows_before[b];
+      const std::vector<int>& rows = layout.lower_blocks[b];
+      std::vector<int>& before = layout.rows_before[b];
       before.resize(rows.size());
       int above = 0;  // rows of the blocks newer than rows[i]
       for (size_t i = rows.size(); i-- > 0;) {
         before[i] = above;
-        above += block_size[rows[i]];
+        above += layout.block_size[rows[i]];
         if (b < old_blocks && rows[i] >= old_blocks)
-          inserted_rows[b] += block_size[rows[i]];
+          layout.inserted_rows[b] += layout.block_size[rows[i]];
       }
       // Column j of the block: the newer blocks' rows, then j + 1 of its own.
-      const int first = block_offset[b];
-      for (int j = 0; j < block_size[b]; ++j) {
-        col_ptr[first + j] = nnz;
-        nnz += above - block_size[b] + j + 1;
+      const int first = layout.block_offset[b];
+      for (int j = 0; j < layout.block_size[b]; ++j) {
+        layout.col_ptr[first + j] = nnz;
+        nnz += above - layout.block_size[b] + j + 1;
       }
     }
-    col_ptr[num_columns] = nnz;
-    row_index.resize(nnz);
+    layout.col_ptr[layout.num_columns] = nnz;
+    layout.row_index.resize(nnz);
     for (int b = num_blocks - 1; b >= 0; --b) {
-      const std::vector<int>& rows = lower_blocks[b];
-      for (int j = 0; j < block_size[b]; ++j) {
-        int* out = row_index.data() + col_ptr[block_offset[b] + j];
+      const std::vector<int>& rows = layout.lower_blocks[b];
+      for (int j = 0; j < layout.block_size[b]; ++j) {
+        int* out = layout.row_index.data() +
+                   layout.col_ptr[layout.block_offset[b] + j];
         for (auto it = rows.rbegin(); it != rows.rend(); ++it) {
           const int a = *it;
-          const int n = a == b ? j + 1 : block_size[a];
-          for (int r = 0; r < n; ++r) *out++ = block_offset[a] + r;
+          const int n = a == b ? j + 1 : layout.block_size[a];
+          for (int r = 0; r < n; ++r) *out++ = layout.block_offset[a] + r;
         }
       }
     }
-    values_h.resize(row_index.size());
-    gradient.resize(num_columns);
-    if (old_pairs_added) {
-      slots.clear();
-      slot_column_block.clear();
-      for (std::vector<uint8_t>& w : written) std::fill(w.begin(), w.end(), 0);
-      node_column.clear();
-      node_size.clear();
-      factors_slotted = 0;
+    system.values_h.resize(layout.row_index.size());
+    system.gradient.resize(layout.num_columns);
+    if (layout.old_pairs_added) {
+      layout.slots.clear();
+      layout.slot_column_block.clear();
+      for (std::vector<uint8_t>& w : layout.written)
+        std::fill(w.begin(), w.end(), 0);
+      layout.node_column.clear();
+      layout.node_size.clear();
+      layout.factors_slotted = 0;
     } else {
       // Old blocks all moved right by delta columns, and their columns
       // gained the new blocks' rows at the top.
-      for (size_t i = 0; i < slots.size(); ++i) {
-        PairSlot& slot = slots[i];
-        const int block = slot_column_block[i];
-        const int first = block_offset[block] - delta;
-        for (int j = 0; j < block_size[block]; ++j) {
-          slot.base[j] += col_ptr[first + delta + j] - old_col_ptr[first + j] +
-                          inserted_rows[block];
+      for (size_t i = 0; i < layout.slots.size(); ++i) {
+        PairSlot& slot = layout.slots[i];
+        const int block = layout.slot_column_block[i];
+        const int first = layout.block_offset[block] - delta;
+        for (int j = 0; j < layout.block_size[block]; ++j) {
+          slot.base[j] += layout.col_ptr[first + delta + j] -
+                          layout.old_col_ptr[first + j] +
+                          layout.inserted_rows[block];
         }
       }
-      for (int& c : node_column)
+      for (int& c : layout.node_column)
         if (c >= 0) c += delta;
     }
-    laid_out_blocks = num_blocks;
-    old_pairs_added = false;
+    layout.laid_out_blocks = num_blocks;
+    layout.old_pairs_added = false;
   }
-  for (; factors_slotted < factors.size(); ++factors_slotted)
-    ComputeSlots(&factors[factors_slotted]);
+  for (; layout.factors_slotted < store.factors.size();
+       ++layout.factors_slotted)
+    ComputeSlots(&store.factors[layout.factors_slotted]);
 }
 
 void GaussNewtonSolver::Impl::ComputeSlots(Factor* f) {
   CHECK_LE(f->num_nodes, 256) << "PairSlot holds 8-bit node indices";
-  f->first_slot = static_cast<int>(slots.size());
+  f->first_slot = static_cast<int>(layout.slots.size());
   f->num_pairs = 0;
-  f->first_node = static_cast<int>(node_column.size());
+  f->first_node = static_cast<int>(layout.node_column.size());
   for (int k = 0; k < f->num_nodes; ++k) {
     const int id = FactorNode(*f, k);
-    node_column.push_back(fixed[id] ? -1 : block_offset[block_of[id]]);
-    node_size.push_back(scalar[id] ? 1 : 3);
+    layout.node_column.push_back(
+        nodes.fixed[id] ? -1 : layout.block_offset[nodes.block_of[id]]);
+    layout.node_size.push_back(nodes.scalar[id] ? 1 : 3);
   }
   for (int k = 0; k < f->num_nodes; ++k) {
-    if (fixed[FactorNode(*f, k)]) continue;
-    const int bk = block_of[FactorNode(*f, k)];
+    if (nodes.fixed[FactorNode(*f, k)]) continue;
+    const int bk = nodes.block_of[FactorNode(*f, k)];
     for (int l = 0; l < f->num_nodes; ++l) {
-      if (fixed[FactorNode(*f, l)]) continue;
-      const int bl = block_of[FactorNode(*f, l)];
+      if (nodes.fixed[FactorNode(*f, l)]) continue;
+      const int bl = nodes.block_of[FactorNode(*f, l)];
       if (bk < bl) continue;
       // Row block bk (the newer) in the columns of block bl.
       PairSlot s;
       s.k = static_cast<uint8_t>(k);
       s.l = static_cast<uint8_t>(l);
-      const std::vector<int>& rows = lower_blocks[bl];
+      const std::vector<int>& rows = layout.lower_blocks[bl];
       const size_t at =
           std::lower_bound(rows.begin(), rows.end(), bk) - rows.begin();
-      const int prefix = rows_before[bl][at];
-      s.assign = !written[bl][at];
-      written[bl][at] = 1;
-      for (int j = 0; j < block_size[bl]; ++j)
-        s.base[j] = col_ptr[block_offset[bl] + j] + prefix;
-      slots.push_back(s);
-      slot_column_block.push_back(bl);
+      const int prefix = layout.rows_before[bl][at];
+      s.assign = !layout.written[bl][at];
+      layout.written[bl][at] = 1;
+      for (int j = 0; j < layout.block_size[bl]; ++j)
+        s.base[j] = layout.col_ptr[layout.block_offset[bl] + j] + prefix;
+      layout.slots.push_back(s);
+      layout.slot_column_block.push_back(bl);
       ++f->num_pairs;
     }
   }
@@ -399,20 +435,20 @@ void GaussNewtonSolver::Impl::ComputeSlots(Factor* f) {
 // layout), by the factor's own CostFunction::Evaluate; fixed nodes get no
 // Jacobian (Ceres' constant blocks).
 int GaussNewtonSolver::Impl::EvaluateFactor(const Factor& f, bool jacobians) {
-  const double** params = parameter_ptrs.data();
-  double** jac = jacobian_ptrs.data();
+  const double** params = store.parameter_ptrs.data();
+  double** jac = store.jacobian_ptrs.data();
   int offset = 0;
   for (int k = 0; k < f.num_nodes; ++k) {
     const int id = FactorNode(f, k);
-    params[k] = values[id].data();
+    params[k] = nodes.values[id].data();
     if (jacobians) {
-      jacobian_offset[k] = offset;
-      jac[k] = fixed[id] ? nullptr : jacobian.data() + offset;
-      offset += f.num_residuals * (scalar[id] ? 1 : 3);
+      store.jacobian_offset[k] = offset;
+      jac[k] = nodes.fixed[id] ? nullptr : store.jacobian.data() + offset;
+      offset += f.num_residuals * (nodes.scalar[id] ? 1 : 3);
     }
   }
-  const bool ok =
-      f.cost->Evaluate(params, residual.data(), jacobians ? jac : nullptr);
+  const bool ok = f.cost->Evaluate(params, store.residual.data(),
+                                   jacobians ? jac : nullptr);
   CHECK(ok) << "a pose-graph factor failed to evaluate";
   return f.num_residuals;
 }
@@ -488,12 +524,12 @@ inline void Accumulate(const Factor& f, const PairSlot* slots,
 double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
   double cost = 0.0;
   if (jacobians) {
-    gradient.setZero();
-    damped = false;  // H is rewritten
+    system.gradient.setZero();
+    system.damped = false;  // H is rewritten
   }
-  for (const Factor& f : factors) {
+  for (const Factor& f : store.factors) {
     const int m = EvaluateFactor(f, jacobians);
-    double* r = residual.data();
+    double* r = store.residual.data();
     double sq = 0.0;
     for (int i = 0; i < m; ++i) sq += r[i] * r[i];
     if (f.loss == nullptr) {
@@ -503,26 +539,30 @@ double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
       cost += correction.cost();
       if (jacobians) {
         for (int k = 0; k < f.num_nodes; ++k) {
-          if (node_column[f.first_node + k] < 0) continue;
-          correction.CorrectJacobian(m, node_size[f.first_node + k], r,
-                                     jacobian.data() + jacobian_offset[k]);
+          if (layout.node_column[f.first_node + k] < 0) continue;
+          correction.CorrectJacobian(
+              m, layout.node_size[f.first_node + k], r,
+              store.jacobian.data() + store.jacobian_offset[k]);
         }
       }
       correction.CorrectResiduals(m, r);
     }
     if (!jacobians) continue;
-    const PairSlot* s = slots.data() + f.first_slot;
-    const int* column = node_column.data() + f.first_node;
-    const int* size = node_size.data() + f.first_node;
+    const PairSlot* s = layout.slots.data() + f.first_slot;
+    const int* column = layout.node_column.data() + f.first_node;
+    const int* size = layout.node_size.data() + f.first_node;
     if (m == 3) {
-      Accumulate<3>(f, s, column, size, m, r, jacobian.data(),
-                    jacobian_offset.data(), values_h.data(), gradient.data());
+      Accumulate<3>(f, s, column, size, m, r, store.jacobian.data(),
+                    store.jacobian_offset.data(), system.values_h.data(),
+                    system.gradient.data());
     } else if (m == 1) {
-      Accumulate<1>(f, s, column, size, m, r, jacobian.data(),
-                    jacobian_offset.data(), values_h.data(), gradient.data());
+      Accumulate<1>(f, s, column, size, m, r, store.jacobian.data(),
+                    store.jacobian_offset.data(), system.values_h.data(),
+                    system.gradient.data());
     } else {
-      Accumulate<0>(f, s, column, size, m, r, jacobian.data(),
-                    jacobian_offset.data(), values_h.data(), gradient.data());
+      Accumulate<0>(f, s, column, size, m, r, store.jacobian.data(),
+                    store.jacobian_offset.data(), system.values_h.data(),
+                    system.gradient.data());
     }
   }
   return cost;
@@ -531,30 +571,30 @@ double GaussNewtonSolver::Impl::Linearize(bool jacobians) {
 bool GaussNewtonSolver::Impl::Factorize(double* analyse_s,
                                         double* factorize_s) {
   UpperCsc h;
-  h.n = num_columns;
-  h.col_ptr = col_ptr.data();
-  h.row_index = row_index.data();
-  h.values = values_h.data();
-  rhs = -gradient;
-  const bool ok =
-      linear->Factorize(h, pattern_changed, rhs.data(), analyse_s, factorize_s);
-  pattern_changed = false;
+  h.n = layout.num_columns;
+  h.col_ptr = layout.col_ptr.data();
+  h.row_index = layout.row_index.data();
+  h.values = system.values_h.data();
+  system.rhs = -system.gradient;
+  const bool ok = system.linear->Factorize(
+      h, layout.pattern_changed, system.rhs.data(), analyse_s, factorize_s);
+  layout.pattern_changed = false;
   return ok;
 }
 
 void GaussNewtonSolver::Impl::SolveStep() {
-  step.resize(num_columns);
-  linear->Solve(rhs.data(), step.data());
+  system.step.resize(layout.num_columns);
+  system.linear->Solve(system.rhs.data(), system.step.data());
 }
 
 bool GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
                                    double* step_max) {
   *step_max = 0.0;
   bool finite = true;
-  for (size_t b = 0; b < block_node.size(); ++b) {
-    double* x = values[block_node[b]].data();
-    const double* d = dx.data() + block_offset[b];
-    if (block_size[b] == 3) {
+  for (size_t b = 0; b < layout.block_node.size(); ++b) {
+    double* x = nodes.values[layout.block_node[b]].data();
+    const double* d = dx.data() + layout.block_offset[b];
+    if (layout.block_size[b] == 3) {
       // Pose2Manifold::Plus.
       x[0] += d[0];
       x[1] += d[1];
@@ -562,7 +602,7 @@ bool GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
     } else {
       x[0] += d[0];
     }
-    for (int k = 0; k < block_size[b]; ++k) {
+    for (int k = 0; k < layout.block_size[b]; ++k) {
       *step_max = std::max(*step_max, std::abs(d[k]));
       finite = finite && std::isfinite(x[k]);
     }
@@ -572,55 +612,57 @@ bool GaussNewtonSolver::Impl::Step(const Eigen::VectorXd& dx,
 
 void GaussNewtonSolver::Impl::Damp(double lambda) {
   // In column c the upper triangle's last entry is the diagonal.
-  undamped_diagonal.resize(num_columns);
-  for (int c = 0; c < num_columns; ++c) {
-    const int d = col_ptr[c + 1] - 1;
-    DCHECK_EQ(row_index[d], c);
-    if (!damped) undamped_diagonal[c] = values_h[d];
-    values_h[d] =
-        undamped_diagonal[c] + lambda * std::max(undamped_diagonal[c], 1e-6);
+  system.undamped_diagonal.resize(layout.num_columns);
+  for (int c = 0; c < layout.num_columns; ++c) {
+    const int d = layout.col_ptr[c + 1] - 1;
+    DCHECK_EQ(layout.row_index[d], c);
+    if (!system.damped) system.undamped_diagonal[c] = system.values_h[d];
+    system.values_h[d] = system.undamped_diagonal[c] +
+                         lambda * std::max(system.undamped_diagonal[c], 1e-6);
   }
-  damped = true;
+  system.damped = true;
 }
 
 void GaussNewtonSolver::Impl::SaveState() {
-  saved_values.resize(block_node.size());
-  for (size_t b = 0; b < block_node.size(); ++b)
-    saved_values[b] = values[block_node[b]];
+  nodes.saved_values.resize(layout.block_node.size());
+  for (size_t b = 0; b < layout.block_node.size(); ++b)
+    nodes.saved_values[b] = nodes.values[layout.block_node[b]];
 }
 
 void GaussNewtonSolver::Impl::RestoreState() {
-  for (size_t b = 0; b < block_node.size(); ++b)
-    values[block_node[b]] = saved_values[b];
+  for (size_t b = 0; b < layout.block_node.size(); ++b)
+    nodes.values[layout.block_node[b]] = nodes.saved_values[b];
 }
 
 bool GaussNewtonSolver::Impl::AllFinite() const {
-  for (size_t b = 0; b < block_node.size(); ++b)
-    for (int k = 0; k < block_size[b]; ++k)
-      if (!std::isfinite(values[block_node[b]][k])) return false;
+  for (size_t b = 0; b < layout.block_node.size(); ++b)
+    for (int k = 0; k < layout.block_size[b]; ++k)
+      if (!std::isfinite(nodes.values[layout.block_node[b]][k])) return false;
   return true;
 }
 
 void GaussNewtonSolver::Impl::WriteBack(PoseGraph* graph) const {
-  for (int id : block_node) {
+  for (int id : layout.block_node) {
     Node& n = graph->nodes[id];
-    const std::array<double, 3>& b = values[id];
+    const std::array<double, 3>& b = nodes.values[id];
     if (n.kind == NodeKind::kBias) {
       n.value = b[0];
     } else {
-      n.world_T_node = Pose2(b[0] + shift.x(), b[1] + shift.y(), b[2]);
+      n.world_T_node =
+          Pose2(b[0] + nodes.shift.x(), b[1] + nodes.shift.y(), b[2]);
     }
   }
 }
 
 void GaussNewtonSolver::Impl::Reload(const PoseGraph& graph) {
-  for (int id : block_node) {
+  for (int id : layout.block_node) {
     const Node& n = graph.nodes[id];
     const Pose2& p = n.world_T_node;
-    values[id] = n.kind == NodeKind::kBias
-                     ? std::array<double, 3>{n.value, 0.0, 0.0}
-                     : std::array<double, 3>{p.x_m - shift.x(),
-                                             p.y_m - shift.y(), p.yaw_rad};
+    nodes.values[id] =
+        n.kind == NodeKind::kBias
+            ? std::array<double, 3>{n.value, 0.0, 0.0}
+            : std::array<double, 3>{p.x_m - nodes.shift.x(),
+                                    p.y_m - nodes.shift.y(), p.yaw_rad};
   }
 }
 
@@ -636,25 +678,189 @@ void GaussNewtonSolver::AddPrior(const MarginalPrior& prior) {
   impl_->AddPrior(prior);
 }
 
-int GaussNewtonSolver::num_parameters() const { return impl_->num_columns; }
+int GaussNewtonSolver::num_parameters() const {
+  return impl_->layout.num_columns;
+}
 
-int GaussNewtonSolver::num_residuals() const { return impl_->num_residuals; }
+int GaussNewtonSolver::num_residuals() const {
+  return impl_->store.num_residuals;
+}
 
 void GaussNewtonSolver::Linearization(Eigen::MatrixXd* h, Eigen::VectorXd* g,
                                       double* cost,
                                       std::vector<int>* column_nodes) {
   *cost = impl_->Linearize(true);
-  const int n = impl_->num_columns;
+  const int n = impl_->layout.num_columns;
   h->setZero(n, n);
   for (int c = 0; c < n; ++c) {
-    for (int k = impl_->col_ptr[c]; k < impl_->col_ptr[c + 1]; ++k) {
-      const int r = impl_->row_index[k];
-      (*h)(r, c) = (*h)(c, r) = impl_->values_h[k];
+    for (int k = impl_->layout.col_ptr[c]; k < impl_->layout.col_ptr[c + 1];
+         ++k) {
+      const int r = impl_->layout.row_index[k];
+      (*h)(r, c) = (*h)(c, r) = impl_->system.values_h[k];
     }
   }
-  *g = impl_->gradient;
-  column_nodes->assign(impl_->block_node.rbegin(), impl_->block_node.rend());
+  *g = impl_->system.gradient;
+  column_nodes->assign(impl_->layout.block_node.rbegin(),
+                       impl_->layout.block_node.rend());
 }
+
+namespace {
+
+// Where a solve's time goes (SolverReport's setup_s ... solve_s): each Lap
+// adds the time since the previous one to a total.
+class Stopwatch {
+ public:
+  Stopwatch() : start_(Clock::now()), last_(start_) {}
+  void Lap(double* total) {
+    const auto now = Clock::now();
+    *total += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  void Skip() { last_ = Clock::now(); }  // time not counted anywhere
+  double Total() const {
+    return std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+
+ private:
+  Clock::time_point start_, last_;
+};
+
+// Damping (SolverOptions::damping) and step acceptance. First undamped
+// Gauss-Newton, the paper's steps, even where one raises the cost (on a long
+// GNSS outage its path climbs and then converges in a few steps, where
+// damped steps crawl along the valley). If it finds no lower cost than its
+// best within kMaxStall steps (it oscillates: a parked car's unobserved
+// heading) or the state or cost stops being finite, it goes back to its
+// best state and continues as Levenberg-Marquardt: (H + lambda max(diag H,
+// 1e-6)) dx = -g, a step that raises the cost undone, lambda x10 per
+// rejected step, /10 per accepted one, undamped (still rejecting rises)
+// below kMinDamping. Without damping every step is accepted.
+class StepControl {
+ public:
+  enum class Verdict {
+    kAccept,
+    kUndo,        // damped phase: the step raised the cost
+    kBackToBest,  // undamped phase stalled or diverged: damp from the best
+  };
+  StepControl(const SolverOptions& o, double initial_cost)
+      : o_(o), initial_cost_(initial_cost), best_cost_(initial_cost) {}
+
+  double lambda() const { return lambda_; }
+  // The state must be saved before the step (it may be undone).
+  bool SaveBeforeStep() const { return o_.damping && monotone_; }
+  // H + damping was not positive definite: false when there is no damping
+  // to raise (undamped: the graph is singular) or it is at its limit.
+  bool RetrySingular() {
+    if (lambda_ == 0.0) return false;
+    lambda_ *= 10.0;
+    return lambda_ <= kMaxDamping;
+  }
+  // A step from `previous` to `cost` (bad: the state or cost is not
+  // finite). kAccept and kBackToBest may save the state as the best
+  // (*save_best); *rejected counts the steps undone.
+  Verdict Judge(double previous, double cost, bool bad, bool* save_best,
+                int* rejected) {
+    *save_best = false;
+    if (!o_.damping) return Verdict::kAccept;
+    if (monotone_) {
+      if (bad || cost > previous * (1.0 + o_.function_tolerance)) {
+        ++*rejected;
+        return Verdict::kUndo;
+      }
+      return Verdict::kAccept;
+    }
+    if (!bad && cost < best_cost_) {
+      best_cost_ = cost;
+      *save_best = true;
+      stall_ = 0;
+    } else if (bad || ++stall_ >= kMaxStall ||
+               cost > o_.divergence_factor * std::max(initial_cost_, 1e-12)) {
+      *rejected += bad ? stall_ + 1 : stall_;
+      monotone_ = true;
+      lambda_ = kFirstDamping;
+      return Verdict::kBackToBest;
+    }
+    return Verdict::kAccept;
+  }
+  // After kUndo: false when no damping is left to try.
+  bool DampMore() {
+    lambda_ = lambda_ == 0.0 ? kFirstDamping : lambda_ * 10.0;
+    return lambda_ <= kMaxDamping;
+  }
+  void Accepted() {
+    if (lambda_ > 0.0) {
+      lambda_ /= 10.0;
+      if (lambda_ < kMinDamping) lambda_ = 0.0;
+    }
+  }
+  // Out of iterations on an undamped climb: the best state is better.
+  bool EndsAboveBest(double cost) const {
+    return o_.damping && !monotone_ && cost > best_cost_;
+  }
+  double best_cost() const { return best_cost_; }
+
+ private:
+  static constexpr int kMaxStall = 10;
+  static constexpr double kFirstDamping = 1e-4, kMinDamping = 1e-8;
+  static constexpr double kMaxDamping = 1e16;
+  const SolverOptions& o_;
+  const double initial_cost_;
+  double lambda_ = 0.0;
+  bool monotone_ = false;  // after the undamped steps stalled
+  double best_cost_;
+  int stall_ = 0;
+};
+
+// The termination test after an accepted step from cost `previous` to
+// `cost` (the step's largest component step_max, `finite`: the state after
+// it): nullopt to go on; otherwise the reason in report->message (and
+// report->diverged).
+std::optional<SolverTermination> TestTermination(const SolverOptions& o,
+                                                 double previous, double cost,
+                                                 bool finite, double step_max,
+                                                 SolverReport* report) {
+  if (!finite) {
+    report->diverged = true;
+    report->message = "state became non-finite";
+    return SolverTermination::kFailure;
+  }
+  // The state is as the finite one the step left.
+  if (!std::isfinite(cost)) {
+    report->diverged = true;
+    report->message = "cost or state became non-finite";
+    return SolverTermination::kFailure;
+  }
+  if (cost > o.divergence_factor * std::max(report->initial_cost, 1e-12)) {
+    report->diverged = true;
+    report->message = "cost grew beyond the divergence factor";
+    return SolverTermination::kFailure;
+  }
+  const double decrease = (previous - cost) / std::max(previous, 1e-300);
+  if (step_max < o.step_tolerance) {
+    report->message = "step below step_tolerance";
+    return SolverTermination::kConvergence;
+  }
+  if (decrease >= 0.0 && decrease < o.function_tolerance) {
+    report->message = "cost decrease below function_tolerance";
+    return SolverTermination::kConvergence;
+  }
+  return std::nullopt;
+}
+
+// The hopping window's single step per batch (max_iterations reached
+// without evaluate_final_cost): no cost, no damping.
+SolverTermination EndWithoutCost(bool finite, SolverReport* report) {
+  report->final_cost = std::numeric_limits<double>::quiet_NaN();
+  if (!finite) {
+    report->diverged = true;
+    report->message = "state became non-finite";
+    return SolverTermination::kFailure;
+  }
+  report->message = "reached max_iterations (final cost not evaluated)";
+  return SolverTermination::kNoConvergence;
+}
+
+}  // namespace
 
 SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
                                       PoseGraph* graph) {
@@ -665,19 +871,19 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     report.message = "invalid solver options: " + why;
     return report;
   }
-  const auto start = Clock::now();
+  Stopwatch clock;
   const long faults_at_start = MinorPageFaults();
-  auto t = start;
-  auto lap = [&t](double* total) {
-    const auto now = Clock::now();
-    *total += std::chrono::duration<double>(now - t).count();
-    t = now;
-  };
   Impl& s = *impl_;
   s.Extend(*graph);
-  lap(&report.setup_s);
-  report.num_parameters = s.num_columns;
-  report.num_residuals = s.num_residuals;
+  clock.Lap(&report.setup_s);
+  report.num_parameters = s.layout.num_columns;
+  report.num_residuals = s.store.num_residuals;
+  if (s.layout.num_columns == 0) {
+    report.message = "nothing to optimise";
+    SetTermination(SolverTermination::kConvergence, &report);
+    report.time_s = clock.Total();
+    return report;
+  }
   auto finish = [&](SolverTermination termination) {
     // A state that is not finite is a failure whatever the loop decided.
     if (termination != SolverTermination::kFailure && !s.AllFinite())
@@ -688,155 +894,74 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
     } else {
       s.Reload(*graph);
     }
-    report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+    report.time_s = clock.Total();
     report.page_faults = MinorPageFaults() - faults_at_start;
     return report;
   };
-  if (s.num_columns == 0) {
-    report.message = "nothing to optimise";
-    SetTermination(SolverTermination::kConvergence, &report);
-    report.time_s = std::chrono::duration<double>(Clock::now() - start).count();
-    return report;
-  }
   double cost = s.Linearize(true);
-  lap(&report.linearize_s);
-  report.initial_cost = cost;
-  report.final_cost = cost;
-  // Damping (SolverOptions::damping). First undamped Gauss-Newton, the
-  // paper's steps, even where one raises the cost (on a long GNSS outage its
-  // path climbs and then converges in a few steps, where damped steps crawl
-  // along the valley). If it finds no lower cost than its best within
-  // kMaxStall steps (it oscillates: a parked car's unobserved heading) or
-  // the state or cost stops being finite, it goes back to its best state
-  // and continues as Levenberg-Marquardt: (H + lambda max(diag H, 1e-6))
-  // dx = -g, a step that raises the cost undone, lambda x10 per rejected
-  // step, /10 per accepted one, undamped (still rejecting rises) below
-  // kMinDamping.
-  constexpr int kMaxStall = 10;
-  constexpr double kFirstDamping = 1e-4, kMinDamping = 1e-8;
-  constexpr double kMaxDamping = 1e16;
-  double lambda = 0.0;
-  bool monotone = false;  // after the undamped steps stalled
-  double best_cost = cost;
-  int stall = 0;
+  clock.Lap(&report.linearize_s);
+  report.initial_cost = report.final_cost = cost;
+  StepControl control(o, cost);
   if (o.damping) s.SaveState();  // the best state so far
   for (int it = 0; it < o.max_iterations; ++it) {
-    if (lambda > 0.0) s.Damp(lambda);
+    const bool last = it + 1 == o.max_iterations;
+    if (control.lambda() > 0.0) s.Damp(control.lambda());
     const bool factorized = s.Factorize(&report.analyse_s, &report.factorize_s);
-    t = Clock::now();
+    clock.Skip();
     if (!factorized) {
+      if (control.lambda() > 0.0) {  // a damped attempt: counts as a step
+        ++report.iterations;
+        ++report.rejected_steps;
+      }
+      if (control.RetrySingular()) continue;
       report.message = "normal equations are singular (rank-deficient graph)";
-      if (lambda == 0.0) return finish(SolverTermination::kFailure);
-      // Damped and still not positive definite: more damping.
-      ++report.iterations;
-      ++report.rejected_steps;
-      lambda *= 10.0;
-      if (lambda > kMaxDamping) return finish(SolverTermination::kFailure);
-      report.message.clear();
-      continue;
+      return finish(SolverTermination::kFailure);
     }
     s.SolveStep();
-    const Eigen::VectorXd& dx = s.step;
-    const bool last = it + 1 == o.max_iterations;
-    const bool no_cost = last && !o.evaluate_final_cost;
-    if (o.damping && monotone) s.SaveState();  // to undo the step
+    if (control.SaveBeforeStep()) s.SaveState();  // to undo the step
     double step_max = 0.0;
-    const bool finite = s.Step(dx, &step_max);
-    lap(&report.solve_s);
+    const bool finite = s.Step(s.system.step, &step_max);
+    clock.Lap(&report.solve_s);
     ++report.iterations;
-    if (lambda > 0.0) ++report.damped_steps;
-    if (no_cost) {
-      // The hopping window's single step per batch: no cost, no damping.
-      report.final_cost = std::numeric_limits<double>::quiet_NaN();
-      report.message = "reached max_iterations (final cost not evaluated)";
-      if (!finite) {
-        report.diverged = true;
-        report.message = "state became non-finite";
-        return finish(SolverTermination::kFailure);
-      }
-      return finish(SolverTermination::kNoConvergence);
-    }
+    if (control.lambda() > 0.0) ++report.damped_steps;
+    if (last && !o.evaluate_final_cost)
+      return finish(EndWithoutCost(finite, &report));
     const double previous = cost;
     if (finite) {
       // The last iteration needs only the cost (unless the step is undone).
       cost = s.Linearize(/*jacobians=*/!last);
-      lap(&report.linearize_s);
+      clock.Lap(&report.linearize_s);
     }
     const bool bad = !finite || !std::isfinite(cost);
-    if (o.damping && monotone &&
-        (bad || cost > previous * (1.0 + o.function_tolerance))) {
-      // Undo the step and damp more: the cost never rises.
+    bool save_best = false;
+    const StepControl::Verdict verdict =
+        control.Judge(previous, cost, bad, &save_best, &report.rejected_steps);
+    if (save_best) s.SaveState();
+    if (verdict != StepControl::Verdict::kAccept) {
+      // Undo the step (kUndo) or go back to the best state (kBackToBest).
       s.RestoreState();
       cost = s.Linearize(/*jacobians=*/!last);
-      lap(&report.linearize_s);
+      clock.Lap(&report.linearize_s);
       report.final_cost = cost;
-      ++report.rejected_steps;
+      if (verdict == StepControl::Verdict::kBackToBest) continue;
       if (!bad && step_max < o.step_tolerance) {
         // Even a step this short raises the cost: a minimum, to tolerance.
         report.message = "step below step_tolerance";
         return finish(SolverTermination::kConvergence);
       }
-      lambda = lambda == 0.0 ? kFirstDamping : lambda * 10.0;
-      if (lambda > kMaxDamping) {
-        report.message = "no damped step lowers the cost";
-        return finish(SolverTermination::kNoConvergence);
-      }
-      continue;
+      if (control.DampMore()) continue;
+      report.message = "no damped step lowers the cost";
+      return finish(SolverTermination::kNoConvergence);
     }
-    if (o.damping && !monotone) {
-      if (!bad && cost < best_cost) {
-        best_cost = cost;
-        s.SaveState();
-        stall = 0;
-      } else if (bad || ++stall >= kMaxStall ||
-                 cost > o.divergence_factor *
-                            std::max(report.initial_cost, 1e-12)) {
-        // Undamped Gauss-Newton oscillates or diverges: back to its best
-        // state, and damped from there.
-        s.RestoreState();
-        cost = s.Linearize(/*jacobians=*/!last);
-        lap(&report.linearize_s);
-        report.final_cost = cost;
-        report.rejected_steps += bad ? stall + 1 : stall;
-        monotone = true;
-        lambda = kFirstDamping;
-        continue;
-      }
-    }
-    if (lambda > 0.0) {
-      lambda /= 10.0;
-      if (lambda < kMinDamping) lambda = 0.0;
-    }
+    control.Accepted();
     report.final_cost = cost;
-    if (!finite) {
-      report.diverged = true;
-      report.message = "state became non-finite";
-      return finish(SolverTermination::kFailure);
-    }
-    // The state is as the finite one the step left.
-    if (!std::isfinite(cost)) {
-      report.diverged = true;
-      report.message = "cost or state became non-finite";
-      return finish(SolverTermination::kFailure);
-    }
-    if (cost > o.divergence_factor * std::max(report.initial_cost, 1e-12)) {
-      report.diverged = true;
-      report.message = "cost grew beyond the divergence factor";
-      return finish(SolverTermination::kFailure);
-    }
-    const double decrease = (previous - cost) / std::max(previous, 1e-300);
-    if (step_max < o.step_tolerance ||
-        (decrease >= 0.0 && decrease < o.function_tolerance)) {
-      report.message = step_max < o.step_tolerance
-                           ? "step below step_tolerance"
-                           : "cost decrease below function_tolerance";
-      return finish(SolverTermination::kConvergence);
-    }
+    if (const auto end =
+            TestTermination(o, previous, cost, finite, step_max, &report))
+      return finish(*end);
   }
-  if (o.damping && !monotone && cost > best_cost) {
-    // Out of iterations on an undamped climb: the best state visited.
+  if (control.EndsAboveBest(cost)) {
     s.RestoreState();
-    cost = best_cost;
+    cost = control.best_cost();
     report.final_cost = cost;
   }
   report.message = "reached max_iterations";
