@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "commands/commands.h"
@@ -160,14 +159,8 @@ TEST(CliTest, HelpWrapsLongDescriptions) {
 
 class LayoutTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = testutil::UniqueTempPath("pgloc_cli_test").string();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   void Touch(const std::string& name, const std::string& text = "x\n") {
-    std::ofstream(dir_ + "/" + name) << text;
+    tmp_.Write(name, text);
   }
   std::string Error(const LoadOptions& o = LoadOptions()) {
     auto d = LoadDrive(dir_, o);
@@ -175,7 +168,8 @@ class LayoutTest : public ::testing::Test {
     EXPECT_EQ(d.status().code(), StatusCode::kInvalidArgument);
     return d.status().message();
   }
-  std::string dir_;
+  testutil::TempDir tmp_{"pgloc_cli_test"};
+  const std::string dir_ = tmp_.str();
 };
 
 // Item 13: an empty folder lists every layout and what it lacks.

@@ -6,44 +6,27 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "commands/commands.h"
 #include "commands/eval_merge.h"
 #include "commands/sweep.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testutil::ReadFile;
 
 class ManifestTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ =
-        (fs::temp_directory_path() /
-         ("pgloc_manifest_test_" +
-          std::string(
-              ::testing::UnitTest::GetInstance()->current_test_info()->name())))
-            .string();
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
   std::string Write(const std::string& name, const std::string& text) {
-    const std::string p = root_ + "/" + name;
-    std::ofstream(p) << text;
-    return p;
+    return tmp_.Write(name, text);
   }
-  std::string root_;
+  testutil::TempDir tmp_{"pgloc_manifest_test"};
+  const std::string root_ = tmp_.str();
 };
 
 TEST_F(ManifestTest, ReadsPathsSimulationsAndOverridesWithTheirLines) {
@@ -220,7 +203,7 @@ TEST_F(ManifestTest, EvalReportsTheFailedEntryAndShardsMergeToTheSameTable) {
   EXPECT_EQ(table.rows[0].drive, "short-1");
   EXPECT_EQ(table.rows[1].drive, "short-8");
   EXPECT_GT(table.rows[0].gnss.n, 100);
-  const std::string csv = ReadText(root_ + "/all/table.csv");
+  const std::string csv = ReadFile(root_ + "/all/table.csv");
   ASSERT_FALSE(csv.empty());
   // Shards 1/2 (short-1) and 2/2 (gone, short-8), merged in either order.
   for (int k = 1; k <= 2; ++k) {
@@ -240,9 +223,9 @@ TEST_F(ManifestTest, EvalReportsTheFailedEntryAndShardsMergeToTheSameTable) {
       {root_ + "/shard-2", root_ + "/shard-1"}, root_ + "/merged", log);
   ASSERT_FALSE(merged.status.ok());  // the failed entry is still reported
   EXPECT_NE(merged.status.message().find("entry 'gone'"), std::string::npos);
-  EXPECT_EQ(ReadText(root_ + "/merged/table.csv"), csv);
-  EXPECT_EQ(ReadText(root_ + "/merged/table.md"),
-            ReadText(root_ + "/all/table.md"));
+  EXPECT_EQ(ReadFile(root_ + "/merged/table.csv"), csv);
+  EXPECT_EQ(ReadFile(root_ + "/merged/table.md"),
+            ReadFile(root_ + "/all/table.md"));
   CommandOptions bad = o;
   bad.shard_index = 3;
   bad.shard_count = 2;

@@ -19,6 +19,7 @@
 
 #include "commands/commands.h"
 #include "pipeline/pipeline.h"
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -59,15 +60,7 @@ std::map<std::string, int> Count(const std::vector<std::string>& v) {
 
 class ReceiversTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    out_ =
-        (fs::temp_directory_path() /
-         ("pgloc_receivers_" + std::to_string(::getpid()) + "_" + info->name()))
-            .string();
-    fs::remove_all(out_);
-  }
-  void TearDown() override { fs::remove_all(out_); }
+  void SetUp() override { out_ = tmp_.Path("out"); }
 
   // `pgloc run` with default flags on a case: the NMEA ones as --can/--gnss,
   // the others as a pgloc drive folder.
@@ -107,6 +100,7 @@ class ReceiversTest : public ::testing::Test {
   }
   int Quirks() const { return Warned("receiver quirk"); }
 
+  testutil::TempDir tmp_{"pgloc_receivers"};
   std::string out_;
   Fixes fixes_;
   std::vector<std::string> warnings_;

@@ -22,16 +22,8 @@ MetricRecord Rec(const std::string& drive, const std::string& method,
   return MetricRecord{"sim-short", drive, method, metric, value};
 }
 
-class RegressFileTest : public testutil::TempDirTest {
- protected:
-  std::string Path(const std::string& name) { return (dir_ / name).string(); }
-  std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = Path(name);
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
-  }
-};
+// Path(name) and Write(name, contents): the fixture's folder.
+class RegressFileTest : public testutil::TempDirTest {};
 
 TEST_F(RegressFileTest, RoundTripSortedWithFixedPrecision) {
   const std::vector<MetricRecord> records = {

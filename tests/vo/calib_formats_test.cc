@@ -4,15 +4,14 @@
 // `pgloc vo` reads them, they must give the same rectified geometry (focal,
 // principal point, baseline, rectifying rotations) to 1e-9.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "io/drive/euroc_reader.h"
 #include "io/stereo/calib_fixtures.h"
 #include "io/stereo/stereo_reader.h"
+#include "support/test_support.h"
 #include "vo/rectify.h"
 
 namespace pgloc {
@@ -22,19 +21,8 @@ namespace fs = std::filesystem;
 
 class CalibFormatsTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            ("pgloc_calib_formats_test_" + std::to_string(::getpid()) + "_" +
-             info->name());
-    fs::remove_all(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-
   void Write(const fs::path& path, const std::string& contents) {
-    fs::create_directories(path.parent_path());
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
+    testutil::WriteFile(path.string(), contents);
   }
   // An EuRoC folder with two frames (the readers only check that the
   // images exist).
@@ -83,7 +71,8 @@ class CalibFormatsTest : public ::testing::Test {
         1e-9);
   }
 
-  fs::path root_;
+  testutil::TempDir tmp_{"pgloc_calib_formats_test"};
+  const fs::path root_ = tmp_.path();
 };
 
 TEST_F(CalibFormatsTest, SameRigSameRectifiedGeometry) {

@@ -1,12 +1,12 @@
 #include "io/drive/euroc_reader.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
+
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -86,20 +86,13 @@ TEST(EurocNsToSecondsTest, KeepsSubMicrosecondDigits) {
 class EurocFixtureTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            ("pgloc_euroc_reader_test_" + std::to_string(::getpid()) + "_" +
-             info->name());
-    fs::remove_all(root_);
+    root_ = tmp_.path();
     fs::create_directories(root_ / "mav0" / "cam0" / "data");
     fs::create_directories(root_ / "mav0" / "cam1" / "data");
   }
-  void TearDown() override { fs::remove_all(root_); }
-
   std::string Write(const std::string& name, const std::string& contents) {
     const std::string path = (root_ / "mav0" / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
+    testutil::WriteFile(path, contents);
     return path;
   }
   // Lines: 1 %YAML, 2 sensor_type, 3 T_BS, 4 cols, 5 rows, 6 data (as many
@@ -167,6 +160,7 @@ class EurocFixtureTest : public ::testing::Test {
     }
   }
 
+  testutil::TempDir tmp_{"pgloc_euroc_reader_test"};
   fs::path root_;
 };
 

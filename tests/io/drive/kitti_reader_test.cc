@@ -1,13 +1,13 @@
 #include "io/drive/kitti_reader.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -70,22 +70,15 @@ std::string OxtsLine(double lat, double lon, double alt, double vf, double wu) {
 class KittiReaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            ("pgloc_kitti_reader_test_" + std::to_string(::getpid()) + "_" +
-             info->name());
+    root_ = tmp_.path();
     date_ = root_ / "2011_09_26";
     drive_ = date_ / "2011_09_26_drive_0001_sync";
-    fs::remove_all(root_);
     for (const char* d : {"image_00/data", "image_01/data", "oxts/data"}) {
       fs::create_directories(drive_ / d);
     }
   }
-  void TearDown() override { fs::remove_all(root_); }
-
   static void WriteFile(const fs::path& path, const std::string& contents) {
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
+    testutil::WriteFile(path.string(), contents);
   }
   void Write(const std::string& name, const std::string& contents) {
     WriteFile(drive_ / name, contents);
@@ -118,6 +111,7 @@ class KittiReaderTest : public ::testing::Test {
     }
   }
 
+  testutil::TempDir tmp_{"pgloc_kitti_reader_test"};
   fs::path root_;
   fs::path date_;
   fs::path drive_;

@@ -21,10 +21,6 @@ namespace fs = std::filesystem;
 
 class PglocReaderJumpsTest : public testutil::TempDirTest {
  protected:
-  std::string Path(const std::string& name) const { return tmp_.Path(name); }
-  void Write(const std::string& name, const std::string& text) {
-    std::ofstream(Path(name), std::ios::binary) << text;
-  }
   // can.csv with rows at 1000 + 0.1 k s (k = 0..n-1); row k is on line k + 2.
   // `replace` maps a row index to its replacement time text.
   void WriteCan(int n, int wild_row = -1, const char* wild_t = "") {

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -214,9 +213,7 @@ double CeresCost(const std::map<int, CeresPose>& poses,
 class G2oTest : public testutil::TempDirTest {
  protected:
   std::string Write(const std::string& contents) {
-    const std::string path = (dir_ / "graph.g2o").string();
-    std::ofstream(path, std::ios::binary) << contents;
-    return path;
+    return TempDirTest::Write("graph.g2o", contents);
   }
   void ExpectError(const std::string& contents, const std::string& what) {
     StatusOr<PoseGraph> g = ReadG2o(Write(contents));

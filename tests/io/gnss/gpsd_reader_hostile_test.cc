@@ -14,7 +14,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -35,10 +34,7 @@ std::string Tpv(const std::string& members) {
 class GpsdHostileTest : public testutil::TempDirTest {
  protected:
   std::string Write(const std::string& contents) {
-    const std::string path = (dir_ / "gnss.json").string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
+    return TempDirTest::Write("gnss.json", contents);
   }
 };
 

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -21,10 +20,7 @@ using testutil::Bytes;
 class GpsdReaderTest : public testutil::TempDirTest {
  protected:
   std::string Write(const std::string& contents) {
-    const std::string path = (dir_ / "gnss.json").string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
+    return TempDirTest::Write("gnss.json", contents);
   }
 };
 

@@ -150,9 +150,7 @@ TEST(NmeaReaderTest, OptionsScaleAndChecksum) {
 class NmeaTempTest : public testutil::TempDirTest {
  protected:
   std::string Write(const std::string& contents) {
-    const std::string path = (dir_ / "log.nmea").string();
-    std::ofstream(path, std::ios::binary) << contents;
-    return path;
+    return TempDirTest::Write("log.nmea", contents);
   }
   void ExpectError(const std::string& contents, const std::string& what) {
     std::vector<GnssFix> fixes;

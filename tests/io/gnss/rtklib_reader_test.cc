@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -22,9 +21,7 @@ const std::string kFormats = std::string(PGLOC_TEST_DATA_DIR) + "/formats/";
 class RtklibTempTest : public testutil::TempDirTest {
  protected:
   std::string Write(const std::string& contents) {
-    const std::string path = (dir_ / "sol.pos").string();
-    std::ofstream(path, std::ios::binary) << contents;
-    return path;
+    return TempDirTest::Write("sol.pos", contents);
   }
   // Expects an error whose message contains `what`.
   void ExpectError(const std::string& contents, const std::string& what) {

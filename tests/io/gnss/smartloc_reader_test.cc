@@ -3,8 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
+
+#include "support/test_support.h"
 
 namespace pgloc {
 namespace {
@@ -13,11 +14,9 @@ const std::string kDataDir = std::string(PGLOC_TEST_DATA_DIR) + "/smartloc";
 
 // Writes `contents` to a fresh file in the test temp dir; returns its path.
 std::string WriteTemp(const std::string& name, const std::string& contents) {
-  const std::string dir = ::testing::TempDir() + "/smartloc_reader_test";
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/" + name;
-  std::ofstream out(path, std::ios::trunc);
-  out << contents;
+  const std::string path =
+      (testutil::UniqueTempPath("pgloc_smartloc_reader_test") / name).string();
+  testutil::WriteFile(path, contents);
   return path;
 }
 
@@ -126,10 +125,10 @@ TEST(SmartLocReaderTest, FolderErrors) {
   EXPECT_EQ(ReadSmartLocFolder(kDataDir + "/nope", "").status().code(),
             StatusCode::kNotFound);
 
-  const std::string dir = ::testing::TempDir() + "/smartloc_two_inputs";
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/A_Input.txt") << kOdom0;
-  std::ofstream(dir + "/B_Input.txt") << kOdom0;
+  const testutil::TempDir two_inputs("pgloc_smartloc_two_inputs");
+  two_inputs.Write("A_Input.txt", kOdom0);
+  two_inputs.Write("B_Input.txt", kOdom0);
+  const std::string dir = two_inputs.str();
   StatusOr<Drive> two = ReadSmartLocFolder(dir, "");
   ASSERT_FALSE(two.ok());
   EXPECT_EQ(two.status().code(), StatusCode::kInvalidArgument);

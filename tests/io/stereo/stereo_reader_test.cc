@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "io/stereo/calib_fixtures.h"
@@ -44,10 +43,7 @@ class StereoReaderTest : public testutil::TempDirTest {
     fs::create_directories(dir_ / "stereo" / "right");
   }
   std::string Write(const std::string& name, const std::string& contents) {
-    const std::string path = (dir_ / "stereo" / name).string();
-    std::ofstream out(path, std::ios::binary);
-    out << contents;
-    return path;
+    return TempDirTest::Write("stereo/" + name, contents);
   }
   // Three frames with dummy image files (the reader only checks existence).
   void WriteValid() {

@@ -176,9 +176,7 @@ TEST(ReadGnssCsvMappedTest, PglocGnssCsvWithDefaultMap) {
 class MappedTempTest : public testutil::TempDirTest {
  protected:
   std::string Write(const std::string& contents) {
-    const std::string path = (dir_ / "log.csv").string();
-    std::ofstream(path, std::ios::binary) << contents;
-    return path;
+    return TempDirTest::Write("log.csv", contents);
   }
   void ExpectCanError(const std::string& spec, const std::string& contents,
                       const std::string& what) {
