@@ -67,12 +67,8 @@ class CalibFile {
     file.path_ = path;
     std::string line;
     Status status;
-    while (reader.Next(&line, &status)) {
+    while (reader.NextText(&line, &status)) {
       const int n = reader.line_number();
-      if (line.find('\0') != std::string::npos) {
-        return DataError(
-            FormatLocation(path, n, "", "NUL byte: not a text file"));
-      }
       if (TrimBlanks(line).empty()) continue;
       const size_t colon = line.find(':');
       if (colon == std::string::npos) {

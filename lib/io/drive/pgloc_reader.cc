@@ -66,12 +66,8 @@ Status ReadDatasetYaml(const std::string& path, Drive* drive) {
   };
   std::string line;
   Status status;
-  while (reader.Next(&line, &status)) {
+  while (reader.NextText(&line, &status)) {
     const int n = reader.line_number();
-    if (line.find('\0') != std::string::npos) {
-      return DataError(
-          FormatLocation(path, n, "", "NUL byte: not a text file"));
-    }
     // Only top-level "key: value" lines matter; indented lines belong to a
     // nested value or block scalar, '-' starts a list item.
     if (line.empty() || line[0] == ' ' || line[0] == '\t' || line[0] == '#' ||

@@ -35,6 +35,47 @@ void AppendOptional(double value, int decimals, std::string* out) {
   if (std::isfinite(value)) AppendFixed(value, decimals, out);
 }
 
+// One CSV row into *out: the fields comma-separated, End() closes the line.
+class CsvRow {
+ public:
+  explicit CsvRow(std::string* out) : out_(out) {}
+  CsvRow& Fixed(double value, int decimals) {
+    Separate();
+    AppendFixed(value, decimals, out_);
+    return *this;
+  }
+  // Time and position, as gnss.csv and rtk.csv start their rows.
+  CsvRow& TimeLatLon(double t_s, double lat_deg, double lon_deg) {
+    return Fixed(t_s, 4).Fixed(lat_deg, 10).Fixed(lon_deg, 10);
+  }
+  // Empty where the value is not finite (not known).
+  CsvRow& Optional(double value, int decimals) {
+    Separate();
+    AppendOptional(value, decimals, out_);
+    return *this;
+  }
+  CsvRow& Int(int value) {
+    Separate();
+    *out_ += std::to_string(value);
+    return *this;
+  }
+  // Empty where the count is negative (not known).
+  CsvRow& Count(int value) {
+    Separate();
+    if (value >= 0) *out_ += std::to_string(value);
+    return *this;
+  }
+  void End() { *out_ += '\n'; }
+
+ private:
+  void Separate() {
+    if (!first_) *out_ += ',';
+    first_ = false;
+  }
+  std::string* out_;
+  bool first_ = true;
+};
+
 std::string CommentBlock(const std::string& header_comment) {
   std::string out;
   if (header_comment.empty()) return out;
@@ -108,7 +149,10 @@ Status CheckTime(const char* file, size_t row, double t, double* last) {
   return Status::Ok();
 }
 
-Status CheckLatLon(const char* file, size_t row, double lat, double lon) {
+// CheckTime, then a latitude and longitude that are numbers in range.
+Status CheckTimeLatLon(const char* file, size_t row, double t, double lat,
+                       double lon, double* last) {
+  PGLOC_RETURN_IF_ERROR(CheckTime(file, row, t, last));
   if (!std::isfinite(lat) || !std::isfinite(lon) || std::abs(lat) > 90.0 ||
       std::abs(lon) > 360.0) {
     return InvalidArgumentError(std::string("cannot write ") + file + ": row " +
@@ -141,18 +185,15 @@ StatusOr<std::string> FormatVoCsv(const std::vector<VoMotion>& vo,
                                   std::to_string(i) +
                                   " has a non-finite motion or t1 <= t0");
     }
-    AppendFixed(m.t0_s, 4, &out);
-    out += ',';
-    AppendFixed(m.t1_s, 4, &out);
-    out += ',';
-    AppendFixed(m.dx_m, 5, &out);
-    out += ',';
-    AppendFixed(m.dy_m, 5, &out);
-    out += ',';
-    AppendFixed(m.dyaw_rad, 7, &out);
-    out += m.valid ? ",1," : ",0,";
-    if (m.inliers >= 0) out += std::to_string(m.inliers);
-    out += '\n';
+    CsvRow(&out)
+        .Fixed(m.t0_s, 4)
+        .Fixed(m.t1_s, 4)
+        .Fixed(m.dx_m, 5)
+        .Fixed(m.dy_m, 5)
+        .Fixed(m.dyaw_rad, 7)
+        .Int(m.valid ? 1 : 0)
+        .Count(m.inliers)
+        .End();
   }
   return out;
 }
@@ -179,12 +220,11 @@ Status WritePglocDrive(const Drive& drive, const std::string& folder,
                                   std::to_string(i) +
                                   " has a non-finite speed or yaw rate");
     }
-    AppendFixed(c.t_s, 4, &can);
-    can += ',';
-    AppendFixed(c.speed_mps, 4, &can);
-    can += ',';
-    AppendFixed(c.yaw_rate_radps, 7, &can);
-    can += '\n';
+    CsvRow(&can)
+        .Fixed(c.t_s, 4)
+        .Fixed(c.speed_mps, 4)
+        .Fixed(c.yaw_rate_radps, 7)
+        .End();
   }
 
   std::string gnss = comments + "t,lat,lon,alt,epx,epy,epv,mode,ns\n";
@@ -192,26 +232,17 @@ Status WritePglocDrive(const Drive& drive, const std::string& folder,
   last = -INFINITY;
   for (size_t i = 0; i < drive.gnss.size(); ++i) {
     const GnssFix& g = drive.gnss[i];
-    PGLOC_RETURN_IF_ERROR(CheckTime("gnss.csv", i, g.t_s, &last));
-    PGLOC_RETURN_IF_ERROR(CheckLatLon("gnss.csv", i, g.lat_deg, g.lon_deg));
-    AppendFixed(g.t_s, 4, &gnss);
-    gnss += ',';
-    AppendFixed(g.lat_deg, 10, &gnss);
-    gnss += ',';
-    AppendFixed(g.lon_deg, 10, &gnss);
-    gnss += ',';
-    AppendOptional(g.alt_m, 3, &gnss);
-    gnss += ',';
-    AppendOptional(g.epx_m, 3, &gnss);
-    gnss += ',';
-    AppendOptional(g.epy_m, 3, &gnss);
-    gnss += ',';
-    AppendOptional(g.epv_m, 3, &gnss);
-    gnss += ',';
-    gnss += std::to_string(g.mode);
-    gnss += ',';
-    if (g.num_satellites >= 0) gnss += std::to_string(g.num_satellites);
-    gnss += '\n';
+    PGLOC_RETURN_IF_ERROR(
+        CheckTimeLatLon("gnss.csv", i, g.t_s, g.lat_deg, g.lon_deg, &last));
+    CsvRow(&gnss)
+        .TimeLatLon(g.t_s, g.lat_deg, g.lon_deg)
+        .Optional(g.alt_m, 3)
+        .Optional(g.epx_m, 3)
+        .Optional(g.epy_m, 3)
+        .Optional(g.epv_m, 3)
+        .Int(g.mode)
+        .Count(g.num_satellites)
+        .End();
   }
 
   std::string rtk;
@@ -221,16 +252,12 @@ Status WritePglocDrive(const Drive& drive, const std::string& folder,
     last = -INFINITY;
     for (size_t i = 0; i < drive.truth.size(); ++i) {
       const TruthSample& s = drive.truth[i];
-      PGLOC_RETURN_IF_ERROR(CheckTime("rtk.csv", i, s.t_s, &last));
-      PGLOC_RETURN_IF_ERROR(CheckLatLon("rtk.csv", i, s.lat_deg, s.lon_deg));
-      AppendFixed(s.t_s, 4, &rtk);
-      rtk += ',';
-      AppendFixed(s.lat_deg, 10, &rtk);
-      rtk += ',';
-      AppendFixed(s.lon_deg, 10, &rtk);
-      rtk += ',';
-      AppendOptional(s.alt_m, 3, &rtk);
-      rtk += '\n';
+      PGLOC_RETURN_IF_ERROR(
+          CheckTimeLatLon("rtk.csv", i, s.t_s, s.lat_deg, s.lon_deg, &last));
+      CsvRow(&rtk)
+          .TimeLatLon(s.t_s, s.lat_deg, s.lon_deg)
+          .Optional(s.alt_m, 3)
+          .End();
     }
   }
 

@@ -234,6 +234,18 @@ StatusOr<LineReader> OpenForReading(const std::string& path) {
   return reader;
 }
 
+// The end of a file of `records` non-blank lines, sink.count() of them
+// skipped: an error if none was good, else a note on the skipped ones.
+Status FinishFile(const std::string& path, int records, const BadRowSink& sink,
+                  Drive* drive) {
+  if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
+  if (records == sink.count()) return AllRowsBadError(path, sink.count());
+  if (sink.count() > 0) {
+    drive->notes.push_back(SkippedRowsNote(path, sink.count()));
+  }
+  return Status::Ok();
+}
+
 // Everything a skipped bad line must not change is changed only once the
 // line is known to be good (the parse functions below write to locals).
 Status ReadInput(const std::string& path, const BadRowPolicy& bad_rows,
@@ -372,12 +384,7 @@ Status ReadInput(const std::string& path, const BadRowPolicy& bad_rows,
     if (!row.ok()) PGLOC_RETURN_IF_ERROR(sink.Reject(row));
   }
   PGLOC_RETURN_IF_ERROR(status);
-  if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
-  if (records == sink.count()) return AllRowsBadError(path, sink.count());
-  if (sink.count() > 0) {
-    drive->notes.push_back(SkippedRowsNote(path, sink.count()));
-  }
-  return Status::Ok();
+  return FinishFile(path, records, sink, drive);
 }
 
 Status ReadTruth(const std::string& path, const BadRowPolicy& bad_rows,
@@ -435,12 +442,7 @@ Status ReadTruth(const std::string& path, const BadRowPolicy& bad_rows,
     drive->truth.push_back(s);
   }
   PGLOC_RETURN_IF_ERROR(status);
-  if (records == 0) return DataError(FormatLocation(path, 0, "", "empty file"));
-  if (records == sink.count()) return AllRowsBadError(path, sink.count());
-  if (sink.count() > 0) {
-    drive->notes.push_back(SkippedRowsNote(path, sink.count()));
-  }
-  return Status::Ok();
+  return FinishFile(path, records, sink, drive);
 }
 
 }  // namespace

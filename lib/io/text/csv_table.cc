@@ -225,6 +225,14 @@ bool LineReader::Next(std::string* line, Status* status) {
   return true;
 }
 
+bool LineReader::NextText(std::string* line, Status* status) {
+  if (!Next(line, status)) return false;
+  if (line->find('\0') == std::string::npos) return true;
+  *status = DataError(
+      FormatLocation(path_, line_number_, "", "NUL byte: not a text file"));
+  return false;
+}
+
 // ---------------------------------------------------------------------------
 // CsvReader
 

@@ -76,6 +76,10 @@ class LineReader {
   // Returns false at end of file (status untouched) or on error (*status set,
   // e.g. "file:12: line longer than 1048576 bytes").
   bool Next(std::string* line, Status* status);
+  // As Next, for a text format: a line with a NUL byte is a DataError
+  // ("file:12: NUL byte: not a text file"), so a binary file is refused at
+  // its first such line, in the same words by every reader.
+  bool NextText(std::string* line, Status* status);
   // 1-based number of the line last returned by Next(); 0 before the first.
   int line_number() const { return line_number_; }
   const std::string& path() const { return path_; }

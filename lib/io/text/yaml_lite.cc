@@ -302,12 +302,8 @@ StatusOr<YamlLite> YamlLite::ReadFile(const std::string& path) {
   std::string text;
   std::string line;
   Status status;
-  while (reader.Next(&line, &status)) {
+  while (reader.NextText(&line, &status)) {
     const int n = reader.line_number();
-    if (line.find('\0') != std::string::npos) {
-      return DataError(
-          FormatLocation(path, n, "", "NUL byte: not a text file"));
-    }
     if (n == 1 &&
         (line.rfind("\xff\xfe", 0) == 0 || line.rfind("\xfe\xff", 0) == 0)) {
       return DataError(FormatLocation(

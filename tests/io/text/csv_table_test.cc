@@ -330,6 +330,27 @@ TEST_F(CsvTableTest, OverlongLineIsAnError) {
             path + ":2: line longer than 64 bytes (binary or corrupt file?)");
 }
 
+TEST_F(CsvTableTest, NextTextRefusesALineWithANulByte) {
+  const std::string path =
+      Write("bin.txt", testutil::Bytes("key: 1\r\nk\0ey: 2\nkey: 3\n"));
+  StatusOr<LineReader> reader = LineReader::Open(path);
+  ASSERT_TRUE(reader.ok());
+  std::string line;
+  Status status;
+  ASSERT_TRUE(reader->NextText(&line, &status));
+  EXPECT_EQ(line, "key: 1");
+  EXPECT_FALSE(reader->NextText(&line, &status));
+  EXPECT_EQ(status.code(), StatusCode::kDataError);
+  EXPECT_EQ(status.message(), path + ":2: NUL byte: not a text file");
+  EXPECT_EQ(reader->line_number(), 2);
+  // Next, for formats that handle such bytes themselves, returns the line.
+  StatusOr<LineReader> raw = LineReader::Open(path);
+  ASSERT_TRUE(raw.ok());
+  ASSERT_TRUE(raw->Next(&line, &status));
+  ASSERT_TRUE(raw->Next(&line, &status));
+  EXPECT_EQ(line, testutil::Bytes("k\0ey: 2"));
+}
+
 TEST_F(CsvTableTest, LineReaderHandlesLinesAcrossBufferBoundaries) {
   std::string contents;
   for (int i = 0; i < 20000; ++i) contents += std::to_string(i) + "\n";
