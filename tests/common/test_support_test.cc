@@ -61,6 +61,24 @@ TEST(Files, WriteAndReadAreByteExact) {
   EXPECT_EQ(ReadFile(dir.Path("missing")), "");
 }
 
+TEST(Files, GeneratedFileIsWrittenInWholeChunks) {
+  TempDir dir;
+  const std::string path = dir.Path("big.csv");
+  // 4-byte rows: a chunk is exactly 2^18 of them (1 MiB), three chunks
+  // cover 2.5 MiB.
+  const size_t rows = WriteGeneratedFile(
+      path, "h\n", (5u << 20) / 2, [](size_t r, std::string* chunk) {
+        *chunk += static_cast<char>('a' + r % 26);
+        *chunk += "bc\n";
+      });
+  EXPECT_EQ(rows, 3u << 18);
+  EXPECT_EQ(fs::file_size(path), 2u + (3u << 20));
+  const std::string text = ReadFile(path);
+  EXPECT_EQ(text.substr(0, 10), "h\nabc\nbbc\n");
+  EXPECT_EQ(text.substr(text.size() - 4),
+            "jbc\n");  // row 786431: 786431 % 26 = 9
+}
+
 TEST(Rss, PeakGrowsWithTouchedMemory) {
   const long before = PeakRssKb();
   if (before < 0) GTEST_SKIP() << "no VmHWM in /proc/self/status";

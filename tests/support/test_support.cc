@@ -74,6 +74,24 @@ void WriteFile(const std::string& path, std::string_view contents) {
   if (!out) ADD_FAILURE() << "cannot write " << path;
 }
 
+size_t WriteGeneratedFile(
+    const std::string& path, const std::string& header, size_t min_bytes,
+    const std::function<void(size_t row, std::string* chunk)>& append_row) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << header;
+  std::string chunk;
+  size_t written = 0, rows = 0;
+  while (written < min_bytes) {
+    chunk.clear();
+    while (chunk.size() < (1u << 20)) append_row(rows++, &chunk);
+    out << chunk;
+    written += chunk.size();
+  }
+  out.close();
+  if (!out) ADD_FAILURE() << "cannot write " << path;
+  return rows;
+}
+
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;

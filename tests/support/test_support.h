@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -61,6 +62,15 @@ class TempDirTest : public ::testing::Test {
 // Writes `contents` byte for byte to `path` (parent folders created); a
 // failed write fails the test (ADD_FAILURE naming the path).
 void WriteFile(const std::string& path, std::string_view contents);
+
+// A large generated file: `header`, then the lines append_row(0, &chunk),
+// append_row(1, &chunk), ... (each appends one line with its '\n') until
+// at least min_bytes follow the header, written in chunks of about 1 MiB so
+// that writing it does not raise the process's peak RSS. Returns the number
+// of rows; a failed write fails the test (ADD_FAILURE naming the path).
+size_t WriteGeneratedFile(
+    const std::string& path, const std::string& header, size_t min_bytes,
+    const std::function<void(size_t row, std::string* chunk)>& append_row);
 
 // The whole file, byte for byte; "" for a file that cannot be opened.
 std::string ReadFile(const std::string& path);

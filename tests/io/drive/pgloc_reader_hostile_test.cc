@@ -21,7 +21,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "io/drive/pgloc_reader.h"
@@ -56,30 +55,17 @@ TEST_F(PglocHostileTest, FiftyMegabyteCanCsvIsStreamed) {
   const std::string path = (dir_ / "can.csv").string();
   constexpr size_t kFileBytes = 50u << 20;
   const std::string pad(200, 'p');
-  size_t rows = 0;
-  {
-    std::ofstream out(path, std::ios::binary);
-    out << "# generated\nt,speed,yaw_rate,comment\n";
-    std::string chunk;
-    size_t written = 0;
-    char row[64];
-    while (written < kFileBytes) {
-      chunk.clear();
-      while (chunk.size() < (1u << 20)) {
-        const int n =
-            std::snprintf(row, sizeof(row), "%.2f,%.2f,%.5f,",
-                          0.04 * static_cast<double>(rows),
-                          static_cast<double>(rows % 3000) / 100, -0.001);
-        chunk.append(row, static_cast<size_t>(n));
-        chunk += pad;
-        chunk += '\n';
-        ++rows;
-      }
-      out << chunk;
-      written += chunk.size();
-    }
-    ASSERT_TRUE(out.good());
-  }
+  const size_t rows = testutil::WriteGeneratedFile(
+      path, "# generated\nt,speed,yaw_rate,comment\n", kFileBytes,
+      [&pad](size_t r, std::string* chunk) {
+        char row[64];
+        const int n = std::snprintf(
+            row, sizeof(row), "%.2f,%.2f,%.5f,", 0.04 * static_cast<double>(r),
+            static_cast<double>(r % 3000) / 100, -0.001);
+        chunk->append(row, static_cast<size_t>(n));
+        *chunk += pad;
+        *chunk += '\n';
+      });
   Write("gnss.csv", kGnss);
   const size_t file_bytes = fs::file_size(path);
   ASSERT_GE(file_bytes, kFileBytes);

@@ -32,28 +32,16 @@ TEST_F(CsvHostileTest, FiftyMegabyteFileIsStreamedInConstantMemory) {
   // written in 1 MB chunks so that writing it does not raise the peak.
   const std::string path = (dir_ / "can.csv").string();
   constexpr size_t kFileBytes = 50u << 20;
-  size_t rows = 0;
-  {
-    std::ofstream out(path, std::ios::binary);
-    out << "# generated\nt,speed,yaw_rate\n";
-    std::string chunk;
-    size_t written = 0;
-    char row[64];
-    while (written < kFileBytes) {
-      chunk.clear();
-      while (chunk.size() < (1u << 20)) {
-        const int n = std::snprintf(
-            row, sizeof(row), "%.2f,%.2f,%.5f\n",
-            553950.0 + 0.04 * static_cast<double>(rows),
-            10.0 + static_cast<double>(rows % 500) / 100, 0.00258);
-        chunk.append(row, static_cast<size_t>(n));
-        ++rows;
-      }
-      out << chunk;
-      written += chunk.size();
-    }
-    ASSERT_TRUE(out.good());
-  }
+  const size_t rows = testutil::WriteGeneratedFile(
+      path, "# generated\nt,speed,yaw_rate\n", kFileBytes,
+      [](size_t r, std::string* chunk) {
+        char row[64];
+        const int n =
+            std::snprintf(row, sizeof(row), "%.2f,%.2f,%.5f\n",
+                          553950.0 + 0.04 * static_cast<double>(r),
+                          10.0 + static_cast<double>(r % 500) / 100, 0.00258);
+        chunk->append(row, static_cast<size_t>(n));
+      });
   ASSERT_GE(fs::file_size(path), kFileBytes);
 
   const bool reset = ResetPeakRss();
