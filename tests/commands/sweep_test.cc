@@ -9,7 +9,6 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -43,6 +42,20 @@ class SweepTest : public testutil::TempDirTest {
   std::string drive_;
 };
 
+// The same configurations with the same positioning (deterministic; the
+// timings are not compared).
+void ExpectSameRows(const std::vector<SweepRow>& got,
+                    const std::vector<SweepRow>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(got[i].window_m, want[i].window_m);
+    EXPECT_EQ(got[i].batch_m, want[i].batch_m);
+    EXPECT_EQ(got[i].online.prec_m, want[i].online.prec_m);
+    EXPECT_EQ(got[i].window_final.max_m, want[i].window_final.max_m);
+    EXPECT_EQ(got[i].iterations, want[i].iterations);
+  }
+}
+
 TEST_F(SweepTest, CompleteAndShardsMergeToTheSameRows) {
   SweepOptions sw;
   sw.window_m = {600, 1200};
@@ -72,15 +85,7 @@ TEST_F(SweepTest, CompleteAndShardsMergeToTheSameRows) {
           .status.ok());
   auto merged = ReadSweepCsv(root_ + "/merged/sweep.csv");
   ASSERT_TRUE(merged.ok());
-  ASSERT_EQ(merged->size(), all->size());
-  for (size_t i = 0; i < all->size(); ++i) {
-    // Positioning is deterministic; timings are not compared.
-    EXPECT_EQ((*merged)[i].window_m, (*all)[i].window_m);
-    EXPECT_EQ((*merged)[i].batch_m, (*all)[i].batch_m);
-    EXPECT_EQ((*merged)[i].online.prec_m, (*all)[i].online.prec_m);
-    EXPECT_EQ((*merged)[i].window_final.max_m, (*all)[i].window_final.max_m);
-    EXPECT_EQ((*merged)[i].iterations, (*all)[i].iterations);
-  }
+  ExpectSameRows(*merged, *all);
   // Resume: a second run finds every configuration done.
   std::ostringstream again;
   ASSERT_TRUE(SweepCommand(Options("all"), sw, again).status.ok());
@@ -130,13 +135,7 @@ TEST_F(SweepTest, KilledSweepResumesToTheSameResult) {
       << again.str();
   auto resumed = ReadSweepCsv(csv);
   ASSERT_TRUE(resumed.ok());
-  ASSERT_EQ(resumed->size(), clean->size());
-  for (size_t i = 0; i < clean->size(); ++i) {
-    EXPECT_EQ((*resumed)[i].window_m, (*clean)[i].window_m);
-    EXPECT_EQ((*resumed)[i].batch_m, (*clean)[i].batch_m);
-    EXPECT_EQ((*resumed)[i].online.prec_m, (*clean)[i].online.prec_m);
-    EXPECT_EQ((*resumed)[i].window_final.max_m, (*clean)[i].window_final.max_m);
-  }
+  ExpectSameRows(*resumed, *clean);
   // A temporary file the kill left behind is removed by the resume.
   for (const auto& e : fs::directory_iterator(root_ + "/killed"))
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
@@ -274,17 +273,11 @@ TEST_F(SweepTest, TruncatedRowIsRecomputed) {
   std::ostringstream log;
   ASSERT_TRUE(SweepCommand(Options("cut"), sw, log).status.ok());
   const std::string csv = root_ + "/cut/sweep.csv";
-  std::string text;
-  {
-    std::ifstream in(csv);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
+  const std::string text = testutil::ReadFile(csv);
   auto full = ReadSweepCsv(csv);
   ASSERT_TRUE(full.ok());
   for (const size_t keep : {text.size() - 1, text.size() - 40}) {
-    std::ofstream(csv, std::ios::trunc) << text.substr(0, keep);
+    testutil::WriteFile(csv, text.substr(0, keep));
     std::ostringstream again;
     ASSERT_TRUE(SweepCommand(Options("cut"), sw, again).status.ok())
         << again.str();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "support/shared_data.h"
 #include "support/test_support.h"
 
 namespace pgloc {
@@ -341,15 +342,10 @@ INSTANTIATE_TEST_SUITE_P(
 // - No TPV with mode < 2. nmea-rtk has no epx/epy at all (no GST).
 // Expected counts below = number of distinct TPV times, counted with grep
 // and an independent Python json script.
-class GpsdSharedTest : public ::testing::Test {
+class GpsdSharedTest : public testutil::SharedDatasetTest {
  protected:
-  void SetUp() override {
-    dir_ = std::string(PGLOC_SHARED_DIR) + "/datasets/gpsd-nmea-samples";
-    if (!fs::is_directory(dir_)) {
-      GTEST_SKIP() << "shared gpsd samples not found: " << dir_;
-    }
-  }
-  std::string dir_;
+  GpsdSharedTest()
+      : SharedDatasetTest(testutil::SharedDataset("gpsd-nmea-samples")) {}
 };
 
 TEST_F(GpsdSharedTest, UbloxNeoM9n) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/gnss/gpsd_reader.h"
+#include "support/shared_data.h"
 #include "support/test_support.h"
 
 namespace pgloc {
@@ -418,15 +419,10 @@ Comparison CompareWithGpsd(const std::string& log, bool same_mode) {
   return c;
 }
 
-class NmeaGpsdTest : public ::testing::Test {
+class NmeaGpsdTest : public testutil::SharedDatasetTest {
  protected:
-  void SetUp() override {
-    dir_ = std::string(PGLOC_SHARED_DIR) + "/datasets/gpsd-nmea-samples";
-    if (!fs::is_directory(dir_)) {
-      GTEST_SKIP() << "shared gpsd samples not found: " << dir_;
-    }
-  }
-  std::string dir_;
+  NmeaGpsdTest()
+      : SharedDatasetTest(testutil::SharedDataset("gpsd-nmea-samples")) {}
 };
 
 TEST_F(NmeaGpsdTest, UbloxNeoM9nAgreesWithGpsd) {
