@@ -97,6 +97,25 @@ DEFINE_int32(pr_iterations, pgloc::TightOptions().max_iterations_online,
              "--gnss pseudorange, hopping: LM iterations per update");
 DEFINE_int32(pr_update_every, pgloc::TightOptions().update_every_epochs,
              "--gnss pseudorange, hopping: update at every N-th epoch");
+DEFINE_bool(pr_gate, pgloc::RangeGateOptions().enabled,
+            "--gnss pseudorange, hopping: odometry gate on each range before "
+            "it enters the window");
+DEFINE_double(pr_gate_chi2, pgloc::RangeGateOptions().chi2,
+              "--gnss pseudorange, hopping: gate bound, chi-square 1 dof");
+DEFINE_double(pr_gate_sigma, pgloc::RangeGateOptions().position_sigma_m,
+              "--gnss pseudorange, hopping: gate's sigma of the last "
+              "estimate's horizontal position, m");
+DEFINE_double(pr_gate_hold_s, pgloc::RangeGateOptions().hold_s,
+              "--gnss pseudorange, hopping: a gated satellite re-enters "
+              "after this long consistent, s");
+DEFINE_double(pr_outlier_weight, pgloc::TightOptions().outlier_weight,
+              "--gnss pseudorange, hopping, mixture: weight of a fixed broad "
+              "third component (0: two components)");
+DEFINE_double(pr_outlier_sigma, pgloc::TightOptions().outlier_sigma_m,
+              "--gnss pseudorange, hopping, mixture: its sigma, m");
+DEFINE_bool(pr_gate_predict_clock, pgloc::TightOptions().gate_predict_clock,
+            "--gnss pseudorange, hopping: gate with the drift model's clock "
+            "(else each system's median offset)");
 DEFINE_double(ekf_gate_chi2, 9.21,
               "ekf: chi-square gate on fix innovations (2 dof; 9.21 = 99 %, "
               "0 = off)");
@@ -418,6 +437,13 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.pseudorange_sigma_scale = FLAGS_pr_sigma_scale;
   r.pseudorange_fde = FLAGS_pr_fde;
   r.tight.marginalize = FLAGS_pr_marginalize;
+  r.tight.gate.enabled = FLAGS_pr_gate;
+  r.tight.gate.chi2 = FLAGS_pr_gate_chi2;
+  r.tight.gate.position_sigma_m = FLAGS_pr_gate_sigma;
+  r.tight.gate.hold_s = FLAGS_pr_gate_hold_s;
+  r.tight.gate_predict_clock = FLAGS_pr_gate_predict_clock;
+  r.tight.outlier_weight = FLAGS_pr_outlier_weight;
+  r.tight.outlier_sigma_m = FLAGS_pr_outlier_sigma;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -92,6 +92,13 @@ bool TightOptions::IsValid(std::string* error) const {
   if (!positive(reacquire_gap_s)) return bad("reacquire_gap_s must be > 0");
   if (!positive(start_heading_sigma_rad))
     return bad("start_heading_sigma_rad must be > 0");
+  if (!gate.IsValid(&why)) return bad(why);
+  if (!(gate_settle_s >= 0.0 && gate_settle_s <= 3600.0))
+    return bad("gate_settle_s must be in [0, 3600] s");
+  if (!(outlier_weight >= 0.0 && outlier_weight <= 0.5))
+    return bad("outlier_weight must be in [0, 0.5]");
+  if (!(outlier_sigma_m >= 1.0 && outlier_sigma_m <= 1e4))
+    return bad("outlier_sigma_m must be in [1, 1e4] m");
   return true;
 }
 
@@ -125,11 +132,13 @@ class TightProblem {
     drift_.assign(n, 0.0);
     clock_.resize(n);
     geometry_.resize(n);
+    rejected_.resize(n);
     for (size_t k = 0; k < n; ++k) {
       const PseudorangeEpochInputs& ep = inputs.epochs[k];
       height_[k] = ep.height_guess_m;
       for (const auto& m : ep.ranges) {
         geometry_[k].push_back(PseudorangeGeometry::Make(ep, m, poses_.shift));
+        rejected_[k].push_back(false);
         bool known = false;
         for (const auto& [s, c] : clock_[k]) known = known || s == m.system;
         if (!known) clock_[k].push_back({m.system, 0.0});
@@ -150,12 +159,26 @@ class TightProblem {
     return nullptr;
   }
 
-  // Range error e at the current state [m].
-  double Error(size_t k, size_t i) {
+  // Range error e at the current state [m]; with gain, |de/d(east, north)|.
+  double Error(size_t k, size_t i, double* gain = nullptr) {
     const PseudorangeMeasurement& m = in_.epochs[k].ranges[i];
-    return geometry_[k][i].Error(Pose(in_.epochs[k].vehicle), &height_[k],
-                                 Clock(k, m.system));
+    double de_dl[3];
+    const double e =
+        geometry_[k][i].Error(Pose(in_.epochs[k].vehicle), &height_[k],
+                              Clock(k, m.system), gain ? de_dl : nullptr);
+    if (gain) *gain = std::hypot(de_dl[0], de_dl[1]);
+    return e;
   }
+
+  // The clock of `system` at epoch k, or null if k has no range of it.
+  const double* FindClock(size_t k, int system) const {
+    for (const auto& [s, c] : clock_[k])
+      if (s == system) return &c;
+    return nullptr;
+  }
+  // Range i of epoch k stays out of the window (the online range gate).
+  void Reject(size_t k, size_t i, bool rejected) { rejected_[k][i] = rejected; }
+  bool Rejected(size_t k, size_t i) const { return rejected_[k][i]; }
 
   // Clocks at epoch k from its ranges at the current pose and height (the
   // median of range - distance per system: robust to reflections), and the
@@ -203,6 +226,7 @@ class TightProblem {
       const PseudorangeEpochInputs& ep = in_.epochs[k];
       double* pose = Pose(ep.vehicle);
       for (size_t i = 0; i < ep.ranges.size(); ++i) {
+        if (rejected_[k][i]) continue;
         const PseudorangeMeasurement& m = ep.ranges[i];
         double* clock = Clock(k, m.system);
         const PseudorangeGeometry& g = geometry_[k][i];
@@ -280,11 +304,12 @@ class TightProblem {
 
   // Errors, sigmas and the NLOS share over epochs [k0, k1].
   void Residuals(size_t k0, size_t k1, std::vector<double>* e,
-                 std::vector<double>* sigma) {
+                 std::vector<double>* sigma, bool skip_rejected = false) {
     e->clear();
     sigma->clear();
     for (size_t k = k0; k <= k1; ++k) {
       for (size_t i = 0; i < in_.epochs[k].ranges.size(); ++i) {
+        if (skip_rejected && rejected_[k][i]) continue;
         e->push_back(Error(k, i));
         sigma->push_back(in_.epochs[k].ranges[i].sigma_m);
       }
@@ -295,7 +320,8 @@ class TightProblem {
     if (!o_.self_tune || o_.error_model != PseudorangeErrorModel::kMaxMixture)
       return;
     std::vector<double> e, sigma;
-    Residuals(k0, k1, &e, &sigma);
+    // The mixture models what the window holds: the gated ranges are out.
+    Residuals(k0, k1, &e, &sigma, true);
     FitNlosMixture(e, sigma, o_.fit, &mixture_.mixture);
   }
 
@@ -367,6 +393,7 @@ class TightProblem {
   std::vector<double> height_, drift_;
   std::vector<std::vector<std::pair<int, double>>> clock_;
   std::vector<std::vector<PseudorangeGeometry>> geometry_;
+  std::vector<std::vector<bool>> rejected_;
 };
 
 ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
@@ -474,6 +501,8 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   out.windows = 1;
 
   TightProblem tp(graph, inputs, options);
+  tp.mixture()->outlier_weight = options.outlier_weight;
+  tp.mixture()->outlier_sigma_m = options.outlier_sigma_m;
   CeresProblemState* st = tp.poses();
   std::vector<int> vehicle_of(graph.nodes.size(), -1);
   for (int v = 0; v < nv; ++v) vehicle_of[graph.vehicle_nodes[v]] = v;
@@ -627,6 +656,10 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   };
   int updates_due = 0;
   int final_done = start_vehicle;  // window_final written below this
+  RangeGate gate(options.gate);
+  // Per-axis horizontal variance the odometry added since the last update
+  // (the gate's prediction grows by it) [m^2].
+  double odometry_var_m2 = 0.0;
   for (int v = start_vehicle; v < nv; ++v) {
     if (v == start_vehicle) {
       set_pose(v, start_pose);
@@ -643,13 +676,70 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
           z = Pose2(c[0], c[1], c[2]);
         }
         set_pose(v, get_pose(v - 1) * z);
+        const Eigen::Matrix3d cov = edge.information.inverse();
+        const double var = 0.5 * (cov(0, 0) + cov(1, 1));
+        if (std::isfinite(var) && var > 0.0) odometry_var_m2 += var;
         break;
       }
     }
     out.in_graph[v] = true;
     out.online[v] = get_pose(v);
     for (int k : epochs_at[v]) {
+      const PseudorangeEpochInputs& ep = inputs.epochs[k];
+      // The clocks the drift model predicts from the last epoch's state.
+      std::vector<std::pair<int, double>> clock_predicted;
+      double dt_last = 0.0;
+      if (last_epoch >= 0) {
+        dt_last = ep.t_s - inputs.epochs[last_epoch].t_s;
+        for (const auto& m : ep.ranges) {
+          const double* c = tp.FindClock(last_epoch, m.system);
+          if (c == nullptr) continue;
+          bool known = false;
+          for (const auto& [s, unused] : clock_predicted)
+            known = known || s == m.system;
+          if (!known)
+            clock_predicted.push_back(
+                {m.system, *c + *tp.Drift(last_epoch) * dt_last});
+        }
+      }
       tp.InitEpochClocks(k, last_epoch);
+      // The range gate, once the window has settled and while the last
+      // update is recent (after a gap the robust first stage reacquires).
+      if (options.gate.enabled && first_epoch >= 0 &&
+          ep.t_s - inputs.epochs[first_epoch].t_s >= options.gate_settle_s &&
+          ep.t_s - last_update_t_s <= options.reacquire_gap_s) {
+        const double sp2 =
+            options.gate.position_sigma_m * options.gate.position_sigma_m +
+            odometry_var_m2;
+        // The clock estimate's error is of the order of the position's
+        // (both come from the same ranges), grown by the clock model.
+        const double clock_sigma =
+            std::sqrt(sp2 +
+                      options.clock_walk_m_per_sqrt_s *
+                          options.clock_walk_m_per_sqrt_s * dt_last +
+                      options.drift_walk_mps_per_sqrt_s *
+                          options.drift_walk_mps_per_sqrt_s * dt_last *
+                          dt_last * dt_last / 3.0);
+        std::vector<RangeGateInput> in(ep.ranges.size());
+        for (size_t i = 0; i < ep.ranges.size(); ++i) {
+          const PseudorangeMeasurement& m = ep.ranges[i];
+          RangeGateInput& g = in[i];
+          g.system = m.system;
+          g.sat_id = m.sat_id;
+          g.los_sigma_m = m.sigma_m * tp.mixture()->mixture.los_scale;
+          g.innovation_m = tp.Error(k, i, &g.horizontal_gain);
+          if (!options.gate_predict_clock) continue;
+          for (const auto& [s, c] : clock_predicted) {
+            if (s != m.system) continue;
+            g.innovation_m += *tp.FindClock(k, s) - c;
+            g.clock_predicted = true;
+            g.clock_sigma_m = clock_sigma;
+          }
+        }
+        const std::vector<bool> accept =
+            gate.Decide(ep.t_s, in, std::sqrt(sp2));
+        for (size_t i = 0; i < accept.size(); ++i) tp.Reject(k, i, !accept[i]);
+      }
       if (first_epoch < 0) first_epoch = k;
       last_epoch = k;
       if (++updates_due < options.update_every_epochs) continue;
@@ -743,6 +833,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
                    &summary);
       ++out.updates;
+      odometry_var_m2 = 0.0;
       out.iterations += static_cast<int>(summary.iterations.size());
       if (!summary.IsSolutionUsable() || !usable) ++out.unusable_iterations;
       tp.Refit(k_lo, k);
@@ -752,7 +843,10 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   }
   for (; final_done < nv; ++final_done)
     out.window_final[final_done] = get_pose(final_done);
-  if (report) tp.Report(report);
+  if (report) {
+    tp.Report(report);
+    report->gate = gate.counts();
+  }
   out.total_s = Since(t_all);
   return out;
 }

@@ -29,6 +29,7 @@
 #include "common/range.h"
 #include "common/status.h"
 #include "gnss/nlos_mixture.h"
+#include "gnss/range_gate.h"
 #include "graph/pose_graph.h"
 #include "graph/pseudorange_inputs.h"
 #include "solve/hopping_window.h"
@@ -82,6 +83,19 @@ struct TightOptions {
   // Gaussian prior on what they touch (Schur complement) instead of holding
   // the window's oldest node fixed (copy-and-fix).
   bool marginalize = false;
+  // Online: the range-level odometry gate (gnss/range_gate.h) on each
+  // epoch's ranges before they enter the window, once the window has
+  // settled (gate_settle_s after the first epoch) and while updates come
+  // without a reacquire gap. The clock is the drift model's prediction
+  // (gate_predict_clock) or each system's median offset.
+  RangeGateOptions gate;
+  double gate_settle_s = 10.0;     // [s], [0, 3600]
+  bool gate_predict_clock = true;  // else the per-system median offset
+  // Online, max-mixture: weight and sigma of a fixed broad third component
+  // (solve/factors/max_mixture_pseudorange_factor.h, MixtureState); weight
+  // 0 = the two-component mixture. The global solve keeps two.
+  double outlier_weight = 0.0;     // [-], [0, 0.5]
+  double outlier_sigma_m = 100.0;  // [m], [1, 1e4]
   bool IsValid(std::string* error) const;
 };
 
@@ -115,6 +129,7 @@ struct TightReport {
   std::vector<TightEpochState> states;
   // Final e = observed - predicted of every range, epoch order [m].
   std::vector<double> residual_m;
+  RangeGateCounts gate;  // online: what the range gate did
 };
 
 // Global: optimises every free node of `graph` and the epoch states.

@@ -40,6 +40,13 @@ struct MixtureState {
   NlosMixture mixture;
   bool robust_stage = false;
   double robust_scale = 3.0;  // Cauchy scale c, in LOS sigmas [-]
+  // A third, fixed and broad component N(e; 0, outlier_sigma_m^2) of weight
+  // outlier_weight (the other two scaled by 1 - outlier_weight), so that a
+  // range far outside both fitted components stops pulling: the EM-fitted
+  // NLOS component can be narrow (smartLoc's last window: mean 5.7 m, sigma
+  // 3.4 m), which makes a +60 m reflection dominate the cost. 0: off.
+  double outlier_weight = 0.0;     // [-], [0, 0.5]
+  double outlier_sigma_m = 100.0;  // [m], > 0
 };
 
 // Blocks: pose (3), height (1), clock (1). Residuals: 2.
@@ -78,15 +85,32 @@ class MaxMixturePseudorangeCost : public ceres::SizedCostFunction<2, 3, 1, 1> {
       dr0_de =
           c * (sqrt_ratio + u * dratio_dq * u / sqrt_ratio) / (c * sigma_los);
     } else {
-      const int k = BestComponent(m, e, sigma_m_);
-      const double c0 = -std::log(m.los_weight / sigma_los);
-      const double c1 = -std::log((1.0 - m.los_weight) / m.nlos_sigma_m);
-      const double c_min = std::min(c0, c1);
+      int k = BestComponent(m, e, sigma_m_);
+      const double wo = state_->outlier_weight;
+      const double c0 = -std::log((1.0 - wo) * m.los_weight / sigma_los);
+      const double c1 =
+          -std::log((1.0 - wo) * (1.0 - m.los_weight) / m.nlos_sigma_m);
+      double c_min = std::min(c0, c1);
+      if (wo > 0.0) {
+        const double so = state_->outlier_sigma_m;
+        const double c2 = -std::log(wo / so);
+        const double u =
+            k == 0 ? e / sigma_los : (e - m.nlos_mean_m) / m.nlos_sigma_m;
+        const double nll_k = 0.5 * u * u + (k == 0 ? c0 : c1);
+        const double nll_2 = 0.5 * (e / so) * (e / so) + c2;
+        c_min = std::min(c_min, c2);
+        if (nll_2 < nll_k) {
+          residuals[0] = e / so;
+          residuals[1] = std::sqrt(2.0 * (c2 - c_min));
+          dr0_de = 1.0 / so;
+          k = 2;
+        }
+      }
       if (k == 0) {
         residuals[0] = e / sigma_los;
         residuals[1] = std::sqrt(2.0 * (c0 - c_min));
         dr0_de = 1.0 / sigma_los;
-      } else {
+      } else if (k == 1) {
         residuals[0] = (e - m.nlos_mean_m) / m.nlos_sigma_m;
         residuals[1] = std::sqrt(2.0 * (c1 - c_min));
         dr0_de = 1.0 / m.nlos_sigma_m;
