@@ -100,6 +100,38 @@ TEST(MaxMixturePseudorangeFactorTest, JacobiansInEveryComponentAndStage) {
   EXPECT_EQ(r[1], 0.0);
 }
 
+// The optional broad third component: a range far outside both fitted
+// components takes it (r_0 = e / sigma_out), a line-of-sight one keeps the
+// LOS component, and 0.5 |r|^2 differences are the components' -log ratios.
+TEST(MaxMixturePseudorangeFactorTest, OutlierComponentTakesTheFarRanges) {
+  const PseudorangeGeometry g = Geometry();
+  MixtureState state;
+  state.mixture.nlos_mean_m = 5.0;
+  state.mixture.nlos_sigma_m = 3.0;
+  state.outlier_weight = 0.05;
+  state.outlier_sigma_m = 100.0;
+  std::unique_ptr<ceres::CostFunction> f(
+      MaxMixturePseudorangeCost::Create(g, 2.0, &state));
+  // e = 207 m (clock -200): far outside N(5, 3^2).
+  const auto far = Evaluate(*f, {{10.0, -5.0, 0.3}, {40.0}, {-200.0}});
+  EXPECT_NEAR(far.residuals[0], 207.0 / 100.0, 1e-6);
+  const double sl = state.mixture.los_scale * 2.0;
+  const double c0 = -std::log(0.95 * state.mixture.los_weight / sl);
+  const double c2 = -std::log(0.05 / 100.0);
+  EXPECT_NEAR(0.5 * far.residuals[1] * far.residuals[1], c2 - c0, 1e-9);
+  EXPECT_NEAR(far.jacobians[2][0], -1.0 / 100.0, 1e-12);
+  ExpectJacobiansMatchNumeric(*f, {{10.0, -5.0, 0.3}, {40.0}, {-200.0}}, 1e-4,
+                              1e-3);
+  // e = 0.5 m: the LOS component, as without the third one.
+  const auto los = Evaluate(*f, {{10.0, -5.0, 0.3}, {40.0}, {6.5}});
+  EXPECT_NEAR(los.residuals[0], 0.5 / sl, 1e-6);
+  EXPECT_NEAR(los.residuals[1], 0.0, 1e-12);
+  // Weight 0 is the two-component factor, value for value.
+  state.outlier_weight = 0.0;
+  const auto two = Evaluate(*f, {{10.0, -5.0, 0.3}, {40.0}, {-200.0}});
+  EXPECT_NEAR(two.residuals[0], (207.0 - 5.0) / 3.0, 1e-6);
+}
+
 TEST(ClockDriftFactorTest, HandComputedAndNumeric) {
   std::unique_ptr<ceres::CostFunction> f(ClockDriftCost::Create(0.2, 0.1));
   // (3 - 1 - 5 * 0.2) / 0.1 = 10.

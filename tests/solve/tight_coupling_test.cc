@@ -382,3 +382,47 @@ TEST(TightCouplingTest, MarginalizedWindowTracks) {
 
 }  // namespace
 }  // namespace pgloc
+
+namespace pgloc {
+namespace {
+
+// The range gate in the online window: the planted +60 m reflection is
+// rejected before it enters (it disagrees with the odometry's prediction),
+// the line-of-sight ranges are kept, the window tracks, and the online pose
+// still does not look ahead.
+TEST(TightCouplingTest, RangeGateRejectsThePlantedReflectionOnline) {
+  Scenario s = MakeScenario(40, 2, 60.0);
+  TightOptions o;
+  o.window_s = 10.0;
+  o.gate.enabled = true;
+  o.gate_settle_s = 5.0;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  TightReport report;
+  const HoppingResult h =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  EXPECT_EQ(h.unusable_iterations, 0);
+  // Epochs 5..39 are gated: 35 x 9 ranges; satellite 2 fails each time
+  // (35), a noisy LOS range at most rarely.
+  EXPECT_EQ(report.gate.ranges, 35 * 9);
+  EXPECT_GE(report.gate.rejected, 35);
+  EXPECT_LE(report.gate.rejected, 38);
+  EXPECT_EQ(report.gate.fallbacks, 0);
+  for (int k = 5; k < 40; ++k) {
+    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
+                         h.online[k].y_m - s.truth_local[k].y()),
+              0.5)
+        << k;
+  }
+  Scenario cut = MakeScenario(40, 2, 60.0);
+  cut.inputs.epochs.resize(21);
+  const HoppingResult hc =
+      RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
+  for (int k = 0; k <= 20; ++k) {
+    EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
+    EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
+  }
+}
+
+}  // namespace
+}  // namespace pgloc
