@@ -95,10 +95,11 @@ bool TightOptions::IsValid(std::string* error) const {
   if (!gate.IsValid(&why)) return bad(why);
   if (!(gate_settle_s >= 0.0 && gate_settle_s <= 3600.0))
     return bad("gate_settle_s must be in [0, 3600] s");
-  if (!(outlier_weight >= 0.0 && outlier_weight <= 0.5))
-    return bad("outlier_weight must be in [0, 0.5]");
-  if (!(outlier_sigma_m >= 1.0 && outlier_sigma_m <= 1e4))
-    return bad("outlier_sigma_m must be in [1, 1e4] m");
+  if (!CheckRange("outlier_weight", outlier_weight, R::outlier_weight,
+                  &range_error) ||
+      !CheckRange("outlier_sigma_m", outlier_sigma_m, R::outlier_sigma_m,
+                  &range_error))
+    return bad(range_error);
   return true;
 }
 

@@ -110,6 +110,8 @@ struct TightRanges {
   static constexpr ValueRange window_s{1.0, 3600.0, "s"};
   static constexpr ValueRange max_iterations_online{1.0, 100.0, ""};
   static constexpr ValueRange update_every_epochs{1.0, 3600.0, ""};
+  static constexpr ValueRange outlier_weight{0.0, 0.5, ""};
+  static constexpr ValueRange outlier_sigma_m{1.0, 1e4, "m"};
 };
 
 // Per-epoch estimates besides the pose.
