@@ -143,6 +143,7 @@ const std::vector<FlagDoc>& Docs() {
       {"pr_gate_sigma", kTight, RUNLIKE, RangeGateRanges::position_sigma_m},
       {"pr_gate_hold_s", kTight, RUNLIKE, RangeGateRanges::hold_s},
       {"pr_gate_predict_clock", kTight, RUNLIKE, std::nullopt},
+      {"pr_gate_differenced", kTight, RUNLIKE, std::nullopt},
       {"pr_outlier_weight", kTight, RUNLIKE, T::outlier_weight},
       {"pr_outlier_sigma", kTight, RUNLIKE, T::outlier_sigma_m},
       {"models", kEval, "eval", std::nullopt},

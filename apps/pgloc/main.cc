@@ -113,6 +113,9 @@ DEFINE_double(pr_outlier_weight, pgloc::TightOptions().outlier_weight,
               "third component (0: two components)");
 DEFINE_double(pr_outlier_sigma, pgloc::TightOptions().outlier_sigma_m,
               "--gnss pseudorange, hopping, mixture: its sigma, m");
+DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
+            "--gnss pseudorange, hopping: gate the range change since the "
+            "last epoch against the odometry's motion");
 DEFINE_bool(pr_gate_predict_clock, pgloc::TightOptions().gate_predict_clock,
             "--gnss pseudorange, hopping: gate with the drift model's clock "
             "(else each system's median offset)");
@@ -442,6 +445,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.gate.position_sigma_m = FLAGS_pr_gate_sigma;
   r.tight.gate.hold_s = FLAGS_pr_gate_hold_s;
   r.tight.gate_predict_clock = FLAGS_pr_gate_predict_clock;
+  r.tight.gate_time_differenced = FLAGS_pr_gate_differenced;
   r.tight.outlier_weight = FLAGS_pr_outlier_weight;
   r.tight.outlier_sigma_m = FLAGS_pr_outlier_sigma;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);

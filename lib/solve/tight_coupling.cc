@@ -722,7 +722,39 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
                           options.drift_walk_mps_per_sqrt_s * dt_last *
                           dt_last * dt_last / 3.0);
         std::vector<RangeGateInput> in(ep.ranges.size());
-        for (size_t i = 0; i < ep.ranges.size(); ++i) {
+        std::vector<size_t> gated;  // indices into ep.ranges
+        if (options.gate_time_differenced) {
+          // The range change since the last epoch against the change the
+          // odometry predicts: the estimate's own error cancels.
+          const PseudorangeEpochInputs& lp = inputs.epochs[last_epoch];
+          in.clear();
+          for (size_t i = 0; i < ep.ranges.size(); ++i) {
+            const PseudorangeMeasurement& m = ep.ranges[i];
+            for (size_t j = 0; j < lp.ranges.size(); ++j) {
+              if (lp.ranges[j].system != m.system ||
+                  lp.ranges[j].sat_id != m.sat_id)
+                continue;
+              RangeGateInput g;
+              g.system = m.system;
+              g.sat_id = m.sat_id;
+              g.los_sigma_m =
+                  std::sqrt(2.0) * m.sigma_m * tp.mixture()->mixture.los_scale;
+              g.innovation_m = (tp.Error(k, i, &g.horizontal_gain) +
+                                *tp.FindClock(k, m.system)) -
+                               (tp.Error(last_epoch, j) +
+                                *tp.FindClock(last_epoch, m.system));
+              in.push_back(g);
+              gated.push_back(i);
+              break;
+            }
+          }
+          const std::vector<bool> accept =
+              gate.Decide(ep.t_s, in, std::sqrt(odometry_var_m2) + 0.05);
+          for (size_t g = 0; g < accept.size(); ++g)
+            tp.Reject(k, gated[g], !accept[g]);
+          in.clear();
+        }
+        for (size_t i = 0; i < in.size(); ++i) {
           const PseudorangeMeasurement& m = ep.ranges[i];
           RangeGateInput& g = in[i];
           g.system = m.system;
@@ -738,7 +770,8 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
           }
         }
         const std::vector<bool> accept =
-            gate.Decide(ep.t_s, in, std::sqrt(sp2));
+            in.empty() ? std::vector<bool>()
+                       : gate.Decide(ep.t_s, in, std::sqrt(sp2));
         for (size_t i = 0; i < accept.size(); ++i) tp.Reject(k, i, !accept[i]);
       }
       if (first_epoch < 0) first_epoch = k;

@@ -91,6 +91,9 @@ struct TightOptions {
   RangeGateOptions gate;
   double gate_settle_s = 10.0;     // [s], [0, 3600]
   bool gate_predict_clock = true;  // else the per-system median offset
+  // Gate the range change since the last epoch instead (the drift removed
+  // by each system's median), against the odometry's predicted motion.
+  bool gate_time_differenced = false;
   // Online, max-mixture: weight and sigma of a fixed broad third component
   // (solve/factors/max_mixture_pseudorange_factor.h, MixtureState); weight
   // 0 = the two-component mixture. The global solve keeps two.
