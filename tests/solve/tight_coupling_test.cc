@@ -426,3 +426,38 @@ TEST(TightCouplingTest, RangeGateRejectsThePlantedReflectionOnline) {
 
 }  // namespace
 }  // namespace pgloc
+
+namespace pgloc {
+namespace {
+
+// The time-differenced gate: a reflection that appears at epoch 20 (+60 m
+// on satellite 2) is a jump in the range change the odometry does not
+// explain; with a long hold the satellite stays out from then on.
+TEST(TightCouplingTest, DifferencedGateCatchesAReflectionThatAppears) {
+  Scenario s = MakeScenario(40, -1, 0.0);
+  for (int k = 20; k < 40; ++k) s.inputs.epochs[k].ranges[2].range_m += 60.0;
+  TightOptions o;
+  o.gate.enabled = true;
+  o.gate.hold_s = 100.0;
+  o.gate_settle_s = 5.0;
+  o.gate_time_differenced = true;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  TightReport report;
+  const HoppingResult h =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  // Epoch 20's jump is rejected, epochs 21..39 are held; of the 34 x 9
+  // gated LOS range changes (noise 0.42 m) a few fail the 3-sigma bound.
+  EXPECT_GE(report.gate.rejected, 1);
+  EXPECT_LE(report.gate.rejected, 8);
+  EXPECT_GE(report.gate.held, 19);
+  for (int k = 5; k < 40; ++k) {
+    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
+                         h.online[k].y_m - s.truth_local[k].y()),
+              0.5)
+        << k;
+  }
+}
+
+}  // namespace
+}  // namespace pgloc
