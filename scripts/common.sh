@@ -36,7 +36,7 @@ build() {
 # once instead of twice (g++ ASan + clang fuzz), that took CI from 44 min to
 # the figure in the README. Both scripts configure it identically, so the
 # second configure is a no-op. Its tests link one executable per module
-# (tests/CMakeLists.txt, PGLOC_TESTS_PER_MODULE): 19 ASan links instead of 88.
+# (tests/CMakeLists.txt, PGLOC_TESTS_PER_MODULE): 19 ASan links instead of 94.
 SAN_BUILD="${PGLOC_SANITIZE_BUILD_DIR:-$ROOT/build-san}"
 SAN_PACKAGES=(clang libclang-rt-dev)
 configure_instrumented() {

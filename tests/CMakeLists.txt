@@ -11,7 +11,7 @@ target_include_directories(pgloc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(pgloc_test_support PUBLIC GTest::gtest)
 # PGLOC_TESTS_PER_MODULE=ON links one executable per module instead
 # (<module>_tests, all of its *_test.cc): the same ctest test names, 19 links
-# instead of 88. The instrumented CI build uses it, where every link of an
+# instead of 94. The instrumented CI build uses it, where every link of an
 # ASan executable costs seconds (scripts/common.sh).
 option(PGLOC_TESTS_PER_MODULE "one test executable per module" OFF)
 function(pgloc_test_executable target)
