@@ -105,6 +105,21 @@ std::vector<MetricRecord> PaperCarDriveRecords(const std::string& suite,
   return ConfigRecords(suite, drive, configs, status);
 }
 
+namespace {
+
+// Issue 10: the tightly-coupled rows, offline and online, of a drive with
+// pseudoranges.
+void AddTightConfigs(const RunOptions& run,
+                     std::vector<std::pair<std::string, RunOptions>>* configs) {
+  RunOptions tight = run;
+  tight.gnss_input = GnssInput::kPseudorange;
+  configs->push_back({"g2-pseudorange", tight});
+  tight.mode = BackEnd::kHopping;
+  configs->push_back({"g2-pseudorange-online", tight});
+}
+
+}  // namespace
+
 std::vector<MetricRecord> DriveRecords(const std::string& suite,
                                        const Drive& drive,
                                        const RunOptions& run, Status* status) {
@@ -116,14 +131,7 @@ std::vector<MetricRecord> DriveRecords(const std::string& suite,
     svo.odometry_source = OdometrySource::kSvoCan;
     configs.push_back({"g2-svo", svo});
   }
-  if (!drive.pseudoranges.empty()) {
-    // Issue 10: tightly coupled, offline and online.
-    RunOptions tight = run;
-    tight.gnss_input = GnssInput::kPseudorange;
-    configs.push_back({"g2-pseudorange", tight});
-    tight.mode = BackEnd::kHopping;
-    configs.push_back({"g2-pseudorange-online", tight});
-  }
+  if (!drive.pseudoranges.empty()) AddTightConfigs(run, &configs);
   return ConfigRecords(suite, drive, configs, status);
 }
 
@@ -140,11 +148,7 @@ std::vector<MetricRecord> CanyonDriveRecords(const std::string& suite,
   RunOptions ekf = run;
   ekf.mode = BackEnd::kEkf;
   configs.push_back({"ekf", ekf});
-  RunOptions tight = run;
-  tight.gnss_input = GnssInput::kPseudorange;
-  configs.push_back({"g2-pseudorange", tight});
-  tight.mode = BackEnd::kHopping;
-  configs.push_back({"g2-pseudorange-online", tight});
+  AddTightConfigs(run, &configs);
   return ConfigRecords(suite, drive, configs, status);
 }
 
