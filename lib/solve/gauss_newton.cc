@@ -81,6 +81,8 @@ struct NodeState {
   // The free nodes' values (per column block) before a step that may be
   // undone, or the best state of the undamped steps.
   std::vector<std::array<double, 3>> saved_values;
+  // The generic problem: the free states' values when a solve began.
+  std::vector<std::array<double, 3>> start_values;
 };
 
 // The residual blocks and what evaluating one needs.
@@ -90,6 +92,10 @@ struct FactorStore {
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses;
   std::vector<std::vector<int>> prior_nodes;
+  // Generic factors (AddFactor): per factor its handle, and whether a
+  // handle's factor was removed.
+  std::vector<int> handle;
+  std::vector<bool> removed;
   int num_residuals = 0;
   // Per-factor scratch, sized for the largest factor: residuals and
   // Jacobians (row-major m x size).
@@ -149,13 +155,19 @@ struct NormalEquations {
 
 struct GaussNewtonSolver::Impl {
   Impl(SolverOptions::Ordering ordering, bool fuse_forward_substitution)
-      : system(MakeSparseCholesky(ordering, fuse_forward_substitution)) {}
+      : system(MakeSparseCholesky(ordering, fuse_forward_substitution)),
+        ordering(ordering),
+        fuse_forward_substitution(fuse_forward_substitution) {}
 
   // Taking in the graph: nodes, factors, and the layout of H.
   void Extend(const PoseGraph& graph);
   void AddPrior(const MarginalPrior& prior);
   void AddFactor(Factor f);
+  void AddFactorBlocks(const Factor& f);
   void UpdatePattern();
+  // The generic problem's factors or fixed states changed: H laid out again
+  // from the factors left.
+  void Relayout();
   void ComputeSlots(Factor* f);
   // Linearising and assembling: residuals (and Jacobians) of one factor,
   // and the cost with (`jacobians`) H and the gradient.
@@ -178,6 +190,7 @@ struct GaussNewtonSolver::Impl {
   void RestoreState();
   void WriteBack(PoseGraph* graph) const;
   void Reload(const PoseGraph& graph);
+  SolverReport Run(const SolverOptions& o, PoseGraph* graph, bool monotone);
   int FactorNode(const Factor& f, int k) const {
     return f.prior >= 0 ? store.prior_nodes[f.prior][k] : f.nodes[k];
   }
@@ -186,6 +199,9 @@ struct GaussNewtonSolver::Impl {
   FactorStore store;
   HessianLayout layout;
   NormalEquations system;
+  SolverOptions::Ordering ordering;
+  bool fuse_forward_substitution;
+  bool generic = false, needs_relayout = false;
 };
 void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
   const size_t first_new = nodes.values.size();
@@ -259,6 +275,24 @@ void GaussNewtonSolver::Impl::AddPrior(const MarginalPrior& prior) {
 
 void GaussNewtonSolver::Impl::AddFactor(Factor f) {
   store.num_residuals += f.num_residuals;
+  AddFactorBlocks(f);
+  // Scratch for the largest factor.
+  int jac_size = 0;
+  for (int k = 0; k < f.num_nodes; ++k)
+    jac_size += f.num_residuals * (nodes.scalar[FactorNode(f, k)] ? 1 : 3);
+  if (static_cast<int>(store.residual.size()) < f.num_residuals)
+    store.residual.resize(f.num_residuals);
+  if (static_cast<int>(store.jacobian.size()) < jac_size)
+    store.jacobian.resize(jac_size);
+  if (static_cast<int>(store.jacobian_offset.size()) < f.num_nodes) {
+    store.jacobian_offset.resize(f.num_nodes);
+    store.parameter_ptrs.resize(f.num_nodes);
+    store.jacobian_ptrs.resize(f.num_nodes);
+  }
+  store.factors.push_back(f);
+}
+
+void GaussNewtonSolver::Impl::AddFactorBlocks(const Factor& f) {
   // Columns for free nodes met for the first time; then the pairs.
   std::vector<int> blocks;
   for (int k = 0; k < f.num_nodes; ++k) {
@@ -288,20 +322,32 @@ void GaussNewtonSolver::Impl::AddFactor(Factor f) {
       if (a < layout.laid_out_blocks) layout.old_pairs_added = true;
     }
   }
-  // Scratch for the largest factor.
-  int jac_size = 0;
-  for (int k = 0; k < f.num_nodes; ++k)
-    jac_size += f.num_residuals * (nodes.scalar[FactorNode(f, k)] ? 1 : 3);
-  if (static_cast<int>(store.residual.size()) < f.num_residuals)
-    store.residual.resize(f.num_residuals);
-  if (static_cast<int>(store.jacobian.size()) < jac_size)
-    store.jacobian.resize(jac_size);
-  if (static_cast<int>(store.jacobian_offset.size()) < f.num_nodes) {
-    store.jacobian_offset.resize(f.num_nodes);
-    store.parameter_ptrs.resize(f.num_nodes);
-    store.jacobian_ptrs.resize(f.num_nodes);
+}
+
+void GaussNewtonSolver::Impl::Relayout() {
+  // Drop the removed factors (their prior_nodes stay, unused), then lay out
+  // H as for a new problem over the factors left, in their order: the
+  // blocks in the order first met, as Extend would have met them.
+  size_t kept = 0;
+  store.num_residuals = 0;
+  for (size_t i = 0; i < store.factors.size(); ++i) {
+    if (store.removed[store.handle[i]]) continue;
+    store.factors[kept] = store.factors[i];
+    store.handle[kept] = store.handle[i];
+    store.num_residuals += store.factors[i].num_residuals;
+    ++kept;
   }
-  store.factors.push_back(f);
+  store.factors.resize(kept);
+  store.handle.resize(kept);
+  layout = HessianLayout();
+  std::fill(nodes.block_of.begin(), nodes.block_of.end(), -1);
+  for (const Factor& f : store.factors) AddFactorBlocks(f);
+  layout.pattern_changed = true;
+  // A fresh back end: its symbolic analysis is of the old pattern.
+  system.linear = MakeSparseCholesky(ordering, fuse_forward_substitution);
+  system.damped = false;
+  UpdatePattern();
+  needs_relayout = false;
 }
 
 void GaussNewtonSolver::Impl::UpdatePattern() {
@@ -678,6 +724,94 @@ void GaussNewtonSolver::AddPrior(const MarginalPrior& prior) {
   impl_->AddPrior(prior);
 }
 
+int GaussNewtonSolver::AddState(int size, const double* value, bool fixed) {
+  CHECK(size == 1 || size == 3) << "a state is a pose (3) or a scalar (1)";
+  Impl& s = *impl_;
+  CHECK(s.generic || s.nodes.values.empty())
+      << "a solver fed by Extend takes no generic states";
+  s.generic = true;
+  s.nodes.values.push_back(
+      {value[0], size == 3 ? value[1] : 0.0, size == 3 ? value[2] : 0.0});
+  s.nodes.fixed.push_back(fixed);
+  s.nodes.scalar.push_back(size == 1);
+  s.nodes.block_of.push_back(-1);
+  return static_cast<int>(s.nodes.values.size()) - 1;
+}
+
+int GaussNewtonSolver::AddFactor(const ceres::CostFunction* cost,
+                                 const ceres::LossFunction* loss,
+                                 const std::vector<int>& states) {
+  Impl& s = *impl_;
+  CHECK(s.generic) << "AddFactor needs generic states (AddState)";
+  CHECK(cost != nullptr);
+  const std::vector<int32_t>& sizes = cost->parameter_block_sizes();
+  CHECK_EQ(sizes.size(), states.size()) << "one state per parameter block";
+  Factor f;
+  f.cost = cost;
+  f.loss = loss;
+  f.num_residuals = cost->num_residuals();
+  f.num_nodes = static_cast<int>(states.size());
+  for (size_t k = 0; k < states.size(); ++k) {
+    CHECK(states[k] >= 0 && states[k] < num_states()) << "unknown state";
+    CHECK_EQ(sizes[k], s.nodes.scalar[states[k]] ? 1 : 3)
+        << "parameter block " << k << " does not match its state's size";
+  }
+  if (states.size() <= 3) {
+    for (size_t k = 0; k < states.size(); ++k) f.nodes[k] = states[k];
+  } else {
+    // More than three blocks (a dense prior): the node list lives apart.
+    s.store.prior_nodes.push_back(states);
+    f.prior = static_cast<int>(s.store.prior_nodes.size()) - 1;
+  }
+  const int handle = static_cast<int>(s.store.removed.size());
+  s.store.removed.push_back(false);
+  s.store.handle.push_back(handle);
+  s.AddFactor(f);
+  return handle;
+}
+
+void GaussNewtonSolver::RemoveFactors(const std::vector<int>& handles) {
+  Impl& s = *impl_;
+  for (int h : handles) {
+    CHECK(h >= 0 && h < static_cast<int>(s.store.removed.size()));
+    CHECK(!s.store.removed[h]) << "factor " << h << " removed twice";
+    s.store.removed[h] = true;
+    s.needs_relayout = true;
+  }
+}
+
+void GaussNewtonSolver::SetFixed(int state, bool fixed) {
+  Impl& s = *impl_;
+  CHECK(s.generic && state >= 0 && state < num_states());
+  if (s.nodes.fixed[state] == fixed) return;
+  s.nodes.fixed[state] = fixed;
+  s.needs_relayout = true;
+}
+
+const double* GaussNewtonSolver::state(int id) const {
+  CHECK(id >= 0 && id < num_states());
+  return impl_->nodes.values[id].data();
+}
+
+void GaussNewtonSolver::SetState(int id, const double* value) {
+  CHECK(id >= 0 && id < num_states());
+  std::array<double, 3>& v = impl_->nodes.values[id];
+  const int size = impl_->nodes.scalar[id] ? 1 : 3;
+  for (int k = 0; k < size; ++k) v[k] = value[k];
+}
+
+int GaussNewtonSolver::num_states() const {
+  return static_cast<int>(impl_->nodes.values.size());
+}
+
+int GaussNewtonSolver::num_factors() const {
+  const Impl& s = *impl_;
+  int n = 0;
+  for (size_t i = 0; i < s.store.factors.size(); ++i)
+    n += !s.store.removed.empty() && s.store.removed[s.store.handle[i]] ? 0 : 1;
+  return n;
+}
+
 int GaussNewtonSolver::num_parameters() const {
   return impl_->layout.num_columns;
 }
@@ -689,6 +823,8 @@ int GaussNewtonSolver::num_residuals() const {
 void GaussNewtonSolver::Linearization(Eigen::MatrixXd* h, Eigen::VectorXd* g,
                                       double* cost,
                                       std::vector<int>* column_nodes) {
+  if (impl_->needs_relayout) impl_->Relayout();
+  impl_->UpdatePattern();
   *cost = impl_->Linearize(true);
   const int n = impl_->layout.num_columns;
   h->setZero(n, n);
@@ -742,8 +878,13 @@ class StepControl {
     kUndo,        // damped phase: the step raised the cost
     kBackToBest,  // undamped phase stalled or diverged: damp from the best
   };
-  StepControl(const SolverOptions& o, double initial_cost)
-      : o_(o), initial_cost_(initial_cost), best_cost_(initial_cost) {}
+  // monotone: Levenberg-Marquardt from the first step (no undamped phase).
+  StepControl(const SolverOptions& o, double initial_cost, bool monotone)
+      : o_(o),
+        initial_cost_(initial_cost),
+        lambda_(monotone ? kFirstDamping : 0.0),
+        monotone_(monotone),
+        best_cost_(initial_cost) {}
 
   double lambda() const { return lambda_; }
   // The state must be saved before the step (it may be undone).
@@ -864,6 +1005,19 @@ SolverTermination EndWithoutCost(bool finite, SolverReport* report) {
 
 SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
                                       PoseGraph* graph) {
+  CHECK(!impl_->generic) << "a generic problem is solved by SolveStates";
+  return impl_->Run(o, graph, /*monotone=*/false);
+}
+
+SolverReport GaussNewtonSolver::SolveStates(const SolverOptions& o,
+                                            bool monotone) {
+  return impl_->Run(o, nullptr, monotone);
+}
+
+// One solve: of `graph` (extended first, written back or reloaded), or of
+// the generic problem (graph null: kept, or reset to the state before).
+SolverReport GaussNewtonSolver::Impl::Run(const SolverOptions& o,
+                                          PoseGraph* graph, bool monotone) {
   SolverReport report;
   report.method = SolverMethodName(SolverMethod::kGaussNewton);
   std::string why;
@@ -873,8 +1027,14 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
   }
   Stopwatch clock;
   const long faults_at_start = MinorPageFaults();
-  Impl& s = *impl_;
-  s.Extend(*graph);
+  Impl& s = *this;
+  if (graph != nullptr) {
+    s.Extend(*graph);
+  } else if (s.needs_relayout) {
+    s.Relayout();
+  } else {
+    s.UpdatePattern();
+  }
   clock.Lap(&report.setup_s);
   report.num_parameters = s.layout.num_columns;
   report.num_residuals = s.store.num_residuals;
@@ -890,18 +1050,26 @@ SolverReport GaussNewtonSolver::Solve(const SolverOptions& o,
       termination = SolverTermination::kFailure;
     SetTermination(termination, &report);
     if (report.usable) {
-      s.WriteBack(graph);
-    } else {
+      if (graph != nullptr) s.WriteBack(graph);
+    } else if (graph != nullptr) {
       s.Reload(*graph);
+    } else {
+      for (size_t b = 0; b < s.layout.block_node.size(); ++b)
+        s.nodes.values[s.layout.block_node[b]] = s.nodes.start_values[b];
     }
     report.time_s = clock.Total();
     report.page_faults = MinorPageFaults() - faults_at_start;
     return report;
   };
+  if (graph == nullptr) {
+    s.nodes.start_values.resize(s.layout.block_node.size());
+    for (size_t b = 0; b < s.layout.block_node.size(); ++b)
+      s.nodes.start_values[b] = s.nodes.values[s.layout.block_node[b]];
+  }
   double cost = s.Linearize(true);
   clock.Lap(&report.linearize_s);
   report.initial_cost = report.final_cost = cost;
-  StepControl control(o, cost);
+  StepControl control(o, cost, monotone && o.damping);
   if (o.damping) s.SaveState();  // the best state so far
   for (int it = 0; it < o.max_iterations; ++it) {
     const bool last = it + 1 == o.max_iterations;

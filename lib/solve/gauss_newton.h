@@ -19,6 +19,9 @@
 #ifndef PGLOC_SOLVE_GAUSS_NEWTON_H_
 #define PGLOC_SOLVE_GAUSS_NEWTON_H_
 
+#include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
+
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
@@ -65,11 +68,40 @@ class GaussNewtonSolver {
   // values. Extends with `graph` first.
   SolverReport Solve(const SolverOptions& options, PoseGraph* graph);
 
+  // Generic states and factors, for a problem that is not a PoseGraph (the
+  // tightly-coupled online window, solve/tight_coupling.h): a state is a
+  // pose (3 values, x_m, y_m, yaw_rad, stepped on Pose2Manifold) or a scalar
+  // (1 value); a factor is a cost function of lib/solve/factors/ (not owned:
+  // the caller keeps it, and its loss, alive while the factor is in) on any
+  // number of states, in its parameter block order. A solver is fed either
+  // this way or by Extend, not both. New states and factors only extend
+  // the layout, as Extend does; RemoveFactors and SetFixed change what is
+  // free, so the next solve lays H out again (the symbolic analysis too).
+  int AddState(int size, const double* value, bool fixed = false);
+  // Returns the factor's handle (0, 1, ... in the order added).
+  int AddFactor(const ceres::CostFunction* cost,
+                const ceres::LossFunction* loss,
+                const std::vector<int>& states);
+  void RemoveFactors(const std::vector<int>& handles);
+  void SetFixed(int state, bool fixed);
+  const double* state(int id) const;
+  void SetState(int id, const double* value);  // a fixed state, or before
+                                               // its first solve
+  int num_states() const;
+  int num_factors() const;  // in the problem now
+  // Solves the generic problem from its current state. monotone: damped
+  // from the first step, every step that raises the cost undone
+  // (Levenberg-Marquardt as Ceres runs it, lambda from 1e-4); otherwise the
+  // StepControl of Solve (undamped first). On an unusable result the state
+  // is reset to the one before the call.
+  SolverReport SolveStates(const SolverOptions& options, bool monotone);
+
   int num_parameters() const;
   int num_residuals() const;
 
   // For tests: the normal equations at the current state, dense, over the
-  // free nodes in `column_nodes` order (3 columns per pose, 1 per bias).
+  // free nodes in `column_nodes` order (3 columns per pose, 1 per bias;
+  // state ids for the generic problem).
   void Linearization(Eigen::MatrixXd* h, Eigen::VectorXd* g, double* cost,
                      std::vector<int>* column_nodes);
 
