@@ -7,11 +7,14 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <unordered_map>
 
 #include "graph/pose_graph.h"
 #include "solve/ceres_problem.h"
 #include "solve/factors/clock_drift_factor.h"
 #include "solve/factors/dcs_loss.h"
+#include "solve/factors/edge_factor.h"
 #include "solve/factors/max_mixture_pseudorange_factor.h"
 #include "solve/factors/odometry_bias_factor.h"
 #include "solve/factors/pose_prior_factor.h"
@@ -19,6 +22,7 @@
 #include "solve/factors/relative_pose_factor.h"
 #include "solve/factors/scalar_difference_factor.h"
 #include "solve/factors/scalar_prior_factor.h"
+#include "solve/gauss_newton.h"
 #include "solve/marginalization.h"
 #include "solve/pose2_manifold.h"
 
@@ -221,8 +225,12 @@ class TightProblem {
   }
 
   // Pseudorange residuals and the clock / drift / height links of epochs
-  // [k0, k1] (no link leaves the range).
-  void AddEpochs(size_t k0, size_t k1, ceres::Problem* problem) {
+  // [k0, k1], the links reaching back to epochs >= link_from (default k0:
+  // no link leaves the range). Problem: a ceres::Problem or the online
+  // window (TightWindow), both taking AddResidualBlock(cost, loss, blocks).
+  template <typename Problem>
+  void AddEpochs(size_t k0, size_t k1, Problem* problem, long link_from = -1) {
+    const size_t first_link = link_from < 0 ? k0 : link_from;
     for (size_t k = k0; k <= k1; ++k) {
       const PseudorangeEpochInputs& ep = in_.epochs[k];
       double* pose = Pose(ep.vehicle);
@@ -258,13 +266,14 @@ class TightProblem {
             break;
         }
       }
-      if (k == k0) continue;
+      if (k <= first_link) continue;
       AddWalks(k, problem);
-      AddClockLinks(k, k0, k, problem);
+      AddClockLinks(k, first_link, k, problem);
     }
   }
 
-  void AddHeightPrior(size_t k, ceres::Problem* problem) {
+  template <typename Problem>
+  void AddHeightPrior(size_t k, Problem* problem) {
     problem->AddResidualBlock(
         ScalarPriorCost::Create(
             in_.epochs[k].height_guess_m,
@@ -286,23 +295,6 @@ class TightProblem {
     return -1;
   }
   double* Drift(size_t k) { return &drift_[k]; }
-  std::vector<double*> Clocks(size_t k) {
-    std::vector<double*> out;
-    for (auto& [s, c] : clock_[k]) out.push_back(&c);
-    return out;
-  }
-
-  // The links that cross from epochs [a, b) to epochs [b, k_cur] (AddEpochs
-  // adds only links inside its range): drift and height b-1 -> b, and each
-  // clock from its latest earlier epoch with the system, where that is in
-  // [a, b).
-  void AddCrossingLinks(size_t a, size_t b, size_t k_cur,
-                        ceres::Problem* problem) {
-    if (b > k_cur || b == 0 || b <= a) return;
-    AddWalks(b, problem);
-    for (size_t k = b; k <= k_cur; ++k) AddClockLinks(k, a, b, problem);
-  }
-
   // Errors, sigmas and the NLOS share over epochs [k0, k1].
   void Residuals(size_t k0, size_t k1, std::vector<double>* e,
                  std::vector<double>* sigma, bool skip_rejected = false) {
@@ -347,7 +339,8 @@ class TightProblem {
 
  private:
   // Drift and height random walks from epoch k - 1 to k.
-  void AddWalks(size_t k, ceres::Problem* problem) {
+  template <typename Problem>
+  void AddWalks(size_t k, Problem* problem) {
     const double dt = in_.epochs[k].t_s - in_.epochs[k - 1].t_s;
     if (!(dt > 0.0)) return;
     problem->AddResidualBlock(
@@ -364,8 +357,8 @@ class TightProblem {
 
   // Each clock of epoch k linked to its system's latest earlier epoch j >=
   // j_min, if that j is below j_end.
-  void AddClockLinks(size_t k, size_t j_min, size_t j_end,
-                     ceres::Problem* problem) {
+  template <typename Problem>
+  void AddClockLinks(size_t k, size_t j_min, size_t j_end, Problem* problem) {
     for (auto& [s, c] : clock_[k]) {
       for (long j = static_cast<long>(k) - 1; j >= static_cast<long>(j_min);
            --j) {
@@ -410,22 +403,217 @@ ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
   return so;
 }
 
-// What the online window carries of the states that left it: a dense
-// Gaussian prior on raw parameter blocks (poses, 3 values stored relative
-// to the solver's shift; epoch and bias states, 1 value), the
-// marginalisation's MarginalPrior (solve/marginal_prior.h) with its cost
-// MakeMarginalPriorCost at a zero shift (x0 holds the raw block values).
-struct BlockPrior {
-  std::vector<double*> blocks;
-  MarginalPrior prior;  // nodes unused; sizes, x0, S, r0 per block
-  bool empty() const {
-    return blocks.empty() || prior.sqrt_information.rows() == 0;
-  }
-  ceres::CostFunction* MakeCost() const {
-    return MakeMarginalPriorCost(prior, Eigen::Vector2d::Zero());
-  }
-};
+// The online window's damping: Levenberg-Marquardt from the first step, as
+// Ceres ran it (kMonotone), or the own GN's StepControl (undamped first).
+constexpr bool kMonotone = true;
 
+// The online window's problem on the one engine: the generic states and
+// factors of solve/gauss_newton.h, one persistent solver for the whole
+// drive. A state is one parameter block of the host's storage (a pose of
+// the CeresProblemState, a bias node, an epoch's height, drift or clock),
+// taken in when a factor first needs it at the host's value; after each
+// solve the window's states are copied back to the host (the gate, the
+// mixture refit, dead reckoning and the report read the host). Factors are
+// owned here until they leave. Each state knows what it belongs to (a
+// vehicle, an epoch or a bias node), so the window's start decides which
+// states are out, and every factor touching one of them leaves with them
+// (the same factors a window built afresh from its epochs would hold).
+class TightWindow {
+ public:
+  TightWindow(const PoseGraph& graph, TightProblem* tp,
+              const std::vector<int>& vehicle_of)
+      : graph_(graph), tp_(tp), vehicle_of_(vehicle_of) {
+    bias_in_.assign(graph.nodes.size(), false);
+  }
+
+  // ceres::Problem's signature: TightProblem::AddEpochs feeds the window as
+  // it feeds a Ceres problem.
+  template <typename... Blocks>
+  void AddResidualBlock(ceres::CostFunction* cost, ceres::LossFunction* loss,
+                        double* first, Blocks*... rest) {
+    Add(cost, loss, {first, rest...}, kind_);
+  }
+  // A factor on a list of blocks (the dense prior).
+  void AddResidualBlockList(ceres::CostFunction* cost,
+                            const std::vector<double*>& blocks) {
+    Add(cost, nullptr, blocks, kind_);
+  }
+  // The kind of the factors added next (start priors are re-placed as the
+  // window's first epoch moves; dense priors are the marginalisation's).
+  enum Kind { kPlain, kStart, kPrior };
+  void set_kind(Kind kind) { kind_ = kind; }
+
+  // A pose-graph edge (MakeEdgeFactor: the factor Ceres gets), its fixed
+  // nodes fixed states.
+  void AddEdge(const Edge& edge) {
+    std::optional<EdgeFactor> f = MakeEdgeFactor(graph_, edge);
+    if (!f) return;
+    std::vector<double*> blocks;
+    for (int k = 0; k < f->num_nodes; ++k) {
+      blocks.push_back(tp_->poses()->blocks[f->nodes[k]].data());
+      StateOf(blocks.back(),
+              graph_.nodes[f->nodes[k]].kind == NodeKind::kBias ? 1 : 3);
+      if (graph_.nodes[f->nodes[k]].fixed) SetFixed(state_.at(blocks[k]));
+    }
+    Add(f->cost.release(), f->loss.release(), blocks, kPlain);
+  }
+
+  // A bias node enters the window (an odometry edge of the window uses it).
+  bool BiasIn(int node) const { return bias_in_[node]; }
+  void SetBiasIn(int node, bool in) { bias_in_[node] = in; }
+
+  // The window starts at epoch k_lo and vehicle v_lo (bias nodes in it as
+  // set): the factors that touch a state out of it leave, returned (owned
+  // by the caller, their states still valid for a marginalisation).
+  struct Leaving {
+    std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+    std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+    std::vector<std::vector<int>> states;
+  };
+  Leaving Slide(long k_lo, int v_lo, bool start_factors_too) {
+    Leaving out;
+    std::vector<int> handles;
+    size_t kept = 0;
+    for (size_t i = 0; i < live_.size(); ++i) {
+      LiveFactor& f = live_[i];
+      bool out_state = false;
+      for (int s : f.states) out_state = out_state || Out(s, k_lo, v_lo);
+      if (!out_state && !(start_factors_too && f.kind == kStart)) {
+        if (kept != i) live_[kept] = std::move(f);
+        ++kept;
+        continue;
+      }
+      handles.push_back(f.handle);
+      if (!out_state) continue;  // a start prior placed again: not folded
+      out.costs.push_back(std::move(f.cost));
+      out.losses.push_back(std::move(f.loss));
+      out.states.push_back(f.states);
+    }
+    live_.resize(kept);
+    gn_.RemoveFactors(handles);
+    return out;
+  }
+  // Drops the dense priors (a marginalisation failed: the window falls back
+  // to copy-and-fix, as with no prior).
+  void DropPriors() {
+    std::vector<int> handles;
+    size_t kept = 0;
+    for (size_t i = 0; i < live_.size(); ++i) {
+      if (live_[i].kind == kPrior) {
+        handles.push_back(live_[i].handle);
+        continue;
+      }
+      if (kept != i) live_[kept] = std::move(live_[i]);
+      ++kept;
+    }
+    live_.resize(kept);
+    gn_.RemoveFactors(handles);
+  }
+  bool HasPrior() const {
+    for (const LiveFactor& f : live_)
+      if (f.kind == kPrior) return true;
+    return false;
+  }
+  bool Out(int s, long k_lo, int v_lo) const {
+    const StateInfo& i = info_[s];
+    return (i.vehicle >= 0 && i.vehicle < v_lo) ||
+           (i.epoch >= 0 && i.epoch < k_lo) ||
+           (i.bias_node >= 0 && !bias_in_[i.bias_node]);
+  }
+
+  // Copy-and-fix: the state held at its current value.
+  void Fix(double* block, int size) { SetFixed(StateOf(block, size)); }
+  bool Fixed(int s) const { return fixed_[s]; }
+  // Epoch states are looked up among epochs [k0, k1] (the window's).
+  void set_epochs(long k0, long k1) {
+    k0_ = k0;
+    k1_ = k1;
+  }
+  double* Host(int s) const { return host_[s]; }
+  int Size(int s) const { return info_[s].size; }
+
+  SolverReport Solve(const SolverOptions& o, bool monotone) {
+    const SolverReport r = gn_.SolveStates(o, monotone);
+    // Back to the host, usable or not (the solver reset itself if not).
+    for (const LiveFactor& f : live_)
+      for (int s : f.states) std::copy_n(gn_.state(s), info_[s].size, host_[s]);
+    return r;
+  }
+
+ private:
+  struct StateInfo {
+    int size = 3;
+    int vehicle = -1, bias_node = -1;
+    long epoch = -1;
+  };
+  struct LiveFactor {
+    int handle = -1;
+    Kind kind = kPlain;
+    std::unique_ptr<ceres::CostFunction> cost;
+    std::unique_ptr<ceres::LossFunction> loss;
+    std::vector<int> states;
+  };
+
+  void SetFixed(int s) {
+    gn_.SetFixed(s, true);
+    fixed_[s] = true;
+  }
+
+  int StateOf(double* block, int size) {
+    const auto it = state_.find(block);
+    if (it != state_.end()) return it->second;
+    StateInfo info;
+    info.size = size;
+    const double* base = tp_->poses()->blocks.front().data();
+    const long node = (block - base) / 3;
+    if (block >= base &&
+        node < static_cast<long>(tp_->poses()->blocks.size()) &&
+        tp_->poses()->blocks[node].data() == block) {
+      if (vehicle_of_[node] >= 0) {
+        info.vehicle = vehicle_of_[node];
+      } else {
+        info.bias_node = static_cast<int>(node);
+      }
+    } else {
+      info.epoch = tp_->EpochOfState(block, k0_, k1_);
+      CHECK_GE(info.epoch, 0) << "unknown parameter block";
+    }
+    const int id = gn_.AddState(size, block);
+    state_.emplace(block, id);
+    host_.push_back(block);
+    info_.push_back(info);
+    fixed_.push_back(false);
+    return id;
+  }
+
+  void Add(ceres::CostFunction* cost, ceres::LossFunction* loss,
+           const std::vector<double*>& blocks, Kind kind) {
+    LiveFactor f;
+    f.kind = kind;
+    f.cost.reset(cost);
+    f.loss.reset(loss);
+    const std::vector<int32_t>& sizes = cost->parameter_block_sizes();
+    for (size_t k = 0; k < blocks.size(); ++k)
+      f.states.push_back(StateOf(blocks[k], sizes[k]));
+    f.handle = gn_.AddFactor(f.cost.get(), f.loss.get(), f.states);
+    live_.push_back(std::move(f));
+  }
+
+  // The time order's LDL^T (the hopping window's): a chain elimination.
+  GaussNewtonSolver gn_{SolverOptions::Ordering::kTime,
+                        /*fuse_forward_substitution=*/false};
+  const PoseGraph& graph_;
+  TightProblem* tp_;
+  const std::vector<int>& vehicle_of_;
+  Kind kind_ = kPlain;
+  long k0_ = 0, k1_ = 0;
+  std::unordered_map<const double*, int> state_;
+  std::vector<double*> host_;
+  std::vector<StateInfo> info_;
+  std::vector<bool> fixed_;
+  std::vector<bool> bias_in_;
+  std::vector<LiveFactor> live_;
+};
 }  // namespace
 
 SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
@@ -507,7 +695,8 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   CeresProblemState* st = tp.poses();
   std::vector<int> vehicle_of(graph.nodes.size(), -1);
   for (int v = 0; v < nv; ++v) vehicle_of[graph.vehicle_nodes[v]] = v;
-  // Edges by the vehicle they arrive at, and each bias node's prior / walk.
+  // Edges by the vehicle they arrive at, and each bias node's prior / walks
+  // (into it and out of it).
   std::vector<std::vector<int>> arrivals(nv);
   std::vector<int> bias_prior(graph.nodes.size(), -1);
   std::vector<std::vector<int>> bias_walks(graph.nodes.size());
@@ -516,7 +705,10 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     if (edge.kind == EdgeKind::kOdometry && vehicle_of[edge.to] >= 0)
       arrivals[vehicle_of[edge.to]].push_back(static_cast<int>(e));
     if (edge.kind == EdgeKind::kBiasPrior) bias_prior[edge.to] = e;
-    if (edge.kind == EdgeKind::kBiasWalk) bias_walks[edge.to].push_back(e);
+    if (edge.kind == EdgeKind::kBiasWalk) {
+      bias_walks[edge.to].push_back(e);
+      bias_walks[edge.from].push_back(e);
+    }
   }
   // Epochs by vehicle.
   std::vector<std::vector<int>> epochs_at(nv);
@@ -541,118 +733,100 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   const double start_prior[3] = {start_pose.x_m - st->shift.x(),
                                  start_pose.y_m - st->shift.y(),
                                  start_pose.yaw_rad};
-  // Marginalisation (options.marginalize): the prior carried, which factors
-  // it has absorbed, and the previous window's start.
-  BlockPrior prior;
-  std::vector<bool> bias_prior_folded(graph.nodes.size(), false);
-  std::vector<bool> bias_walk_folded(graph.edges.size(), false);
-  std::vector<std::vector<int>> bias_walks_from(graph.nodes.size());
-  for (size_t e = 0; e < graph.edges.size(); ++e)
-    if (graph.edges[e].kind == EdgeKind::kBiasWalk)
-      bias_walks_from[graph.edges[e].from].push_back(static_cast<int>(e));
-  bool start_folded = false;
-  long prev_k_lo = -1;
-  int prev_v_lo = -1;
-  const double* block_base = st->blocks.front().data();
-  auto node_of_block = [&](const double* p) -> long {
-    const long i = (p - block_base) / 3;
-    if (p < block_base || i >= static_cast<long>(st->blocks.size()) ||
-        st->blocks[i].data() != p)
-      return -1;
-    return i;
-  };
-  // Folds the factors of the states leaving (epochs [a, b), vehicles
-  // [va, vb)) and the old prior into a new prior on what they touch
-  // (lib/solve/marginalization.h's Schur complement). False if the
-  // linearisation fails; the caller then holds the window's first node.
-  auto marginalize = [&](long a, long b, int va, int vb, int v, long k) {
-    ceres::Problem m(CeresProblemOptions());
-    if (!prior.empty())
-      m.AddResidualBlock(prior.MakeCost(), nullptr, prior.blocks);
-    tp.AddEpochs(a, b - 1, &m);
-    tp.AddCrossingLinks(a, b, k, &m);
-    std::vector<int> m_bias;
-    for (int u = va + 1; u <= vb; ++u) {
+  // The window on the one engine; what it holds runs from (win_k_lo,
+  // win_v_lo) to the last epoch and vehicle taken in.
+  TightWindow window(graph, &tp, vehicle_of);
+  long win_k_lo = -1, epochs_taken = -1;  // epochs [.., epochs_taken] in
+  int vehicles_taken = start_vehicle;     // edges arriving up to it in
+  bool start_priors_on = false;
+  // Takes in the odometry edges arriving at vehicles (vehicles_taken, v]
+  // from the window (vehicles >= v_lo), their bias nodes with their priors
+  // and the walks between bias nodes in the window.
+  auto take_vehicles = [&](int v, int v_lo) {
+    for (int u = vehicles_taken + 1; u <= v; ++u) {
       for (int e : arrivals[u]) {
         const Edge& edge = graph.edges[e];
-        const int f = vehicle_of[edge.from];
-        if (f < va || f >= vb) continue;
-        AddEdgeResidual(graph, edge, st, &m);
-        if (edge.bias >= 0 &&
-            std::find(m_bias.begin(), m_bias.end(), edge.bias) == m_bias.end())
-          m_bias.push_back(edge.bias);
+        if (vehicle_of[edge.from] < v_lo) continue;
+        window.AddEdge(edge);
+        const int b = edge.bias;
+        if (b < 0 || window.BiasIn(b)) continue;
+        window.SetBiasIn(b, true);
+        if (bias_prior[b] >= 0) window.AddEdge(graph.edges[bias_prior[b]]);
+        for (int w : bias_walks[b]) {
+          const Edge& walk = graph.edges[w];
+          const int other = walk.to == b ? walk.from : walk.to;
+          if (window.BiasIn(other)) window.AddEdge(walk);
+        }
       }
     }
-    // Bias states still used by the window stay; the others leave.
-    std::vector<int> window_bias;
-    for (int u = vb + 1; u <= v; ++u)
+    vehicles_taken = std::max(vehicles_taken, v);
+  };
+  // The window's first epoch moved to k_lo (vehicle v_lo): the bias nodes
+  // no window odometry edge uses leave, then every factor touching a state
+  // that left; with `marginalize` folded into a dense prior on the states
+  // they touch that stay (lib/solve/marginalization.h, the one linearise +
+  // Schur). False if that fails (singular dropped block).
+  auto slide = [&](long k_lo, int v_lo, int v) {
+    std::vector<int> used;
+    for (int u = v_lo + 1; u <= vehicles_taken && u <= v; ++u)
       for (int e : arrivals[u])
-        if (graph.edges[e].bias >= 0 && vehicle_of[graph.edges[e].from] >= vb)
-          window_bias.push_back(graph.edges[e].bias);
-    std::vector<int> leaving_bias;
-    for (int bn : m_bias) {
-      if (!bias_prior_folded[bn] && bias_prior[bn] >= 0) {
-        AddEdgeResidual(graph, graph.edges[bias_prior[bn]], st, &m);
-        bias_prior_folded[bn] = true;
+        if (graph.edges[e].bias >= 0 && vehicle_of[graph.edges[e].from] >= v_lo)
+          used.push_back(graph.edges[e].bias);
+    for (size_t b = 0; b < graph.nodes.size(); ++b) {
+      if (!window.BiasIn(b)) continue;
+      window.SetBiasIn(b, std::find(used.begin(), used.end(), b) != used.end());
+    }
+    // Start priors are placed again below while the start is in the window.
+    TightWindow::Leaving leaving =
+        window.Slide(k_lo, v_lo, /*start_factors_too=*/v_lo == start_vehicle);
+    start_priors_on = false;  // removed (or out of the window)
+    if (!options.marginalize || leaving.costs.empty()) return true;
+    // The factors that left, on the host's blocks (the window's current
+    // estimate): drop the states out of the window, keep the free others.
+    ceres::Problem::Options po = CeresProblemOptions();
+    po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem m(po);
+    std::vector<int> drop, keep;
+    for (size_t i = 0; i < leaving.costs.size(); ++i) {
+      std::vector<double*> blocks;
+      for (int s : leaving.states[i]) {
+        blocks.push_back(window.Host(s));
+        if (window.Fixed(s)) continue;
+        std::vector<int>& to = window.Out(s, k_lo, v_lo) ? drop : keep;
+        if (std::find(to.begin(), to.end(), s) == to.end()) to.push_back(s);
       }
-      const bool used = std::find(window_bias.begin(), window_bias.end(), bn) !=
-                        window_bias.end();
-      const bool later = std::any_of(window_bias.begin(), window_bias.end(),
-                                     [&](int w) { return w > bn; });
-      if (!used && later) leaving_bias.push_back(bn);
+      m.AddResidualBlock(leaving.costs[i].get(), leaving.losses[i].get(),
+                         blocks);
     }
-    for (int bn : leaving_bias) {
-      for (int e : bias_walks_from[bn]) {
-        if (bias_walk_folded[e]) continue;
-        AddEdgeResidual(graph, graph.edges[e], st, &m);
-        bias_walk_folded[e] = true;
-      }
-    }
-    if (!start_folded && start_vehicle >= va && start_vehicle < vb) {
-      m.AddResidualBlock(
-          PosePriorCost::Create(
-              start_prior,
-              Eigen::Vector3d(1e3, 1e3, options.start_heading_sigma_rad)),
-          nullptr, tp.Pose(start_vehicle));
-      tp.AddHeightPrior(first_epoch, &m);
-      start_folded = true;
-    }
-    std::vector<double*> blocks;
-    m.GetParameterBlocks(&blocks);
-    std::vector<double*> drop, keep;
-    for (double* p : blocks) {
-      const long id = node_of_block(p);
-      bool leaving = false;
-      if (id >= 0 && vehicle_of[id] >= 0) {
-        leaving = vehicle_of[id] < vb;
-        m.SetManifold(p, new Pose2Manifold);
-      } else if (id >= 0) {
-        leaving = std::find(leaving_bias.begin(), leaving_bias.end(), id) !=
-                  leaving_bias.end();
-      } else {
-        const long j = tp.EpochOfState(p, 0, k);
-        CHECK_GE(j, 0) << "unknown parameter block";
-        leaving = j < b;
-      }
-      (leaving ? drop : keep).push_back(p);
-    }
-    // The one linearise-and-eliminate (solve/marginalization.h).
-    const StatusOr<LinearSystem> schur = LinearizeAndEliminate(&m, drop, keep);
+    if (keep.empty() || drop.empty()) return true;
+    std::vector<double*> drop_blocks, keep_blocks;
+    for (int s : drop) drop_blocks.push_back(window.Host(s));
+    for (int s : keep) keep_blocks.push_back(window.Host(s));
+    for (int s : drop)
+      if (window.Size(s) == 3) m.SetManifold(window.Host(s), new Pose2Manifold);
+    for (int s : keep)
+      if (window.Size(s) == 3) m.SetManifold(window.Host(s), new Pose2Manifold);
+    const StatusOr<LinearSystem> schur =
+        LinearizeAndEliminate(&m, drop_blocks, keep_blocks);
     if (!schur.ok()) return false;
-    BlockPrior next;
-    next.blocks = keep;
-    int dimension = 0;
-    for (double* p : keep) dimension += m.ParameterBlockSize(p);
-    next.prior.x0.resize(dimension);
-    int c = 0;
-    for (double* p : keep) {
-      const int size = m.ParameterBlockSize(p);
-      next.prior.sizes.push_back(size);
-      for (int i = 0; i < size; ++i) next.prior.x0[c++] = p[i];
+    MarginalPrior prior;  // on raw blocks: x0 as stored, no shift
+    for (int s : keep) {
+      prior.sizes.push_back(window.Size(s));
+      prior.nodes.push_back(s);
     }
-    FactorInformation(*schur, MarginalizationOptions(),
-                      &next.prior.sqrt_information, &next.prior.offset);
-    prior = std::move(next);
+    prior.x0.resize(prior.dimension());
+    int c = 0;
+    for (int s : keep)
+      for (int i = 0; i < window.Size(s); ++i)
+        prior.x0[c++] = window.Host(s)[i];
+    FactorInformation(*schur, MarginalizationOptions(), &prior.sqrt_information,
+                      &prior.offset);
+    if (prior.sqrt_information.rows() == 0) return true;
+    window.set_kind(TightWindow::kPrior);
+    window.AddResidualBlockList(
+        MakeMarginalPriorCost(prior, Eigen::Vector2d::Zero()), keep_blocks);
+    window.set_kind(TightWindow::kPlain);
     return true;
   };
   int updates_due = 0;
@@ -788,63 +962,41 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       const int v_lo = inputs.epochs[k_lo].vehicle;
       for (; final_done < v_lo; ++final_done)
         out.window_final[final_done] = get_pose(final_done);
-      bool have_prior = false;
-      if (options.marginalize) {
-        if (prev_k_lo >= 0 && k_lo > prev_k_lo) {
-          if (!marginalize(prev_k_lo, k_lo, prev_v_lo, v_lo, v, k)) {
-            prior = BlockPrior();
-            ++out.marginalization_failures;
-          }
+      window.set_epochs(k_lo, k);
+      if (k_lo != win_k_lo) {
+        if (!slide(k_lo, v_lo, v)) {
+          window.DropPriors();
+          ++out.marginalization_failures;
         }
-        have_prior = !prior.empty();
-        prev_k_lo = k_lo;
-        prev_v_lo = v_lo;
+        win_k_lo = k_lo;
       }
-      ceres::Problem problem(CeresProblemOptions());
-      std::vector<int> bias_nodes;
-      for (int u = v_lo + 1; u <= v; ++u) {
-        for (int e : arrivals[u]) {
-          const Edge& edge = graph.edges[e];
-          if (vehicle_of[edge.from] < v_lo) continue;
-          AddEdgeResidual(graph, edge, st, &problem);
-          if (edge.bias >= 0 && std::find(bias_nodes.begin(), bias_nodes.end(),
-                                          edge.bias) == bias_nodes.end())
-            bias_nodes.push_back(edge.bias);
-        }
-      }
-      for (int b : bias_nodes) {
-        if (bias_prior[b] >= 0 && !bias_prior_folded[b])
-          AddEdgeResidual(graph, graph.edges[bias_prior[b]], st, &problem);
-        for (int e : bias_walks[b]) {
-          if (!bias_walk_folded[e] &&
-              std::find(bias_nodes.begin(), bias_nodes.end(),
-                        graph.edges[e].from) != bias_nodes.end())
-            AddEdgeResidual(graph, graph.edges[e], st, &problem);
-        }
-      }
-      if (have_prior)
-        problem.AddResidualBlock(prior.MakeCost(), nullptr, prior.blocks);
-      tp.AddEpochs(k_lo, k, &problem);
+      // The new epochs and vehicles.
+      tp.AddEpochs(std::max(epochs_taken + 1, k_lo), k, &window, k_lo);
+      epochs_taken = k;
+      take_vehicles(v, v_lo);
+      const bool have_prior = options.marginalize && window.HasPrior();
       if (v_lo == start_vehicle) {
         // Start: the ranges place the node; a weak heading prior gives a
         // standing car a heading. Its height is free with a weak prior.
-        problem.AddResidualBlock(
-            PosePriorCost::Create(
-                start_prior,
-                Eigen::Vector3d(1e3, 1e3, options.start_heading_sigma_rad)),
-            nullptr, tp.Pose(start_vehicle));
-        tp.AddHeightPrior(k_lo, &problem);
+        if (!start_priors_on) {
+          window.set_kind(TightWindow::kStart);
+          window.AddResidualBlock(
+              PosePriorCost::Create(
+                  start_prior,
+                  Eigen::Vector3d(1e3, 1e3, options.start_heading_sigma_rad)),
+              nullptr, tp.Pose(start_vehicle));
+          tp.AddHeightPrior(k_lo, &window);
+          window.set_kind(TightWindow::kPlain);
+          start_priors_on = true;
+        }
       } else if (!have_prior) {
-        problem.SetParameterBlockConstant(tp.Pose(v_lo));
-        problem.SetParameterBlockConstant(tp.Height(k_lo));
-      }
-      for (int u = v_lo; u <= v; ++u) {
-        double* b = tp.Pose(u);
-        if (problem.HasParameterBlock(b))
-          problem.SetManifold(b, new Pose2Manifold);
+        // Copy-and-fix (the paper's section 6.1): the window's oldest
+        // node and its height held at their estimates.
+        window.Fix(tp.Pose(v_lo), 3);
+        window.Fix(tp.Height(k_lo), 1);
       }
       SolverOptions s;
-      ceres::Solver::Summary summary;
+      s.max_iterations = options.max_iterations_online;
       bool usable = true;
       // The Cauchy stage only where the state may lie outside the mixture's
       // basin: while the start is in the window, and after a gap in the
@@ -858,18 +1010,16 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       if (options.error_model == PseudorangeErrorModel::kMaxMixture &&
           reacquire) {
         tp.mixture()->robust_stage = true;
-        ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
-                     &summary);
-        out.iterations += static_cast<int>(summary.iterations.size());
-        usable = summary.IsSolutionUsable();
+        const SolverReport r = window.Solve(s, kMonotone);
+        out.iterations += r.iterations;
+        usable = r.usable;
         tp.mixture()->robust_stage = false;
       }
-      ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
-                   &summary);
+      const SolverReport r = window.Solve(s, kMonotone);
       ++out.updates;
       odometry_var_m2 = 0.0;
-      out.iterations += static_cast<int>(summary.iterations.size());
-      if (!summary.IsSolutionUsable() || !usable) ++out.unusable_iterations;
+      out.iterations += r.iterations;
+      if (!r.usable || !usable) ++out.unusable_iterations;
       tp.Refit(k_lo, k);
       out.iteration_s.push_back(Since(t0));
       out.online[v] = get_pose(v);
