@@ -403,8 +403,11 @@ ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
   return so;
 }
 
-// The online window's damping: Levenberg-Marquardt from the first step, as
-// Ceres ran it (kMonotone), or the own GN's StepControl (undamped first).
+// The online window's damping: Levenberg-Marquardt from the first step on
+// Ceres' schedule (GaussNewtonSolver::SolveStates' monotone), or the own
+// GN's StepControl (undamped first). Measured on smartLoc, online fused RMSE
+// plain / RTKLIB variant: LM 9.85 / 9.48 m, undamped first 11.23 / 9.97 m
+// (the undamped steps jump between the mixture's components).
 constexpr bool kMonotone = true;
 
 // The online window's problem on the one engine: the generic states and
