@@ -16,9 +16,15 @@
 //     are optimised for up to max_iterations_online LM iterations, warm
 //     started; the window's oldest node is held at its estimate (the
 //     paper's copy-and-fix, section 6.1) once the start node has left the
-//     window. The mixture is refitted on the window's residuals after each
-//     update, for the next one: causal. Online pose = estimate right after
-//     the node's arrival was processed, as in the hopping window.
+//     window, or (marginalize) the factors of the states that left are
+//     folded into a dense prior (solve/marginalization.h). The mixture is
+//     refitted on the window's residuals after each update, for the next
+//     one: causal. Online pose = estimate right after the node's arrival was
+//     processed, as in the hopping window. The window is one persistent own
+//     Gauss-Newton (gauss_newton.h's generic states and factors, the hopping
+//     window's engine) for the whole drive: states and factors enter as
+//     their epoch does and leave with the window's start, no problem is
+//     built per update.
 #ifndef PGLOC_SOLVE_TIGHT_COUPLING_H_
 #define PGLOC_SOLVE_TIGHT_COUPLING_H_
 
