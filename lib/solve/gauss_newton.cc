@@ -201,6 +201,11 @@ struct GaussNewtonSolver::Impl {
   NormalEquations system;
   SolverOptions::Ordering ordering;
   bool fuse_forward_substitution;
+  // Relayout's per-block vectors, emptied, for AddFactorBlocks to reuse.
+  struct {
+    std::vector<std::vector<int>> rows, before;
+    std::vector<std::vector<uint8_t>> written;
+  } spare;
   bool generic = false, needs_relayout = false;
 };
 void GaussNewtonSolver::Impl::Extend(const PoseGraph& graph) {
@@ -293,8 +298,16 @@ void GaussNewtonSolver::Impl::AddFactor(Factor f) {
 }
 
 void GaussNewtonSolver::Impl::AddFactorBlocks(const Factor& f) {
-  // Columns for free nodes met for the first time; then the pairs.
-  std::vector<int> blocks;
+  // Columns for free nodes met for the first time; then the pairs. The
+  // blocks of a factor of up to 3 nodes without a heap allocation.
+  std::array<int, 3> small;
+  std::vector<int> large;
+  int* blocks = small.data();
+  if (f.num_nodes > 3) {
+    large.resize(f.num_nodes);
+    blocks = large.data();
+  }
+  int num_blocks = 0;
   for (int k = 0; k < f.num_nodes; ++k) {
     const int id = FactorNode(f, k);
     if (nodes.fixed[id]) continue;
@@ -303,14 +316,26 @@ void GaussNewtonSolver::Impl::AddFactorBlocks(const Factor& f) {
       layout.block_node.push_back(id);
       layout.block_size.push_back(nodes.scalar[id] ? 1 : 3);
       layout.num_columns += layout.block_size.back();
-      layout.lower_blocks.emplace_back();
-      layout.rows_before.emplace_back();
-      layout.written.emplace_back();
+      if (spare.rows.empty()) {
+        layout.lower_blocks.emplace_back();
+        layout.rows_before.emplace_back();
+        layout.written.emplace_back();
+      } else {
+        // A relayout's emptied vectors, their capacity kept.
+        layout.lower_blocks.push_back(std::move(spare.rows.back()));
+        layout.rows_before.push_back(std::move(spare.before.back()));
+        layout.written.push_back(std::move(spare.written.back()));
+        spare.rows.pop_back();
+        spare.before.pop_back();
+        spare.written.pop_back();
+      }
     }
-    blocks.push_back(nodes.block_of[id]);
+    blocks[num_blocks++] = nodes.block_of[id];
   }
-  for (int a : blocks) {
-    for (int b : blocks) {
+  for (int i = 0; i < num_blocks; ++i) {
+    const int a = blocks[i];
+    for (int j = 0; j < num_blocks; ++j) {
+      const int b = blocks[j];
       if (a < b) continue;
       std::vector<int>& rows = layout.lower_blocks[b];
       const auto it = std::lower_bound(rows.begin(), rows.end(), a);
@@ -339,7 +364,29 @@ void GaussNewtonSolver::Impl::Relayout() {
   }
   store.factors.resize(kept);
   store.handle.resize(kept);
-  layout = HessianLayout();
+  // A fresh layout, the old one's buffers reused (no allocation per slide).
+  HessianLayout fresh;
+  auto reuse = [](auto* from, auto* to) {
+    from->clear();
+    to->swap(*from);
+  };
+  reuse(&layout.block_node, &fresh.block_node);
+  reuse(&layout.block_offset, &fresh.block_offset);
+  reuse(&layout.block_size, &fresh.block_size);
+  reuse(&layout.slots, &fresh.slots);
+  reuse(&layout.slot_column_block, &fresh.slot_column_block);
+  reuse(&layout.node_column, &fresh.node_column);
+  reuse(&layout.node_size, &fresh.node_size);
+  reuse(&layout.row_index, &fresh.row_index);
+  for (size_t b = 0; b < layout.lower_blocks.size(); ++b) {
+    layout.lower_blocks[b].clear();
+    layout.rows_before[b].clear();
+    layout.written[b].clear();
+    spare.rows.push_back(std::move(layout.lower_blocks[b]));
+    spare.before.push_back(std::move(layout.rows_before[b]));
+    spare.written.push_back(std::move(layout.written[b]));
+  }
+  layout = std::move(fresh);
   std::fill(nodes.block_of.begin(), nodes.block_of.end(), -1);
   for (const Factor& f : store.factors) AddFactorBlocks(f);
   layout.pattern_changed = true;
