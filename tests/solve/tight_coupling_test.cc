@@ -461,3 +461,47 @@ TEST(TightCouplingTest, DifferencedGateCatchesAReflectionThatAppears) {
 
 }  // namespace
 }  // namespace pgloc
+
+namespace pgloc {
+namespace {
+
+// The online window on the one engine holds the global problem's factors:
+// with a window longer than the drive (nothing leaves, nothing is fixed),
+// least squares and enough iterations per update, the last update's pose
+// and clocks are the global solve's (Ceres LM on the same factors), up to
+// the start's weak pose prior (1 km, 0.2 rad) that only the online window
+// has.
+TEST(TightCouplingTest, OnlineWindowOverTheWholeDriveIsTheGlobalSolve) {
+  Scenario s = MakeScenario(30, -1, 0.0);
+  TightOptions o;
+  o.error_model = PseudorangeErrorModel::kGaussian;
+  o.window_s = 1000.0;
+  o.max_iterations_online = 50;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  TightReport online_report, global_report;
+  const HoppingResult h =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, &online_report);
+  EXPECT_EQ(h.unusable_iterations, 0);
+  PoseGraph g = s.graph;
+  SolverOptions so;
+  so.function_tolerance = 1e-12;
+  so.step_tolerance = 1e-12;
+  const SolverReport r = SolveTightGlobal(s.inputs, o, so, &g, &global_report);
+  ASSERT_TRUE(r.usable) << r.message;
+  const Pose2& last = g.nodes[g.vehicle_nodes[29]].world_T_node;
+  EXPECT_NEAR(h.online[29].x_m, last.x_m, 1e-3);
+  EXPECT_NEAR(h.online[29].y_m, last.y_m, 1e-3);
+  EXPECT_NEAR(h.online[29].yaw_rad, last.yaw_rad, 1e-4);
+  EXPECT_NEAR(ClockOf(online_report.states[29], kGps),
+              ClockOf(global_report.states[29], kGps), 1e-3);
+  EXPECT_NEAR(online_report.states[29].height_m,
+              global_report.states[29].height_m, 1e-3);
+  // And both are right (0.3 m range noise).
+  EXPECT_LT(std::hypot(last.x_m - s.truth_local[29].x(),
+                       last.y_m - s.truth_local[29].y()),
+            0.5);
+}
+
+}  // namespace
+}  // namespace pgloc
