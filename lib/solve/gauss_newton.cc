@@ -364,7 +364,10 @@ void GaussNewtonSolver::Impl::Relayout() {
   }
   store.factors.resize(kept);
   store.handle.resize(kept);
-  // A fresh layout, the old one's buffers reused (no allocation per slide).
+  // The old layout's columns forgotten (only those: the states may be many
+  // more than a window's), then a fresh layout, the old one's buffers
+  // reused (no allocation per slide).
+  for (int id : layout.block_node) nodes.block_of[id] = -1;
   HessianLayout fresh;
   auto reuse = [](auto* from, auto* to) {
     from->clear();
@@ -387,7 +390,6 @@ void GaussNewtonSolver::Impl::Relayout() {
     spare.written.push_back(std::move(layout.written[b]));
   }
   layout = std::move(fresh);
-  std::fill(nodes.block_of.begin(), nodes.block_of.end(), -1);
   for (const Factor& f : store.factors) AddFactorBlocks(f);
   layout.pattern_changed = true;
   // A fresh back end: its symbolic analysis is of the old pattern.

@@ -463,7 +463,17 @@ class TightWindow {
 
   // A bias node enters the window (an odometry edge of the window uses it).
   bool BiasIn(int node) const { return bias_in_[node]; }
-  void SetBiasIn(int node, bool in) { bias_in_[node] = in; }
+  void SetBiasIn(int node, bool in) {
+    if (bias_in_[node] == in) return;
+    bias_in_[node] = in;
+    if (in) {
+      biases_.push_back(node);
+    } else {
+      biases_.erase(std::find(biases_.begin(), biases_.end(), node));
+    }
+  }
+  // The bias nodes in the window (a few: one per bias segment).
+  const std::vector<int>& biases() const { return biases_; }
 
   // The window starts at epoch k_lo and vehicle v_lo (bias nodes in it as
   // set): the factors that touch a state out of it leave, returned (owned
@@ -615,6 +625,7 @@ class TightWindow {
   std::vector<StateInfo> info_;
   std::vector<bool> fixed_;
   std::vector<bool> bias_in_;
+  std::vector<int> biases_;
   std::vector<LiveFactor> live_;
 };
 }  // namespace
@@ -775,10 +786,9 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       for (int e : arrivals[u])
         if (graph.edges[e].bias >= 0 && vehicle_of[graph.edges[e].from] >= v_lo)
           used.push_back(graph.edges[e].bias);
-    for (size_t b = 0; b < graph.nodes.size(); ++b) {
-      if (!window.BiasIn(b)) continue;
+    const std::vector<int> in_window = window.biases();
+    for (int b : in_window)
       window.SetBiasIn(b, std::find(used.begin(), used.end(), b) != used.end());
-    }
     // Start priors are placed again below while the start is in the window.
     TightWindow::Leaving leaving =
         window.Slide(k_lo, v_lo, /*start_factors_too=*/v_lo == start_vehicle);
