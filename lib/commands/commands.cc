@@ -1,5 +1,6 @@
 #include "commands/commands.h"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -193,11 +194,16 @@ CommandResult RunCommand(const CommandOptions& options, std::ostream& log) {
   CommandResult out;
   out.status = CheckOneDrive(options);
   if (!out.status.ok()) return out;
-  auto drive = LoadDrive(options.data[0], options.load);
+  const auto t_load = std::chrono::steady_clock::now();
+  double load_spp_s = 0.0;
+  auto drive = LoadDrive(options.data[0], options.load, &load_spp_s);
   if (!drive.ok()) {
     out.status = drive.status();
     return out;
   }
+  const double load_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load)
+          .count();
   CommandOptions o = options;
   // Without --out a run goes to results/<drive>/.
   if (o.out_dir.empty()) o.out_dir = "results/" + drive->name;
@@ -211,6 +217,8 @@ CommandResult RunCommand(const CommandOptions& options, std::ostream& log) {
     out.status = r.status();
     return out;
   }
+  r->timing.load_s = load_s - load_spp_s;
+  r->timing.spp_s += load_spp_s;
   out.status = WriteRunOutputs(*r, o.run, (*folder)->write_dir());
   FinishRun(*r, o, folder->get(), "", &out, log);
   return out;

@@ -1,6 +1,7 @@
 #include "pipeline/outputs.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -100,6 +101,11 @@ std::string FixesCsv(const DriveResult& r) {
 }
 
 std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
+  return MetricsJson(r, o, r.timing);
+}
+
+std::string MetricsJson(const DriveResult& r, const RunOptions& o,
+                        const RunTiming& timing) {
   Json w = Json::object();
   w["drive"] = r.name;
   w["utm_zone"] = r.zone.ToString();
@@ -189,6 +195,16 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o) {
     solver["anchors_dropped"] = r.anchors_dropped;
   }
   w["solver"] = std::move(solver);
+  if (timing.measured) {
+    // Wall time per phase (docs/formats.md): what the drive costs outside
+    // the solve too.
+    w["timing"] = {{"load_s", JsonNumber(timing.load_s)},
+                   {"spp_s", JsonNumber(timing.spp_s)},
+                   {"graph_s", JsonNumber(timing.graph_s)},
+                   {"solve_s", JsonNumber(timing.solve_s)},
+                   {"eval_s", JsonNumber(timing.eval_s)},
+                   {"outputs_s", JsonNumber(timing.outputs_s)}};
+  }
   Json graph = Json::object();
   graph["model"] = GraphModelName(o.graph.model);
   graph["init"] = InitModeName(o.init);
@@ -440,8 +456,20 @@ Status WriteEcosystemFiles(const DriveResult& r, const RunOptions& o,
 
 }  // namespace
 
+namespace {
+Status WriteSummaryFiles(const DriveResult& r, const RunOptions& o,
+                         const RunTiming& timing, const std::string& out_dir) {
+  PGLOC_RETURN_IF_ERROR(
+      WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o, timing)));
+  MetricTable t;
+  t.rows.push_back(ToTableRow(r, MethodLabel(r, o)));
+  return WriteFileAtomic(out_dir + "/table.md", TableMarkdown(t, r.name));
+}
+}  // namespace
+
 Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
                        const std::string& out_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
   PGLOC_RETURN_IF_ERROR(MakeDirectories(out_dir));
   PGLOC_RETURN_IF_ERROR(
       WriteFileAtomic(out_dir + "/trajectory.csv", TrajectoryCsv(r)));
@@ -464,16 +492,16 @@ Status WriteRunOutputs(const DriveResult& r, const RunOptions& o,
     PGLOC_RETURN_IF_ERROR(
         WriteFileAtomic(out_dir + "/odometry_switches.csv", log));
   }
-  return WriteRunSummaryFiles(r, o, out_dir);
+  RunTiming timing = r.timing;
+  timing.outputs_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  return WriteSummaryFiles(r, o, timing, out_dir);
 }
 
 Status WriteRunSummaryFiles(const DriveResult& r, const RunOptions& o,
                             const std::string& out_dir) {
-  PGLOC_RETURN_IF_ERROR(
-      WriteFileAtomic(out_dir + "/metrics.json", MetricsJson(r, o)));
-  MetricTable t;
-  t.rows.push_back(ToTableRow(r, MethodLabel(r, o)));
-  return WriteFileAtomic(out_dir + "/table.md", TableMarkdown(t, r.name));
+  return WriteSummaryFiles(r, o, r.timing, out_dir);
 }
 
 }  // namespace pgloc

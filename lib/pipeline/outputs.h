@@ -19,6 +19,9 @@ std::string FixesCsvHeader();
 std::string FixCsvRow(const FixRecord& fix);
 std::string FixesCsv(const DriveResult& result);
 std::string MetricsJson(const DriveResult& result, const RunOptions& options);
+// With `timing` as its "timing" object (result.timing above).
+std::string MetricsJson(const DriveResult& result, const RunOptions& options,
+                        const RunTiming& timing);
 // Table column label: "g2", or "g2-online(w1500,b40,l500)" for hopping.
 std::string MethodLabel(const DriveResult& result, const RunOptions& options);
 TableRow ToTableRow(const DriveResult& result, const std::string& method);

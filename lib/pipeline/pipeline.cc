@@ -343,11 +343,19 @@ DriveLayout SniffDriveLayout(const std::string& path,
 
 namespace {
 StatusOr<Drive> LoadDriveOnce(const std::string& path,
-                              const LoadOptions& options);
+                              const LoadOptions& options, double* spp_s);
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+      .count();
+}
 }  // namespace
 
-StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
-  StatusOr<Drive> drive = LoadDriveOnce(path, options);
+StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options,
+                          double* spp_s) {
+  double spp_once_s = 0.0;
+  StatusOr<Drive> drive = LoadDriveOnce(path, options, &spp_once_s);
+  if (spp_s != nullptr) *spp_s = spp_once_s;
   if (drive.ok() || options.bad_rows.skip ||
       drive.status().code() != StatusCode::kDataError) {
     return drive;
@@ -358,7 +366,7 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
   // usable row) gets no hint.
   LoadOptions skip = options;
   skip.bad_rows.skip = true;
-  if (!LoadDriveOnce(path, skip).ok()) return drive;
+  if (!LoadDriveOnce(path, skip, &spp_once_s).ok()) return drive;
   return Status(
       drive.status().code(),
       drive.status().message() + " (use --bad_rows=skip to skip such rows)");
@@ -366,7 +374,7 @@ StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options) {
 
 namespace {
 StatusOr<Drive> LoadDriveOnce(const std::string& path,
-                              const LoadOptions& options) {
+                              const LoadOptions& options, double* spp_s) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (path.empty() && !options.can_file.empty() && !options.gnss_file.empty()) {
@@ -418,7 +426,9 @@ StatusOr<Drive> LoadDriveOnce(const std::string& path,
   if (drive->gnss.empty() && !drive->pseudoranges.empty()) {
     // smartLoc gives pseudoranges: compute the receiver's fixes ourselves.
     SppStats stats;
+    const auto t0 = std::chrono::steady_clock::now();
     drive->gnss = ComputeFixes(drive->pseudoranges, options.spp, &stats);
+    *spp_s = SecondsSince(t0);
     drive->notes.push_back(
         "single-point positioning: " + std::to_string(stats.solved) + " of " +
         std::to_string(stats.epochs) + " epochs solved");
@@ -649,9 +659,11 @@ void ScoreAtFixEpochs(const Drive& drive, const UtmProjector& utm,
 StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
                                   const std::vector<FixRecord>& fixes,
                                   DriveResult result) {
+  const auto t_solve = std::chrono::steady_clock::now();
   PGLOC_ASSIGN_OR_RETURN(
       const EkfTrack track,
       RunEkf(drive.can, fixes, result.zone, o, o.ekf, drive.source));
+  result.timing.solve_s = SecondsSince(t_solve);
   result.mode = BackEnd::kEkf;
   result.solver.method = "ekf";
   result.solver.converged = result.solver.usable = true;
@@ -689,7 +701,9 @@ StatusOr<DriveResult> RunEkfDrive(const Drive& drive, const RunOptions& o,
   result.vehicle_nodes = static_cast<int>(result.t_s.size());
   result.truth = drive.truth;
   if (!drive.truth.empty()) {
+    const auto t_eval = std::chrono::steady_clock::now();
     ScoreAtFixEpochs(drive, UtmProjector(result.zone), &result);
+    result.timing.eval_s = SecondsSince(t_eval);
   }
   return result;
 }
@@ -923,7 +937,9 @@ class CollectingSink : public FrontEndSink {
 StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) return InvalidArgumentError(why);
+  const auto t_start = std::chrono::steady_clock::now();
   DriveResult result;
+  result.timing.measured = true;
   result.name = drive.name;
   for (const auto& n : drive.notes) result.warnings.push_back(n);
   // Every row left out is reported, never silently lost.
@@ -956,6 +972,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
       return DataError(drive.source + ": EKF: no GNSS fix");
     std::vector<FixRecord> fixes = std::move(result.fixes);
     result.fixes.clear();
+    result.timing.graph_s = SecondsSince(t_start);
     return RunEkfDrive(drive, o, fixes, std::move(result));
   }
   std::vector<double> fix_times;
@@ -1006,9 +1023,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   chain->standstill_edges = front.odometry().standstill_edges();
   chain->gap_edges = front.odometry().gap_edges();
   chain->distance_m = front.odometry().distance_m();
-  result.odometry_build_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-          .count();
+  result.odometry_build_s = SecondsSince(t0);
   result.odometry_source = o.odometry_source;
   // --odometry svo+can: the source selection re-integrates the whole chain,
   // so the gate (and the online start) see the fixes after it.
@@ -1083,8 +1098,10 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     std::vector<PseudorangeEpoch> kept;
     if (o.pseudorange_fde) {
       int dropped = 0;
+      const auto t_fde = std::chrono::steady_clock::now();
       kept = DropFdeExcludedRanges(drive.pseudoranges, o.pseudorange_weighting,
                                    &dropped);
+      result.timing.spp_s = SecondsSince(t_fde);
       result.warnings.push_back("pseudorange FDE dropped " +
                                 std::to_string(dropped) + " ranges");
     }
@@ -1099,6 +1116,10 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   result.mode = o.mode;
   result.t_s = in.vehicle_t_s;
   result.pose_valid.assign(graph.vehicle_nodes.size(), true);
+  const auto t_solve = std::chrono::steady_clock::now();
+  result.timing.graph_s =
+      std::chrono::duration<double>(t_solve - t_start).count() -
+      result.timing.spp_s;
   if (o.mode == BackEnd::kGlobal) {
     if (tight && !pseudoranges.epochs.empty()) {
       result.solver = SolveTightGlobal(pseudoranges, o.tight, o.solver, &graph,
@@ -1121,6 +1142,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     RunHopping(graph, online_start, o, tight ? &pseudoranges : nullptr,
                &result);
   }
+  result.timing.solve_s = SecondsSince(t_solve);
   result.truth = drive.truth;
   if (o.mode == BackEnd::kHopping) {
     for (size_t v = 0; v < graph.vehicle_nodes.size(); ++v)
@@ -1131,7 +1153,11 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
   result.graph = std::move(graph);
 
   // Evaluation at the PPS epochs (section 7.2).
-  if (!drive.truth.empty()) ScoreAtFixEpochs(drive, utm, &result);
+  if (!drive.truth.empty()) {
+    const auto t_eval = std::chrono::steady_clock::now();
+    ScoreAtFixEpochs(drive, utm, &result);
+    result.timing.eval_s = SecondsSince(t_eval);
+  }
   return result;
 }
 

@@ -68,7 +68,10 @@ DriveLayout SniffDriveLayout(const std::string& path,
 // *_Input.txt file (fixes computed by single-point positioning). Then
 // checks that every fix and truth row projects in the drive's UTM zone
 // (DriveZone) with RejectUnprojectable.
-StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options);
+// spp_s (optional) gets the wall time of the single-point positioning done
+// while loading (a smartLoc drive's fixes), s.
+StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options,
+                          double* spp_s = nullptr);
 
 // The one UTM zone of a drive: dataset.yaml's utm_zone if given, else the
 // zone most of its fixes (mode >= 2) fall in (ZoneVote), else most of its
@@ -245,6 +248,20 @@ struct SolverStart {
   double time_s = 0.0;
 };
 
+// Where a run's wall time went (steady clock), s; metrics.json "timing".
+// RunDrive fills spp_s (its FDE), graph_s, solve_s and eval_s; the command
+// adds load_s and the loader's spp_s (LoadDrive), WriteRunOutputs outputs_s.
+struct RunTiming {
+  bool measured = false;  // false: not timed (a streamed run), no "timing"
+  double load_s = 0.0;    // reading the drive's files, without its SPP
+  double spp_s = 0.0;     // single-point positioning: load's fixes, the FDE
+  // Front end (odometry, gate), initial guess, graph and pseudorange inputs.
+  double graph_s = 0.0;
+  double solve_s = 0.0;    // the back end (window, global solve or EKF)
+  double eval_s = 0.0;     // scoring against the truth
+  double outputs_s = 0.0;  // the files written before metrics.json
+};
+
 struct DriveResult {
   std::string name;
   UtmZone zone;
@@ -281,6 +298,7 @@ struct DriveResult {
   std::vector<TruthSample> truth;  // for map outputs
   double distance_m = 0.0;
   double odometry_build_s = 0.0;
+  RunTiming timing;
   std::vector<std::string> warnings;
 };
 

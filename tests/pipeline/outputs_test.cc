@@ -260,3 +260,48 @@ TEST(OutputsTest, MetricsJsonNamesTheGnssNodeStartAndHeadingInformation) {
 
 }  // namespace
 }  // namespace pgloc
+
+namespace pgloc {
+namespace {
+
+// metrics.json's "timing": `pgloc run` times every phase of the drive; the
+// phases are wall times, so only their presence and signs are asserted
+// (no timed test), and a result that was not timed (a streamed run) has no
+// "timing" rather than zeros that look measured.
+TEST(OutputsTest, RunMetricsJsonHasEveryPhaseOfTheDrive) {
+  const std::string root = testutil::UniqueTempPath("pgloc_timing").string();
+  fs::remove_all(root);
+  const auto suite = ShortSuite();
+  auto drive = SimulateDrive(suite[0], SimOptions(), SuiteDriveSeed(1, 0));
+  ASSERT_TRUE(drive.ok());
+  ASSERT_TRUE(WritePglocDrive(*drive, root + "/drive", "").ok());
+  CommandOptions o;
+  o.data = {root + "/drive"};
+  o.out_dir = root + "/run";
+  std::ostringstream log;
+  const CommandResult res = RunCommand(o, log);
+  ASSERT_TRUE(res.status.ok()) << res.status.message();
+  std::ifstream in(root + "/run/metrics.json");
+  const nlohmann::ordered_json timing =
+      nlohmann::ordered_json::parse(in).at("timing");
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : timing.items()) {
+    keys.push_back(key);
+    EXPECT_GE(value.get<double>(), 0.0) << key;
+  }
+  EXPECT_EQ(keys, (std::vector<std::string>{"load_s", "spp_s", "graph_s",
+                                            "solve_s", "eval_s", "outputs_s"}));
+  // Work was done in each of these phases; receiver fixes need no SPP.
+  for (const char* busy : {"load_s", "graph_s", "solve_s", "outputs_s"})
+    EXPECT_GT(timing.at(busy).get<double>(), 0.0) << busy;
+  EXPECT_EQ(timing.at("spp_s").get<double>(), 0.0);
+
+  DriveResult untimed;
+  untimed.name = "d";
+  EXPECT_FALSE(nlohmann::json::parse(MetricsJson(untimed, RunOptions()))
+                   .contains("timing"));
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace pgloc
