@@ -864,7 +864,8 @@ std::string FixExpectedErrors(const GnssFix& g, const RunOptions& o,
 
 bool MakeFixRecord(const GnssFix& g, const UtmProjector& utm,
                    const RunOptions& o, const std::string& path,
-                   bool* defaulted, FixRecord* record, Status* error) {
+                   bool* defaulted, FixRecord* record, Status* error,
+                   bool forced_zone) {
   FixRecord& f = *record;
   f.t_s = g.t_s;
   f.vehicle = -1;
@@ -872,7 +873,7 @@ bool MakeFixRecord(const GnssFix& g, const UtmProjector& utm,
   std::string why;
   if (!utm.Forward(g.lat_deg, g.lon_deg, &f.utm_m, &why)) {
     *error = UnprojectableError(path, g.line, "fix", g.t_s, g.lat_deg,
-                                g.lon_deg, utm.zone(), false, why);
+                                g.lon_deg, utm.zone(), forced_zone, why);
     return false;
   }
   f.sigma_source = FixExpectedErrors(g, o, &f.epx_m, &f.epy_m);
@@ -893,7 +894,8 @@ StatusOr<std::vector<FixRecord>> DriveFixRecords(
     if (g.mode < 2) continue;
     FixRecord f;
     Status unprojectable;
-    if (!MakeFixRecord(g, utm, o, gnss_path, &defaulted, &f, &unprojectable))
+    if (!MakeFixRecord(g, utm, o, gnss_path, &defaulted, &f, &unprojectable,
+                       drive.utm_zone.has_value()))
       return unprojectable;
     fixes.push_back(f);
   }

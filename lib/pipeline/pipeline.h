@@ -205,10 +205,14 @@ struct RunRanges {
 // A receiver fix as the back ends use it: UTM, epx/epy defaulted where the
 // fix has none (*defaulted set) and floored at min_epx_m. vehicle and gate
 // are filled later. False (UnprojectableError in *error, naming `path` and
-// the fix's line) if the fix cannot be projected in utm's zone.
+// the fix's line) if the fix cannot be projected in utm's zone; the message
+// says where the zone came from: dataset.yaml's utm_zone (forced_zone) or
+// the vote of the drive's fixes. LoadDrive and the streamed run reject such
+// fixes first, so only a drive built in code gets this error from RunDrive.
 bool MakeFixRecord(const GnssFix& fix, const UtmProjector& utm,
                    const RunOptions& options, const std::string& path,
-                   bool* defaulted, FixRecord* record, Status* error);
+                   bool* defaulted, FixRecord* record, Status* error,
+                   bool forced_zone = false);
 
 // The fixes every back end of a drive sees (RunDrive's graph and EKF back
 // ends): each fix with mode >= 2 through MakeFixRecord in utm's zone, in

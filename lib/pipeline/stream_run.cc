@@ -324,7 +324,8 @@ class StreamRun : public FrontEndSink {
     fix_max_t_s_ = std::max(fix_max_t_s_, g.t_s);
     FixRecord f;
     Status error;
-    CHECK(MakeFixRecord(g, utm_, o_, in_->gnss_path(), &defaulted_, &f, &error))
+    CHECK(MakeFixRecord(g, utm_, o_, in_->gnss_path(), &defaulted_, &f, &error,
+                        unprojectable_.forced()))
         << error.message();
     front_.AddFixWithRequest(f);
     return Status::Ok();

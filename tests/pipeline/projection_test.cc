@@ -120,6 +120,25 @@ TEST_F(ProjectionTest, RunDriveOnADriveBuiltInCodeReturnsTheErrorNotAnAbort) {
   }
 }
 
+// MakeFixRecord's error says where the zone came from: with dataset.yaml's
+// utm_zone it points at that, not at a vote of the fixes that never ran.
+TEST_F(ProjectionTest, RunDriveNamesAForcedZoneInTheErrorOfADriveBuiltInCode) {
+  WriteDrive();
+  Write("dataset.yaml", "utm_zone: \"53S\"\n");
+  auto d = LoadDrive(Drive(), LoadOptions());
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ASSERT_TRUE(d->utm_zone.has_value());
+  d->gnss[10].lat_deg = d->gnss[10].lon_deg = 0.0;  // after LoadDrive's check
+  auto r = RunDrive(*d, RunOptions());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            Path("gnss.csv") +
+                ":12: column 'lat/lon': fix at t = 1010 s, (0, 0), cannot be "
+                "projected in the drive's UTM zone 53N (utm_zone of "
+                "dataset.yaml: check that it fits the data): Latitude 0, "
+                "longitude 0 out of legal range for UTM zone 53");
+}
+
 TEST_F(ProjectionTest, TheZoneIsTheZoneOfMostFixesNotTheFirst) {
   WriteDrive(0);  // the first fix is the glitch: zone 31 by the old rule
   LoadOptions skip;
