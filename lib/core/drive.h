@@ -4,6 +4,7 @@
 #define PGLOC_CORE_DRIVE_H_
 
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -85,6 +86,8 @@ struct VoMotion {
   int inliers = -1;       // RANSAC inliers; -1 = not given
 };
 
+struct SppRun;  // gnss/spp.h
+
 struct Drive {
   std::string name;
   std::string source;                   // folder or file it was read from
@@ -98,6 +101,11 @@ struct Drive {
   std::vector<TruthSample> truth;
   // Raw pseudoranges where the source gives them instead of fixes (smartLoc).
   std::vector<PseudorangeEpoch> pseudoranges;
+  // Where LoadDrive computed `gnss` from `pseudoranges` (smartLoc): that
+  // single-point solution of every epoch, so that --gnss pseudorange's FDE
+  // with the same options and epochs takes it instead of solving again
+  // (gnss/spp.h, SppRun::Matches). Null otherwise.
+  std::shared_ptr<const SppRun> spp;
   // Visual odometry where the drive has vo.csv (time ordered, t1 > t0).
   std::vector<VoMotion> vo;
   std::vector<std::string> notes;  // things a reader wants the user to know

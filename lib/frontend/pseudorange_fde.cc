@@ -6,9 +6,11 @@ namespace pgloc {
 
 std::vector<PseudorangeEpoch> DropFdeExcludedRanges(
     const std::vector<PseudorangeEpoch>& epochs, const SppOptions& weighting,
-    int* dropped) {
-  std::vector<SppEpochReport> reports;
-  ComputeFixes(epochs, weighting, nullptr, &reports);
+    int* dropped, const SppRun* solved) {
+  std::vector<SppEpochReport> own;
+  const bool reuse = solved != nullptr && solved->Matches(epochs, weighting);
+  if (!reuse) ComputeFixes(epochs, weighting, nullptr, &own);
+  const std::vector<SppEpochReport>& reports = reuse ? solved->reports : own;
   std::vector<PseudorangeEpoch> kept = epochs;
   int n = 0;
   for (size_t k = 0; k < kept.size() && k < reports.size(); ++k) {

@@ -14,10 +14,12 @@ namespace pgloc {
 
 // `epochs` without the ranges SolveSpp (weighted and masked by `weighting`)
 // excludes at their epoch; an epoch without a solution keeps all its
-// ranges. *dropped (optional) gets the number of ranges dropped.
+// ranges. *dropped (optional) gets the number of ranges dropped. `solved`
+// (optional): a ComputeFixes of these epochs already done (Drive::spp);
+// used where it Matches(epochs, weighting), else every epoch is solved here.
 std::vector<PseudorangeEpoch> DropFdeExcludedRanges(
     const std::vector<PseudorangeEpoch>& epochs, const SppOptions& weighting,
-    int* dropped);
+    int* dropped, const SppRun* solved = nullptr);
 
 }  // namespace pgloc
 

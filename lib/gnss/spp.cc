@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <utility>
 
 #include "common/angles.h"
@@ -23,6 +24,26 @@ constexpr double kMinRcond = 1e-12;
 // only satellite of its system): its residual is ~0 whatever its error, so
 // it cannot be tested and is never the one excluded [-].
 constexpr double kMinResidualVarianceShare = 1e-6;
+
+// ChiSquareQuantile(p, dof) of one false-alarm probability, each dof computed
+// once (a bisection of ~40 incomplete-gamma evaluations that every epoch's
+// tests would otherwise repeat): the same values, looked up.
+class QuantileCache {
+ public:
+  explicit QuantileCache(double p) : p_(p) {}
+  double operator()(int dof) {
+    if (dof < 1) return ChiSquareQuantile(p_, dof);
+    if (static_cast<size_t>(dof) >= by_dof_.size())
+      by_dof_.resize(dof + 1, -1.0);
+    double& q = by_dof_[dof];
+    if (q < 0.0) q = ChiSquareQuantile(p_, dof);
+    return q;
+  }
+
+ private:
+  double p_;
+  std::vector<double> by_dof_;  // -1: not computed yet
+};
 
 // A satellite that passed the masks.
 struct Candidate {
@@ -246,9 +267,10 @@ std::vector<int> ExclusionCandidates(const Fit& fit,
 // min_redundancy allow; `fit` becomes the least-squares solution of the
 // satellites kept. False (why_not set) only if that solution fails.
 bool RobustStartScreen(const std::vector<Candidate>& candidates,
-                       const SppOptions& options, std::vector<bool>* active,
-                       Fit* fit, std::vector<SatelliteId>* excluded,
-                       int* iterations, std::string* why_not) {
+                       const SppOptions& options, QuantileCache* quantile,
+                       std::vector<bool>* active, Fit* fit,
+                       std::vector<SatelliteId>* excluded, int* iterations,
+                       std::string* why_not) {
   const bool one_sided =
       options.fde_robust_start == RobustStart::kOneSidedCauchy;
   auto normalised = [&](const Fit& f, int i) {
@@ -283,8 +305,7 @@ bool RobustStartScreen(const std::vector<Candidate>& candidates,
   }
   std::sort(order.begin(), order.end(),
             [](const auto& a, const auto& b) { return a.first > b.first; });
-  const double critical =
-      std::sqrt(ChiSquareQuantile(1.0 - options.fde_false_alarm, 1));
+  const double critical = std::sqrt((*quantile)(1));
   int kept = static_cast<int>(fit->r.size());
   for (const auto& [score, k] : order) {
     if (score <= critical) break;
@@ -442,10 +463,12 @@ Eigen::Vector3d SagnacCorrectedSatellite(const Eigen::Vector3d& sat_ecef_m,
   return SagnacRotated(sat_ecef_m, rx_ecef_m);
 }
 
-std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
-                                    const SppOptions& options,
-                                    const Eigen::Vector3d* initial_ecef_m,
-                                    std::string* why_not) {
+namespace {
+std::optional<SppSolution> SolveSppWith(const PseudorangeEpoch& epoch,
+                                        const SppOptions& options,
+                                        const Eigen::Vector3d* initial_ecef_m,
+                                        QuantileCache* quantile,
+                                        std::string* why_not) {
   std::string error;
   if (!options.IsValid(&error)) {
     Fail(why_not, "invalid options", error);
@@ -493,19 +516,18 @@ std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
 
   // Global test; when it fails, the robust start (if chosen), then
   // exclusion while it fails.
-  auto test = [&options](const Fit& f, double* statistic, double* threshold) {
+  auto test = [quantile](const Fit& f, double* statistic, double* threshold) {
     const int dof = static_cast<int>(f.r.size() - f.state.size());
     *statistic = f.r.dot(f.w.asDiagonal() * f.r);
-    *threshold =
-        dof > 0 ? ChiSquareQuantile(1.0 - options.fde_false_alarm, dof) : 0.0;
+    *threshold = dof > 0 ? (*quantile)(dof) : 0.0;
     return dof <= 0 || *statistic <= *threshold;
   };
   double statistic = 0.0, threshold = 0.0;
   bool passed = test(fit, &statistic, &threshold);
   if (options.fde && !passed &&
       options.fde_robust_start != RobustStart::kNone) {
-    if (!RobustStartScreen(candidates, options, &active, &fit, &excluded,
-                           &iterations, why_not)) {
+    if (!RobustStartScreen(candidates, options, quantile, &active, &fit,
+                           &excluded, &iterations, why_not)) {
       return std::nullopt;
     }
     passed = test(fit, &statistic, &threshold);
@@ -584,6 +606,15 @@ std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
   sol.test_passed = passed;
   return sol;
 }
+}  // namespace
+
+std::optional<SppSolution> SolveSpp(const PseudorangeEpoch& epoch,
+                                    const SppOptions& options,
+                                    const Eigen::Vector3d* initial_ecef_m,
+                                    std::string* why_not) {
+  QuantileCache quantile(1.0 - options.fde_false_alarm);
+  return SolveSppWith(epoch, options, initial_ecef_m, &quantile, why_not);
+}
 
 std::vector<GnssFix> ComputeFixes(const std::vector<PseudorangeEpoch>& epochs,
                                   const SppOptions& options, SppStats* stats,
@@ -598,6 +629,7 @@ std::vector<GnssFix> ComputeFixes(const std::vector<PseudorangeEpoch>& epochs,
   std::vector<GnssFix> fixes;
   fixes.reserve(epochs.size());
   std::optional<Eigen::Vector3d> previous;
+  QuantileCache quantile(1.0 - options.fde_false_alarm);
   auto starts_with = [](const std::string& s, const char* prefix) {
     return s.rfind(prefix, 0) == 0;
   };
@@ -606,17 +638,17 @@ std::vector<GnssFix> ComputeFixes(const std::vector<PseudorangeEpoch>& epochs,
     std::string why_not;
     std::optional<SppSolution> sol;
     if (previous.has_value()) {
-      sol = SolveSpp(epoch, options, &*previous, &why_not);
+      sol = SolveSppWith(epoch, options, &*previous, &quantile, &why_not);
       // Too few satellites, bad options or an unresolved fault do not
       // depend on the start.
       if (!sol.has_value() && !starts_with(why_not, "too few satellites") &&
           !starts_with(why_not, "invalid options") &&
           !starts_with(why_not, "fault not excluded")) {
         ++st.cold_restarts;
-        sol = SolveSpp(epoch, options, nullptr, &why_not);
+        sol = SolveSppWith(epoch, options, nullptr, &quantile, &why_not);
       }
     } else {
-      sol = SolveSpp(epoch, options, nullptr, &why_not);
+      sol = SolveSppWith(epoch, options, nullptr, &quantile, &why_not);
     }
     if (reports != nullptr) {
       reports->push_back({epoch.t_s, sol, sol.has_value() ? "" : why_not});
@@ -646,6 +678,73 @@ std::vector<GnssFix> ComputeFixes(const std::vector<PseudorangeEpoch>& epochs,
     fixes.push_back(fix);
   }
   return fixes;
+}
+
+bool SameSppOptions(const SppOptions& a, const SppOptions& b) {
+  // A field added to SppOptions must be compared here too: this size check
+  // stops the build until it is (then update the size).
+  static_assert(sizeof(void*) != 8 || sizeof(SppOptions) == 176,
+                "SppOptions changed: compare the new field in SameSppOptions");
+  return a.min_redundancy == b.min_redundancy &&
+         a.max_iterations == b.max_iterations &&
+         a.max_iterations_cold == b.max_iterations_cold &&
+         a.convergence_m == b.convergence_m &&
+         a.elevation_mask_deg == b.elevation_mask_deg &&
+         a.min_cn0_dbhz == b.min_cn0_dbhz && a.system_mask == b.system_mask &&
+         a.weighting == b.weighting && a.default_sigma_m == b.default_sigma_m &&
+         a.model_a_m == b.model_a_m && a.model_b_m == b.model_b_m &&
+         a.model_cn0_m2hz == b.model_cn0_m2hz &&
+         a.model_min_elevation_deg == b.model_min_elevation_deg &&
+         a.glonass_sigma_factor == b.glonass_sigma_factor && a.fde == b.fde &&
+         a.fde_false_alarm == b.fde_false_alarm &&
+         a.fde_robust_start == b.fde_robust_start &&
+         a.fde_robust_scale == b.fde_robust_scale &&
+         a.fde_robust_iterations == b.fde_robust_iterations &&
+         a.fde_max_exclusions == b.fde_max_exclusions &&
+         a.fde_min_satellites == b.fde_min_satellites &&
+         a.fde_positive_only == b.fde_positive_only &&
+         a.fde_drop_unresolved == b.fde_drop_unresolved &&
+         a.scale_by_variance_factor == b.scale_by_variance_factor &&
+         a.min_variance_factor == b.min_variance_factor &&
+         a.covariance_inflation == b.covariance_inflation &&
+         a.ep_floor_m == b.ep_floor_m &&
+         a.max_abs_altitude_m == b.max_abs_altitude_m;
+}
+
+uint64_t EpochsFingerprint(const std::vector<PseudorangeEpoch>& epochs) {
+  uint64_t h = 14695981039346656037ull;  // FNV-1a 64-bit offset basis
+  auto add_bits = [&h](uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= (v >> (8 * i)) & 0xff;
+      h *= 1099511628211ull;  // FNV prime
+    }
+  };
+  auto add = [&add_bits](double v) {
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof(bits));
+    add_bits(bits);
+  };
+  add_bits(epochs.size());
+  for (const PseudorangeEpoch& e : epochs) {
+    add(e.t_s);
+    add_bits(e.ranges.size());
+    for (const Pseudorange& pr : e.ranges) {
+      add(pr.range_m);
+      add(pr.variance_m2);
+      for (double x : pr.sat_ecef_m) add(x);
+      add_bits(static_cast<uint64_t>(static_cast<int64_t>(pr.sat_id)));
+      add_bits(static_cast<uint64_t>(static_cast<int64_t>(pr.system)));
+      add(pr.elevation_deg);
+      add(pr.cn0_dbhz);
+    }
+  }
+  return h;
+}
+
+bool SppRun::Matches(const std::vector<PseudorangeEpoch>& epochs,
+                     const SppOptions& o) const {
+  return reports.size() == epochs.size() && SameSppOptions(options, o) &&
+         epochs_fingerprint == EpochsFingerprint(epochs);
 }
 
 }  // namespace pgloc

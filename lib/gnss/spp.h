@@ -66,6 +66,7 @@
 #define PGLOC_GNSS_SPP_H_
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -213,6 +214,9 @@ struct SppOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Every field of a equal to b's (the options give the same solutions).
+bool SameSppOptions(const SppOptions& a, const SppOptions& b);
+
 // A satellite as the file names it.
 struct SatelliteId {
   int system = 1;  // Pseudorange::system
@@ -308,6 +312,26 @@ struct SppEpochReport {
 std::vector<GnssFix> ComputeFixes(
     const std::vector<PseudorangeEpoch>& epochs, const SppOptions& options,
     SppStats* stats, std::vector<SppEpochReport>* reports = nullptr);
+
+// A 64-bit FNV-1a hash of every field of every range of `epochs` (and the
+// epoch times), bit for bit: equal epochs give equal fingerprints, and a
+// change anywhere changes it except with probability ~2^-64.
+uint64_t EpochsFingerprint(const std::vector<PseudorangeEpoch>& epochs);
+
+// One ComputeFixes over a drive's epochs, kept for a second user of the same
+// solution (LoadDrive's fixes, then the pseudorange FDE of --gnss
+// pseudorange, which would otherwise solve all 1372 smartLoc epochs again).
+// ComputeFixes is deterministic, so the reports are exactly what it would
+// return again for these options and epochs.
+struct SppRun {
+  SppOptions options;
+  uint64_t epochs_fingerprint = 0;
+  std::vector<SppEpochReport> reports;  // one per epoch (ComputeFixes)
+  // True if ComputeFixes(epochs, options) gives `reports`: the same options
+  // (SameSppOptions), as many epochs and the same fingerprint.
+  bool Matches(const std::vector<PseudorangeEpoch>& epochs,
+               const SppOptions& options) const;
+};
 
 }  // namespace pgloc
 

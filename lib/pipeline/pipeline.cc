@@ -427,7 +427,12 @@ StatusOr<Drive> LoadDriveOnce(const std::string& path,
     // smartLoc gives pseudoranges: compute the receiver's fixes ourselves.
     SppStats stats;
     const auto t0 = std::chrono::steady_clock::now();
-    drive->gnss = ComputeFixes(drive->pseudoranges, options.spp, &stats);
+    auto run = std::make_shared<SppRun>();
+    run->options = options.spp;
+    drive->gnss =
+        ComputeFixes(drive->pseudoranges, options.spp, &stats, &run->reports);
+    run->epochs_fingerprint = EpochsFingerprint(drive->pseudoranges);
+    drive->spp = std::move(run);
     *spp_s = SecondsSince(t0);
     drive->notes.push_back(
         "single-point positioning: " + std::to_string(stats.solved) + " of " +
@@ -1102,7 +1107,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
       int dropped = 0;
       const auto t_fde = std::chrono::steady_clock::now();
       kept = DropFdeExcludedRanges(drive.pseudoranges, o.pseudorange_weighting,
-                                   &dropped);
+                                   &dropped, drive.spp.get());
       result.timing.spp_s = SecondsSince(t_fde);
       result.warnings.push_back("pseudorange FDE dropped " +
                                 std::to_string(dropped) + " ranges");

@@ -140,5 +140,62 @@ TEST_F(FdeEpochTest, WithoutFdeNothingIsDropped) {
   EXPECT_EQ(out[0].ranges.size(), 9u);
 }
 
+// LoadDrive's single-point solution (Drive::spp) is taken where it matches
+// the epochs and the options, and only there.
+TEST_F(FdeEpochTest, ASolutionOfTheSameEpochsAndOptionsIsReusedAndNoOther) {
+  const std::vector<PseudorangeEpoch> in = {Epoch(10.0, 60.0),
+                                            Epoch(11.0, 0.0)};
+  SppRun run;
+  run.options = SppOptions();
+  ComputeFixes(in, run.options, nullptr, &run.reports);
+  run.epochs_fingerprint = EpochsFingerprint(in);
+  ASSERT_TRUE(run.Matches(in, SppOptions()));
+  int dropped = -1;
+  EXPECT_EQ(
+      DropFdeExcludedRanges(in, SppOptions(), &dropped, &run)[0].ranges.size(),
+      8u);
+  EXPECT_EQ(dropped, 1);
+
+  // Reused, not solved again: reports saying satellite 3 was excluded in
+  // the clean epoch are what is applied.
+  SppRun marked = run;
+  ASSERT_TRUE(marked.reports[1].solution.has_value());
+  marked.reports[1].solution->excluded = {{1, 3}};
+  std::vector<PseudorangeEpoch> out =
+      DropFdeExcludedRanges(in, SppOptions(), &dropped, &marked);
+  EXPECT_EQ(dropped, 2);
+  ASSERT_EQ(out[1].ranges.size(), 8u);
+  for (const Pseudorange& pr : out[1].ranges) EXPECT_NE(pr.sat_id, 3);
+
+  // Other options, or an epoch changed since: solved here, the marks unused.
+  SppOptions other;
+  other.fde_max_exclusions = 9;
+  EXPECT_FALSE(marked.Matches(in, other));
+  out = DropFdeExcludedRanges(in, other, &dropped, &marked);
+  EXPECT_EQ(dropped, 1);
+  EXPECT_EQ(out[1].ranges.size(), 9u);
+  std::vector<PseudorangeEpoch> changed = in;
+  changed[1].ranges[0].range_m += 1e-6;
+  EXPECT_FALSE(marked.Matches(changed, SppOptions()));
+  out = DropFdeExcludedRanges(changed, SppOptions(), &dropped, &marked);
+  EXPECT_EQ(dropped, 1);
+  EXPECT_EQ(out[1].ranges.size(), 9u);
+  EXPECT_FALSE(marked.Matches({in[0]}, SppOptions()));
+}
+
+TEST(SameSppOptionsTest, EveryFieldCounts) {
+  EXPECT_TRUE(SameSppOptions(SppOptions(), SppOptions()));
+  EXPECT_FALSE(SameSppOptions(SppOptions(), SppOptions::Naive()));
+  SppOptions a;
+  a.ep_floor_m = 14.0;
+  EXPECT_FALSE(SameSppOptions(SppOptions(), a));
+  SppOptions b;
+  b.fde_drop_unresolved = true;
+  EXPECT_FALSE(SameSppOptions(SppOptions(), b));
+  SppOptions c;
+  c.min_redundancy = 2;
+  EXPECT_FALSE(SameSppOptions(SppOptions(), c));
+}
+
 }  // namespace
 }  // namespace pgloc
