@@ -148,6 +148,45 @@ double RangeVariance(const Pseudorange& pr, const SppOptions& o) {
   return fallback;
 }
 
+// llt.rcond() > kMinRcond, usually without Eigen's estimate (a quarter of
+// the SPP time): the true reciprocal condition number in the 1-norm is at
+// least 1 / (||L||_1 ||L||_inf ||L^-1||_1 ||L^-1||_inf) for A = L L^T, and
+// Eigen's estimate is at least the true value (its ||A^-1||_1 estimate is a
+// lower bound, Higham 1988), so when that bound clears kMinRcond with a
+// margin of 100 the estimate does too; otherwise the estimate decides, as
+// before. The decision is the same either way.
+bool WellConditioned(const Eigen::LLT<Eigen::MatrixXd>& llt) {
+  const Eigen::MatrixXd& f = llt.matrixLLT();  // L in the lower triangle
+  const int n = static_cast<int>(f.rows());
+  constexpr int kMax = 16;  // 3 + one clock per system: at most 9
+  if (n < 1 || n > kMax) return llt.rcond() > kMinRcond;
+  // L^-1 by forward substitution, column by column (lower triangular).
+  double inv[kMax][kMax] = {};
+  for (int c = 0; c < n; ++c) {
+    for (int r = c; r < n; ++r) {
+      double sum = r == c ? 1.0 : 0.0;
+      for (int k = c; k < r; ++k) sum -= f(r, k) * inv[k][c];
+      inv[r][c] = sum / f(r, r);
+    }
+  }
+  double l_1 = 0.0, l_inf = 0.0, inv_1 = 0.0, inv_inf = 0.0;
+  for (int a = 0; a < n; ++a) {
+    double col_l = 0.0, row_l = 0.0, col_inv = 0.0, row_inv = 0.0;
+    for (int b = 0; b < n; ++b) {
+      if (b >= a) col_l += std::fabs(f(b, a)), col_inv += std::fabs(inv[b][a]);
+      if (b <= a) row_l += std::fabs(f(a, b)), row_inv += std::fabs(inv[a][b]);
+    }
+    l_1 = std::max(l_1, col_l);
+    l_inf = std::max(l_inf, row_l);
+    inv_1 = std::max(inv_1, col_inv);
+    inv_inf = std::max(inv_inf, row_inv);
+  }
+  const double bound = l_1 * l_inf * inv_1 * inv_inf;
+  if (std::isfinite(bound) && bound > 0.0 && 1.0 / bound > 100.0 * kMinRcond)
+    return true;
+  return llt.rcond() > kMinRcond;
+}
+
 // Gauss-Newton on the candidates with active[i]; the clocks restart at 0
 // each time (they enter linearly, so the first step sets them).
 bool SolveSubset(const std::vector<Candidate>& candidates,
@@ -192,7 +231,7 @@ bool SolveSubset(const std::vector<Candidate>& candidates,
     Linearize(used, fit->state, &fit->h, &fit->r);
     const Eigen::MatrixXd hw = fit->h.transpose() * fit->w.asDiagonal();
     llt.compute(hw * fit->h);
-    if (llt.info() != Eigen::Success || !(llt.rcond() > kMinRcond)) {
+    if (llt.info() != Eigen::Success || !WellConditioned(llt)) {
       return Fail(why_not, "singular geometry",
                   "normal matrix reciprocal condition " +
                       Fmt("%.3g", llt.rcond()) + " at iteration " +
@@ -220,7 +259,7 @@ bool SolveSubset(const std::vector<Candidate>& candidates,
   // Covariance and residuals at the final state.
   Linearize(used, fit->state, &fit->h, &fit->r);
   llt.compute(fit->h.transpose() * fit->w.asDiagonal() * fit->h);
-  if (llt.info() != Eigen::Success || !(llt.rcond() > kMinRcond)) {
+  if (llt.info() != Eigen::Success || !WellConditioned(llt)) {
     return Fail(why_not, "singular geometry",
                 "normal matrix reciprocal condition " +
                     Fmt("%.3g", llt.rcond()) + " at the solution");
@@ -307,6 +346,10 @@ bool RobustStartScreen(const std::vector<Candidate>& candidates,
             [](const auto& a, const auto& b) { return a.first > b.first; });
   const double critical = std::sqrt((*quantile)(1));
   int kept = static_cast<int>(fit->r.size());
+  // The probes all start where *fit is (it does not move in this loop), so
+  // the last one that succeeded is already the least-squares solution of
+  // the satellites kept: the refit below would repeat it bit for bit.
+  std::optional<Fit> last_probe;
   for (const auto& [score, k] : order) {
     if (score <= critical) break;
     if (static_cast<int>(excluded->size()) >= options.fde_max_exclusions ||
@@ -324,10 +367,13 @@ bool RobustStartScreen(const std::vector<Candidate>& candidates,
     *active = std::move(trial);
     excluded->push_back(candidates[k].id);
     --kept;
+    last_probe = std::move(probe);
   }
   Fit refit;
-  if (!SolveSubset(candidates, *active, fit->state.head<3>(),
-                   options.max_iterations, options, &refit, why_not)) {
+  if (last_probe.has_value()) {
+    refit = std::move(*last_probe);
+  } else if (!SolveSubset(candidates, *active, fit->state.head<3>(),
+                          options.max_iterations, options, &refit, why_not)) {
     return false;
   }
   *iterations += refit.iterations;
