@@ -68,7 +68,10 @@ DriveLayout SniffDriveLayout(const std::string& path,
 // *_Input.txt file (fixes computed by single-point positioning). Then
 // checks that every fix and truth row projects in the drive's UTM zone
 // (DriveZone) with RejectUnprojectable.
-StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options);
+// spp_s (optional) gets the wall time of the single-point positioning done
+// while loading (a smartLoc drive's fixes), s.
+StatusOr<Drive> LoadDrive(const std::string& path, const LoadOptions& options,
+                          double* spp_s = nullptr);
 
 // The one UTM zone of a drive: dataset.yaml's utm_zone if given, else the
 // zone most of its fixes (mode >= 2) fall in (ZoneVote), else most of its
@@ -202,10 +205,14 @@ struct RunRanges {
 // A receiver fix as the back ends use it: UTM, epx/epy defaulted where the
 // fix has none (*defaulted set) and floored at min_epx_m. vehicle and gate
 // are filled later. False (UnprojectableError in *error, naming `path` and
-// the fix's line) if the fix cannot be projected in utm's zone.
+// the fix's line) if the fix cannot be projected in utm's zone; the message
+// says where the zone came from: dataset.yaml's utm_zone (forced_zone) or
+// the vote of the drive's fixes. LoadDrive and the streamed run reject such
+// fixes first, so only a drive built in code gets this error from RunDrive.
 bool MakeFixRecord(const GnssFix& fix, const UtmProjector& utm,
                    const RunOptions& options, const std::string& path,
-                   bool* defaulted, FixRecord* record, Status* error);
+                   bool* defaulted, FixRecord* record, Status* error,
+                   bool forced_zone = false);
 
 // The fixes every back end of a drive sees (RunDrive's graph and EKF back
 // ends): each fix with mode >= 2 through MakeFixRecord in utm's zone, in
@@ -245,6 +252,20 @@ struct SolverStart {
   double time_s = 0.0;
 };
 
+// Where a run's wall time went (steady clock), s; metrics.json "timing".
+// RunDrive fills spp_s (its FDE), graph_s, solve_s and eval_s; the command
+// adds load_s and the loader's spp_s (LoadDrive), WriteRunOutputs outputs_s.
+struct RunTiming {
+  bool measured = false;  // false: not timed (a streamed run), no "timing"
+  double load_s = 0.0;    // reading the drive's files, without its SPP
+  double spp_s = 0.0;     // single-point positioning: load's fixes, the FDE
+  // Front end (odometry, gate), initial guess, graph and pseudorange inputs.
+  double graph_s = 0.0;
+  double solve_s = 0.0;    // the back end (window, global solve or EKF)
+  double eval_s = 0.0;     // scoring against the truth
+  double outputs_s = 0.0;  // the files written before metrics.json
+};
+
 struct DriveResult {
   std::string name;
   UtmZone zone;
@@ -281,6 +302,7 @@ struct DriveResult {
   std::vector<TruthSample> truth;  // for map outputs
   double distance_m = 0.0;
   double odometry_build_s = 0.0;
+  RunTiming timing;
   std::vector<std::string> warnings;
 };
 
