@@ -70,7 +70,8 @@ DEFINE_string(gnss_input, "fixes",
               "--gnss pseudorange and --gnss fixes say the same");
 DEFINE_string(pr_error, "mixture",
               "--gnss pseudorange: range error model gaussian | huber | "
-              "cauchy | dcs | mixture (LOS/NLOS max-mixture)");
+              "cauchy | dcs | mixture (LOS/NLOS max-mixture) | msm (the same "
+              "mixture as a max-sum-mixture)");
 DEFINE_bool(pr_self_tune, pgloc::TightOptions().self_tune,
             "--gnss pseudorange: refit the mixture by EM on the residuals");
 DEFINE_double(pr_loss_scale, pgloc::TightOptions().loss_scale,
@@ -113,6 +114,16 @@ DEFINE_double(pr_outlier_weight, pgloc::TightOptions().outlier_weight,
               "third component (0: two components)");
 DEFINE_double(pr_outlier_sigma, pgloc::TightOptions().outlier_sigma_m,
               "--gnss pseudorange, hopping, mixture: its sigma, m");
+DEFINE_int32(pr_online_rounds, pgloc::TightOptions().online_self_tune_rounds,
+             "--gnss pseudorange, hopping, mixture/msm: refit-and-solve "
+             "rounds per update (with --pr_window_s 3600: the causal bound)");
+DEFINE_double(pr_lock_los_share, pgloc::TightOptions().lock_los_share_min,
+              "--gnss pseudorange, hopping, mixture/msm: re-acquire (Cauchy "
+              "stage) when the LOS share of the newest ranges falls below "
+              "this (0: off)");
+DEFINE_double(pr_lock_check_s, pgloc::TightOptions().lock_check_s,
+              "--gnss pseudorange, hopping: the newest ranges of that check, "
+              "s");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -476,6 +487,9 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.gate_time_differenced = FLAGS_pr_gate_differenced;
   r.tight.outlier_weight = FLAGS_pr_outlier_weight;
   r.tight.outlier_sigma_m = FLAGS_pr_outlier_sigma;
+  r.tight.online_self_tune_rounds = FLAGS_pr_online_rounds;
+  r.tight.lock_los_share_min = FLAGS_pr_lock_los_share;
+  r.tight.lock_check_s = FLAGS_pr_lock_check_s;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -13,6 +13,7 @@
 #include "solve/factors/clock_drift_factor.h"
 #include "solve/factors/dcs_loss.h"
 #include "solve/factors/max_mixture_pseudorange_factor.h"
+#include "solve/factors/max_sum_mixture_pseudorange_factor.h"
 #include "solve/factors/odometry_bias_factor.h"
 #include "solve/factors/pose_prior_factor.h"
 #include "solve/factors/pseudorange_factor.h"
@@ -31,8 +32,9 @@ StatusOr<PseudorangeErrorModel> ParsePseudorangeErrorModel(
   if (text == "cauchy") return PseudorangeErrorModel::kCauchy;
   if (text == "dcs") return PseudorangeErrorModel::kDcs;
   if (text == "mixture") return PseudorangeErrorModel::kMaxMixture;
+  if (text == "msm") return PseudorangeErrorModel::kMaxSumMixture;
   return InvalidArgumentError("unknown pseudorange error model '" + text +
-                              "' (gaussian|huber|cauchy|dcs|mixture)");
+                              "' (gaussian|huber|cauchy|dcs|mixture|msm)");
 }
 
 std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
@@ -47,6 +49,8 @@ std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
       return "dcs";
     case PseudorangeErrorModel::kMaxMixture:
       return "mixture";
+    case PseudorangeErrorModel::kMaxSumMixture:
+      return "msm";
   }
   return "?";
 }
@@ -98,7 +102,12 @@ bool TightOptions::IsValid(std::string* error) const {
   if (!CheckRange("outlier_weight", outlier_weight, R::outlier_weight,
                   &range_error) ||
       !CheckRange("outlier_sigma_m", outlier_sigma_m, R::outlier_sigma_m,
-                  &range_error))
+                  &range_error) ||
+      !CheckRange("online_self_tune_rounds", online_self_tune_rounds,
+                  R::online_self_tune_rounds, &range_error) ||
+      !CheckRange("lock_los_share_min", lock_los_share_min,
+                  R::lock_los_share_min, &range_error) ||
+      !CheckRange("lock_check_s", lock_check_s, R::lock_check_s, &range_error))
     return bad(range_error);
   return true;
 }
@@ -237,6 +246,11 @@ class TightProblem {
                 MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
                 nullptr, pose, &height_[k], clock);
             break;
+          case PseudorangeErrorModel::kMaxSumMixture:
+            problem->AddResidualBlock(
+                MaxSumMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
+                nullptr, pose, &height_[k], clock);
+            break;
           case PseudorangeErrorModel::kGaussian:
             problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
                                       nullptr, pose, &height_[k], clock);
@@ -318,12 +332,22 @@ class TightProblem {
   }
 
   void Refit(size_t k0, size_t k1) {
-    if (!o_.self_tune || o_.error_model != PseudorangeErrorModel::kMaxMixture)
-      return;
+    if (!o_.self_tune || !IsMixtureModel(o_.error_model)) return;
     std::vector<double> e, sigma;
     // The mixture models what the window holds: the gated ranges are out.
     Residuals(k0, k1, &e, &sigma, true);
     FitNlosMixture(e, sigma, o_.fit, &mixture_.mixture);
+  }
+
+  // Share of the (not gated) ranges of epochs [k0, k1] whose best mixture
+  // component is LOS at the current state; 1 without ranges.
+  double LosShare(size_t k0, size_t k1) {
+    std::vector<double> e, sigma;
+    Residuals(k0, k1, &e, &sigma, true);
+    int los = 0;
+    for (size_t i = 0; i < e.size(); ++i)
+      los += BestComponent(mixture_.mixture, e[i], sigma[i]) == 0;
+    return e.empty() ? 1.0 : double(los) / e.size();
   }
 
   void Report(TightReport* report) {
@@ -448,13 +472,11 @@ SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
     tp.AddHeightPrior(0, &problem);
   }
   FinishCeresProblem(*graph, tp.poses(), &problem);
-  const int rounds = options.self_tune && options.error_model ==
-                                              PseudorangeErrorModel::kMaxMixture
+  const int rounds = options.self_tune && IsMixtureModel(options.error_model)
                          ? options.self_tune_rounds
                          : 1;
   bool usable = true, converged = true;
-  const bool mixture =
-      options.error_model == PseudorangeErrorModel::kMaxMixture;
+  const bool mixture = IsMixtureModel(options.error_model);
   if (mixture) {
     // Get within the mixture's basin first (MixtureState).
     tp.mixture()->robust_stage = true;
@@ -656,6 +678,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     return true;
   };
   int updates_due = 0;
+  int lock_losses = 0;             // re-acquisitions after a lock-loss check
   int final_done = start_vehicle;  // window_final written below this
   RangeGate gate(options.gate);
   // Per-axis horizontal variance the odometry added since the last update
@@ -855,22 +878,48 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
           v_lo == start_vehicle ||
           inputs.epochs[k].t_s - last_update_t_s > options.reacquire_gap_s;
       last_update_t_s = inputs.epochs[k].t_s;
-      if (options.error_model == PseudorangeErrorModel::kMaxMixture &&
-          reacquire) {
+      const bool mixture = IsMixtureModel(options.error_model);
+      const int rounds = options.online_self_tune_rounds;
+      // The Cauchy stage; with several rounds the mixture is refitted on
+      // its solution before the mixture's solve, as globally.
+      auto robust_stage = [&]() {
         tp.mixture()->robust_stage = true;
         ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
                      &summary);
         out.iterations += static_cast<int>(summary.iterations.size());
-        usable = summary.IsSolutionUsable();
+        usable = usable && summary.IsSolutionUsable();
         tp.mixture()->robust_stage = false;
+        if (rounds > 1) tp.Refit(k_lo, k);
+      };
+      auto mixture_round = [&]() {
+        ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
+                     &summary);
+        out.iterations += static_cast<int>(summary.iterations.size());
+        usable = usable && summary.IsSolutionUsable();
+        tp.Refit(k_lo, k);
+      };
+      if (mixture && reacquire) robust_stage();
+      mixture_round();
+      for (int r = 1; r < rounds; ++r) mixture_round();
+      if (mixture && !reacquire && options.lock_los_share_min > 0.0) {
+        // Lock-loss check on the newest ranges (TightOptions).
+        long k_check = k;
+        while (k_check > k_lo &&
+               inputs.epochs[k].t_s - inputs.epochs[k_check - 1].t_s <=
+                   options.lock_check_s)
+          --k_check;
+        const double share = tp.LosShare(k_check, k);
+        VLOG(2) << "tight online t " << inputs.epochs[k].t_s << " LOS share "
+                << share;
+        if (share < options.lock_los_share_min) {
+          ++lock_losses;
+          robust_stage();
+          for (int r = 0; r < rounds; ++r) mixture_round();
+        }
       }
-      ceres::Solve(LmOptions(options.max_iterations_online, s), &problem,
-                   &summary);
       ++out.updates;
       odometry_var_m2 = 0.0;
-      out.iterations += static_cast<int>(summary.iterations.size());
-      if (!summary.IsSolutionUsable() || !usable) ++out.unusable_iterations;
-      tp.Refit(k_lo, k);
+      if (!usable) ++out.unusable_iterations;
       out.iteration_s.push_back(Since(t0));
       out.online[v] = get_pose(v);
     }
@@ -880,6 +929,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   if (report) {
     tp.Report(report);
     report->gate = gate.counts();
+    report->lock_losses = lock_losses;
   }
   out.total_s = Since(t_all);
   return out;

@@ -43,9 +43,17 @@ enum class PseudorangeErrorModel {
   kCauchy,      // Cauchy kernel, scale loss_scale sigmas
   kDcs,         // dynamic covariance scaling, phi = dcs_phi
   kMaxMixture,  // LOS / NLOS max-mixture (gnss/nlos_mixture.h)
+  // The same mixture as a max-sum-mixture: its exact -log p as a sum of
+  // squares (solve/factors/max_sum_mixture_pseudorange_factor.h).
+  kMaxSumMixture,
 };
+// The two mixture models (self-tuned by EM, a Cauchy stage first).
+inline bool IsMixtureModel(PseudorangeErrorModel model) {
+  return model == PseudorangeErrorModel::kMaxMixture ||
+         model == PseudorangeErrorModel::kMaxSumMixture;
+}
 StatusOr<PseudorangeErrorModel> ParsePseudorangeErrorModel(
-    const std::string& text);  // gaussian|huber|cauchy|dcs|mixture
+    const std::string& text);  // gaussian|huber|cauchy|dcs|mixture|msm
 std::string PseudorangeErrorModelName(PseudorangeErrorModel model);
 
 struct TightOptions {
@@ -99,6 +107,18 @@ struct TightOptions {
   // 0 = the two-component mixture. The global solve keeps two.
   double outlier_weight = 0.0;     // [-], [0, 0.5]
   double outlier_sigma_m = 100.0;  // [m], [1, 1e4]
+  // Online, mixtures: refit-and-solve rounds per update (1: one solve, then
+  // the refit for the next update). With rounds > 1 the mixture is also
+  // refitted right after the Cauchy stage, as the global solve does; with
+  // window_s covering the drive this is the global solve on the epochs up to
+  // t, i.e. the causal bound of issue 18.
+  int online_self_tune_rounds = 1;  // [-], [1, 20]
+  // Online, mixtures: lock-loss detection. After an update, if the share of
+  // the newest lock_check_s of ranges whose best component is LOS falls
+  // below lock_los_share_min, the Cauchy stage and the mixture's rounds run
+  // again from the update's solution (re-acquisition). 0 = off.
+  double lock_los_share_min = 0.0;  // [-], [0, 1]
+  double lock_check_s = 2.0;        // [s], [0, 3600]
   bool IsValid(std::string* error) const;
 };
 
@@ -115,6 +135,9 @@ struct TightRanges {
   static constexpr ValueRange update_every_epochs{1.0, 3600.0, ""};
   static constexpr ValueRange outlier_weight{0.0, 0.5, ""};
   static constexpr ValueRange outlier_sigma_m{1.0, 1e4, "m"};
+  static constexpr ValueRange online_self_tune_rounds{1.0, 20.0, ""};
+  static constexpr ValueRange lock_los_share_min{0.0, 1.0, ""};
+  static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
 };
 
 // Per-epoch estimates besides the pose.
@@ -135,6 +158,7 @@ struct TightReport {
   // Final e = observed - predicted of every range, epoch order [m].
   std::vector<double> residual_m;
   RangeGateCounts gate;  // online: what the range gate did
+  int lock_losses = 0;   // online: re-acquisitions (lock_los_share_min)
 };
 
 // Global: optimises every free node of `graph` and the epoch states.
