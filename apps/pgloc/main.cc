@@ -124,6 +124,10 @@ DEFINE_double(pr_lock_los_share, pgloc::TightOptions().lock_los_share_min,
 DEFINE_double(pr_lock_check_s, pgloc::TightOptions().lock_check_s,
               "--gnss pseudorange, hopping: the newest ranges of that check, "
               "s");
+DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
+              "--gnss pseudorange, hopping: online pose = the window's "
+              "estimate this old, carried forward by the raw odometry, s "
+              "(0: the newest node's estimate)");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -490,6 +494,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.online_self_tune_rounds = FLAGS_pr_online_rounds;
   r.tight.lock_los_share_min = FLAGS_pr_lock_los_share;
   r.tight.lock_check_s = FLAGS_pr_lock_check_s;
+  r.tight.output_lag_s = FLAGS_pr_output_lag_s;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -107,7 +107,9 @@ bool TightOptions::IsValid(std::string* error) const {
                   R::online_self_tune_rounds, &range_error) ||
       !CheckRange("lock_los_share_min", lock_los_share_min,
                   R::lock_los_share_min, &range_error) ||
-      !CheckRange("lock_check_s", lock_check_s, R::lock_check_s, &range_error))
+      !CheckRange("lock_check_s", lock_check_s, R::lock_check_s,
+                  &range_error) ||
+      !CheckRange("output_lag_s", output_lag_s, R::output_lag_s, &range_error))
     return bad(range_error);
   return true;
 }
@@ -677,6 +679,22 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     prior = std::move(next);
     return true;
   };
+  // Lagged output (options.output_lag_s): the odometry step into vehicle u
+  // (identity if u has none), bias-corrected at the bias' current estimate.
+  auto raw_odometry = [&](int u) {
+    for (int e : arrivals[u]) {
+      const Edge& edge = graph.edges[e];
+      if (vehicle_of[edge.from] != u - 1) continue;
+      if (edge.bias < 0) return edge.from_T_to;
+      double c[3];
+      CorrectForYawRateBias(edge.from_T_to, edge.duration_s,
+                            st->blocks[edge.bias][0], c);
+      return Pose2(c[0], c[1], c[2]);
+    }
+    return Pose2();
+  };
+  int lag_anchor = -1;  // the last update's anchor vehicle, -1 before one
+  Pose2 lag_pose;       // its estimate carried to the current vehicle
   int updates_due = 0;
   int lock_losses = 0;             // re-acquisitions after a lock-loss check
   int final_done = start_vehicle;  // window_final written below this
@@ -708,6 +726,12 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     }
     out.in_graph[v] = true;
     out.online[v] = get_pose(v);
+    if (options.output_lag_s > 0.0 && lag_anchor >= 0) {
+      // Lagged output (TightOptions::output_lag_s): the anchor's estimate
+      // carried forward by the raw odometry.
+      if (v > lag_anchor) lag_pose = lag_pose * raw_odometry(v);
+      out.online[v] = lag_pose;
+    }
     for (int k : epochs_at[v]) {
       const PseudorangeEpochInputs& ep = inputs.epochs[k];
       // The clocks the drift model predicts from the last epoch's state.
@@ -922,6 +946,19 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       if (!usable) ++out.unusable_iterations;
       out.iteration_s.push_back(Since(t0));
       out.online[v] = get_pose(v);
+      if (options.output_lag_s > 0.0) {
+        // The latest node at least output_lag_s old (within the window),
+        // then the raw odometry from it to v.
+        long k_lag = k;
+        while (k_lag > k_lo && inputs.epochs[k].t_s - inputs.epochs[k_lag].t_s <
+                                   options.output_lag_s)
+          --k_lag;
+        lag_anchor = inputs.epochs[k_lag].vehicle;
+        lag_pose = get_pose(lag_anchor);
+        for (int u = lag_anchor + 1; u <= v; ++u)
+          lag_pose = lag_pose * raw_odometry(u);
+        out.online[v] = lag_pose;
+      }
     }
   }
   for (; final_done < nv; ++final_done)

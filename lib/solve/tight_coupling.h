@@ -119,6 +119,13 @@ struct TightOptions {
   // again from the update's solution (re-acquisition). 0 = off.
   double lock_los_share_min = 0.0;  // [-], [0, 1]
   double lock_check_s = 2.0;        // [s], [0, 3600]
+  // Online: the pose saved after an update is the window's estimate of the
+  // latest node at least output_lag_s old, carried to the newest node by the
+  // raw odometry (causal: both are known at t). The newest ranges then
+  // correct the lagged node (a smoother's estimate) but do not pull the
+  // window's free end, where the mixture's classification is weakest (issue
+  // 18's causal bound). 0 = the newest node's estimate.
+  double output_lag_s = 0.0;  // [s], [0, 3600]
   bool IsValid(std::string* error) const;
 };
 
@@ -138,6 +145,7 @@ struct TightRanges {
   static constexpr ValueRange online_self_tune_rounds{1.0, 20.0, ""};
   static constexpr ValueRange lock_los_share_min{0.0, 1.0, ""};
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
+  static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
 };
 
 // Per-epoch estimates besides the pose.

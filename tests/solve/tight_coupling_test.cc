@@ -352,6 +352,88 @@ TEST(TightCouplingTest, OnlineWindowTracksWithoutLookAhead) {
   }
 }
 
+// Issue 18: the max-sum-mixture (--pr_error msm) finds the planted 60 m
+// reflection globally as the max-mixture does.
+TEST(TightCouplingTest, MaxSumMixtureGlobalClassifiesThePlanted60m) {
+  Scenario s = MakeScenario(30, 2, 60.0);
+  TightOptions o;
+  o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+  TightReport report;
+  const SolverReport r =
+      SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3);
+  EXPECT_NEAR(report.mixture.nlos_mean_m, 60.0, 1.0);
+  EXPECT_NEAR(report.nlos_share, 1.0 / 9.0, 1e-9);
+}
+
+// Issue 18's online options: msm with refit rounds, the lock-loss check
+// (0.95 > the 8/9 LOS share: it fires at every update after the start;
+// 0.5: never) and the lagged output track the drive, without look-ahead.
+TEST(TightCouplingTest, OnlineMsmLockCheckAndLaggedOutputTrack) {
+  Scenario s = MakeScenario(40, 2, 60.0);
+  TightOptions o;
+  o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+  o.online_self_tune_rounds = 2;
+  o.output_lag_s = 3.0;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  for (const double share : {0.5, 0.95}) {
+    o.lock_los_share_min = share;
+    TightReport report;
+    const HoppingResult h =
+        RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+    EXPECT_EQ(h.updates, 40);
+    EXPECT_EQ(h.unusable_iterations, 0);
+    // The start is in the window for the first 10 updates (the Cauchy
+    // stage runs anyway there; no check).
+    if (share == 0.5) {
+      EXPECT_EQ(report.lock_losses, 0);
+    } else {
+      EXPECT_EQ(report.lock_losses, 40 - 10);
+    }
+    for (int k = 5; k < 40; ++k) {
+      EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
+                           h.online[k].y_m - s.truth_local[k].y()),
+                0.5)
+          << "share " << share << " epoch " << k;
+    }
+    Scenario cut = MakeScenario(40, 2, 60.0);
+    cut.inputs.epochs.resize(21);
+    const HoppingResult hc =
+        RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
+    for (int k = 0; k <= 20; ++k) {
+      EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
+      EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
+    }
+  }
+}
+
+// The lagged output is the anchor's estimate carried by the raw odometry.
+// Noise-free ranges and exact odometry (10 m east per epoch): the window's
+// estimates converge on the truth, so the node 3 s back plus 3 odometry
+// steps must land on the newest node's estimate (a missing or doubled step
+// would be 10 m off), and the lag must not change the window itself.
+TEST(TightCouplingTest, LaggedOutputIsTheAnchorPlusOdometry) {
+  Scenario s = MakeScenario(20, -1, 0.0, 0.0);
+  TightOptions o;
+  o.output_lag_s = 3.0;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.0);
+  const HoppingResult lagged =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, nullptr);
+  o.output_lag_s = 0.0;
+  const HoppingResult plain =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, nullptr);
+  for (int k = 0; k < 20; ++k)
+    EXPECT_EQ(lagged.window_final[k].x_m, plain.window_final[k].x_m) << k;
+  for (int k = 4; k < 20; ++k) {
+    EXPECT_NEAR(lagged.online[k].x_m, plain.online[k].x_m, 1e-3) << k;
+    EXPECT_NEAR(lagged.online[k].y_m, plain.online[k].y_m, 1e-3) << k;
+    EXPECT_NEAR(plain.online[k].x_m, s.truth_local[k].x(), 1e-2) << k;
+  }
+}
+
 }  // namespace
 }  // namespace pgloc
 
