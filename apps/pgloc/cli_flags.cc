@@ -159,6 +159,7 @@ const std::vector<FlagDoc>& Docs() {
       {"pr_lock_los_share", kTight, RUNLIKE, T::lock_los_share_min},
       {"pr_lock_check_s", kTight, RUNLIKE, T::lock_check_s},
       {"pr_output_lag_s", kTight, RUNLIKE, T::output_lag_s},
+      {"pr_persist_odds", kTight, RUNLIKE, T::persist_odds},
       {"models", kEval, "eval", std::nullopt},
       {"table4", kEval, "eval", std::nullopt},
       {"w", kSweep, "sweep", H::window_m},

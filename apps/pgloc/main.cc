@@ -128,6 +128,10 @@ DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
               "--gnss pseudorange, hopping: online pose = the window's "
               "estimate this old, carried forward by the raw odometry, s "
               "(0: the newest node's estimate)");
+DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
+              "--gnss pseudorange, hopping, msm: LOS prior odds times this "
+              "for a satellite LOS at the last epoch, divided for NLOS "
+              "(1: off)");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -495,6 +499,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.lock_los_share_min = FLAGS_pr_lock_los_share;
   r.tight.lock_check_s = FLAGS_pr_lock_check_s;
   r.tight.output_lag_s = FLAGS_pr_output_lag_s;
+  r.tight.persist_odds = FLAGS_pr_persist_odds;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -109,7 +109,9 @@ bool TightOptions::IsValid(std::string* error) const {
                   R::lock_los_share_min, &range_error) ||
       !CheckRange("lock_check_s", lock_check_s, R::lock_check_s,
                   &range_error) ||
-      !CheckRange("output_lag_s", output_lag_s, R::output_lag_s, &range_error))
+      !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
+                  &range_error) ||
+      !CheckRange("persist_odds", persist_odds, R::persist_odds, &range_error))
     return bad(range_error);
   return true;
 }
@@ -145,12 +147,14 @@ class TightProblem {
     clock_.resize(n);
     geometry_.resize(n);
     rejected_.resize(n);
+    los_odds_.resize(n);
     for (size_t k = 0; k < n; ++k) {
       const PseudorangeEpochInputs& ep = inputs.epochs[k];
       height_[k] = ep.height_guess_m;
       for (const auto& m : ep.ranges) {
         geometry_[k].push_back(PseudorangeGeometry::Make(ep, m, poses_.shift));
         rejected_[k].push_back(false);
+        los_odds_[k].push_back(1.0);
         bool known = false;
         for (const auto& [s, c] : clock_[k]) known = known || s == m.system;
         if (!known) clock_[k].push_back({m.system, 0.0});
@@ -190,6 +194,13 @@ class TightProblem {
   }
   // Range i of epoch k stays out of the window (the online range gate).
   void Reject(size_t k, size_t i, bool rejected) { rejected_[k][i] = rejected; }
+  // msm: range i of epoch k's LOS prior odds factor (persist_odds).
+  void SetLosOdds(size_t k, size_t i, double odds) { los_odds_[k][i] = odds; }
+  // Whether range i of epoch k is best explained by the LOS component now.
+  bool IsLos(size_t k, size_t i) {
+    return BestComponent(mixture_.mixture, Error(k, i),
+                         in_.epochs[k].ranges[i].sigma_m) == 0;
+  }
   bool Rejected(size_t k, size_t i) const { return rejected_[k][i]; }
 
   // Clocks at epoch k from its ranges at the current pose and height (the
@@ -250,7 +261,8 @@ class TightProblem {
             break;
           case PseudorangeErrorModel::kMaxSumMixture:
             problem->AddResidualBlock(
-                MaxSumMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
+                MaxSumMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_,
+                                                     &los_odds_[k][i]),
                 nullptr, pose, &height_[k], clock);
             break;
           case PseudorangeErrorModel::kGaussian:
@@ -421,6 +433,7 @@ class TightProblem {
   std::vector<std::vector<std::pair<int, double>>> clock_;
   std::vector<std::vector<PseudorangeGeometry>> geometry_;
   std::vector<std::vector<bool>> rejected_;
+  std::vector<std::vector<double>> los_odds_;  // msm's per-range prior odds
 };
 
 ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
@@ -751,6 +764,22 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
         }
       }
       tp.InitEpochClocks(k, last_epoch);
+      if (options.persist_odds > 1.0 && last_epoch >= 0) {
+        // Per-satellite persistence (TightOptions::persist_odds): a range
+        // inherits its satellite's class at the last epoch as prior odds.
+        const PseudorangeEpochInputs& lp = inputs.epochs[last_epoch];
+        for (size_t i = 0; i < ep.ranges.size(); ++i) {
+          for (size_t j = 0; j < lp.ranges.size(); ++j) {
+            if (lp.ranges[j].system != ep.ranges[i].system ||
+                lp.ranges[j].sat_id != ep.ranges[i].sat_id)
+              continue;
+            tp.SetLosOdds(k, i,
+                          tp.IsLos(last_epoch, j) ? options.persist_odds
+                                                  : 1.0 / options.persist_odds);
+            break;
+          }
+        }
+      }
       // The range gate, once the window has settled and while the last
       // update is recent (after a gap the robust first stage reacquires).
       if (options.gate.enabled && first_epoch >= 0 &&

@@ -126,6 +126,11 @@ struct TightOptions {
   // window's free end, where the mixture's classification is weakest (issue
   // 18's causal bound). 0 = the newest node's estimate.
   double output_lag_s = 0.0;  // [s], [0, 3600]
+  // Online, msm: per-satellite persistence. NLOS is time-correlated, so a
+  // range whose satellite was classified LOS at the previous epoch enters
+  // with its LOS : NLOS prior odds multiplied by persist_odds, one classified
+  // NLOS divided by it. 1 = off (the mixture's weight for every range).
+  double persist_odds = 1.0;  // [-], [1, 1e6]
   bool IsValid(std::string* error) const;
 };
 
@@ -146,6 +151,7 @@ struct TightRanges {
   static constexpr ValueRange lock_los_share_min{0.0, 1.0, ""};
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
+  static constexpr ValueRange persist_odds{1.0, 1e6, ""};
 };
 
 // Per-epoch estimates besides the pose.

@@ -117,6 +117,34 @@ TEST(MaxSumMixtureFactorTest, BetweenTheComponentsBothPull) {
   EXPECT_NEAR(r[0] * dr[0] + r[1] * dr[1], -6.0 / 9.0, 5e-3);
 }
 
+// The per-range prior odds (TightOptions::persist_odds) act as a changed
+// LOS weight: odds 3 on w = 0.7 is w' = 2.1 / 2.4.
+TEST(MaxSumMixtureFactorTest, LosOddsScaleTheLosWeight) {
+  const MixtureState st = State(0.0);
+  MixtureState shifted = st;
+  shifted.mixture.los_weight = 2.1 / 2.4;
+  for (const double e : {0.0, 6.0, 15.0}) {
+    double r[2], dr[2], r_ref[2], dr_ref[2];
+    MaxSumMixtureResidual(st, e, 2.0, r, dr, 3.0);
+    MaxSumMixtureResidual(shifted, e, 2.0, r_ref, dr_ref);
+    EXPECT_NEAR(r[0], r_ref[0], 1e-12) << e;
+    EXPECT_NEAR(r[1], r_ref[1], 1e-12) << e;
+    EXPECT_NEAR(dr[1], dr_ref[1], 1e-12) << e;
+  }
+  // Through the cost function: odds read at every evaluation.
+  const PseudorangeGeometry g = Geometry();
+  double odds = 1.0;
+  std::unique_ptr<ceres::CostFunction> f(
+      MaxSumMixturePseudorangeCost::Create(g, 2.0, &st, &odds));
+  const std::vector<std::vector<double>> p = {{10.0, -5.0, 0.3}, {40.0}, {1.0}};
+  const double r1_plain = Evaluate(*f, p).residuals[1];
+  odds = 3.0;
+  double r[2], dr[2];
+  MaxSumMixtureResidual(st, 6.0, 2.0, r, dr, 3.0);
+  EXPECT_NEAR(Evaluate(*f, p).residuals[1], r[1], 1e-6);
+  EXPECT_GT(std::abs(r[1] - r1_plain), 1e-3);
+}
+
 TEST(MaxSumMixtureFactorTest, JacobiansMatchCentralDifferences) {
   const PseudorangeGeometry g = Geometry();
   for (const double wo : {0.0, 0.05}) {

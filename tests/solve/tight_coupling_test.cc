@@ -367,15 +367,17 @@ TEST(TightCouplingTest, MaxSumMixtureGlobalClassifiesThePlanted60m) {
   EXPECT_NEAR(report.nlos_share, 1.0 / 9.0, 1e-9);
 }
 
-// Issue 18's online options: msm with refit rounds, the lock-loss check
-// (0.95 > the 8/9 LOS share: it fires at every update after the start;
-// 0.5: never) and the lagged output track the drive, without look-ahead.
+// Issue 18's online options: msm with refit rounds, per-satellite
+// persistence, the lock-loss check (0.95 > the 8/9 LOS share: it fires at
+// every update after the start; 0.5: never) and the lagged output track the
+// drive, without look-ahead.
 TEST(TightCouplingTest, OnlineMsmLockCheckAndLaggedOutputTrack) {
   Scenario s = MakeScenario(40, 2, 60.0);
   TightOptions o;
   o.error_model = PseudorangeErrorModel::kMaxSumMixture;
   o.online_self_tune_rounds = 2;
   o.output_lag_s = 3.0;
+  o.persist_odds = 10.0;  // per-satellite persistence, too
   const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
                     0.05);
   for (const double share : {0.5, 0.95}) {

@@ -39,10 +39,14 @@ namespace pgloc {
 // a range of sigma sigma_i (LOS sigma = los_scale sigma_i), the components
 // of `state` (MixtureState: LOS, NLOS, and the outlier one if its weight is
 // > 0). Exposed for the tests.
+// los_odds multiplies this range's LOS : NLOS prior odds (a per-range
+// temporal prior, TightOptions::persist_odds; 1 = the mixture's weight).
 inline void MaxSumMixtureResidual(const MixtureState& state, double e,
                                   double sigma_i_m, double r[2],
-                                  double dr_de[2]) {
-  const NlosMixture& m = state.mixture;
+                                  double dr_de[2], double los_odds = 1.0) {
+  NlosMixture m = state.mixture;
+  m.los_weight =
+      los_odds * m.los_weight / (los_odds * m.los_weight + 1.0 - m.los_weight);
   const double wo = state.outlier_weight;
   const int n = wo > 0.0 ? 3 : 2;
   const double mean[3] = {0.0, m.nlos_mean_m, 0.0};
@@ -78,17 +82,21 @@ inline void MaxSumMixtureResidual(const MixtureState& state, double e,
 class MaxSumMixturePseudorangeCost
     : public ceres::SizedCostFunction<2, 3, 1, 1> {
  public:
+  // los_odds: if not null, read at every evaluation (see
+  // MaxSumMixtureResidual); it must outlive the cost function.
   MaxSumMixturePseudorangeCost(const PseudorangeGeometry& geometry,
-                               double sigma_m, const MixtureState* state)
+                               double sigma_m, const MixtureState* state,
+                               const double* los_odds = nullptr)
       : geometry_(geometry),
         sigma_m_(sigma_m),
         state_(state),
+        los_odds_(los_odds),
         robust_(geometry, sigma_m, state) {}
 
   static MaxSumMixturePseudorangeCost* Create(
       const PseudorangeGeometry& geometry, double sigma_m,
-      const MixtureState* state) {
-    return new MaxSumMixturePseudorangeCost(geometry, sigma_m, state);
+      const MixtureState* state, const double* los_odds = nullptr) {
+    return new MaxSumMixturePseudorangeCost(geometry, sigma_m, state, los_odds);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
@@ -100,7 +108,8 @@ class MaxSumMixturePseudorangeCost
     const double e = geometry_.ErrorAndJacobians(
         parameters, jacobians != nullptr ? de_blocks : nullptr, 1.0);
     double dr_de[2];
-    MaxSumMixtureResidual(*state_, e, sigma_m_, residuals, dr_de);
+    MaxSumMixtureResidual(*state_, e, sigma_m_, residuals, dr_de,
+                          los_odds_ != nullptr ? *los_odds_ : 1.0);
     if (jacobians != nullptr) {
       const int sizes[3] = {3, 1, 1};
       for (int b = 0; b < 3; ++b) {
@@ -118,6 +127,7 @@ class MaxSumMixturePseudorangeCost
   const PseudorangeGeometry geometry_;
   const double sigma_m_;
   const MixtureState* state_;
+  const double* los_odds_;
   // The Cauchy stage (MixtureState::robust_stage) is the max-mixture's.
   const MaxMixturePseudorangeCost robust_;
 };
