@@ -70,8 +70,7 @@ DEFINE_string(gnss_input, "fixes",
               "--gnss pseudorange and --gnss fixes say the same");
 DEFINE_string(pr_error, "mixture",
               "--gnss pseudorange: range error model gaussian | huber | "
-              "cauchy | dcs | mixture (LOS/NLOS max-mixture) | msm (the same "
-              "mixture as a max-sum-mixture)");
+              "cauchy | dcs | mixture (LOS/NLOS max-mixture) | msm");
 DEFINE_bool(pr_self_tune, pgloc::TightOptions().self_tune,
             "--gnss pseudorange: refit the mixture by EM on the residuals");
 DEFINE_double(pr_loss_scale, pgloc::TightOptions().loss_scale,
@@ -115,23 +114,15 @@ DEFINE_double(pr_outlier_weight, pgloc::TightOptions().outlier_weight,
 DEFINE_double(pr_outlier_sigma, pgloc::TightOptions().outlier_sigma_m,
               "--gnss pseudorange, hopping, mixture: its sigma, m");
 DEFINE_int32(pr_online_rounds, pgloc::TightOptions().online_self_tune_rounds,
-             "--gnss pseudorange, hopping, mixture/msm: refit-and-solve "
-             "rounds per update (with --pr_window_s 3600: the causal bound)");
+             "hopping: mixture refits per update");
 DEFINE_double(pr_lock_los_share, pgloc::TightOptions().lock_los_share_min,
-              "--gnss pseudorange, hopping, mixture/msm: re-acquire (Cauchy "
-              "stage) when the LOS share of the newest ranges falls below "
-              "this (0: off)");
+              "hopping: re-acquire under this LOS share");
 DEFINE_double(pr_lock_check_s, pgloc::TightOptions().lock_check_s,
-              "--gnss pseudorange, hopping: the newest ranges of that check, "
-              "s");
+              "hopping: span of that LOS share, s");
 DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
-              "--gnss pseudorange, hopping: online pose = the window's "
-              "estimate this old, carried forward by the raw odometry, s "
-              "(0: the newest node's estimate)");
+              "hopping: output lag (+ odometry), s");
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
-              "--gnss pseudorange, hopping, msm: LOS prior odds times this "
-              "for a satellite LOS at the last epoch, divided for NLOS "
-              "(1: off)");
+              "msm: per-satellite LOS odds");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
