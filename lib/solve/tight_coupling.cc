@@ -16,6 +16,7 @@
 #include "solve/factors/dcs_loss.h"
 #include "solve/factors/edge_factor.h"
 #include "solve/factors/max_mixture_pseudorange_factor.h"
+#include "solve/factors/max_sum_mixture_pseudorange_factor.h"
 #include "solve/factors/odometry_bias_factor.h"
 #include "solve/factors/pose_prior_factor.h"
 #include "solve/factors/pseudorange_factor.h"
@@ -35,8 +36,9 @@ StatusOr<PseudorangeErrorModel> ParsePseudorangeErrorModel(
   if (text == "cauchy") return PseudorangeErrorModel::kCauchy;
   if (text == "dcs") return PseudorangeErrorModel::kDcs;
   if (text == "mixture") return PseudorangeErrorModel::kMaxMixture;
+  if (text == "msm") return PseudorangeErrorModel::kMaxSumMixture;
   return InvalidArgumentError("unknown pseudorange error model '" + text +
-                              "' (gaussian|huber|cauchy|dcs|mixture)");
+                              "' (gaussian|huber|cauchy|dcs|mixture|msm)");
 }
 
 std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
@@ -51,6 +53,8 @@ std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
       return "dcs";
     case PseudorangeErrorModel::kMaxMixture:
       return "mixture";
+    case PseudorangeErrorModel::kMaxSumMixture:
+      return "msm";
   }
   return "?";
 }
@@ -102,7 +106,16 @@ bool TightOptions::IsValid(std::string* error) const {
   if (!CheckRange("outlier_weight", outlier_weight, R::outlier_weight,
                   &range_error) ||
       !CheckRange("outlier_sigma_m", outlier_sigma_m, R::outlier_sigma_m,
-                  &range_error))
+                  &range_error) ||
+      !CheckRange("online_self_tune_rounds", online_self_tune_rounds,
+                  R::online_self_tune_rounds, &range_error) ||
+      !CheckRange("lock_los_share_min", lock_los_share_min,
+                  R::lock_los_share_min, &range_error) ||
+      !CheckRange("lock_check_s", lock_check_s, R::lock_check_s,
+                  &range_error) ||
+      !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
+                  &range_error) ||
+      !CheckRange("persist_odds", persist_odds, R::persist_odds, &range_error))
     return bad(range_error);
   return true;
 }
@@ -138,12 +151,14 @@ class TightProblem {
     clock_.resize(n);
     geometry_.resize(n);
     rejected_.resize(n);
+    los_odds_.resize(n);
     for (size_t k = 0; k < n; ++k) {
       const PseudorangeEpochInputs& ep = inputs.epochs[k];
       height_[k] = ep.height_guess_m;
       for (const auto& m : ep.ranges) {
         geometry_[k].push_back(PseudorangeGeometry::Make(ep, m, poses_.shift));
         rejected_[k].push_back(false);
+        los_odds_[k].push_back(1.0);
         bool known = false;
         for (const auto& [s, c] : clock_[k]) known = known || s == m.system;
         if (!known) clock_[k].push_back({m.system, 0.0});
@@ -183,6 +198,13 @@ class TightProblem {
   }
   // Range i of epoch k stays out of the window (the online range gate).
   void Reject(size_t k, size_t i, bool rejected) { rejected_[k][i] = rejected; }
+  // msm: range i of epoch k's LOS prior odds factor (persist_odds).
+  void SetLosOdds(size_t k, size_t i, double odds) { los_odds_[k][i] = odds; }
+  // Whether range i of epoch k is best explained by the LOS component now.
+  bool IsLos(size_t k, size_t i) {
+    return BestComponent(mixture_.mixture, Error(k, i),
+                         in_.epochs[k].ranges[i].sigma_m) == 0;
+  }
   bool Rejected(size_t k, size_t i) const { return rejected_[k][i]; }
 
   // Clocks at epoch k from its ranges at the current pose and height (the
@@ -243,6 +265,12 @@ class TightProblem {
           case PseudorangeErrorModel::kMaxMixture:
             problem->AddResidualBlock(
                 MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
+                nullptr, pose, &height_[k], clock);
+            break;
+          case PseudorangeErrorModel::kMaxSumMixture:
+            problem->AddResidualBlock(
+                MaxSumMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_,
+                                                     &los_odds_[k][i]),
                 nullptr, pose, &height_[k], clock);
             break;
           case PseudorangeErrorModel::kGaussian:
@@ -310,12 +338,22 @@ class TightProblem {
   }
 
   void Refit(size_t k0, size_t k1) {
-    if (!o_.self_tune || o_.error_model != PseudorangeErrorModel::kMaxMixture)
-      return;
+    if (!o_.self_tune || !IsMixtureModel(o_.error_model)) return;
     std::vector<double> e, sigma;
     // The mixture models what the window holds: the gated ranges are out.
     Residuals(k0, k1, &e, &sigma, true);
     FitNlosMixture(e, sigma, o_.fit, &mixture_.mixture);
+  }
+
+  // Share of the (not gated) ranges of epochs [k0, k1] whose best mixture
+  // component is LOS at the current state; 1 without ranges.
+  double LosShare(size_t k0, size_t k1) {
+    std::vector<double> e, sigma;
+    Residuals(k0, k1, &e, &sigma, true);
+    int los = 0;
+    for (size_t i = 0; i < e.size(); ++i)
+      los += BestComponent(mixture_.mixture, e[i], sigma[i]) == 0;
+    return e.empty() ? 1.0 : double(los) / e.size();
   }
 
   void Report(TightReport* report) {
@@ -388,6 +426,7 @@ class TightProblem {
   std::vector<std::vector<std::pair<int, double>>> clock_;
   std::vector<std::vector<PseudorangeGeometry>> geometry_;
   std::vector<std::vector<bool>> rejected_;
+  std::vector<std::vector<double>> los_odds_;  // msm's per-range prior odds
 };
 
 ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
@@ -650,13 +689,11 @@ SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
     tp.AddHeightPrior(0, &problem);
   }
   FinishCeresProblem(*graph, tp.poses(), &problem);
-  const int rounds = options.self_tune && options.error_model ==
-                                              PseudorangeErrorModel::kMaxMixture
+  const int rounds = options.self_tune && IsMixtureModel(options.error_model)
                          ? options.self_tune_rounds
                          : 1;
   bool usable = true, converged = true;
-  const bool mixture =
-      options.error_model == PseudorangeErrorModel::kMaxMixture;
+  const bool mixture = IsMixtureModel(options.error_model);
   if (mixture) {
     // Get within the mixture's basin first (MixtureState).
     tp.mixture()->robust_stage = true;
@@ -842,7 +879,24 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     window.set_kind(TightWindow::kPlain);
     return true;
   };
+  // Lagged output (options.output_lag_s): the odometry step into vehicle u
+  // (identity if u has none), bias-corrected at the bias' current estimate.
+  auto raw_odometry = [&](int u) {
+    for (int e : arrivals[u]) {
+      const Edge& edge = graph.edges[e];
+      if (vehicle_of[edge.from] != u - 1) continue;
+      if (edge.bias < 0) return edge.from_T_to;
+      double c[3];
+      CorrectForYawRateBias(edge.from_T_to, edge.duration_s,
+                            st->blocks[edge.bias][0], c);
+      return Pose2(c[0], c[1], c[2]);
+    }
+    return Pose2();
+  };
+  int lag_anchor = -1;  // the last update's anchor vehicle, -1 before one
+  Pose2 lag_pose;       // its estimate carried to the current vehicle
   int updates_due = 0;
+  int lock_losses = 0;             // re-acquisitions after a lock-loss check
   int final_done = start_vehicle;  // window_final written below this
   RangeGate gate(options.gate);
   // Per-axis horizontal variance the odometry added since the last update
@@ -872,6 +926,12 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     }
     out.in_graph[v] = true;
     out.online[v] = get_pose(v);
+    if (options.output_lag_s > 0.0 && lag_anchor >= 0) {
+      // Lagged output (TightOptions::output_lag_s): the anchor's estimate
+      // carried forward by the raw odometry.
+      if (v > lag_anchor) lag_pose = lag_pose * raw_odometry(v);
+      out.online[v] = lag_pose;
+    }
     for (int k : epochs_at[v]) {
       const PseudorangeEpochInputs& ep = inputs.epochs[k];
       // The clocks the drift model predicts from the last epoch's state.
@@ -891,6 +951,22 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
         }
       }
       tp.InitEpochClocks(k, last_epoch);
+      if (options.persist_odds > 1.0 && last_epoch >= 0) {
+        // Per-satellite persistence (TightOptions::persist_odds): a range
+        // inherits its satellite's class at the last epoch as prior odds.
+        const PseudorangeEpochInputs& lp = inputs.epochs[last_epoch];
+        for (size_t i = 0; i < ep.ranges.size(); ++i) {
+          for (size_t j = 0; j < lp.ranges.size(); ++j) {
+            if (lp.ranges[j].system != ep.ranges[i].system ||
+                lp.ranges[j].sat_id != ep.ranges[i].sat_id)
+              continue;
+            tp.SetLosOdds(k, i,
+                          tp.IsLos(last_epoch, j) ? options.persist_odds
+                                                  : 1.0 / options.persist_odds);
+            break;
+          }
+        }
+      }
       // The range gate, once the window has settled and while the last
       // update is recent (after a gap the robust first stage reacquires).
       if (options.gate.enabled && first_epoch >= 0 &&
@@ -1020,22 +1096,61 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
           v_lo == start_vehicle ||
           inputs.epochs[k].t_s - last_update_t_s > options.reacquire_gap_s;
       last_update_t_s = inputs.epochs[k].t_s;
-      if (options.error_model == PseudorangeErrorModel::kMaxMixture &&
-          reacquire) {
+      const bool mixture = IsMixtureModel(options.error_model);
+      const int rounds = options.online_self_tune_rounds;
+      // The Cauchy stage; with several rounds the mixture is refitted on
+      // its solution before the mixture's solve, as globally.
+      auto robust_stage = [&]() {
         tp.mixture()->robust_stage = true;
         const SolverReport r = window.Solve(s, kMonotone);
         out.iterations += r.iterations;
-        usable = r.usable;
+        usable = usable && r.usable;
         tp.mixture()->robust_stage = false;
+        if (rounds > 1) tp.Refit(k_lo, k);
+      };
+      auto mixture_round = [&]() {
+        const SolverReport r = window.Solve(s, kMonotone);
+        out.iterations += r.iterations;
+        usable = usable && r.usable;
+        tp.Refit(k_lo, k);
+      };
+      if (mixture && reacquire) robust_stage();
+      mixture_round();
+      for (int r = 1; r < rounds; ++r) mixture_round();
+      if (mixture && !reacquire && options.lock_los_share_min > 0.0) {
+        // Lock-loss check on the newest ranges (TightOptions).
+        long k_check = k;
+        while (k_check > k_lo &&
+               inputs.epochs[k].t_s - inputs.epochs[k_check - 1].t_s <=
+                   options.lock_check_s)
+          --k_check;
+        const double share = tp.LosShare(k_check, k);
+        VLOG(2) << "tight online t " << inputs.epochs[k].t_s << " LOS share "
+                << share;
+        if (share < options.lock_los_share_min) {
+          ++lock_losses;
+          robust_stage();
+          for (int r = 0; r < rounds; ++r) mixture_round();
+        }
       }
-      const SolverReport r = window.Solve(s, kMonotone);
       ++out.updates;
       odometry_var_m2 = 0.0;
-      out.iterations += r.iterations;
-      if (!r.usable || !usable) ++out.unusable_iterations;
-      tp.Refit(k_lo, k);
+      if (!usable) ++out.unusable_iterations;
       out.iteration_s.push_back(Since(t0));
       out.online[v] = get_pose(v);
+      if (options.output_lag_s > 0.0) {
+        // The latest node at least output_lag_s old (within the window),
+        // then the raw odometry from it to v.
+        long k_lag = k;
+        while (k_lag > k_lo && inputs.epochs[k].t_s - inputs.epochs[k_lag].t_s <
+                                   options.output_lag_s)
+          --k_lag;
+        lag_anchor = inputs.epochs[k_lag].vehicle;
+        lag_pose = get_pose(lag_anchor);
+        for (int u = lag_anchor + 1; u <= v; ++u)
+          lag_pose = lag_pose * raw_odometry(u);
+        out.online[v] = lag_pose;
+      }
     }
   }
   for (; final_done < nv; ++final_done)
@@ -1043,6 +1158,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   if (report) {
     tp.Report(report);
     report->gate = gate.counts();
+    report->lock_losses = lock_losses;
   }
   out.total_s = Since(t_all);
   return out;
