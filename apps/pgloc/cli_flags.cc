@@ -134,6 +134,8 @@ const std::vector<FlagDoc>& Docs() {
        H::fix_gate_drift_fraction},
       {"hop_fix_gate_max_rejections", kHopping, RUNLIKE,
        H::fix_gate_max_rejections},
+      {"hop_fix_gate_warmup_fixes", kHopping, RUNLIKE,
+       H::fix_gate_warmup_fixes},
       {"pr_error", kTight, RUNLIKE, std::nullopt},
       {"pr_self_tune", kTight, RUNLIKE, std::nullopt},
       {"pr_loss_scale", kTight, RUNLIKE, T::loss_scale},

@@ -139,8 +139,7 @@ DEFINE_string(hop_window_start, "copy",
 DEFINE_int32(
     hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
     "hopping: Gauss-Newton iterations per update, at most (1 = paper)");
-DEFINE_bool(hop_fix_start_position,
-            pgloc::HoppingOptions().fix_start_position,
+DEFINE_bool(hop_fix_start_position, pgloc::HoppingOptions().fix_start_position,
             "hopping, with --hop_fix_start: also fix the start node's "
             "position (the paper); false = hold only its heading, by a prior "
             "of --hop_start_heading_sigma_rad");
@@ -161,6 +160,10 @@ DEFINE_double(hop_fix_gate_drift_fraction,
 DEFINE_int32(hop_fix_gate_max_rejections,
              pgloc::HoppingOptions().fix_gate_max_rejections,
              "hopping: after this many gated fixes in a row the next enters");
+DEFINE_int32(hop_fix_gate_warmup_fixes,
+             pgloc::HoppingOptions().fix_gate_warmup_fixes,
+             "hopping: fixes that enter ungated after the start and after a "
+             "forced fix");
 DEFINE_string(solver, "gn",
               "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(
@@ -443,6 +446,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.fix_gate_floor_m = FLAGS_hop_fix_gate_floor_m;
   r.hopping.fix_gate_drift_fraction = FLAGS_hop_fix_gate_drift_fraction;
   r.hopping.fix_gate_max_rejections = FLAGS_hop_fix_gate_max_rejections;
+  r.hopping.fix_gate_warmup_fixes = FLAGS_hop_fix_gate_warmup_fixes;
   r.ekf.gate_chi2 = FLAGS_ekf_gate_chi2;
   auto gnss_input = pgloc::ParseGnssInput(
       FLAGS_gnss == "pseudorange" || FLAGS_gnss == "fixes" ? FLAGS_gnss

@@ -22,6 +22,7 @@ RunOptions PaperRunOptions() {
   o.hopping.max_iterations_per_update = 1;
   o.hopping.fix_start_node = true;
   o.hopping.fix_start_position = true;
+  o.hopping.fix_gate_chi2 = 0.0;
   return o;
 }
 

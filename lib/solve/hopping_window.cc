@@ -49,7 +49,9 @@ bool HoppingOptions::IsValid(std::string* error) const {
       !CheckRange("fix_gate_drift_fraction", fix_gate_drift_fraction,
                   R::fix_gate_drift_fraction, error) ||
       !CheckRange("fix_gate_max_rejections", fix_gate_max_rejections,
-                  R::fix_gate_max_rejections, error)) {
+                  R::fix_gate_max_rejections, error) ||
+      !CheckRange("fix_gate_warmup_fixes", fix_gate_warmup_fixes,
+                  R::fix_gate_warmup_fixes, error)) {
     return false;
   }
   if (kept_m >= window_m)
@@ -185,6 +187,7 @@ struct HoppingWindowStream::Impl {
     if (o_.fix_start_node && !o_.fix_start_position) HoldStartHeading(v, pose);
     window_start_distance_ = Distance(v);
     last_fix_distance_ = window_start_distance_;
+    gate_warmup_left_ = o_.fix_gate_warmup_fixes;
     out_->window_info.back().start_distance_m = window_start_distance_;
     Record(v);
     out_->recreation_s.push_back(Since(t0));
@@ -365,9 +368,16 @@ struct HoppingWindowStream::Impl {
       const Eigen::Matrix2d C =
           cov + sigma * sigma * Eigen::Matrix2d::Identity();
       const double d2 = r.dot(C.ldlt().solve(r));
-      if (d2 <= o_.fix_gate_chi2 ||
+      const bool warming = gate_warmup_left_ > 0;
+      if (warming) --gate_warmup_left_;
+      if (warming || d2 <= o_.fix_gate_chi2 ||
           gated_in_a_row_ >= o_.fix_gate_max_rejections) {
-        if (d2 > o_.fix_gate_chi2) ++out_->fixes_forced;
+        if (!warming && d2 > o_.fix_gate_chi2) {
+          ++out_->fixes_forced;
+          // The window drifted off: it takes fixes ungated again until it
+          // has re-converged on them.
+          gate_warmup_left_ = o_.fix_gate_warmup_fixes;
+        }
         gated_in_a_row_ = 0;
         last_fix_distance_ = Distance(v);
         continue;
@@ -566,6 +576,7 @@ struct HoppingWindowStream::Impl {
   // row were dropped since.
   double last_fix_distance_ = 0.0;
   int gated_in_a_row_ = 0;
+  int gate_warmup_left_ = 0;  // fixes still to enter ungated
 };
 
 HoppingWindowStream::HoppingWindowStream(const HoppingOptions& options,

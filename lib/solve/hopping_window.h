@@ -58,22 +58,25 @@ struct HoppingOptions {
   int max_window_nodes = 2000;
   // Fix the first window's start node (the paper) or leave it free.
   bool fix_start_node = true;
-  // With fix_start_node: true = position and heading fixed (the paper, the
-  // default); false = only the heading is held, by a prior of
-  // start_heading_sigma_rad, and the position is left to the fixes (issue
-  // 18). The start position is one raw fix (on smartLoc ~10 m off) and a
-  // fixed node keeps that offset for the whole first window (on smartLoc the
-  // whole drive); a node left entirely free (fix_start_node = false) lets
-  // the heading swing with the first reflected fixes. Measured (README,
-  // "Online mode: the hopping window"): false takes smartLoc online from
-  // RMSE 14.17 / 9.94 m to 12.08 / 7.89 m (plain / RTKLIB variant; the EKF
-  // gives 13.33 / 10.24), ppc-nagoya unchanged, but the simulated canyon
-  // drive canyon-01 from 16.8 to 20.9 m (canyon-02: 34.8 to 18.8 m), so the
-  // default stays the paper's.
-  bool fix_start_position = true;
+  // With fix_start_node: true = position and heading fixed (the paper);
+  // false = only the heading is held, by a prior of start_heading_sigma_rad,
+  // and the position is left to the fixes (issue 18, the measured default,
+  // with the fix gate below). The start position is one raw fix (on smartLoc
+  // ~10 m off; on the sim-canyon drive canyon-02 a reflected one, ~15 m off)
+  // and a fixed node keeps that offset for the whole first window (on
+  // smartLoc the whole drive); a node left entirely free (fix_start_node =
+  // false) lets the heading swing with the first reflected fixes. Free in
+  // position only, the window has no anchor against a later group of
+  // consistently reflected fixes but its fixes: without the gate canyon-01
+  // gets worse (RMSE 16.8 -> 20.9 m); with it both canyon drives, smartLoc
+  // and ppc-nagoya are better (README, "Online mode: the hopping window").
+  bool fix_start_position = false;
   // Heading prior of the start node when only its heading is held, 1 sigma
-  // [rad], [1e-6, 3.2]. The README's sweep: 0.001-0.05 rad within 0.2 m.
-  double start_heading_sigma_rad = 0.01;
+  // [rad], [1e-6, 3.2]. The README's sweep: smartLoc flat within 0.1 m over
+  // 0.0003-0.1 rad; looser helps the canyon drives and costs the paper-car
+  // suite (0.01: short-02 lo1 Max +3.5 %), so the largest value at which
+  // no gate row gets worse.
+  double start_heading_sigma_rad = 0.003;
   int max_iterations_per_update = 1;
   WindowStart window_start = WindowStart::kCopyAndFix;  // the paper
   // Beyond the paper (issue 18): the odometry gate of section 5.5 applied
@@ -85,8 +88,11 @@ struct HoppingOptions {
   // * distance since the last fix that entered; the fix is dropped when
   // r^T C^-1 r > fix_gate_chi2. A group of consistently reflected fixes
   // that moves with the car passes the fix-to-fix gate but not this one.
-  // 0 = off.
-  double fix_gate_chi2 = 0.0;  // -, [0, 1e6] (2 dof: 9.21 = 99 %)
+  // 0 = off (the paper). Measured default 9.21 (99 %, 2 dof, as the EKF's
+  // gate); the README's sweep: 9.21-13.82 keep canyon-01's reflected
+  // groups out, 20 lets one 64 m fix in (RMSE 38.9 m), 5.99 rejects good
+  // fixes after a bad start (canyon-02 52.0 m).
+  double fix_gate_chi2 = 9.21;  // -, [0, 1e6]
   // Position uncertainty of the window's estimate right after an update,
   // 1 sigma per axis [m], [0, 1000].
   double fix_gate_floor_m = 3.0;
@@ -97,6 +103,14 @@ struct HoppingOptions {
   // anyway, so a window that drifted off can recover (as the EKF does) [-],
   // [1, 100000].
   int fix_gate_max_rejections = 10;
+  // The prediction is only as good as the window behind it: right after
+  // the start (a heading from 20 m of fixes) and after a forced fix (the
+  // window drifted off) this many fixes enter ungated, so that the window
+  // converges on them before it judges the next [-], [0, 100000]. Without
+  // it canyon-02, whose start fix is reflected and followed by a 33 s
+  // outage, locks out good fixes for 50 s (RMSE 52.5 m, 19.1 m with it);
+  // 2-10 measure the same, 20 lets canyon-01's first reflected group in.
+  int fix_gate_warmup_fixes = 5;
   bool IsValid(std::string* error) const;
 };
 
@@ -114,6 +128,7 @@ struct HoppingRanges {
   static constexpr ValueRange fix_gate_floor_m{0.0, 1000.0, "m"};
   static constexpr ValueRange fix_gate_drift_fraction{0.0, 1.0, ""};
   static constexpr ValueRange fix_gate_max_rejections{1.0, 100000.0, ""};
+  static constexpr ValueRange fix_gate_warmup_fixes{0.0, 100000.0, ""};
 };
 
 struct TimingStats {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -64,6 +65,8 @@ TEST(HoppingWindowTest, FixedFirstNodeAndConvergenceTowardsFixes) {
   o.batch_m = 10.0;  // an iteration at every node
   o.kept_m = 300.0;
   o.fix_batch = 0;
+  o.fix_start_position = true;  // the paper's start and no position gate
+  o.fix_gate_chi2 = 0.0;
   for (GraphModel m : {GraphModel::kG1, GraphModel::kG2, GraphModel::kG3}) {
     const PoseGraph g = StraightDrive(m);
     const HoppingResult r = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
@@ -105,6 +108,8 @@ TEST(HoppingWindowTest, StartHeldInHeadingOnlyMovesToTheFixes) {
   o.fix_batch = 0;
   const PoseGraph g = StraightDrive(GraphModel::kG2);
   const Pose2 start(0.0, 5.0, 0.0);
+  o.fix_gate_chi2 = 0.0;  // the start alone
+  o.fix_start_position = true;
   const HoppingResult fixed = RunHoppingWindow(g, 0, start, o, SolverOptions());
   // The paper: the raw start stays where it was put, and pulls its window.
   EXPECT_EQ(fixed.window_final[0].y_m, 5.0);
@@ -141,6 +146,7 @@ TEST(HoppingWindowTest, FixGateDropsAnOutlierAgainstThePrediction) {
   const PoseGraph g = BuildPoseGraph(in, GraphOptions());
   HoppingOptions o;
   o.fix_batch = 1;
+  o.fix_gate_chi2 = 0.0;
   const HoppingResult off = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
   EXPECT_EQ(off.fixes_gated, 0);
   EXPECT_GT(off.online[120].y_m, 5.0);  // one iteration towards 40 m
@@ -151,12 +157,91 @@ TEST(HoppingWindowTest, FixGateDropsAnOutlierAgainstThePrediction) {
   EXPECT_NEAR(on.online[120].y_m, 0.0, 1e-3);
   EXPECT_NEAR(on.window_final[120].y_m, 0.0, 1e-3);
   // A window that is off by more than the gate recovers: after
-  // fix_gate_max_rejections fixes in a row, the next enters.
+  // fix_gate_max_rejections fixes in a row, the next enters (here a start
+  // fixed 30 m off, and no warm-up, so that only the forced fixes move it).
   o.fix_gate_max_rejections = 3;
+  o.fix_start_position = true;
+  o.fix_gate_warmup_fixes = 0;
   const HoppingResult lost =
       RunHoppingWindow(g, 0, Pose2(0.0, 30.0, 0.0), o, SolverOptions());
   EXPECT_GE(lost.fixes_forced, 1);
   EXPECT_NEAR(lost.online[200].y_m, 0.0, 0.5);
+}
+
+// Issue 18, the defaults: a start planted on a bad first fix (8 m north)
+// and, later, a group of 8 consistently reflected fixes that moves with the
+// car (30 m north, nodes 120-127: the fix-to-fix gate cannot see it). The
+// start node held in heading only takes its position from the fixes, and
+// the position gate keeps the group out; the paper's fixed start keeps the
+// offset and takes the group in.
+GraphInputs ReflectedGroupDrive() {
+  GraphInputs in;
+  for (int i = 0; i <= 200; ++i) {
+    in.vehicle_t_s.push_back(i);
+    in.vehicle_distance_m.push_back(10.0 * i);
+    in.vehicle_initial.push_back(Pose2(10.0 * i, 0.0, 0.0));
+    if (i > 0) {
+      in.odometry.push_back({i - 1, i, Pose2(10.0, 0.0, 0.0),
+                             Eigen::Matrix3d::Identity() * 100.0});
+    }
+    const double y = i >= 120 && i < 128 ? 30.0 : 0.0;
+    in.gnss.push_back({i, Eigen::Vector2d(10.0 * i, y), GnssInformation(4, 4)});
+  }
+  return in;
+}
+
+TEST(HoppingWindowTest, DefaultStartAndGateRideOutABadStartAndAReflectedGroup) {
+  const PoseGraph g = BuildPoseGraph(ReflectedGroupDrive(), GraphOptions());
+  const Pose2 bad_start(0.0, 8.0, 0.0);
+  double worst_in_group = 0.0;
+  const HoppingResult def =
+      RunHoppingWindow(g, 0, bad_start, HoppingOptions(), SolverOptions());
+  EXPECT_EQ(def.unusable_iterations, 0);
+  EXPECT_NEAR(def.window_final[0].y_m, 0.0, 0.5);  // the start moved
+  EXPECT_NEAR(def.online[100].y_m, 0.0, 0.1);
+  for (int i = 120; i < 128; ++i)
+    worst_in_group = std::max(worst_in_group, std::abs(def.online[i].y_m));
+  EXPECT_LT(worst_in_group, 0.1);
+  EXPECT_EQ(def.fixes_gated, 8);  // the group, and only the group
+  EXPECT_EQ(def.fixes_forced, 0);
+
+  HoppingOptions paper;
+  paper.fix_start_position = true;
+  paper.fix_gate_chi2 = 0.0;
+  const HoppingResult p =
+      RunHoppingWindow(g, 0, bad_start, paper, SolverOptions());
+  EXPECT_EQ(p.window_final[0].y_m, 8.0);  // fixed where it was put
+  EXPECT_EQ(p.fixes_gated, 0);
+  EXPECT_GT(p.online[127].y_m, 5.0);  // the group pulls the window
+}
+
+// The gate's warm-up: a start 40 m off (a reflected start fix). Without
+// it, the first fixes are judged against a prediction that is as far off
+// as the start and dropped, until a distance batch moves the window; with
+// it, the first fix_gate_warmup_fixes fixes enter and the start converges.
+TEST(HoppingWindowTest, FixGateWarmupLetsTheFirstFixesIn) {
+  const PoseGraph g = BuildPoseGraph(ReflectedGroupDrive(), GraphOptions());
+  const Pose2 far_start(0.0, 40.0, 0.0);
+  HoppingOptions o;
+  o.batch_m = 1e6;  // updates at fixes only: nothing else moves the window
+  o.fix_gate_warmup_fixes = 0;
+  const HoppingResult cold =
+      RunHoppingWindow(g, 0, far_start, o, SolverOptions());
+  // Locked out: only forced fixes (every fix_gate_max_rejections + 1-th)
+  // enter the window until it is within the gate.
+  EXPECT_GE(cold.fixes_forced, 1);
+  EXPECT_GT(cold.fixes_gated, 8);
+  o.fix_gate_warmup_fixes = 5;
+  const HoppingResult warm =
+      RunHoppingWindow(g, 0, far_start, o, SolverOptions());
+  EXPECT_EQ(warm.fixes_forced, 0);
+  EXPECT_EQ(warm.fixes_gated, 8);  // the reflected group only
+  EXPECT_NEAR(warm.window_final[0].y_m, 0.0, 0.5);
+  EXPECT_NEAR(warm.online[10].y_m, 0.0, 0.5);
+  o.fix_gate_warmup_fixes = -1;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("fix_gate_warmup_fixes"), std::string::npos) << why;
 }
 
 TEST(HoppingWindowTest, NodesBeforeTheStartAreNotInTheGraph) {
