@@ -162,8 +162,8 @@ DEFINE_int32(hop_fix_gate_max_rejections,
              "hopping: after this many gated fixes in a row the next enters");
 DEFINE_int32(hop_fix_gate_warmup_fixes,
              pgloc::HoppingOptions().fix_gate_warmup_fixes,
-             "hopping: fixes that enter ungated after the start and after a "
-             "forced fix");
+             "hopping: fixes that enter the position gate ungated after the "
+             "start");
 DEFINE_string(solver, "gn",
               "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(

@@ -368,16 +368,13 @@ struct HoppingWindowStream::Impl {
       const Eigen::Matrix2d C =
           cov + sigma * sigma * Eigen::Matrix2d::Identity();
       const double d2 = r.dot(C.ldlt().solve(r));
+      // fix_gate_warmup_fixes: the first fixes after the start enter
+      // ungated (the start heading comes from 20 m of fixes).
       const bool warming = gate_warmup_left_ > 0;
       if (warming) --gate_warmup_left_;
       if (warming || d2 <= o_.fix_gate_chi2 ||
           gated_in_a_row_ >= o_.fix_gate_max_rejections) {
-        if (!warming && d2 > o_.fix_gate_chi2) {
-          ++out_->fixes_forced;
-          // The window drifted off: it takes fixes ungated again until it
-          // has re-converged on them.
-          gate_warmup_left_ = o_.fix_gate_warmup_fixes;
-        }
+        if (!warming && d2 > o_.fix_gate_chi2) ++out_->fixes_forced;
         gated_in_a_row_ = 0;
         last_fix_distance_ = Distance(v);
         continue;

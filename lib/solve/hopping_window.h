@@ -101,12 +101,17 @@ struct HoppingOptions {
   double fix_gate_drift_fraction = 0.02;
   // After this many fixes in a row are dropped, the next one enters
   // anyway, so a window that drifted off can recover (as the EKF does) [-],
-  // [1, 100000].
-  int fix_gate_max_rejections = 10;
+  // [1, 100000]. Measured default 3 (the README's sweep): after a highway
+  // underpass (sim paper suite, sim-03) the window comes out 27 m off and,
+  // at 10, drops the good fixes for 15 s (Max 29 -> 56 m); at 2 a forced
+  // fix lets canyon-01's reflected group in (RMSE 5.1 -> 14.6 m).
+  int fix_gate_max_rejections = 3;
   // The prediction is only as good as the window behind it: right after
-  // the start (a heading from 20 m of fixes) and after a forced fix (the
-  // window drifted off) this many fixes enter ungated, so that the window
-  // converges on them before it judges the next [-], [0, 100000]. Without
+  // the start (a heading from 20 m of fixes) this many fixes enter
+  // ungated, so that the window converges on them before it judges the
+  // next [-], [0, 100000]. (Also after a forced fix: measured the same on
+  // every drive here, and it would let the rest of a long reflected group
+  // in, so not.) Without
   // it canyon-02, whose start fix is reflected and followed by a 33 s
   // outage, locks out good fixes for 50 s (RMSE 52.5 m, 19.1 m with it);
   // 2-10 measure the same, 20 lets canyon-01's first reflected group in.

@@ -169,8 +169,9 @@ TEST(HoppingWindowTest, FixGateDropsAnOutlierAgainstThePrediction) {
 }
 
 // Issue 18, the defaults: a start planted on a bad first fix (8 m north)
-// and, later, a group of 8 consistently reflected fixes that moves with the
-// car (30 m north, nodes 120-127: the fix-to-fix gate cannot see it). The
+// and, later, a group of consistently reflected fixes that moves with the
+// car (30 m north, nodes 120-122: the fix-to-fix gate cannot see it; as
+// long as the default fix_gate_max_rejections, so that none is forced in). The
 // start node held in heading only takes its position from the fixes, and
 // the position gate keeps the group out; the paper's fixed start keeps the
 // offset and takes the group in.
@@ -184,7 +185,7 @@ GraphInputs ReflectedGroupDrive() {
       in.odometry.push_back({i - 1, i, Pose2(10.0, 0.0, 0.0),
                              Eigen::Matrix3d::Identity() * 100.0});
     }
-    const double y = i >= 120 && i < 128 ? 30.0 : 0.0;
+    const double y = i >= 120 && i < 123 ? 30.0 : 0.0;
     in.gnss.push_back({i, Eigen::Vector2d(10.0 * i, y), GnssInformation(4, 4)});
   }
   return in;
@@ -199,10 +200,11 @@ TEST(HoppingWindowTest, DefaultStartAndGateRideOutABadStartAndAReflectedGroup) {
   EXPECT_EQ(def.unusable_iterations, 0);
   EXPECT_NEAR(def.window_final[0].y_m, 0.0, 0.5);  // the start moved
   EXPECT_NEAR(def.online[100].y_m, 0.0, 0.1);
-  for (int i = 120; i < 128; ++i)
+  ASSERT_EQ(HoppingOptions().fix_gate_max_rejections, 3);
+  for (int i = 120; i < 123; ++i)
     worst_in_group = std::max(worst_in_group, std::abs(def.online[i].y_m));
   EXPECT_LT(worst_in_group, 0.1);
-  EXPECT_EQ(def.fixes_gated, 8);  // the group, and only the group
+  EXPECT_EQ(def.fixes_gated, 3);  // the group, and only the group
   EXPECT_EQ(def.fixes_forced, 0);
 
   HoppingOptions paper;
@@ -212,7 +214,7 @@ TEST(HoppingWindowTest, DefaultStartAndGateRideOutABadStartAndAReflectedGroup) {
       RunHoppingWindow(g, 0, bad_start, paper, SolverOptions());
   EXPECT_EQ(p.window_final[0].y_m, 8.0);  // fixed where it was put
   EXPECT_EQ(p.fixes_gated, 0);
-  EXPECT_GT(p.online[127].y_m, 5.0);  // the group pulls the window
+  EXPECT_GT(p.online[122].y_m, 3.0);  // the group pulls the window
 }
 
 // The gate's warm-up: a start 40 m off (a reflected start fix). Without
@@ -230,12 +232,12 @@ TEST(HoppingWindowTest, FixGateWarmupLetsTheFirstFixesIn) {
   // Locked out: only forced fixes (every fix_gate_max_rejections + 1-th)
   // enter the window until it is within the gate.
   EXPECT_GE(cold.fixes_forced, 1);
-  EXPECT_GT(cold.fixes_gated, 8);
+  EXPECT_GT(cold.fixes_gated, 3);
   o.fix_gate_warmup_fixes = 5;
   const HoppingResult warm =
       RunHoppingWindow(g, 0, far_start, o, SolverOptions());
   EXPECT_EQ(warm.fixes_forced, 0);
-  EXPECT_EQ(warm.fixes_gated, 8);  // the reflected group only
+  EXPECT_EQ(warm.fixes_gated, 3);  // the reflected group only
   EXPECT_NEAR(warm.window_final[0].y_m, 0.0, 0.5);
   EXPECT_NEAR(warm.online[10].y_m, 0.0, 0.5);
   o.fix_gate_warmup_fixes = -1;
