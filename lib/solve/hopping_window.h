@@ -91,7 +91,7 @@ struct HoppingOptions {
   // 0 = off (the paper). Measured default 9.21 (99 %, 2 dof, as the EKF's
   // gate); the README's sweep: 9.21-13.82 keep canyon-01's reflected
   // groups out, 20 lets one 64 m fix in (RMSE 38.9 m), 5.99 rejects good
-  // fixes after a bad start (canyon-02 52.0 m).
+  // fixes after a bad start (canyon-02 23.6 m; 52.0 m at 10 rejections).
   double fix_gate_chi2 = 9.21;  // -, [0, 1e6]
   // Position uncertainty of the window's estimate right after an update,
   // 1 sigma per axis [m], [0, 1000].
@@ -109,12 +109,13 @@ struct HoppingOptions {
   // The prediction is only as good as the window behind it: right after
   // the start (a heading from 20 m of fixes) this many fixes enter
   // ungated, so that the window converges on them before it judges the
-  // next [-], [0, 100000]. (Also after a forced fix: measured the same on
-  // every drive here, and it would let the rest of a long reflected group
-  // in, so not.) Without
-  // it canyon-02, whose start fix is reflected and followed by a 33 s
-  // outage, locks out good fixes for 50 s (RMSE 52.5 m, 19.1 m with it);
-  // 2-10 measure the same, 20 lets canyon-01's first reflected group in.
+  // next [-], [0, 100000]. Without it canyon-02, whose start fix is
+  // reflected and followed by a 33 s outage, drops the good fixes after
+  // the outage (RMSE 31.1 m, 19.1 m with it); 2-10 measure the same, 20
+  // lets canyon-01's first reflected group in. Not after a forced fix too:
+  // that measured the same on the canyon and paper-suite drives, cost
+  // ppc-nagoya (RMSE 3.73 -> 3.95 m) and would let the rest of a long
+  // reflected group in.
   int fix_gate_warmup_fixes = 5;
   bool IsValid(std::string* error) const;
 };
