@@ -6,6 +6,9 @@
 // four reflected satellites (fixes ~65 m off for 15 s) that the
 // fix-to-fix gate lets through three times; canyon-02 starts inside a
 // reflection episode (the start fix 15 m off) before a 33 s outage.
+// The figures are the g++ build's, as the gate's: with clang's last-bit
+// differences these drives come out otherwise (scripts/test leaves this
+// test out of the sanitized clang run).
 #include <gtest/gtest.h>
 
 #include <string>
