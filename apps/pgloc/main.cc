@@ -123,6 +123,21 @@ DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
               "hopping: output lag (+ odometry), s");
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
               "msm: per-satellite LOS odds");
+// Issue 18, third attempt: libRSF's clock model (lib/solve/tight_coupling.h,
+// ClockModel).
+DEFINE_string(pr_clock_model,
+              pgloc::ClockModelName(pgloc::TightOptions().clock_model),
+              "--gnss pseudorange: receiver clocks per_system (one per "
+              "constellation per epoch) | isb (one clock + a constant "
+              "inter-system bias per non-GPS system, constant-drift steps)");
+DEFINE_double(pr_isb_sigma_m, pgloc::TightOptions().isb_sigma_m,
+              "--pr_clock_model isb: zero-mean prior on each ISB, m");
+DEFINE_double(pr_clock_step_sigma_m, pgloc::TightOptions().clock_step_sigma_m,
+              "--pr_clock_model isb: clock step sigma (c2 - c1 - d1 dt) per "
+              "epoch step, m");
+DEFINE_double(pr_drift_step_sigma_mps,
+              pgloc::TightOptions().drift_step_sigma_mps,
+              "--pr_clock_model isb: drift step sigma per epoch step, m/s");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -495,6 +510,15 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.lock_check_s = FLAGS_pr_lock_check_s;
   r.tight.output_lag_s = FLAGS_pr_output_lag_s;
   r.tight.persist_odds = FLAGS_pr_persist_odds;
+  auto clock_model = pgloc::ParseClockModel(FLAGS_pr_clock_model);
+  if (!clock_model.ok()) {
+    *error = clock_model.status();
+    return false;
+  }
+  r.tight.clock_model = *clock_model;
+  r.tight.isb_sigma_m = FLAGS_pr_isb_sigma_m;
+  r.tight.clock_step_sigma_m = FLAGS_pr_clock_step_sigma_m;
+  r.tight.drift_step_sigma_mps = FLAGS_pr_drift_step_sigma_mps;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

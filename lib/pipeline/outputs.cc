@@ -162,6 +162,13 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
     p["nlos_mean_m"] = JsonNumber(r.tight.mixture.nlos_mean_m);
     p["nlos_sigma_m"] = JsonNumber(r.tight.mixture.nlos_sigma_m);
     p["window_s"] = JsonNumber(o.tight.window_s);
+    p["clock_model"] = ClockModelName(o.tight.clock_model);
+    if (!r.tight.isb_m.empty()) {
+      Json isb = Json::object();  // ISB against the reference system [m]
+      for (const auto& [sys, b] : r.tight.isb_m)
+        isb[std::to_string(sys)] = JsonNumber(b);
+      p["isb_m"] = std::move(isb);
+    }
     w["pseudorange"] = std::move(p);
   }
   w["gnss_input"] = GnssInputName(r.gnss_input);

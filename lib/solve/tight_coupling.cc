@@ -15,6 +15,7 @@
 #include "solve/factors/clock_drift_factor.h"
 #include "solve/factors/dcs_loss.h"
 #include "solve/factors/edge_factor.h"
+#include "solve/factors/inter_system_bias_factor.h"
 #include "solve/factors/max_mixture_pseudorange_factor.h"
 #include "solve/factors/max_sum_mixture_pseudorange_factor.h"
 #include "solve/factors/odometry_bias_factor.h"
@@ -57,6 +58,17 @@ std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
       return "msm";
   }
   return "?";
+}
+
+StatusOr<ClockModel> ParseClockModel(const std::string& text) {
+  if (text == "per_system") return ClockModel::kPerSystem;
+  if (text == "isb") return ClockModel::kIsb;
+  return InvalidArgumentError("unknown clock model '" + text +
+                              "' (per_system|isb)");
+}
+
+std::string ClockModelName(ClockModel model) {
+  return model == ClockModel::kIsb ? "isb" : "per_system";
 }
 
 bool TightOptions::IsValid(std::string* error) const {
@@ -115,7 +127,13 @@ bool TightOptions::IsValid(std::string* error) const {
                   &range_error) ||
       !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
                   &range_error) ||
-      !CheckRange("persist_odds", persist_odds, R::persist_odds, &range_error))
+      !CheckRange("persist_odds", persist_odds, R::persist_odds,
+                  &range_error) ||
+      !CheckRange("isb_sigma_m", isb_sigma_m, R::isb_sigma_m, &range_error) ||
+      !CheckRange("clock_step_sigma_m", clock_step_sigma_m,
+                  R::clock_step_sigma_m, &range_error) ||
+      !CheckRange("drift_step_sigma_mps", drift_step_sigma_mps,
+                  R::drift_step_sigma_mps, &range_error))
     return bad(range_error);
   return true;
 }
@@ -152,6 +170,27 @@ class TightProblem {
     geometry_.resize(n);
     rejected_.resize(n);
     los_odds_.resize(n);
+    isb_mode_ = options.clock_model == ClockModel::kIsb;
+    if (isb_mode_) {
+      // The reference system: GPS if present, else the lowest id; one ISB
+      // state for each other system (sized once: stable addresses).
+      std::vector<int> systems;
+      for (const auto& ep : inputs.epochs)
+        for (const auto& m : ep.ranges)
+          if (std::find(systems.begin(), systems.end(), m.system) ==
+              systems.end())
+            systems.push_back(m.system);
+      std::sort(systems.begin(), systems.end());
+      if (!systems.empty()) {
+        reference_system_ = std::find(systems.begin(), systems.end(),
+                                      kGpsSystem) != systems.end()
+                                ? kGpsSystem
+                                : systems.front();
+      }
+      for (int sys : systems)
+        if (sys != reference_system_) isb_.push_back({sys, 0.0});
+      isb_initialised_.assign(isb_.size(), false);
+    }
     for (size_t k = 0; k < n; ++k) {
       const PseudorangeEpochInputs& ep = inputs.epochs[k];
       height_[k] = ep.height_guess_m;
@@ -159,9 +198,11 @@ class TightProblem {
         geometry_[k].push_back(PseudorangeGeometry::Make(ep, m, poses_.shift));
         rejected_[k].push_back(false);
         los_odds_[k].push_back(1.0);
+        // kIsb: the one receiver clock, keyed by the reference system.
+        const int key = isb_mode_ ? reference_system_ : m.system;
         bool known = false;
-        for (const auto& [s, c] : clock_[k]) known = known || s == m.system;
-        if (!known) clock_[k].push_back({m.system, 0.0});
+        for (const auto& [s, c] : clock_[k]) known = known || s == key;
+        if (!known) clock_[k].push_back({key, 0.0});
       }
     }
   }
@@ -172,29 +213,56 @@ class TightProblem {
   CeresProblemState* poses() { return &poses_; }
   MixtureState* mixture() { return &mixture_; }
 
+  // The clock state a range of `system` at epoch k sits on (kIsb: the
+  // receiver clock, its ISB added by the factor).
   double* Clock(size_t k, int system) {
+    const int key = isb_mode_ ? reference_system_ : system;
     for (auto& [s, c] : clock_[k])
-      if (s == system) return &c;
+      if (s == key) return &c;
     LOG(FATAL) << "no clock state for system " << system;
     return nullptr;
+  }
+  // kIsb: the ISB state of `system`; null for the reference system or in
+  // the per-system model.
+  double* Isb(int system) {
+    for (auto& [s, b] : isb_)
+      if (s == system) return &b;
+    return nullptr;
+  }
+  bool IsIsbState(const double* p) const {
+    return !isb_.empty() && p >= &isb_.front().second &&
+           p <= &isb_.back().second;
   }
 
   // Range error e at the current state [m]; with gain, |de/d(east, north)|.
   double Error(size_t k, size_t i, double* gain = nullptr) {
     const PseudorangeMeasurement& m = in_.epochs[k].ranges[i];
     double de_dl[3];
+    const double* isb = Isb(m.system);
+    const double clock = *Clock(k, m.system) + (isb ? *isb : 0.0);
     const double e =
-        geometry_[k][i].Error(Pose(in_.epochs[k].vehicle), &height_[k],
-                              Clock(k, m.system), gain ? de_dl : nullptr);
+        geometry_[k][i].Error(Pose(in_.epochs[k].vehicle), &height_[k], &clock,
+                              gain ? de_dl : nullptr);
     if (gain) *gain = std::hypot(de_dl[0], de_dl[1]);
     return e;
   }
 
-  // The clock of `system` at epoch k, or null if k has no range of it.
-  const double* FindClock(size_t k, int system) const {
+  // The clock of `system` at epoch k (kIsb: receiver clock + ISB), or none
+  // if k has no range of it.
+  std::optional<double> FindClock(size_t k, int system) const {
+    if (isb_mode_) {
+      bool has = false;
+      for (const auto& m : in_.epochs[k].ranges)
+        has = has || m.system == system;
+      if (!has || clock_[k].empty()) return std::nullopt;
+      double b = 0.0;
+      for (const auto& [s, v] : isb_)
+        if (s == system) b = v;
+      return clock_[k].front().second + b;
+    }
     for (const auto& [s, c] : clock_[k])
-      if (s == system) return &c;
-    return nullptr;
+      if (s == system) return c;
+    return std::nullopt;
   }
   // Range i of epoch k stays out of the window (the online range gate).
   void Reject(size_t k, size_t i, bool rejected) { rejected_[k][i] = rejected; }
@@ -211,12 +279,10 @@ class TightProblem {
   // median of range - distance per system: robust to reflections), and the
   // drift from the previous epoch's state where there is one.
   void InitEpochClocks(size_t k, long previous) {
-    for (auto& [s, c] : clock_[k]) {
-      std::vector<double> v;
-      c = 0.0;
-      for (size_t i = 0; i < in_.epochs[k].ranges.size(); ++i)
-        if (in_.epochs[k].ranges[i].system == s) v.push_back(Error(k, i));
-      c = Median(v);
+    if (isb_mode_) {
+      InitEpochClockIsb(k);
+    } else {
+      InitEpochClocksPerSystem(k);
     }
     if (previous < 0) return;
     height_[k] = height_[previous];
@@ -230,6 +296,46 @@ class TightProblem {
     drift_[k] = rates.empty() ? drift_[previous] : Median(rates);
     if (first_rate_pending_ && !rates.empty()) drift_[previous] = drift_[k];
     first_rate_pending_ = false;
+  }
+
+  // kIsb: an ISB still at its start value is set from this epoch's ranges
+  // (median of range - distance of its system minus the reference's), so a
+  // large bias (the simulator's GLONASS up to 30 m) does not start the
+  // mixture in its NLOS component; then the receiver clock is the median of
+  // range - distance - ISB over all the epoch's ranges.
+  void InitEpochClockIsb(size_t k) {
+    if (clock_[k].empty()) return;
+    double& c = clock_[k].front().second;
+    c = 0.0;
+    const auto& ranges = in_.epochs[k].ranges;
+    std::vector<double> ref;
+    for (size_t i = 0; i < ranges.size(); ++i)
+      if (ranges[i].system == reference_system_) ref.push_back(Error(k, i));
+    if (!ref.empty()) {
+      const double ref_median = Median(ref);
+      for (size_t j = 0; j < isb_.size(); ++j) {
+        if (isb_initialised_[j]) continue;
+        std::vector<double> v;
+        for (size_t i = 0; i < ranges.size(); ++i)
+          if (ranges[i].system == isb_[j].first) v.push_back(Error(k, i));
+        if (v.empty()) continue;
+        isb_[j].second = Median(v) - ref_median;
+        isb_initialised_[j] = true;
+      }
+    }
+    std::vector<double> all;
+    for (size_t i = 0; i < ranges.size(); ++i) all.push_back(Error(k, i));
+    c = Median(all);
+  }
+
+  void InitEpochClocksPerSystem(size_t k) {
+    for (auto& [s, c] : clock_[k]) {
+      std::vector<double> v;
+      c = 0.0;
+      for (size_t i = 0; i < in_.epochs[k].ranges.size(); ++i)
+        if (in_.epochs[k].ranges[i].system == s) v.push_back(Error(k, i));
+      c = Median(v);
+    }
   }
 
   // Robust drift guess over epochs [k0, k1]: median clock rate of the first
@@ -260,37 +366,41 @@ class TightProblem {
         if (rejected_[k][i]) continue;
         const PseudorangeMeasurement& m = ep.ranges[i];
         double* clock = Clock(k, m.system);
+        double* isb = Isb(m.system);
+        // On (pose, height, clock), or with kIsb on a non-reference system
+        // (pose, height, clock, ISB) through InterSystemBiasCost.
+        auto add = [&](ceres::CostFunction* cost, ceres::LossFunction* loss) {
+          if (isb == nullptr) {
+            problem->AddResidualBlock(cost, loss, pose, &height_[k], clock);
+          } else {
+            problem->AddResidualBlock(InterSystemBiasCost::Create(cost), loss,
+                                      pose, &height_[k], clock, isb);
+          }
+        };
         const PseudorangeGeometry& g = geometry_[k][i];
         switch (o_.error_model) {
           case PseudorangeErrorModel::kMaxMixture:
-            problem->AddResidualBlock(
-                MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
-                nullptr, pose, &height_[k], clock);
+            add(MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
+                nullptr);
             break;
           case PseudorangeErrorModel::kMaxSumMixture:
-            problem->AddResidualBlock(
-                MaxSumMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_,
+            add(MaxSumMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_,
                                                      &los_odds_[k][i]),
-                nullptr, pose, &height_[k], clock);
+                nullptr);
             break;
           case PseudorangeErrorModel::kGaussian:
-            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
-                                      nullptr, pose, &height_[k], clock);
+            add(PseudorangeCost::Create(g, m.sigma_m), nullptr);
             break;
           case PseudorangeErrorModel::kHuber:
-            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
-                                      new ceres::HuberLoss(o_.loss_scale), pose,
-                                      &height_[k], clock);
+            add(PseudorangeCost::Create(g, m.sigma_m),
+                new ceres::HuberLoss(o_.loss_scale));
             break;
           case PseudorangeErrorModel::kCauchy:
-            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
-                                      new ceres::CauchyLoss(o_.loss_scale),
-                                      pose, &height_[k], clock);
+            add(PseudorangeCost::Create(g, m.sigma_m),
+                new ceres::CauchyLoss(o_.loss_scale));
             break;
           case PseudorangeErrorModel::kDcs:
-            problem->AddResidualBlock(PseudorangeCost::Create(g, m.sigma_m),
-                                      new DcsLoss(o_.dcs_phi), pose,
-                                      &height_[k], clock);
+            add(PseudorangeCost::Create(g, m.sigma_m), new DcsLoss(o_.dcs_phi));
             break;
         }
       }
@@ -307,6 +417,16 @@ class TightProblem {
             in_.epochs[k].height_guess_m,
             1.0 / (o_.height_prior_sigma_m * o_.height_prior_sigma_m)),
         nullptr, &height_[k]);
+  }
+
+  // kIsb: the zero-mean prior on every ISB state (once per problem: the
+  // states are constant over the drive and never leave the window).
+  template <typename Problem>
+  void AddIsbPriors(Problem* problem) {
+    for (auto& [s, b] : isb_)
+      problem->AddResidualBlock(
+          ScalarPriorCost::Create(0.0, 1.0 / (o_.isb_sigma_m * o_.isb_sigma_m)),
+          nullptr, &b);
   }
 
   double* Height(size_t k) { return &height_[k]; }
@@ -371,8 +491,23 @@ class TightProblem {
     for (size_t k = 0; k < in_.epochs.size(); ++k) {
       report->states[k].height_m = height_[k];
       report->states[k].drift_mps = drift_[k];
-      report->states[k].clock_m = clock_[k];
+      report->states[k].clock_m.clear();
+      if (!isb_mode_) {
+        report->states[k].clock_m = clock_[k];
+        continue;
+      }
+      // kIsb: each system's clock, receiver clock + ISB.
+      for (const auto& m : in_.epochs[k].ranges) {
+        bool known = false;
+        for (const auto& [s, c] : report->states[k].clock_m)
+          known = known || s == m.system;
+        if (!known)
+          report->states[k].clock_m.push_back(
+              {m.system, *FindClock(k, m.system)});
+      }
     }
+    report->isb_m = isb_;
+    report->isb_reference_system = isb_mode_ ? reference_system_ : -1;
   }
 
  private:
@@ -381,11 +516,14 @@ class TightProblem {
   void AddWalks(size_t k, Problem* problem) {
     const double dt = in_.epochs[k].t_s - in_.epochs[k - 1].t_s;
     if (!(dt > 0.0)) return;
+    // kIsb: libRSF's constant-drift model, a per-step sigma.
+    const double drift_var =
+        isb_mode_
+            ? o_.drift_step_sigma_mps * o_.drift_step_sigma_mps
+            : o_.drift_walk_mps_per_sqrt_s * o_.drift_walk_mps_per_sqrt_s * dt;
     problem->AddResidualBlock(
-        ScalarDifferenceCost::Create(0.0,
-                                     1.0 / (o_.drift_walk_mps_per_sqrt_s *
-                                            o_.drift_walk_mps_per_sqrt_s * dt)),
-        nullptr, &drift_[k - 1], &drift_[k]);
+        ScalarDifferenceCost::Create(0.0, 1.0 / drift_var), nullptr,
+        &drift_[k - 1], &drift_[k]);
     problem->AddResidualBlock(
         ScalarDifferenceCost::Create(0.0,
                                      1.0 / (o_.height_walk_m_per_sqrt_s *
@@ -408,7 +546,8 @@ class TightProblem {
         if (j < static_cast<long>(j_end) && dt > 0.0) {
           problem->AddResidualBlock(
               ClockDriftCost::Create(
-                  dt, o_.clock_walk_m_per_sqrt_s * std::sqrt(dt)),
+                  dt, isb_mode_ ? o_.clock_step_sigma_m
+                                : o_.clock_walk_m_per_sqrt_s * std::sqrt(dt)),
               nullptr, cj, &c, &drift_[j]);
         }
         break;
@@ -420,7 +559,12 @@ class TightProblem {
   const PseudorangeInputs& in_;
   const TightOptions& o_;
   MixtureState mixture_;
-  bool first_rate_pending_ = true;  // the first epoch's drift is unknown
+  bool first_rate_pending_ = true;      // the first epoch's drift is unknown
+  static constexpr int kGpsSystem = 1;  // PseudorangeMeasurement::system
+  bool isb_mode_ = false;               // ClockModel::kIsb
+  int reference_system_ = -1;           // kIsb: the system without an ISB
+  std::vector<std::pair<int, double>> isb_;  // kIsb: (system, ISB [m])
+  std::vector<bool> isb_initialised_;
   CeresProblemState poses_;
   std::vector<double> height_, drift_;
   std::vector<std::vector<std::pair<int, double>>> clock_;
@@ -626,7 +770,8 @@ class TightWindow {
       } else {
         info.bias_node = static_cast<int>(node);
       }
-    } else {
+    } else if (!tp_->IsIsbState(block)) {
+      // (An ISB state belongs to no epoch: it never leaves the window.)
       info.epoch = tp_->EpochOfState(block, k0_, k1_);
       CHECK_GE(info.epoch, 0) << "unknown parameter block";
     }
@@ -687,6 +832,7 @@ SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
     tp.InitDrift(0, n - 1);
     tp.AddEpochs(0, n - 1, &problem);
     tp.AddHeightPrior(0, &problem);
+    tp.AddIsbPriors(&problem);
   }
   FinishCeresProblem(*graph, tp.poses(), &problem);
   const int rounds = options.self_tune && IsMixtureModel(options.error_model)
@@ -940,8 +1086,8 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       if (last_epoch >= 0) {
         dt_last = ep.t_s - inputs.epochs[last_epoch].t_s;
         for (const auto& m : ep.ranges) {
-          const double* c = tp.FindClock(last_epoch, m.system);
-          if (c == nullptr) continue;
+          const std::optional<double> c = tp.FindClock(last_epoch, m.system);
+          if (!c) continue;
           bool known = false;
           for (const auto& [s, unused] : clock_predicted)
             known = known || s == m.system;
@@ -1061,6 +1207,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       }
       // The new epochs and vehicles.
       tp.AddEpochs(std::max(epochs_taken + 1, k_lo), k, &window, k_lo);
+      if (epochs_taken < 0) tp.AddIsbPriors(&window);  // kept for the drive
       epochs_taken = k;
       take_vehicles(v, v_lo);
       const bool have_prior = options.marginalize && window.HasPrior();

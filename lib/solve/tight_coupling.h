@@ -62,6 +62,22 @@ StatusOr<PseudorangeErrorModel> ParsePseudorangeErrorModel(
     const std::string& text);  // gaussian|huber|cauchy|dcs|mixture|msm
 std::string PseudorangeErrorModelName(PseudorangeErrorModel model);
 
+// Receiver clock states (TightOptions::clock_model).
+enum class ClockModel {
+  // One clock per constellation per epoch, linked from epoch to epoch
+  // through a drift shared by the systems (random walks per sqrt(s)).
+  kPerSystem,
+  // libRSF's model (issue 18, third attempt): one receiver clock per epoch
+  // shared by all systems, one constant inter-system bias per non-reference
+  // system for the whole drive (zero-mean prior, never marginalised or
+  // fixed: solve/factors/inter_system_bias_factor.h), and a constant-drift
+  // link per epoch step with per-step sigmas (not scaled by dt).
+  kIsb,
+};
+StatusOr<ClockModel> ParseClockModel(
+    const std::string& text);  // per_system|isb
+std::string ClockModelName(ClockModel model);
+
 struct TightOptions {
   PseudorangeErrorModel error_model = PseudorangeErrorModel::kMaxMixture;
   double loss_scale = 3.0;  // Huber / Cauchy scale, sigmas of e [-]
@@ -78,6 +94,14 @@ struct TightOptions {
   double drift_walk_mps_per_sqrt_s = 0.3;  // [m/s / sqrt(s)]
   double height_walk_m_per_sqrt_s = 0.3;   // vertical motion [m / sqrt(s)]
   double height_prior_sigma_m = 30.0;      // first epoch around its guess [m]
+  // The clock model; with kIsb the walks above apply to the height only and
+  // the clock / drift links use the per-step sigmas below. The reference
+  // system (no ISB state) is GPS if the drive has GPS ranges, else the
+  // lowest system id present.
+  ClockModel clock_model = ClockModel::kPerSystem;
+  double isb_sigma_m = 0.5;            // zero-mean ISB prior [m], [1e-3, 1e4]
+  double clock_step_sigma_m = 0.1;     // c_k+1 - c_k - d_k dt [m], [1e-6, 1e4]
+  double drift_step_sigma_mps = 0.01;  // d_k+1 - d_k [m/s], [1e-6, 1e3]
   // Online: window length, LM iterations per update, and an update at every
   // update_every-th epoch (nodes in between are dead-reckoned).
   // Measured on smartLoc Berlin (the only pseudorange drive here), online
@@ -158,13 +182,18 @@ struct TightRanges {
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
+  static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};
+  static constexpr ValueRange clock_step_sigma_m{1e-6, 1e4, "m"};
+  static constexpr ValueRange drift_step_sigma_mps{1e-6, 1e3, "m/s"};
 };
 
 // Per-epoch estimates besides the pose.
 struct TightEpochState {
   double height_m = 0.0;
   double drift_mps = 0.0;
-  std::vector<std::pair<int, double>> clock_m;  // (system, c dt [m])
+  // (system, c dt [m]); with ClockModel::kIsb each system's clock is the
+  // receiver clock plus its ISB.
+  std::vector<std::pair<int, double>> clock_m;
 };
 
 struct TightReport {
@@ -175,6 +204,10 @@ struct TightReport {
   double nlos_share = 0.0;
   NlosMixture mixture;  // as fitted (or as given without self_tune)
   std::vector<TightEpochState> states;
+  // ClockModel::kIsb: (system, inter-system bias [m]) of each non-reference
+  // system present, and the reference system; empty / -1 otherwise.
+  std::vector<std::pair<int, double>> isb_m;
+  int isb_reference_system = -1;
   // Final e = observed - predicted of every range, epoch order [m].
   std::vector<double> residual_m;
   RangeGateCounts gate;  // online: what the range gate did
