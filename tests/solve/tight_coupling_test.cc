@@ -589,3 +589,118 @@ TEST(TightCouplingTest, OnlineWindowOverTheWholeDriveIsTheGlobalSolve) {
 
 }  // namespace
 }  // namespace pgloc
+
+namespace pgloc {
+namespace {
+
+// Issue 18, third attempt: libRSF's clock model (ClockModel::kIsb), one
+// receiver clock per epoch and one constant GLONASS - GPS bias. The
+// scenario's clocks are exactly that (GPS 30 km - 50 m/s t, GLONASS + a
+// planted ISB), and its constant drift is what the constant-drift link
+// expects.
+TEST(TightCouplingTest, IsbClockModelRecoversThePlantedIsbGlobally) {
+  for (double isb_m : {7.0, -25.0}) {
+    Scenario s = MakeScenario(30, -1, 0.0);
+    // Re-plant the ISB (the ranges were made with s.isb_m = 7 m).
+    for (auto& ep : s.inputs.epochs)
+      for (auto& m : ep.ranges)
+        if (m.system == kGlonass) m.range_m += isb_m - s.isb_m;
+    TightOptions o;
+    o.error_model = PseudorangeErrorModel::kGaussian;
+    o.clock_model = ClockModel::kIsb;
+    TightReport report;
+    const SolverReport r =
+        SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+    ASSERT_TRUE(r.usable) << r.message;
+    EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3) << isb_m;
+    EXPECT_EQ(report.isb_reference_system, kGps);
+    ASSERT_EQ(report.isb_m.size(), 1u);
+    EXPECT_EQ(report.isb_m[0].first, kGlonass);
+    // The zero-mean prior (0.5 m) against 90 GLONASS ranges of sigma 0.5 m,
+    // less what the clock and the geometry take, pulls the estimate about
+    // 2 % towards 0 (measured: -25 m -> -24.47 m).
+    EXPECT_NEAR(report.isb_m[0].second, isb_m, 0.1 + 0.03 * std::abs(isb_m))
+        << isb_m;
+    for (int k = 0; k < 30; ++k) {
+      EXPECT_NEAR(ClockOf(report.states[k], kGps), s.gps_clock_m[k], 0.5) << k;
+      // Each system's reported clock is the receiver clock plus its ISB.
+      EXPECT_NEAR(
+          ClockOf(report.states[k], kGlonass) - ClockOf(report.states[k], kGps),
+          report.isb_m[0].second, 1e-9)
+          << k;
+      EXPECT_NEAR(report.states[k].drift_mps, -50.0, 0.2) << k;
+    }
+  }
+}
+
+// Online, the ISB state stays in the window for the whole drive: with the
+// marginalised prior the information of the epochs that left is kept, so
+// a 5 s window ends with the ISB of the whole drive; the window tracks, and
+// does not look ahead. With a planted reflection on a GPS satellite and the
+// default mixture.
+TEST(TightCouplingTest, IsbClockModelOnlineKeepsTheIsbThroughTheWindow) {
+  Scenario s = MakeScenario(60, 2, 60.0);
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  for (bool marginalize : {true, false}) {
+    TightOptions o;
+    o.clock_model = ClockModel::kIsb;
+    o.window_s = 5.0;
+    o.marginalize = marginalize;
+    TightReport report;
+    const HoppingResult h =
+        RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+    EXPECT_EQ(h.marginalization_failures, 0);
+    EXPECT_EQ(h.unusable_iterations, 0);
+    for (int k = 5; k < 60; ++k) {
+      EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
+                           h.online[k].y_m - s.truth_local[k].y()),
+                0.5)
+          << k << " marginalize " << marginalize;
+    }
+    ASSERT_EQ(report.isb_m.size(), 1u);
+    // Copy-and-fix forgets the ISB's information from the epochs that
+    // left (5 s of GLONASS ranges against the 0.5 m prior: ~0.5 m pull);
+    // the marginalised prior keeps it.
+    EXPECT_NEAR(report.isb_m[0].second, s.isb_m, marginalize ? 0.15 : 1.0)
+        << "marginalize " << marginalize;
+    EXPECT_NEAR(report.states[59].drift_mps, -50.0, 0.2);
+    if (!marginalize) continue;
+    // No look-ahead.
+    Scenario cut = MakeScenario(60, 2, 60.0);
+    cut.inputs.epochs.resize(31);
+    const HoppingResult hc =
+        RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
+    for (int k = 0; k <= 30; ++k) {
+      EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
+      EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
+    }
+  }
+}
+
+// The option's checks and names.
+TEST(TightCouplingTest, ClockModelParsesAndValidates) {
+  EXPECT_EQ(*ParseClockModel("isb"), ClockModel::kIsb);
+  EXPECT_EQ(*ParseClockModel("per_system"), ClockModel::kPerSystem);
+  EXPECT_EQ(ClockModelName(ClockModel::kIsb), "isb");
+  const StatusOr<ClockModel> bad = ParseClockModel("one");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("per_system|isb"), std::string::npos);
+  TightOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.isb_sigma_m = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("isb_sigma_m"), std::string::npos) << why;
+  o = TightOptions();
+  o.clock_step_sigma_m = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("clock_step_sigma_m"), std::string::npos) << why;
+  o = TightOptions();
+  o.drift_step_sigma_mps = 1e9;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("drift_step_sigma_mps"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace pgloc

@@ -1,0 +1,103 @@
+// InterSystemBiasCost (solve/factors/inter_system_bias_factor.h): the range
+// cost at clock c + b_s, its Jacobians against central differences, the
+// clock column used for both c and b_s, with one-residual and two-residual
+// inner costs.
+#include "solve/factors/inter_system_bias_factor.h"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "factor_test_util.h"
+#include "solve/factors/max_mixture_pseudorange_factor.h"
+#include "solve/factors/max_sum_mixture_pseudorange_factor.h"
+#include "solve/factors/pseudorange_factor.h"
+
+namespace pgloc {
+namespace {
+
+using testing_util::Evaluate;
+using testing_util::ExpectJacobiansMatchNumeric;
+
+// A satellite 20,000 km up and to the side, a tilted local frame; the range
+// holds a 30 km receiver clock and a -12.5 m inter-system bias at l = 0.
+constexpr double kClockM = 30000.0, kIsbM = -12.5;
+PseudorangeGeometry Geometry() {
+  PseudorangeGeometry g;
+  g.sat_minus_ref_m = Eigen::Vector3d(3e6, -4e6, 2e7);
+  g.ecef_J_local << 0.8, -0.6, 0.0,  //
+      0.36, 0.48, 0.8,               //
+      -0.48, -0.64, 0.6;
+  g.ref_local_shifted_m = Eigen::Vector3d(10.0, -5.0, 40.0);
+  g.range_m = g.sat_minus_ref_m.norm() + kClockM + kIsbM;
+  return g;
+}
+
+TEST(InterSystemBiasFactorTest, ZeroAtTruthAndTheInnerCostAtTheSum) {
+  const PseudorangeGeometry g = Geometry();
+  std::unique_ptr<ceres::CostFunction> f(
+      InterSystemBiasCost::Create(PseudorangeCost::Create(g, 2.0)));
+  ASSERT_EQ(f->parameter_block_sizes(), (std::vector<int32_t>{3, 1, 1, 1}));
+  ASSERT_EQ(f->num_residuals(), 1);
+  // At the truth (l = 0, clock, ISB) the range is explained.
+  EXPECT_NEAR(Evaluate(*f, {{10.0, -5.0, 0.3}, {40.0}, {kClockM}, {kIsbM}})
+                  .residuals[0],
+              0.0, 1e-6);
+  // Without the ISB the range is 12.5 m shorter than predicted: r = -6.25.
+  EXPECT_NEAR(
+      Evaluate(*f, {{10.0, -5.0, 0.3}, {40.0}, {kClockM}, {0.0}}).residuals[0],
+      -6.25, 1e-6);
+  // Anywhere: the inner cost at clock + ISB, same residual and Jacobians.
+  std::unique_ptr<ceres::CostFunction> inner(PseudorangeCost::Create(g, 2.0));
+  const auto a = Evaluate(*f, {{13.0, -1.0, 2.0}, {35.0}, {29990.0}, {4.0}});
+  const auto b = Evaluate(*inner, {{13.0, -1.0, 2.0}, {35.0}, {29994.0}});
+  EXPECT_NEAR(a.residuals[0], b.residuals[0], 1e-9);
+  for (int k = 0; k < 3; ++k)
+    for (size_t i = 0; i < b.jacobians[k].size(); ++i)
+      EXPECT_DOUBLE_EQ(a.jacobians[k][i], b.jacobians[k][i]) << k << " " << i;
+  // dr/db_s = dr/dc = -1 / sigma.
+  EXPECT_DOUBLE_EQ(a.jacobians[3][0], -0.5);
+  EXPECT_DOUBLE_EQ(a.jacobians[2][0], -0.5);
+}
+
+TEST(InterSystemBiasFactorTest, JacobiansMatchNumericDifferentiation) {
+  const PseudorangeGeometry g = Geometry();
+  const std::vector<std::vector<double>> p = {
+      {13.0, -1.0, 2.0}, {35.0}, {29990.0}, {-3.0}};
+  std::unique_ptr<ceres::CostFunction> plain(
+      InterSystemBiasCost::Create(PseudorangeCost::Create(g, 2.0)));
+  ExpectJacobiansMatchNumeric(*plain, p, 1e-4, 1e-3);
+  // Two-residual inner costs: the max-mixture (LOS and reflected
+  // components, and its Cauchy stage) and the max-sum-mixture.
+  MixtureState state;
+  std::unique_ptr<ceres::CostFunction> mm(InterSystemBiasCost::Create(
+      MaxMixturePseudorangeCost::Create(g, 2.0, &state)));
+  std::unique_ptr<ceres::CostFunction> msm(InterSystemBiasCost::Create(
+      MaxSumMixturePseudorangeCost::Create(g, 2.0, &state)));
+  ASSERT_EQ(mm->num_residuals(), 2);
+  for (double e_m : {0.5, 8.0, 60.0}) {
+    // The clock that leaves e_m of error at p's pose and height.
+    std::vector<std::vector<double>> q = p;
+    const double e0 = Evaluate(*plain, p).residuals[0] * 2.0;
+    q[3][0] += e0 - e_m;
+    for (bool robust : {false, true}) {
+      state.robust_stage = robust;
+      ExpectJacobiansMatchNumeric(*mm, q, 1e-4, 1e-4);
+      ExpectJacobiansMatchNumeric(*msm, q, 1e-4, 1e-4);
+      // Clock and ISB columns identical, in every row.
+      const auto ev = Evaluate(*msm, q);
+      for (int r = 0; r < 2; ++r)
+        EXPECT_DOUBLE_EQ(ev.jacobians[2][r], ev.jacobians[3][r]) << r;
+    }
+  }
+  // Only the ISB's Jacobian asked for (the clock block held constant).
+  const double* params[4] = {p[0].data(), p[1].data(), p[2].data(),
+                             p[3].data()};
+  double residual = 0.0, j_isb = 0.0;
+  double* jacobians[4] = {nullptr, nullptr, nullptr, &j_isb};
+  ASSERT_TRUE(plain->Evaluate(params, &residual, jacobians));
+  EXPECT_DOUBLE_EQ(j_isb, -0.5);
+}
+
+}  // namespace
+}  // namespace pgloc
