@@ -99,7 +99,12 @@ struct TightOptions {
   // system (no ISB state) is GPS if the drive has GPS ranges, else the
   // lowest system id present.
   ClockModel clock_model = ClockModel::kPerSystem;
-  double isb_sigma_m = 0.5;            // zero-mean ISB prior [m], [1e-3, 1e4]
+  // libRSF's ISB prior is N(0, 0.5 m); measured (README, issue 18 third
+  // attempt) 50 m: a receiver's GLONASS - GPS bias is tens of metres
+  // (smartLoc's estimate -4 / -8 m, the simulator's up to +-30 m), and a
+  // tight zero prior pulls a short copy-and-fix window's ISB towards 0
+  // (sim canyon-01 online RMSE 10.73 m with 0.5 m, 3.21 m with 50 m).
+  double isb_sigma_m = 50.0;           // zero-mean ISB prior [m], [1e-3, 1e4]
   double clock_step_sigma_m = 0.1;     // c_k+1 - c_k - d_k dt [m], [1e-6, 1e4]
   double drift_step_sigma_mps = 0.01;  // d_k+1 - d_k [m/s], [1e-6, 1e3]
   // Online: window length, LM iterations per update, and an update at every

@@ -616,11 +616,7 @@ TEST(TightCouplingTest, IsbClockModelRecoversThePlantedIsbGlobally) {
     EXPECT_EQ(report.isb_reference_system, kGps);
     ASSERT_EQ(report.isb_m.size(), 1u);
     EXPECT_EQ(report.isb_m[0].first, kGlonass);
-    // The zero-mean prior (0.5 m) against 90 GLONASS ranges of sigma 0.5 m,
-    // less what the clock and the geometry take, pulls the estimate about
-    // 2 % towards 0 (measured: -25 m -> -24.47 m).
-    EXPECT_NEAR(report.isb_m[0].second, isb_m, 0.1 + 0.03 * std::abs(isb_m))
-        << isb_m;
+    EXPECT_NEAR(report.isb_m[0].second, isb_m, 0.1) << isb_m;
     for (int k = 0; k < 30; ++k) {
       EXPECT_NEAR(ClockOf(report.states[k], kGps), s.gps_clock_m[k], 0.5) << k;
       // Each system's reported clock is the receiver clock plus its ISB.
@@ -630,6 +626,18 @@ TEST(TightCouplingTest, IsbClockModelRecoversThePlantedIsbGlobally) {
           << k;
       EXPECT_NEAR(report.states[k].drift_mps, -50.0, 0.2) << k;
     }
+    // libRSF's prior, N(0, 0.5 m), against 90 GLONASS ranges of sigma 0.5 m
+    // (less what the clock and the geometry take) pulls the estimate about
+    // 2 % towards 0 (measured: -25 m -> -24.47 m).
+    PoseGraph g = MakeScenario(30, -1, 0.0).graph;
+    o.isb_sigma_m = 0.5;
+    TightReport tight_prior;
+    ASSERT_TRUE(SolveTightGlobal(s.inputs, o, SolverOptions(), &g, &tight_prior)
+                    .usable);
+    const double pull = tight_prior.isb_m[0].second - isb_m;
+    EXPECT_LT(pull * isb_m, 0.0) << "towards 0: " << pull;
+    EXPECT_LT(std::abs(pull), 0.03 * std::abs(isb_m)) << pull;
+    EXPECT_GT(std::abs(pull), 0.01 * std::abs(isb_m)) << pull;
   }
 }
 
@@ -659,9 +667,9 @@ TEST(TightCouplingTest, IsbClockModelOnlineKeepsTheIsbThroughTheWindow) {
           << k << " marginalize " << marginalize;
     }
     ASSERT_EQ(report.isb_m.size(), 1u);
-    // Copy-and-fix forgets the ISB's information from the epochs that
-    // left (5 s of GLONASS ranges against the 0.5 m prior: ~0.5 m pull);
-    // the marginalised prior keeps it.
+    // Copy-and-fix keeps only the window's information on the ISB (5 s of
+    // GLONASS ranges, with the prior); the marginalised prior keeps all of
+    // it.
     EXPECT_NEAR(report.isb_m[0].second, s.isb_m, marginalize ? 0.15 : 1.0)
         << "marginalize " << marginalize;
     EXPECT_NEAR(report.states[59].drift_mps, -50.0, 0.2);
