@@ -127,17 +127,14 @@ DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
 // ClockModel).
 DEFINE_string(pr_clock_model,
               pgloc::ClockModelName(pgloc::TightOptions().clock_model),
-              "--gnss pseudorange: receiver clocks per_system (one per "
-              "constellation per epoch) | isb (one clock + a constant "
-              "inter-system bias per non-GPS system, constant-drift steps)");
+              "per_system | isb (one clock, constant ISBs)");
 DEFINE_double(pr_isb_sigma_m, pgloc::TightOptions().isb_sigma_m,
-              "--pr_clock_model isb: zero-mean prior on each ISB, m");
+              "isb: ISB prior, m");
 DEFINE_double(pr_clock_step_sigma_m, pgloc::TightOptions().clock_step_sigma_m,
-              "--pr_clock_model isb: clock step sigma (c2 - c1 - d1 dt) per "
-              "epoch step, m");
+              "isb: clock step, m");
 DEFINE_double(pr_drift_step_sigma_mps,
               pgloc::TightOptions().drift_step_sigma_mps,
-              "--pr_clock_model isb: drift step sigma per epoch step, m/s");
+              "isb: drift step, m/s");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
