@@ -19,9 +19,13 @@ Drive Truncated(const Drive& d, double t_end) {
   return out;
 }
 
+// Drive i of the short suite, seeded as in the suite of seed 1.
+StatusOr<Drive> ShortSuiteDrive(size_t i) {
+  return SimulateDrive(ShortSuite()[i], SimOptions(), SuiteDriveSeed(1, i));
+}
+
 TEST(HoppingOnlineTest, NoLookAhead) {
-  const auto suite = ShortSuite();
-  auto drive = SimulateDrive(suite[4], SimOptions(), SuiteDriveSeed(1, 4));
+  auto drive = ShortSuiteDrive(4);
   ASSERT_TRUE(drive.ok());
   RunOptions o;
   o.mode = BackEnd::kHopping;
@@ -30,8 +34,8 @@ TEST(HoppingOnlineTest, NoLookAhead) {
   auto full = RunDrive(*drive, o);
   ASSERT_TRUE(full.ok()) << full.status().message();
   ASSERT_GE(full->hopping.windows, 2);
-  const double t_end = drive->can.front().t_s + 0.6 * (drive->can.back().t_s -
-                                                       drive->can.front().t_s);
+  const double t_end = drive->can.front().t_s +
+                       0.6 * (drive->can.back().t_s - drive->can.front().t_s);
   auto part = RunDrive(Truncated(*drive, t_end), o);
   ASSERT_TRUE(part.ok());
   int compared = 0;
@@ -42,7 +46,8 @@ TEST(HoppingOnlineTest, NoLookAhead) {
     if (!full->pose_valid[i]) continue;
     EXPECT_EQ(part->world_T_vehicle[i].x_m, full->world_T_vehicle[i].x_m) << i;
     EXPECT_EQ(part->world_T_vehicle[i].y_m, full->world_T_vehicle[i].y_m) << i;
-    EXPECT_EQ(part->world_T_vehicle[i].yaw_rad, full->world_T_vehicle[i].yaw_rad);
+    EXPECT_EQ(part->world_T_vehicle[i].yaw_rad,
+              full->world_T_vehicle[i].yaw_rad);
     ++compared;
   }
   EXPECT_GT(compared, 1000);
@@ -55,20 +60,20 @@ TEST(HoppingOnlineTest, NoLookAhead) {
 }
 
 TEST(HoppingOnlineTest, WindowFinalCloseToGlobalOnSimulatedDrive) {
-  const auto suite = ShortSuite();
-  auto drive = SimulateDrive(suite[1], SimOptions(), SuiteDriveSeed(1, 1));
+  auto drive = ShortSuiteDrive(1);
   ASSERT_TRUE(drive.ok());
   RunOptions hop;
   hop.mode = BackEnd::kHopping;
   auto h = RunDrive(*drive, hop);
   auto g = RunDrive(*drive, RunOptions());
   ASSERT_TRUE(h.ok() && g.ok());
-  std::printf("global Max %.2f Prec %.3f | window-final Max %.2f Prec %.3f | "
-              "online Max %.2f Prec %.3f | GNSS Max %.2f Prec %.3f\n",
-              g->fused.metrics.max_m, g->fused.metrics.prec_m,
-              h->window_final.metrics.max_m, h->window_final.metrics.prec_m,
-              h->fused.metrics.max_m, h->fused.metrics.prec_m,
-              h->gnss.metrics.max_m, h->gnss.metrics.prec_m);
+  std::printf(
+      "global Max %.2f Prec %.3f | window-final Max %.2f Prec %.3f | "
+      "online Max %.2f Prec %.3f | GNSS Max %.2f Prec %.3f\n",
+      g->fused.metrics.max_m, g->fused.metrics.prec_m,
+      h->window_final.metrics.max_m, h->window_final.metrics.prec_m,
+      h->fused.metrics.max_m, h->fused.metrics.prec_m, h->gnss.metrics.max_m,
+      h->gnss.metrics.prec_m);
   // Measured margins (see README): window-final within 50 % of global on
   // Prec; both far better than raw GNSS on Max.
   EXPECT_LT(h->window_final.metrics.prec_m, 1.5 * g->fused.metrics.prec_m);

@@ -188,6 +188,30 @@ struct Both {
   }
 };
 
+// Both solvers run to convergence with the same tight tolerances: the GN at
+// most 50 iterations ...
+SolverOptions ConvergedGnOptions() {
+  SolverOptions o;
+  o.max_iterations = 50;
+  o.function_tolerance = 1e-14;
+  o.step_tolerance = 1e-12;
+  return o;
+}
+
+// ... Ceres (dense QR: the problem is small) at most 200, so that it stops on
+// a tolerance and its minimum is the reference.
+ceres::Solver::Summary SolveWithCeres(ceres::Problem* problem) {
+  ceres::Solver::Options so;
+  so.max_num_iterations = 200;
+  so.function_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-16;
+  so.linear_solver_type = ceres::DENSE_QR;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem, &summary);
+  return summary;
+}
+
 void ExpectSameLinearization(Both* both, double tol) {
   Eigen::MatrixXd h, hc;
   Eigen::VectorXd g, gc;
@@ -254,20 +278,9 @@ TEST(GaussNewtonStatesTest, ConvergesToCeresMinimum) {
   const TightFixture f;
   for (bool monotone : {true, false}) {
     Both both(f, 0, {});
-    SolverOptions o;
-    o.max_iterations = 50;
-    o.function_tolerance = 1e-14;
-    o.step_tolerance = 1e-12;
-    const SolverReport r = both.gn.SolveStates(o, monotone);
+    const SolverReport r = both.gn.SolveStates(ConvergedGnOptions(), monotone);
     ASSERT_TRUE(r.usable) << r.message;
-    ceres::Solver::Options so;
-    so.max_num_iterations = 200;
-    so.function_tolerance = 1e-14;
-    so.parameter_tolerance = 1e-14;
-    so.gradient_tolerance = 1e-16;
-    so.linear_solver_type = ceres::DENSE_QR;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, both.problem.get(), &summary);
+    const ceres::Solver::Summary summary = SolveWithCeres(both.problem.get());
     EXPECT_LT(r.final_cost, 0.1 * r.initial_cost);
     if (!monotone) {
       EXPECT_NEAR(r.final_cost, summary.final_cost, 5e-3 * summary.final_cost);
@@ -309,19 +322,9 @@ TEST(GaussNewtonStatesTest, RemoveFactorsAndFixMatchCeres) {
   all.problem = std::move(slid.problem);
   all.values.swap(slid.values);  // the blocks' storage moves with it
   ExpectSameLinearization(&all, 1e-9);
-  o.max_iterations = 50;
-  o.function_tolerance = 1e-14;
-  o.step_tolerance = 1e-12;
-  const SolverReport r = all.gn.SolveStates(o, true);
+  const SolverReport r = all.gn.SolveStates(ConvergedGnOptions(), true);
   ASSERT_TRUE(r.usable) << r.message;
-  ceres::Solver::Options so;
-  so.max_num_iterations = 200;
-  so.function_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-16;
-  so.linear_solver_type = ceres::DENSE_QR;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, all.problem.get(), &summary);
+  const ceres::Solver::Summary summary = SolveWithCeres(all.problem.get());
   EXPECT_NEAR(r.final_cost, summary.final_cost, 1e-6 * summary.final_cost);
   for (int s : {g.pose[2], g.height[2]})
     for (int k = 0; k < g.size[s]; ++k)

@@ -5,17 +5,19 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <random>
 
 namespace pgloc {
 namespace {
 
-// A straight drive east, a node every 10 m, a fix at every node, exact
-// odometry: 3000 m, so windows, batches and kept lengths fall on nodes.
-PoseGraph StraightDrive(GraphModel model, double length_m = 3000.0) {
+// A straight drive east on y = 0: `nodes` nodes 10 m (and 1 s) apart, exact
+// odometry, a fix at every node, fix_north_m(i) north of node i's truth, with
+// epx = epy = epx_m.
+GraphInputs EastDrive(int nodes, double epx_m,
+                      const std::function<double(int)>& fix_north_m) {
   GraphInputs in;
-  const int n = static_cast<int>(length_m / 10.0) + 1;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < nodes; ++i) {
     in.vehicle_t_s.push_back(i);
     in.vehicle_distance_m.push_back(10.0 * i);
     in.vehicle_initial.push_back(Pose2(10.0 * i, 0.0, 0.0));
@@ -23,21 +25,34 @@ PoseGraph StraightDrive(GraphModel model, double length_m = 3000.0) {
       in.odometry.push_back({i - 1, i, Pose2(10.0, 0.0, 0.0),
                              Eigen::Matrix3d::Identity() * 100.0});
     }
-    // Fixes 1 m north of the truth: the solution moves towards them.
-    in.gnss.push_back(
-        {i, Eigen::Vector2d(10.0 * i, 1.0), GnssInformation(2, 2)});
+    in.gnss.push_back({i, Eigen::Vector2d(10.0 * i, fix_north_m(i)),
+                       GnssInformation(epx_m, epx_m)});
   }
+  return in;
+}
+
+// The east drive over 3000 m, so windows, batches and kept lengths fall on
+// nodes; fixes 1 m north of the truth: the solution moves towards them.
+PoseGraph StraightDrive(GraphModel model, double length_m = 3000.0) {
+  const int n = static_cast<int>(length_m / 10.0) + 1;
   GraphOptions go;
   go.model = model;
-  return BuildPoseGraph(in, go);
+  return BuildPoseGraph(EastDrive(n, 2, [](int) { return 1.0; }), go);
+}
+
+// The tests' window on the straight drive: 1000 m, the last 300 m kept, an
+// update every batch_m of new travel and none at the fixes (fix_batch 0).
+HoppingOptions Window1000(double batch_m) {
+  HoppingOptions o;
+  o.window_m = 1000.0;
+  o.batch_m = batch_m;
+  o.kept_m = 300.0;
+  o.fix_batch = 0;
+  return o;
 }
 
 TEST(HoppingWindowTest, WindowAndBatchBoundaries) {
-  HoppingOptions o;
-  o.window_m = 1000.0;
-  o.batch_m = 100.0;
-  o.kept_m = 300.0;
-  o.fix_batch = 0;  // the paper: updates by distance only
+  const HoppingOptions o = Window1000(100.0);  // the paper: by distance only
   const PoseGraph g = StraightDrive(GraphModel::kG2);
   const HoppingResult r = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
   // New measurements 0-1000 m, then 1000-2000, 2000-3000: three windows.
@@ -60,11 +75,7 @@ TEST(HoppingWindowTest, WindowAndBatchBoundaries) {
 }
 
 TEST(HoppingWindowTest, FixedFirstNodeAndConvergenceTowardsFixes) {
-  HoppingOptions o;
-  o.window_m = 1000.0;
-  o.batch_m = 10.0;  // an iteration at every node
-  o.kept_m = 300.0;
-  o.fix_batch = 0;
+  HoppingOptions o = Window1000(10.0);  // an iteration at every node
   o.fix_start_position = true;  // the paper's start and no position gate
   o.fix_gate_chi2 = 0.0;
   for (GraphModel m : {GraphModel::kG1, GraphModel::kG2, GraphModel::kG3}) {
@@ -82,10 +93,7 @@ TEST(HoppingWindowTest, FixedFirstNodeAndConvergenceTowardsFixes) {
 }
 
 TEST(HoppingWindowTest, FixTriggeredUpdates) {
-  HoppingOptions o;
-  o.window_m = 1000.0;
-  o.batch_m = 1e6;  // no distance batches: only the fixes trigger updates
-  o.kept_m = 300.0;
+  HoppingOptions o = Window1000(1e6);  // no distance batches: only fixes
   o.fix_batch = 1;  // an update at every accepted fix: here every node
   const PoseGraph g = StraightDrive(GraphModel::kG2);
   const HoppingResult r = RunHoppingWindow(g, 0, Pose2(), o, SolverOptions());
@@ -101,11 +109,7 @@ TEST(HoppingWindowTest, FixTriggeredUpdates) {
 // 5 m north of the truth (a raw fix's error) with the true heading; the
 // fixes say y = 1.
 TEST(HoppingWindowTest, StartHeldInHeadingOnlyMovesToTheFixes) {
-  HoppingOptions o;
-  o.window_m = 1000.0;
-  o.batch_m = 10.0;
-  o.kept_m = 300.0;
-  o.fix_batch = 0;
+  HoppingOptions o = Window1000(10.0);
   const PoseGraph g = StraightDrive(GraphModel::kG2);
   const Pose2 start(0.0, 5.0, 0.0);
   o.fix_gate_chi2 = 0.0;  // the start alone
@@ -130,20 +134,10 @@ TEST(HoppingWindowTest, StartHeldInHeadingOnlyMovesToTheFixes) {
 // Issue 18: the window's position gate drops a fix that disagrees with the
 // odometry-predicted position, and only that one.
 TEST(HoppingWindowTest, FixGateDropsAnOutlierAgainstThePrediction) {
-  GraphInputs in;
-  for (int i = 0; i <= 200; ++i) {
-    in.vehicle_t_s.push_back(i);
-    in.vehicle_distance_m.push_back(10.0 * i);
-    in.vehicle_initial.push_back(Pose2(10.0 * i, 0.0, 0.0));
-    if (i > 0) {
-      in.odometry.push_back({i - 1, i, Pose2(10.0, 0.0, 0.0),
-                             Eigen::Matrix3d::Identity() * 100.0});
-    }
-    // sigma 1 m (epx 2 m); node 120's fix is 40 m north.
-    const double y = i == 120 ? 40.0 : 0.0;
-    in.gnss.push_back({i, Eigen::Vector2d(10.0 * i, y), GnssInformation(2, 2)});
-  }
-  const PoseGraph g = BuildPoseGraph(in, GraphOptions());
+  // sigma 1 m (epx 2 m); node 120's fix is 40 m north.
+  const PoseGraph g = BuildPoseGraph(
+      EastDrive(201, 2, [](int i) { return i == 120 ? 40.0 : 0.0; }),
+      GraphOptions());
   HoppingOptions o;
   o.fix_batch = 1;
   o.fix_gate_chi2 = 0.0;
@@ -176,19 +170,8 @@ TEST(HoppingWindowTest, FixGateDropsAnOutlierAgainstThePrediction) {
 // the position gate keeps the group out; the paper's fixed start keeps the
 // offset and takes the group in.
 GraphInputs ReflectedGroupDrive() {
-  GraphInputs in;
-  for (int i = 0; i <= 200; ++i) {
-    in.vehicle_t_s.push_back(i);
-    in.vehicle_distance_m.push_back(10.0 * i);
-    in.vehicle_initial.push_back(Pose2(10.0 * i, 0.0, 0.0));
-    if (i > 0) {
-      in.odometry.push_back({i - 1, i, Pose2(10.0, 0.0, 0.0),
-                             Eigen::Matrix3d::Identity() * 100.0});
-    }
-    const double y = i >= 120 && i < 123 ? 30.0 : 0.0;
-    in.gnss.push_back({i, Eigen::Vector2d(10.0 * i, y), GnssInformation(4, 4)});
-  }
-  return in;
+  return EastDrive(201, 4,
+                   [](int i) { return i >= 120 && i < 123 ? 30.0 : 0.0; });
 }
 
 TEST(HoppingWindowTest, DefaultStartAndGateRideOutABadStartAndAReflectedGroup) {
