@@ -94,6 +94,11 @@ add_test(NAME scripts_cli_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cli_test.sh
                  $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_cli_test PROPERTIES TIMEOUT 60)
+# The ranges of the five flags issue 18's second attempt added (help, exit 1).
+add_test(NAME scripts_tight_flags_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tight_flags_test.sh
+                 $<TARGET_FILE:pgloc>)
+set_tests_properties(scripts_tight_flags_test PROPERTIES TIMEOUT 60)
 # CMake links match the includes (issue 17, item 4): scripts/check-includes
 # on the repository (--strict) and on small trees with each violation.
 add_test(NAME scripts_check_includes_test
