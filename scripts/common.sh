@@ -38,13 +38,18 @@ build() {
 # second configure is a no-op. Its tests link one executable per module
 # (tests/CMakeLists.txt, PGLOC_TESTS_PER_MODULE): 19 ASan links instead of 94.
 SAN_BUILD="${PGLOC_SANITIZE_BUILD_DIR:-$ROOT/build-san}"
-SAN_PACKAGES=(clang libclang-rt-dev)
+# Linked with lld (Debian's lld, LLVM's linker) instead of GNU ld: the 30
+# instrumented executables (19 test modules, pgloc, 10 fuzz targets) each
+# carry the sanitizer runtimes and line tables; lld links them in half the
+# CPU time (csv_table_fuzz 0.30 s against 0.62 s user+sys, odometry_tests
+# 0.28 against 0.69). The checks are the compiler's, not the linker's.
+SAN_PACKAGES=(clang libclang-rt-dev lld)
 configure_instrumented() {
   cmake -S "$ROOT" -B "$SAN_BUILD" -DCMAKE_CXX_COMPILER=clang++ \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
-    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined -fuse-ld=lld" \
     -DPGLOC_FUZZ=ON -DBUILD_TESTING=ON -DPGLOC_TESTS_PER_MODULE=ON \
     -DPGLOC_WERROR="${PGLOC_SAN_WERROR:-OFF}" "$@" >/dev/null
 }
