@@ -10,6 +10,14 @@ PACKAGES=(cmake g++ make libceres-dev libeigen3-dev libsuitesparse-dev
           libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
           python3 python3-matplotlib)
 
+# took STAGE: prints the seconds since the last call (or the script's start),
+# so that a CI log shows where its time goes.
+stage_t0=$SECONDS
+took() {
+  echo "-- $1: $((SECONDS - stage_t0)) s"
+  stage_t0=$SECONDS
+}
+
 install_packages() {
   local missing=()
   for p in "${PACKAGES[@]}"; do
