@@ -48,9 +48,10 @@ build() {
 SAN_BUILD="${PGLOC_SANITIZE_BUILD_DIR:-$ROOT/build-san}"
 # Linked with lld (Debian's lld, LLVM's linker) instead of GNU ld: the 30
 # instrumented executables (19 test modules, pgloc, 10 fuzz targets) each
-# carry the sanitizer runtimes and line tables; lld links them in half the
-# CPU time (csv_table_fuzz 0.30 s against 0.62 s user+sys, odometry_tests
-# 0.28 against 0.69). The checks are the compiler's, not the linker's.
+# carry the sanitizer runtimes and line tables; lld links them in a half to
+# a fifth of the CPU time (user+sys: pgloc 0.7 s against 3.0 s,
+# csv_table_fuzz 0.30 against 0.62, odometry_tests 0.28 against 0.69). The
+# checks are the compiler's, not the linker's.
 SAN_PACKAGES=(clang libclang-rt-dev lld)
 configure_instrumented() {
   cmake -S "$ROOT" -B "$SAN_BUILD" -DCMAKE_CXX_COMPILER=clang++ \
