@@ -1,0 +1,186 @@
+#include "gnss/vbi_mixture.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace pgloc {
+namespace {
+
+// Draws n samples of the mixture (seeded).
+std::vector<double> Draw(const std::vector<MixtureComponent>& mixture, int n,
+                         unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<double> w;
+  for (const auto& c : mixture) w.push_back(c.weight);
+  std::discrete_distribution<int> pick(w.begin(), w.end());
+  std::vector<double> e(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& c = mixture[pick(rng)];
+    e[i] = std::normal_distribution<double>(c.mean_m, c.sigma_m)(rng);
+  }
+  return e;
+}
+
+// Mixture density at x.
+double Density(const std::vector<MixtureComponent>& m, double x) {
+  double p = 0.0;
+  for (const auto& c : m) {
+    const double u = (x - c.mean_m) / c.sigma_m;
+    p += c.weight * std::exp(-0.5 * u * u) / (std::sqrt(2 * M_PI) * c.sigma_m);
+  }
+  return p;
+}
+
+TEST(VbiMixtureTest, DigammaKnownValues) {
+  EXPECT_NEAR(Digamma(1.0), -0.5772156649015329, 1e-10);
+  EXPECT_NEAR(Digamma(0.5), -1.9635100260214235, 1e-10);
+  EXPECT_NEAR(Digamma(10.0), 2.251752589066721, 1e-10);
+  EXPECT_NEAR(Digamma(1e4), std::log(1e4) - 0.5e-4, 1e-9);
+}
+
+TEST(VbiMixtureTest, ComponentNllAndBestComponentByHand) {
+  const std::vector<MixtureComponent> m = {{0.75, 0.0, 3.0},
+                                           {0.25, 20.0, 10.0}};
+  EXPECT_NEAR(ComponentNll(m[0], 6.0), 2.0 - std::log(0.25), 1e-12);
+  EXPECT_NEAR(ComponentNll(m[1], 6.0), 0.98 - std::log(0.025), 1e-12);
+  EXPECT_EQ(BestComponent(m, 1.0), 0);
+  EXPECT_EQ(BestComponent(m, 25.0), 1);
+}
+
+TEST(VbiMixtureTest, SpreadStartIsLibRsfs) {
+  const auto m = SpreadMixture(3, 5.0);
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_DOUBLE_EQ(m[0].sigma_m, 5.0);
+  EXPECT_DOUBLE_EQ(m[1].sigma_m, 50.0);
+  EXPECT_DOUBLE_EQ(m[2].sigma_m, 500.0);
+  EXPECT_NEAR(m[2].weight, 1.0 / 3.0, 1e-15);
+}
+
+// LOS N(0, 2^2) w 0.7 and a reflected N(25, 6^2) w 0.3: recovered
+// weights, means and sigmas (2000 draws: standard errors ~0.01, 0.05 m,
+// 0.3 m). The offset removal keeps the LOS mean where it is (near 0).
+TEST(VbiMixtureTest, RecoversAKnownTwoComponentMixture) {
+  const std::vector<MixtureComponent> truth = {{0.7, 0.0, 2.0},
+                                               {0.3, 25.0, 6.0}};
+  const auto e = Draw(truth, 2000, 7);
+  VbiMixtureOptions o;
+  o.components = 2;
+  o.remove_offset = false;
+  VbiMixtureFitter fit(o);
+  ASSERT_TRUE(fit.Fit(e));
+  const auto& m = fit.mixture();
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_NEAR(m[0].weight, 0.7, 0.03);
+  EXPECT_NEAR(m[0].mean_m, 0.0, 0.25);
+  EXPECT_NEAR(m[0].sigma_m, 2.0, 0.2);
+  EXPECT_NEAR(m[1].weight, 0.3, 0.03);
+  EXPECT_NEAR(m[1].mean_m, 25.0, 0.8);
+  EXPECT_NEAR(m[1].sigma_m, 6.0, 0.6);
+  EXPECT_GT(fit.last_iterations(), 1);
+}
+
+// With three components on the two-mode data, the fit still describes the
+// two modes: the density matches the truth's within 10 % of its peak.
+TEST(VbiMixtureTest, ThreeComponentsOnTwoModesMatchTheDensity) {
+  const std::vector<MixtureComponent> truth = {{0.7, 0.0, 2.0},
+                                               {0.3, 25.0, 6.0}};
+  const auto e = Draw(truth, 3000, 11);
+  VbiMixtureFitter fit(VbiMixtureOptions{});
+  ASSERT_TRUE(fit.Fit(e));
+  const double peak = Density(truth, 0.0);
+  for (double x = -10.0; x <= 45.0; x += 0.5)
+    EXPECT_NEAR(Density(fit.mixture(), x), Density(truth, x), 0.1 * peak)
+        << "x = " << x;
+  // Component 0 is the LOS one (lowest mean of the heavy components).
+  EXPECT_NEAR(fit.mixture()[0].mean_m, 0.0, 1e-12);
+  EXPECT_NEAR(fit.mixture()[0].sigma_m, 2.0, 0.5);
+}
+
+// One mode: the incremental fit's pruning leaves the components that the
+// data support; the spare ones are removed or carry almost no weight, and
+// the density is the one Gaussian's.
+TEST(VbiMixtureTest, OneModeCollapsesToOneComponent) {
+  const std::vector<MixtureComponent> truth = {{1.0, 3.0, 4.0}};
+  VbiMixtureOptions o;
+  o.incremental = true;
+  o.remove_offset = false;
+  VbiMixtureFitter fit(o);
+  for (unsigned s = 0; s < 5; ++s) ASSERT_TRUE(fit.Fit(Draw(truth, 500, s)));
+  double heavy = 0;
+  for (const auto& c : fit.mixture()) heavy += c.weight > 0.1;
+  EXPECT_EQ(heavy, 1);
+  const int k = BestComponent(fit.mixture(), 3.0);
+  EXPECT_GT(fit.mixture()[k].weight, 0.9);
+  EXPECT_NEAR(fit.mixture()[k].mean_m, 3.0, 0.5);
+  EXPECT_NEAR(fit.mixture()[k].sigma_m, 4.0, 0.4);
+  // The batch fit with three components keeps them, but the spare ones
+  // cannot make the density differ from the Gaussian by more than the
+  // sampling noise of 500 draws (10 % of its peak).
+  VbiMixtureOptions bo;
+  bo.remove_offset = false;
+  VbiMixtureFitter batch(bo);
+  ASSERT_TRUE(batch.Fit(Draw(truth, 500, 99)));
+  const double peak = Density(truth, 3.0);
+  for (double x = -10.0; x <= 16.0; x += 0.5)
+    EXPECT_NEAR(Density(batch.mixture(), x), Density(truth, x), 0.1 * peak)
+        << "x = " << x;
+}
+
+// Incremental vs batch: fed the same stationary two-mode data window after
+// window, the incremental fit settles on the batch fit's mixture.
+TEST(VbiMixtureTest, IncrementalAgreesWithBatchOnStationaryData) {
+  const std::vector<MixtureComponent> truth = {{0.7, 0.0, 2.0},
+                                               {0.3, 25.0, 6.0}};
+  VbiMixtureOptions o;
+  o.remove_offset = false;
+  o.components = 2;
+  VbiMixtureFitter batch(o);
+  o.incremental = true;
+  VbiMixtureFitter inc(o);
+  std::vector<double> e;
+  for (unsigned s = 0; s < 8; ++s) {
+    e = Draw(truth, 1500, 100 + s);
+    ASSERT_TRUE(inc.Fit(e));
+  }
+  ASSERT_TRUE(batch.Fit(e));
+  // Both describe the same density on the last window.
+  const double peak = Density(truth, 0.0);
+  for (double x = -10.0; x <= 45.0; x += 0.5)
+    EXPECT_NEAR(Density(inc.mixture(), x), Density(batch.mixture(), x),
+                0.05 * peak)
+        << "x = " << x;
+  const int k_los = BestComponent(inc.mixture(), 0.0);
+  EXPECT_NEAR(inc.mixture()[k_los].sigma_m, 2.0, 0.25);
+  const int k_nlos = BestComponent(inc.mixture(), 25.0);
+  EXPECT_NEAR(inc.mixture()[k_nlos].mean_m, 25.0, 1.5);
+  EXPECT_LE(inc.mixture().size(), 10u);
+}
+
+TEST(VbiMixtureTest, TooFewOrNonFiniteResidualsLeaveTheMixture) {
+  VbiMixtureFitter fit(VbiMixtureOptions{});
+  const auto before = fit.mixture();
+  EXPECT_FALSE(fit.Fit(std::vector<double>(10, 1.0)));
+  std::vector<double> e(50, 1.0);
+  e[3] = std::nan("");
+  EXPECT_FALSE(fit.Fit(e));
+  ASSERT_EQ(fit.mixture().size(), before.size());
+  EXPECT_EQ(fit.mixture()[1].sigma_m, before[1].sigma_m);
+}
+
+TEST(VbiMixtureTest, OptionsValidity) {
+  std::string why;
+  EXPECT_TRUE(VbiMixtureOptions{}.IsValid(&why)) << why;
+  VbiMixtureOptions o;
+  o.components = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("components"), std::string::npos);
+  o = VbiMixtureOptions{};
+  o.init_sigma_m = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("init_sigma_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pgloc
