@@ -123,6 +123,16 @@ DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
               "hopping: output lag (+ odometry), s");
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
               "msm: per-satellite LOS odds");
+// Issue 18, third attempt: libRSF's self-tuned mixture (gnss/vbi_mixture.h).
+DEFINE_string(pr_mixture_tuning, "em",
+              "--gnss pseudorange, mixture / msm: self-tuning em (LOS/NLOS "
+              "pair) | vbi (K free components, variational Bayes)");
+DEFINE_int32(pr_mixture_components, pgloc::VbiMixtureOptions().components,
+             "vbi: components of the batch start");
+DEFINE_bool(pr_mixture_incremental, pgloc::VbiMixtureOptions().incremental,
+            "vbi: keep the mixture between fits (libRSF's incremental)");
+DEFINE_double(pr_vbi_init_sigma, pgloc::VbiMixtureOptions().init_sigma_m,
+              "vbi: first component's start sigma (then x10 each), m");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -495,6 +505,15 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.lock_check_s = FLAGS_pr_lock_check_s;
   r.tight.output_lag_s = FLAGS_pr_output_lag_s;
   r.tight.persist_odds = FLAGS_pr_persist_odds;
+  auto mixture_tuning = pgloc::ParseMixtureTuning(FLAGS_pr_mixture_tuning);
+  if (!mixture_tuning.ok()) {
+    *error = mixture_tuning.status();
+    return false;
+  }
+  r.tight.mixture_tuning = *mixture_tuning;
+  r.tight.vbi.components = FLAGS_pr_mixture_components;
+  r.tight.vbi.incremental = FLAGS_pr_mixture_incremental;
+  r.tight.vbi.init_sigma_m = FLAGS_pr_vbi_init_sigma;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -162,6 +162,14 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
     p["nlos_mean_m"] = JsonNumber(r.tight.mixture.nlos_mean_m);
     p["nlos_sigma_m"] = JsonNumber(r.tight.mixture.nlos_sigma_m);
     p["window_s"] = JsonNumber(o.tight.window_s);
+    if (!r.tight.components.empty()) {  // --pr_mixture_tuning vbi
+      Json c = Json::array();
+      for (const MixtureComponent& m : r.tight.components)
+        c.push_back({{"weight", JsonNumber(m.weight)},
+                     {"mean_m", JsonNumber(m.mean_m)},
+                     {"sigma_m", JsonNumber(m.sigma_m)}});
+      p["components"] = std::move(c);
+    }
     w["pseudorange"] = std::move(p);
   }
   w["gnss_input"] = GnssInputName(r.gnss_input);

@@ -59,6 +59,16 @@ std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
   return "?";
 }
 
+StatusOr<MixtureTuning> ParseMixtureTuning(const std::string& text) {
+  if (text == "em") return MixtureTuning::kEm;
+  if (text == "vbi") return MixtureTuning::kVbi;
+  return InvalidArgumentError("unknown mixture tuning '" + text + "' (em|vbi)");
+}
+
+std::string MixtureTuningName(MixtureTuning tuning) {
+  return tuning == MixtureTuning::kVbi ? "vbi" : "em";
+}
+
 bool TightOptions::IsValid(std::string* error) const {
   auto bad = [&](const std::string& what) {
     if (error) *error = "pseudorange options: " + what;
@@ -84,6 +94,7 @@ bool TightOptions::IsValid(std::string* error) const {
   }
   std::string why;
   if (!mixture.IsValid(&why)) return bad(why);
+  if (!vbi.IsValid(&why)) return bad(why);
   if (self_tune_rounds < 1) return bad("self_tune_rounds must be >= 1");
   if (!positive(clock_walk_m_per_sqrt_s))
     return bad("clock_walk_m_per_sqrt_s must be > 0");
@@ -141,9 +152,10 @@ class TightProblem {
  public:
   TightProblem(const PoseGraph& graph, const PseudorangeInputs& inputs,
                const TightOptions& options)
-      : graph_(graph), in_(inputs), o_(options) {
+      : graph_(graph), in_(inputs), o_(options), vbi_(options.vbi) {
     mixture_.mixture = options.mixture;
     mixture_.robust_scale = options.loss_scale;
+    if (UseVbi()) mixture_.components = vbi_.mixture();
     InitCeresBlocks(graph, &poses_);
     const size_t n = inputs.epochs.size();
     height_.resize(n);
@@ -202,8 +214,14 @@ class TightProblem {
   void SetLosOdds(size_t k, size_t i, double odds) { los_odds_[k][i] = odds; }
   // Whether range i of epoch k is best explained by the LOS component now.
   bool IsLos(size_t k, size_t i) {
-    return BestComponent(mixture_.mixture, Error(k, i),
-                         in_.epochs[k].ranges[i].sigma_m) == 0;
+    return Best(Error(k, i), in_.epochs[k].ranges[i].sigma_m) == 0;
+  }
+  // The mixture's best component for error e of a range of sigma sigma_i,
+  // 0 = LOS.
+  int Best(double e, double sigma_i) const {
+    return mixture_.components.empty()
+               ? BestComponent(mixture_.mixture, e, sigma_i)
+               : BestComponent(mixture_.components, e);
   }
   bool Rejected(size_t k, size_t i) const { return rejected_[k][i]; }
 
@@ -342,6 +360,10 @@ class TightProblem {
     std::vector<double> e, sigma;
     // The mixture models what the window holds: the gated ranges are out.
     Residuals(k0, k1, &e, &sigma, true);
+    if (UseVbi()) {
+      if (vbi_.Fit(e)) mixture_.components = vbi_.mixture();
+      return;
+    }
     FitNlosMixture(e, sigma, o_.fit, &mixture_.mixture);
   }
 
@@ -351,21 +373,21 @@ class TightProblem {
     std::vector<double> e, sigma;
     Residuals(k0, k1, &e, &sigma, true);
     int los = 0;
-    for (size_t i = 0; i < e.size(); ++i)
-      los += BestComponent(mixture_.mixture, e[i], sigma[i]) == 0;
+    for (size_t i = 0; i < e.size(); ++i) los += Best(e[i], sigma[i]) == 0;
     return e.empty() ? 1.0 : double(los) / e.size();
   }
 
   void Report(TightReport* report) {
     report->epochs = static_cast<int>(in_.epochs.size());
     report->mixture = mixture_.mixture;
+    report->components = mixture_.components;
     std::vector<double> sigma;
     if (!in_.epochs.empty())
       Residuals(0, in_.epochs.size() - 1, &report->residual_m, &sigma);
     report->ranges = static_cast<int>(report->residual_m.size());
     int nlos = 0;
     for (size_t i = 0; i < sigma.size(); ++i)
-      nlos += BestComponent(mixture_.mixture, report->residual_m[i], sigma[i]);
+      nlos += Best(report->residual_m[i], sigma[i]) != 0;
     report->nlos_share = sigma.empty() ? 0.0 : double(nlos) / sigma.size();
     report->states.resize(in_.epochs.size());
     for (size_t k = 0; k < in_.epochs.size(); ++k) {
@@ -376,6 +398,11 @@ class TightProblem {
   }
 
  private:
+  bool UseVbi() const {
+    return o_.mixture_tuning == MixtureTuning::kVbi &&
+           IsMixtureModel(o_.error_model);
+  }
+
   // Drift and height random walks from epoch k - 1 to k.
   template <typename Problem>
   void AddWalks(size_t k, Problem* problem) {
@@ -420,6 +447,7 @@ class TightProblem {
   const PseudorangeInputs& in_;
   const TightOptions& o_;
   MixtureState mixture_;
+  VbiMixtureFitter vbi_;            // kVbi: the fit (incremental: its state)
   bool first_rate_pending_ = true;  // the first epoch's drift is unknown
   CeresProblemState poses_;
   std::vector<double> height_, drift_;

@@ -36,6 +36,7 @@
 #include "common/status.h"
 #include "gnss/nlos_mixture.h"
 #include "gnss/range_gate.h"
+#include "gnss/vbi_mixture.h"
 #include "graph/pose_graph.h"
 #include "graph/pseudorange_inputs.h"
 #include "solve/hopping_window.h"
@@ -62,6 +63,14 @@ StatusOr<PseudorangeErrorModel> ParsePseudorangeErrorModel(
     const std::string& text);  // gaussian|huber|cauchy|dcs|mixture|msm
 std::string PseudorangeErrorModelName(PseudorangeErrorModel model);
 
+// How the mixture models are self-tuned (issue 18, third attempt).
+enum class MixtureTuning {
+  kEm,   // the LOS / NLOS pair by EM (gnss/nlos_mixture.h)
+  kVbi,  // K free components by variational Bayes (gnss/vbi_mixture.h)
+};
+StatusOr<MixtureTuning> ParseMixtureTuning(const std::string& text);  // em|vbi
+std::string MixtureTuningName(MixtureTuning tuning);
+
 struct TightOptions {
   PseudorangeErrorModel error_model = PseudorangeErrorModel::kMaxMixture;
   double loss_scale = 3.0;  // Huber / Cauchy scale, sigmas of e [-]
@@ -70,6 +79,11 @@ struct TightOptions {
   NlosMixture mixture;
   bool self_tune = true;
   NlosFitOptions fit;
+  // kVbi: the mixture is `vbi`'s K components in metres, refitted where EM
+  // would be (libRSF's msm_vbi_full(_inc), gnss/vbi_mixture.h); the Cauchy
+  // stage and the range gate keep `mixture`'s LOS sigma.
+  MixtureTuning mixture_tuning = MixtureTuning::kEm;
+  VbiMixtureOptions vbi;
   int self_tune_rounds = 3;  // global: refit-and-solve rounds [-]
   // Receiver clock model (a temperature-compensated crystal, typical of
   // automotive receivers): white frequency noise on each system's clock and
@@ -158,6 +172,8 @@ struct TightRanges {
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
+  static constexpr ValueRange mixture_components{1.0, 10.0, ""};
+  static constexpr ValueRange vbi_init_sigma_m{0.01, 1e4, "m"};
 };
 
 // Per-epoch estimates besides the pose.
@@ -174,6 +190,8 @@ struct TightReport {
   // (global) / last-update (online) state [-].
   double nlos_share = 0.0;
   NlosMixture mixture;  // as fitted (or as given without self_tune)
+  // kVbi: the fitted components (component 0 the LOS one) [m].
+  std::vector<MixtureComponent> components;
   std::vector<TightEpochState> states;
   // Final e = observed - predicted of every range, epoch order [m].
   std::vector<double> residual_m;

@@ -5,10 +5,12 @@
 //   r_0 = (e - mu_k) / sigma_k
 //   r_1 = sqrt(2 (-log(w_k / sigma_k) - min_j -log(w_j / sigma_j)))
 //
-// so 0.5 |r|^2 is the chosen component's negative log-likelihood up to a
-// constant (r_1 >= 0 keeps the cost a sum of squares). The component is
-// chosen at every evaluation (it is constant between switches), so
-// dr_0/de = 1 / sigma_k and dr_1/de = 0.
+// over the components j of MixtureComponentSet (the LOS / NLOS pair of
+// gnss/nlos_mixture.h, or the K free components of gnss/vbi_mixture.h, and
+// the optional broad outlier one), so 0.5 |r|^2 is the chosen component's
+// negative log-likelihood up to a constant (r_1 >= 0 keeps the cost a sum of
+// squares). The component is chosen at every evaluation (it is constant between
+// switches), so dr_0/de = 1 / sigma_k and dr_1/de = 0.
 //
 // MixtureState::robust_stage: a Cauchy M-estimator on e / (c sigma_los)
 // instead (a max-mixture only converges from within a few LOS sigmas), with
@@ -26,8 +28,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "gnss/nlos_mixture.h"
+#include "gnss/vbi_mixture.h"
 #include "solve/factors/pseudorange_factor.h"
 
 namespace pgloc {
@@ -47,7 +51,59 @@ struct MixtureState {
   // 3.4 m), which makes a +60 m reflection dominate the cost. 0: off.
   double outlier_weight = 0.0;     // [-], [0, 0.5]
   double outlier_sigma_m = 100.0;  // [m], > 0
+  // If not empty: the K free components of a variational fit (gnss/
+  // vbi_mixture.h, TightOptions::mixture_tuning vbi), in metres and the same
+  // for every range (the range's own sigma is not used), component 0 the
+  // LOS one; they replace `mixture`'s LOS / NLOS pair (the Cauchy stage
+  // still reads `mixture`).
+  std::vector<MixtureComponent> components;
 };
+
+// The components a mixture factor evaluates for a range of sigma sigma_i:
+// mean, sigma, weight. los_odds, if not null, multiplies the LOS : rest
+// prior odds of component 0 (TightOptions::persist_odds; the max-sum-mixture
+// passes it, 1 = the mixture's weights).
+constexpr int kMaxMixtureComponents = 40;
+struct MixtureComponentSet {
+  int n = 0;
+  double mean[kMaxMixtureComponents];
+  double sigma[kMaxMixtureComponents];
+  double weight[kMaxMixtureComponents];
+};
+inline void GetMixtureComponents(const MixtureState& state, double sigma_i_m,
+                                 const double* los_odds,
+                                 MixtureComponentSet* set) {
+  const double wo = state.outlier_weight;
+  set->n = 0;
+  auto add = [&](double mean, double sigma, double weight) {
+    set->mean[set->n] = mean;
+    set->sigma[set->n] = sigma;
+    set->weight[set->n] = weight;
+    ++set->n;
+  };
+  if (state.components.empty()) {
+    const NlosMixture& m = state.mixture;
+    const double w = los_odds == nullptr
+                         ? m.los_weight
+                         : *los_odds * m.los_weight /
+                               (*los_odds * m.los_weight + 1.0 - m.los_weight);
+    add(0.0, m.los_scale * sigma_i_m, (1.0 - wo) * w);
+    add(m.nlos_mean_m, m.nlos_sigma_m, (1.0 - wo) * (1.0 - w));
+  } else {
+    const double w0 = state.components[0].weight;
+    const double w = los_odds == nullptr || *los_odds == 1.0
+                         ? w0
+                         : *los_odds * w0 / (*los_odds * w0 + 1.0 - w0);
+    const double rest = w0 < 1.0 ? (1.0 - w) / (1.0 - w0) : 0.0;
+    const int k_max = kMaxMixtureComponents - 1;
+    for (int j = 0; j < static_cast<int>(state.components.size()) && j < k_max;
+         ++j) {
+      const MixtureComponent& c = state.components[j];
+      add(c.mean_m, c.sigma_m, (1.0 - wo) * (j == 0 ? w : c.weight * rest));
+    }
+  }
+  if (wo > 0.0) add(0.0, state.outlier_sigma_m, wo);
+}
 
 // Blocks: pose (3), height (1), clock (1). Residuals: 2.
 class MaxMixturePseudorangeCost : public ceres::SizedCostFunction<2, 3, 1, 1> {
@@ -85,36 +141,24 @@ class MaxMixturePseudorangeCost : public ceres::SizedCostFunction<2, 3, 1, 1> {
       dr0_de =
           c * (sqrt_ratio + u * dratio_dq * u / sqrt_ratio) / (c * sigma_los);
     } else {
-      int k = BestComponent(m, e, sigma_m_);
-      const double wo = state_->outlier_weight;
-      const double c0 = -std::log((1.0 - wo) * m.los_weight / sigma_los);
-      const double c1 =
-          -std::log((1.0 - wo) * (1.0 - m.los_weight) / m.nlos_sigma_m);
-      double c_min = std::min(c0, c1);
-      if (wo > 0.0) {
-        const double so = state_->outlier_sigma_m;
-        const double c2 = -std::log(wo / so);
-        const double u =
-            k == 0 ? e / sigma_los : (e - m.nlos_mean_m) / m.nlos_sigma_m;
-        const double nll_k = 0.5 * u * u + (k == 0 ? c0 : c1);
-        const double nll_2 = 0.5 * (e / so) * (e / so) + c2;
-        c_min = std::min(c_min, c2);
-        if (nll_2 < nll_k) {
-          residuals[0] = e / so;
-          residuals[1] = std::sqrt(2.0 * (c2 - c_min));
-          dr0_de = 1.0 / so;
-          k = 2;
+      MixtureComponentSet set;
+      GetMixtureComponents(*state_, sigma_m_, nullptr, &set);
+      // k = argmin_j nll_j (the first on ties), c_min = min_j c_j.
+      int k = 0;
+      double nll_k = 1e300, c_min = 1e300;
+      for (int j = 0; j < set.n; ++j) {
+        const double u = (e - set.mean[j]) / set.sigma[j];
+        const double c = -std::log(set.weight[j] / set.sigma[j]);
+        c_min = std::min(c_min, c);
+        if (0.5 * u * u + c < nll_k) {
+          nll_k = 0.5 * u * u + c;
+          k = j;
         }
       }
-      if (k == 0) {
-        residuals[0] = e / sigma_los;
-        residuals[1] = std::sqrt(2.0 * (c0 - c_min));
-        dr0_de = 1.0 / sigma_los;
-      } else if (k == 1) {
-        residuals[0] = (e - m.nlos_mean_m) / m.nlos_sigma_m;
-        residuals[1] = std::sqrt(2.0 * (c1 - c_min));
-        dr0_de = 1.0 / m.nlos_sigma_m;
-      }
+      const double c_k = -std::log(set.weight[k] / set.sigma[k]);
+      residuals[0] = (e - set.mean[k]) / set.sigma[k];
+      residuals[1] = std::sqrt(2.0 * (c_k - c_min));
+      dr0_de = 1.0 / set.sigma[k];
     }
     if (jacobians != nullptr) {
       const int sizes[3] = {3, 1, 1};

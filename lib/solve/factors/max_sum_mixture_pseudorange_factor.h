@@ -37,24 +37,22 @@ namespace pgloc {
 
 // r (2 values) and dr/de (2 values) of the max-sum-mixture at error e for
 // a range of sigma sigma_i (LOS sigma = los_scale sigma_i), the components
-// of `state` (MixtureState: LOS, NLOS, and the outlier one if its weight is
-// > 0). Exposed for the tests.
+// of `state` (GetMixtureComponents: LOS, NLOS, or the K fitted components of
+// MixtureState::components, and the outlier one if its weight is > 0).
+// Exposed for the tests.
 // los_odds multiplies this range's LOS : NLOS prior odds (a per-range
 // temporal prior, TightOptions::persist_odds; 1 = the mixture's weight).
 inline void MaxSumMixtureResidual(const MixtureState& state, double e,
                                   double sigma_i_m, double r[2],
                                   double dr_de[2], double los_odds = 1.0) {
-  NlosMixture m = state.mixture;
-  m.los_weight =
-      los_odds * m.los_weight / (los_odds * m.los_weight + 1.0 - m.los_weight);
-  const double wo = state.outlier_weight;
-  const int n = wo > 0.0 ? 3 : 2;
-  const double mean[3] = {0.0, m.nlos_mean_m, 0.0};
-  const double sigma[3] = {m.los_scale * sigma_i_m, m.nlos_sigma_m,
-                           state.outlier_sigma_m};
-  const double weight[3] = {(1.0 - wo) * m.los_weight,
-                            (1.0 - wo) * (1.0 - m.los_weight), wo};
-  double u[3], c[3], l[3];
+  MixtureComponentSet set;
+  GetMixtureComponents(state, sigma_i_m, &los_odds, &set);
+  const int n = set.n;
+  const double* mean = set.mean;
+  const double* sigma = set.sigma;
+  const double* weight = set.weight;
+  double u[kMaxMixtureComponents], c[kMaxMixtureComponents],
+      l[kMaxMixtureComponents];
   int k = 0;
   double c_min = 1e300;
   for (int j = 0; j < n; ++j) {
