@@ -1,0 +1,191 @@
+// The mixture factors with K free components (MixtureState::components,
+// gnss/vbi_mixture.h): the max-sum-mixture's 0.5 |r|^2 is the K-component
+// mixture's exact -log p(e) up to a constant and its gradient that of
+// -log p, the max-mixture picks the component of the largest weighted
+// density, both Jacobians match central differences, the LOS odds act on
+// component 0, and the two-component set is the LOS / NLOS pair's.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "factor_test_util.h"
+#include "solve/factors/max_mixture_pseudorange_factor.h"
+#include "solve/factors/max_sum_mixture_pseudorange_factor.h"
+
+namespace pgloc {
+namespace {
+
+using testing_util::Evaluate;
+using testing_util::ExpectJacobiansMatchNumeric;
+
+PseudorangeGeometry Geometry() {
+  PseudorangeGeometry g;
+  g.sat_minus_ref_m = Eigen::Vector3d(3e6, -4e6, 2e7);
+  g.ecef_J_local << 0.8, -0.6, 0.0,  //
+      0.36, 0.48, 0.8,               //
+      -0.48, -0.64, 0.6;
+  g.ref_local_shifted_m = Eigen::Vector3d(10.0, -5.0, 40.0);
+  g.range_m = g.sat_minus_ref_m.norm() + 7.0;  // 7 m of clock at l = 0
+  return g;
+}
+
+// Four components as a VB fit leaves them (LOS first, offset removed).
+MixtureState FourComponents() {
+  MixtureState s;
+  s.components = {{0.55, 0.0, 0.8},
+                  {0.25, 3.5, 4.0},
+                  {0.15, 22.0, 6.0},
+                  {0.05, -1.0, 60.0}};
+  return s;
+}
+
+// -log p(e) by the mixture's density (log-sum-exp), and its derivative.
+void NegLogP(const std::vector<MixtureComponent>& m, double e, double* nll,
+             double* dnll) {
+  double l_max = -1e300;
+  for (const auto& c : m) {
+    const double u = (e - c.mean_m) / c.sigma_m;
+    l_max = std::max(l_max, std::log(c.weight / c.sigma_m) - 0.5 * u * u);
+  }
+  double p = 0.0, dp = 0.0;
+  for (const auto& c : m) {
+    const double u = (e - c.mean_m) / c.sigma_m;
+    const double x =
+        std::exp(std::log(c.weight / c.sigma_m) - 0.5 * u * u - l_max);
+    p += x;
+    dp += -u / c.sigma_m * x;
+  }
+  *nll = -std::log(p) - l_max;
+  *dnll = -dp / p;
+}
+
+TEST(KComponentMixtureFactorTest, MaxSumIsTheExactNegLogLikelihood) {
+  const MixtureState st = FourComponents();
+  double offset = 0.0;
+  bool first = true;
+  for (const double e :
+       {-150.0, -8.0, -1.0, 0.0, 0.4, 2.0, 3.5, 8.0, 15.0, 22.0, 35.0, 400.0}) {
+    double r[2], dr[2], nll, dnll;
+    // The range's own sigma (here 2 m) is not used by free components.
+    MaxSumMixtureResidual(st, e, 2.0, r, dr);
+    NegLogP(st.components, e, &nll, &dnll);
+    const double half = 0.5 * (r[0] * r[0] + r[1] * r[1]);
+    if (first) offset = half - nll;
+    first = false;
+    EXPECT_NEAR(half - nll, offset, 1e-8 * (1.0 + nll)) << "e " << e;
+    if (r[1] > 1e-6) {
+      EXPECT_NEAR(r[0] * dr[0] + r[1] * dr[1], dnll,
+                  1e-7 * (1.0 + std::abs(dnll)))
+          << "e " << e;
+    }
+    double r_sigma5[2], dr_sigma5[2];
+    MaxSumMixtureResidual(st, e, 5.0, r_sigma5, dr_sigma5);
+    EXPECT_EQ(r[0], r_sigma5[0]);
+    EXPECT_EQ(r[1], r_sigma5[1]);
+  }
+  // The constant is log K - min_j log(s_j / w_j)... i.e. what the header
+  // says: log 4 + min_j c_j with c_j = -log(w_j / s_j).
+  double c_min = 1e300;
+  for (const auto& c : st.components)
+    c_min = std::min(c_min, -std::log(c.weight / c.sigma_m));
+  EXPECT_NEAR(offset, std::log(4.0) - c_min, 1e-9);
+}
+
+TEST(KComponentMixtureFactorTest, MaxMixturePicksTheLargestDensity) {
+  const PseudorangeGeometry g = Geometry();
+  const MixtureState st = FourComponents();
+  std::unique_ptr<ceres::CostFunction> f(
+      MaxMixturePseudorangeCost::Create(g, 2.0, &st));
+  // e = 7 - clock.
+  for (const double clock : {7.0, 6.0, 2.0, -1.0, -15.0, -200.0}) {
+    const double e = 7.0 - clock;
+    const std::vector<std::vector<double>> p = {
+        {0.0, 0.0, 0.0}, {0.0}, {clock}};
+    // e at l = 0 with zero pose and height: the geometry's own error.
+    double de[5];
+    double* blocks[3] = {de, de + 3, de + 4};
+    const double* params[3] = {p[0].data(), p[1].data(), p[2].data()};
+    const double e_geo = g.ErrorAndJacobians(params, blocks, 1.0);
+    const int k = BestComponent(st.components, e_geo);
+    const auto& c = st.components[k];
+    double c_min = 1e300;
+    for (const auto& cj : st.components)
+      c_min = std::min(c_min, -std::log(cj.weight / cj.sigma_m));
+    const testing_util::Evaluation ev = Evaluate(*f, p);
+    EXPECT_NEAR(ev.residuals[0], (e_geo - c.mean_m) / c.sigma_m, 1e-9) << e;
+    EXPECT_NEAR(ev.residuals[1],
+                std::sqrt(2.0 * (-std::log(c.weight / c.sigma_m) - c_min)),
+                1e-9)
+        << e;
+  }
+  // Which component: the narrow LOS one near 0, the broad one far out.
+  EXPECT_EQ(BestComponent(st.components, 0.3), 0);
+  EXPECT_EQ(BestComponent(st.components, 22.0), 2);
+  EXPECT_EQ(BestComponent(st.components, -150.0), 3);
+}
+
+TEST(KComponentMixtureFactorTest, JacobiansMatchCentralDifferences) {
+  const PseudorangeGeometry g = Geometry();
+  for (const double wo : {0.0, 0.05}) {
+    MixtureState st = FourComponents();
+    // A LOS sigma of 2.5 m: with 0.8 m the central differences' roundoff
+    // on a 2e7 m range (4e-9 m over 2 steps of 1e-4 m, times 1 / 0.8) is
+    // above the 1e-5 tolerance.
+    st.components[0].sigma_m = 2.5;
+    st.outlier_weight = wo;
+    st.outlier_sigma_m = 80.0;
+    std::unique_ptr<ceres::CostFunction> msm(
+        MaxSumMixturePseudorangeCost::Create(g, 2.0, &st));
+    std::unique_ptr<ceres::CostFunction> mm(
+        MaxMixturePseudorangeCost::Create(g, 2.0, &st));
+    for (const double clock : {6.5, 4.0, 0.0, -13.0, -60.0}) {
+      const std::vector<std::vector<double>> p = {
+          {10.0, -5.0, 0.3}, {40.0}, {clock}};
+      ExpectJacobiansMatchNumeric(*msm, p, 1e-5, 1e-4);
+      ExpectJacobiansMatchNumeric(*mm, p, 1e-5, 1e-4);
+    }
+  }
+}
+
+// The LOS odds (persist_odds) act on component 0 only, the rest keeping
+// their proportions: odds 3 on w0 = 0.55 is w0' = 1.65 / 2.1.
+TEST(KComponentMixtureFactorTest, LosOddsActOnComponentZero) {
+  const MixtureState st = FourComponents();
+  MixtureState shifted = st;
+  const double w0 = 1.65 / 2.1;
+  const double rest = (1.0 - w0) / 0.45;
+  shifted.components[0].weight = w0;
+  for (size_t j = 1; j < 4; ++j) shifted.components[j].weight *= rest;
+  for (const double e : {0.0, 3.0, 20.0}) {
+    double r[2], dr[2], r_ref[2], dr_ref[2];
+    MaxSumMixtureResidual(st, e, 2.0, r, dr, 3.0);
+    MaxSumMixtureResidual(shifted, e, 2.0, r_ref, dr_ref);
+    EXPECT_NEAR(r[0], r_ref[0], 1e-12) << e;
+    EXPECT_NEAR(r[1], r_ref[1], 1e-12) << e;
+    EXPECT_NEAR(dr[1], dr_ref[1], 1e-12) << e;
+  }
+}
+
+// Two free components with LOS sigma = los_scale sigma_i give the LOS /
+// NLOS pair's residuals (one definition of the factor for both).
+TEST(KComponentMixtureFactorTest, TwoComponentsAreTheLosNlosPair) {
+  MixtureState pair;
+  pair.mixture.los_weight = 0.7;
+  pair.mixture.los_scale = 1.5;
+  pair.mixture.nlos_mean_m = 12.0;
+  pair.mixture.nlos_sigma_m = 6.0;
+  MixtureState free = pair;
+  free.components = {{0.7, 0.0, 3.0}, {0.3, 12.0, 6.0}};
+  for (const double e : {-5.0, 0.0, 6.0, 12.0, 70.0}) {
+    double r[2], dr[2], rf[2], drf[2];
+    MaxSumMixtureResidual(pair, e, 2.0, r, dr);
+    MaxSumMixtureResidual(free, e, 2.0, rf, drf);
+    EXPECT_NEAR(r[0], rf[0], 1e-12) << e;
+    EXPECT_NEAR(r[1], rf[1], 1e-12) << e;
+    EXPECT_NEAR(dr[1], drf[1], 1e-12) << e;
+  }
+}
+
+}  // namespace
+}  // namespace pgloc
