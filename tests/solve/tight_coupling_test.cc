@@ -367,6 +367,75 @@ TEST(TightCouplingTest, MaxSumMixtureGlobalClassifiesThePlanted60m) {
   EXPECT_NEAR(report.nlos_share, 1.0 / 9.0, 1e-9);
 }
 
+// Issue 18, third attempt: the variational K-component mixture
+// (--pr_mixture_tuning vbi) finds the planted 60 m reflection globally: its
+// LOS component is component 0 at mean 0, the reflected satellite's ranges
+// are best explained by a component near +60 m, every other range by LOS.
+TEST(TightCouplingTest, VbiMixtureGlobalClassifiesThePlanted60m) {
+  for (const bool incremental : {false, true}) {
+    Scenario s = MakeScenario(30, 2, 60.0);
+    TightOptions o;
+    o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+    o.mixture_tuning = MixtureTuning::kVbi;
+    o.vbi.incremental = incremental;
+    TightReport report;
+    const SolverReport r =
+        SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+    ASSERT_TRUE(r.usable) << r.message;
+    EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3) << incremental;
+    ASSERT_FALSE(report.components.empty());
+    EXPECT_EQ(report.components[0].mean_m, 0.0);
+    const int k60 = BestComponent(report.components, 60.0);
+    EXPECT_NE(k60, 0);
+    EXPECT_NEAR(report.components[k60].mean_m, 60.0, 2.0) << incremental;
+    EXPECT_NEAR(report.nlos_share, 1.0 / 9.0, 1e-9) << incremental;
+  }
+}
+
+TEST(TightCouplingTest, MixtureTuningParsesAndVbiOptionsAreChecked) {
+  EXPECT_EQ(*ParseMixtureTuning("vbi"), MixtureTuning::kVbi);
+  EXPECT_EQ(*ParseMixtureTuning("em"), MixtureTuning::kEm);
+  const auto bad = ParseMixtureTuning("vb");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("em|vbi"), std::string::npos);
+  TightOptions o;
+  o.vbi.components = 11;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("components"), std::string::npos) << why;
+}
+
+// ... and online (incremental, 10 s window) it tracks without look-ahead.
+TEST(TightCouplingTest, VbiMixtureOnlineTracksWithoutLookAhead) {
+  Scenario s = MakeScenario(40, 2, 60.0);
+  TightOptions o;
+  o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+  o.mixture_tuning = MixtureTuning::kVbi;
+  o.vbi.incremental = true;
+  o.window_s = 10.0;
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    0.05);
+  TightReport report;
+  const HoppingResult h =
+      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  EXPECT_EQ(h.updates, 40);
+  for (int k = 5; k < 40; ++k) {
+    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
+                         h.online[k].y_m - s.truth_local[k].y()),
+              0.5)
+        << k;
+  }
+  EXPECT_NEAR(report.nlos_share, 1.0 / 9.0, 1e-9);
+  Scenario cut = MakeScenario(40, 2, 60.0);
+  cut.inputs.epochs.resize(21);
+  const HoppingResult hc =
+      RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
+  for (int k = 0; k <= 20; ++k) {
+    EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
+    EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
+  }
+}
+
 // Issue 18's online options: msm with refit rounds, per-satellite
 // persistence, the lock-loss check (0.95 > the 8/9 LOS share: it fires at
 // every update after the start; 0.5: never) and the lagged output track the
