@@ -124,15 +124,13 @@ DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
               "msm: per-satellite LOS odds");
 // Issue 18, third attempt: libRSF's self-tuned mixture (gnss/vbi_mixture.h).
-DEFINE_string(pr_mixture_tuning, "em",
-              "--gnss pseudorange, mixture / msm: self-tuning em (LOS/NLOS "
-              "pair) | vbi (K free components, variational Bayes)");
+DEFINE_string(pr_mixture_tuning, "em", "mixture tuning: em | vbi");
 DEFINE_int32(pr_mixture_components, pgloc::VbiMixtureOptions().components,
-             "vbi: components of the batch start");
+             "vbi: components");
 DEFINE_bool(pr_mixture_incremental, pgloc::VbiMixtureOptions().incremental,
-            "vbi: keep the mixture between fits (libRSF's incremental)");
+            "vbi: incremental");
 DEFINE_double(pr_vbi_init_sigma, pgloc::VbiMixtureOptions().init_sigma_m,
-              "vbi: first component's start sigma (then x10 each), m");
+              "vbi: start sigma, m");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
