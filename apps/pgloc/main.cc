@@ -135,6 +135,14 @@ DEFINE_double(pr_clock_step_sigma_m, pgloc::TightOptions().clock_step_sigma_m,
 DEFINE_double(pr_drift_step_sigma_mps,
               pgloc::TightOptions().drift_step_sigma_mps,
               "isb: drift step, m/s");
+// Issue 18, third attempt: libRSF's self-tuned mixture (gnss/vbi_mixture.h).
+DEFINE_string(pr_mixture_tuning, "em", "mixture tuning: em | vbi");
+DEFINE_int32(pr_mixture_components, pgloc::VbiMixtureOptions().components,
+             "vbi: components");
+DEFINE_bool(pr_mixture_incremental, pgloc::VbiMixtureOptions().incremental,
+            "vbi: incremental");
+DEFINE_double(pr_vbi_init_sigma, pgloc::VbiMixtureOptions().init_sigma_m,
+              "vbi: start sigma, m");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -516,6 +524,15 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.isb_sigma_m = FLAGS_pr_isb_sigma_m;
   r.tight.clock_step_sigma_m = FLAGS_pr_clock_step_sigma_m;
   r.tight.drift_step_sigma_mps = FLAGS_pr_drift_step_sigma_mps;
+  auto mixture_tuning = pgloc::ParseMixtureTuning(FLAGS_pr_mixture_tuning);
+  if (!mixture_tuning.ok()) {
+    *error = mixture_tuning.status();
+    return false;
+  }
+  r.tight.mixture_tuning = *mixture_tuning;
+  r.tight.vbi.components = FLAGS_pr_mixture_components;
+  r.tight.vbi.incremental = FLAGS_pr_mixture_incremental;
+  r.tight.vbi.init_sigma_m = FLAGS_pr_vbi_init_sigma;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

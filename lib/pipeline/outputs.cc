@@ -169,6 +169,14 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
         isb[std::to_string(sys)] = JsonNumber(b);
       p["isb_m"] = std::move(isb);
     }
+    if (!r.tight.components.empty()) {  // --pr_mixture_tuning vbi
+      Json c = Json::array();
+      for (const MixtureComponent& m : r.tight.components)
+        c.push_back({{"weight", JsonNumber(m.weight)},
+                     {"mean_m", JsonNumber(m.mean_m)},
+                     {"sigma_m", JsonNumber(m.sigma_m)}});
+      p["components"] = std::move(c);
+    }
     w["pseudorange"] = std::move(p);
   }
   w["gnss_input"] = GnssInputName(r.gnss_input);

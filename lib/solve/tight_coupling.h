@@ -36,6 +36,7 @@
 #include "common/status.h"
 #include "gnss/nlos_mixture.h"
 #include "gnss/range_gate.h"
+#include "gnss/vbi_mixture.h"
 #include "graph/pose_graph.h"
 #include "graph/pseudorange_inputs.h"
 #include "solve/hopping_window.h"
@@ -77,6 +78,13 @@ enum class ClockModel {
 StatusOr<ClockModel> ParseClockModel(
     const std::string& text);  // per_system|isb
 std::string ClockModelName(ClockModel model);
+// How the mixture models are self-tuned (issue 18, third attempt).
+enum class MixtureTuning {
+  kEm,   // the LOS / NLOS pair by EM (gnss/nlos_mixture.h)
+  kVbi,  // K free components by variational Bayes (gnss/vbi_mixture.h)
+};
+StatusOr<MixtureTuning> ParseMixtureTuning(const std::string& text);  // em|vbi
+std::string MixtureTuningName(MixtureTuning tuning);
 
 struct TightOptions {
   PseudorangeErrorModel error_model = PseudorangeErrorModel::kMaxMixture;
@@ -86,6 +94,11 @@ struct TightOptions {
   NlosMixture mixture;
   bool self_tune = true;
   NlosFitOptions fit;
+  // kVbi: the mixture is `vbi`'s K components in metres, refitted where EM
+  // would be (libRSF's msm_vbi_full(_inc), gnss/vbi_mixture.h); the Cauchy
+  // stage and the range gate keep `mixture`'s LOS sigma.
+  MixtureTuning mixture_tuning = MixtureTuning::kEm;
+  VbiMixtureOptions vbi;
   int self_tune_rounds = 3;  // global: refit-and-solve rounds [-]
   // Receiver clock model (a temperature-compensated crystal, typical of
   // automotive receivers): white frequency noise on each system's clock and
@@ -190,6 +203,8 @@ struct TightRanges {
   static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};
   static constexpr ValueRange clock_step_sigma_m{1e-6, 1e4, "m"};
   static constexpr ValueRange drift_step_sigma_mps{1e-6, 1e3, "m/s"};
+  static constexpr ValueRange mixture_components{1.0, 10.0, ""};
+  static constexpr ValueRange vbi_init_sigma_m{0.01, 1e4, "m"};
 };
 
 // Per-epoch estimates besides the pose.
@@ -208,6 +223,8 @@ struct TightReport {
   // (global) / last-update (online) state [-].
   double nlos_share = 0.0;
   NlosMixture mixture;  // as fitted (or as given without self_tune)
+  // kVbi: the fitted components (component 0 the LOS one) [m].
+  std::vector<MixtureComponent> components;
   std::vector<TightEpochState> states;
   // ClockModel::kIsb: (system, inter-system bias [m]) of each non-reference
   // system present, and the reference system; empty / -1 otherwise.
