@@ -76,6 +76,12 @@ add_test(NAME scripts_evo_test
 set_tests_properties(scripts_evo_test PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:"
                      TIMEOUT 120)
 
+# scripts/peer-librsf's scorer and runner on fixtures (issue 18, docs/librsf.md).
+add_test(NAME scripts_peer_librsf_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/peer_librsf_test.sh
+                 ${PROJECT_SOURCE_DIR}/scripts/peer-librsf)
+set_tests_properties(scripts_peer_librsf_test PROPERTIES TIMEOUT 60)
+
 # SIGINT/SIGTERM/SIGKILL during run, eval and sweep, and two commands on one
 # folder (issue 6; issue 16 items 2, 3, 8).
 add_test(NAME scripts_interrupt_test
