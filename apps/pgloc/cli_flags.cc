@@ -146,6 +146,7 @@ const std::vector<FlagDoc>& Docs() {
       {"pr_height_walk", kTight, RUNLIKE, T::height_walk_m_per_sqrt_s},
       {"pr_fde", kTight, RUNLIKE, std::nullopt},
       {"pr_marginalize", kTight, RUNLIKE, std::nullopt},
+      {"pr_yaw_rate_bias", kTight, RUNLIKE, std::nullopt},
       {"pr_window_s", kTight, RUNLIKE, T::window_s},
       {"pr_iterations", kTight, RUNLIKE, T::max_iterations_online},
       {"pr_update_every", kTight, RUNLIKE, T::update_every_epochs},

@@ -91,6 +91,8 @@ DEFINE_bool(pr_fde, pgloc::RunOptions().pseudorange_fde,
 DEFINE_bool(pr_marginalize, pgloc::TightOptions().marginalize,
             "--gnss pseudorange, hopping: marginalise the states leaving the "
             "window into a prior instead of fixing its oldest node");
+DEFINE_bool(pr_yaw_rate_bias, pgloc::TightOptions().yaw_rate_bias,
+            "--gnss pseudorange: yaw-rate bias states (with --estimate_bias)");
 DEFINE_double(pr_window_s, pgloc::TightOptions().window_s,
               "--gnss pseudorange, hopping: sliding window, s");
 DEFINE_int32(pr_iterations, pgloc::TightOptions().max_iterations_online,
@@ -502,6 +504,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.pseudorange_sigma_scale = FLAGS_pr_sigma_scale;
   r.pseudorange_fde = FLAGS_pr_fde;
   r.tight.marginalize = FLAGS_pr_marginalize;
+  r.tight.yaw_rate_bias = FLAGS_pr_yaw_rate_bias;
   r.tight.gate.enabled = FLAGS_pr_gate;
   r.tight.gate.chi2 = FLAGS_pr_gate_chi2;
   r.tight.gate.position_sigma_m = FLAGS_pr_gate_sigma;

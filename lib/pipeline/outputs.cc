@@ -258,7 +258,8 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
   opt["gate_translation_m"] = JsonNumber(o.gate.translation_threshold_m);
   opt["gate_heading_deg"] = JsonNumber(o.gate.heading_threshold_deg);
   opt["identity_information"] = JsonNumber(o.graph.identity_information);
-  opt["estimate_yaw_rate_bias"] = o.graph.estimate_yaw_rate_bias;
+  const bool yaw_rate_bias = EffectiveGraphOptions(o).estimate_yaw_rate_bias;
+  opt["estimate_yaw_rate_bias"] = yaw_rate_bias;
   opt["gnss_loss"] = LossKindName(o.graph.gnss_loss);
   opt["gnss_loss_scale"] = JsonNumber(o.graph.gnss_loss_scale);
   // G1/G2 switches (issue 19): a sweep over them must be told apart.
@@ -268,7 +269,7 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
   opt["init_heading"] = o.init_heading_from_gnss ? "gnss_course" : "odometry";
   opt["solver"] = SolverMethodName(o.solver.method);
   w["options"] = std::move(opt);
-  if (o.graph.estimate_yaw_rate_bias) {
+  if (yaw_rate_bias) {
     Json biases = Json::array();
     for (double b : r.yaw_rate_bias_radps) biases.push_back(JsonNumber(b));
     w["yaw_rate_bias_radps"] = std::move(biases);

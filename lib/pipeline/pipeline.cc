@@ -582,6 +582,13 @@ Status CheckCanOverlap(const std::string& can_what,
       "placed (do both files use the same clock?)");
 }
 
+GraphOptions EffectiveGraphOptions(const RunOptions& o) {
+  GraphOptions g = o.graph;
+  if (o.gnss_input == GnssInput::kPseudorange && !o.tight.yaw_rate_bias)
+    g.estimate_yaw_rate_bias = false;
+  return g;
+}
+
 namespace {
 
 // The hopping (or, with pseudoranges, the tightly-coupled) window over
@@ -1099,7 +1106,7 @@ StatusOr<DriveResult> RunDrive(const Drive& drive, const RunOptions& o) {
     if (!f.gate.accepted || tight) continue;
     in.gnss.push_back({f.vehicle, f.utm_m, GnssInformation(f.epx_m, f.epy_m)});
   }
-  PoseGraph graph = BuildPoseGraph(in, o.graph);
+  PoseGraph graph = BuildPoseGraph(in, EffectiveGraphOptions(o));
   PseudorangeInputs pseudoranges;
   if (tight) {
     std::vector<PseudorangeEpoch> kept;

@@ -196,6 +196,11 @@ struct RunOptions : FrontEndOptions {
   bool IsValid(std::string* error) const;
 };
 
+// The graph options a run builds its graph with: `graph`, except that with
+// --gnss pseudorange the yaw-rate bias states also need
+// TightOptions::yaw_rate_bias (off by default: issue 18's fourth attempt).
+GraphOptions EffectiveGraphOptions(const RunOptions& o);
+
 // Valid ranges of RunOptions' own fields (IsValid, the command line, --help).
 struct RunRanges {
   static constexpr ValueRange default_epx_m{0.01, 1000.0, "m"};

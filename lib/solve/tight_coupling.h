@@ -105,13 +105,18 @@ struct TightOptions {
   // a random walk of the shared drift.
   double clock_walk_m_per_sqrt_s = 0.5;    // sigma_c [m / sqrt(s)]
   double drift_walk_mps_per_sqrt_s = 0.3;  // [m/s / sqrt(s)]
-  double height_walk_m_per_sqrt_s = 0.3;   // vertical motion [m / sqrt(s)]
-  double height_prior_sigma_m = 30.0;      // first epoch around its guess [m]
+  // Height: libRSF's odometry holds the vertical speed to 0 +- 0.03 m/s per
+  // ~0.2 s epoch, i.e. a height walk of ~0.013 m/sqrt(s) (a road changes
+  // height slowly). Measured (README, issue 18 fourth attempt): with 0.3
+  // the window's free height takes up the reflected groups' error.
+  double height_walk_m_per_sqrt_s = 0.013;  // vertical motion [m / sqrt(s)]
+  double height_prior_sigma_m = 30.0;       // first epoch around its guess [m]
   // The clock model; with kIsb the walks above apply to the height only and
   // the clock / drift links use the per-step sigmas below. The reference
   // system (no ISB state) is GPS if the drive has GPS ranges, else the
   // lowest system id present.
-  ClockModel clock_model = ClockModel::kPerSystem;
+  // kIsb since issue 18's fourth attempt (measured there, README).
+  ClockModel clock_model = ClockModel::kIsb;
   // libRSF's ISB prior is N(0, 0.5 m); measured (README, issue 18 third
   // attempt) 50 m: a receiver's GLONASS - GPS bias is tens of metres
   // (smartLoc's estimate -4 / -8 m, the simulator's up to +-30 m), and a
@@ -137,8 +142,15 @@ struct TightOptions {
   double reacquire_gap_s = 5.0;
   // Online: fold the factors of the states leaving the window into a dense
   // Gaussian prior on what they touch (Schur complement) instead of holding
-  // the window's oldest node fixed (copy-and-fix).
-  bool marginalize = false;
+  // the window's oldest node fixed (copy-and-fix). On since issue 18's
+  // fourth attempt: with the isb clock, the stiff height and no yaw-rate bias
+  // states it is what libRSF does (its ablation: +15 m RMSE without).
+  bool marginalize = true;
+  // Yaw-rate bias states in the graph of a tightly-coupled run. Off since
+  // issue 18's fourth attempt: a per-segment bias in the tight window lets
+  // a reflected group bend the heading (measured, README); libRSF has none.
+  // With true, --estimate_bias decides, as for fixes.
+  bool yaw_rate_bias = false;
   // Online: the range-level odometry gate (gnss/range_gate.h) on each
   // epoch's ranges before they enter the window, once the window has
   // settled (gate_settle_s after the first epoch) and while updates come
