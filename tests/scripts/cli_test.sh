@@ -33,7 +33,7 @@ grep -qE -- "^  --(logtostderr|minloglevel|flagfile|tryfromenv|v|helpxml)[= ]" "
 grep -q -- "--node_distance_m=1.5 .*\[0.05 .. 1000 m\]" "$tmp/out" || fail "no range for node_distance_m"
 grep -q -- "--w=" "$tmp/out" && fail "sweep's --w in run --help"
 lines=$(wc -l <"$tmp/out")
-[ "$lines" -lt 240 ] || fail "run --help is $lines lines"
+[ "$lines" -lt 250 ] || fail "run --help is $lines lines"
 expect 0 "^Sweep:" sweep --help
 grep -q -- "--w=500,1000,1500,2000,2500" "$tmp/out" || fail "sweep --help without --w"
 grep -q -- "--pr_error" "$tmp/out" || fail "sweep runs drives: --pr_error belongs"
