@@ -40,7 +40,7 @@ SolverReport SolveFromStarts(
   std::vector<std::string> ignored;  // the primary start said them already
   in.vehicle_initial =
       InitialGuess(dr, in.vehicle_t_s, fixes, anchors, other, o, &ignored);
-  PoseGraph candidate = BuildPoseGraph(in, o.graph);
+  PoseGraph candidate = BuildPoseGraph(in, EffectiveGraphOptions(o));
   const SolverReport r = SolvePoseGraph(o.solver, &candidate);
   record(other, r);
   total_s += r.time_s;
