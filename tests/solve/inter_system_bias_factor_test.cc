@@ -18,23 +18,13 @@ namespace {
 
 using testing_util::Evaluate;
 using testing_util::ExpectJacobiansMatchNumeric;
+using testing_util::TiltedSatelliteGeometry;
 
-// A satellite 20,000 km up and to the side, a tilted local frame; the range
-// holds a 30 km receiver clock and a -12.5 m inter-system bias at l = 0.
+// The range holds a 30 km receiver clock and a -12.5 m inter-system bias at
+// l = 0.
 constexpr double kClockM = 30000.0, kIsbM = -12.5;
-PseudorangeGeometry Geometry() {
-  PseudorangeGeometry g;
-  g.sat_minus_ref_m = Eigen::Vector3d(3e6, -4e6, 2e7);
-  g.ecef_J_local << 0.8, -0.6, 0.0,  //
-      0.36, 0.48, 0.8,               //
-      -0.48, -0.64, 0.6;
-  g.ref_local_shifted_m = Eigen::Vector3d(10.0, -5.0, 40.0);
-  g.range_m = g.sat_minus_ref_m.norm() + kClockM + kIsbM;
-  return g;
-}
-
 TEST(InterSystemBiasFactorTest, ZeroAtTruthAndTheInnerCostAtTheSum) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(kClockM + kIsbM);
   std::unique_ptr<ceres::CostFunction> f(
       InterSystemBiasCost::Create(PseudorangeCost::Create(g, 2.0)));
   ASSERT_EQ(f->parameter_block_sizes(), (std::vector<int32_t>{3, 1, 1, 1}));
@@ -61,7 +51,7 @@ TEST(InterSystemBiasFactorTest, ZeroAtTruthAndTheInnerCostAtTheSum) {
 }
 
 TEST(InterSystemBiasFactorTest, JacobiansMatchNumericDifferentiation) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(kClockM + kIsbM);
   const std::vector<std::vector<double>> p = {
       {13.0, -1.0, 2.0}, {35.0}, {29990.0}, {-3.0}};
   std::unique_ptr<ceres::CostFunction> plain(

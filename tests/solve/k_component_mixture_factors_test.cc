@@ -18,17 +18,9 @@ namespace {
 
 using testing_util::Evaluate;
 using testing_util::ExpectJacobiansMatchNumeric;
-
-PseudorangeGeometry Geometry() {
-  PseudorangeGeometry g;
-  g.sat_minus_ref_m = Eigen::Vector3d(3e6, -4e6, 2e7);
-  g.ecef_J_local << 0.8, -0.6, 0.0,  //
-      0.36, 0.48, 0.8,               //
-      -0.48, -0.64, 0.6;
-  g.ref_local_shifted_m = Eigen::Vector3d(10.0, -5.0, 40.0);
-  g.range_m = g.sat_minus_ref_m.norm() + 7.0;  // 7 m of clock at l = 0
-  return g;
-}
+using testing_util::ExpectSameMaxSumResiduals;
+using testing_util::MixtureNegLogP;
+using testing_util::TiltedSatelliteGeometry;
 
 // Four components as a VB fit leaves them (LOS first, offset removed).
 MixtureState FourComponents() {
@@ -40,26 +32,6 @@ MixtureState FourComponents() {
   return s;
 }
 
-// -log p(e) by the mixture's density (log-sum-exp), and its derivative.
-void NegLogP(const std::vector<MixtureComponent>& m, double e, double* nll,
-             double* dnll) {
-  double l_max = -1e300;
-  for (const auto& c : m) {
-    const double u = (e - c.mean_m) / c.sigma_m;
-    l_max = std::max(l_max, std::log(c.weight / c.sigma_m) - 0.5 * u * u);
-  }
-  double p = 0.0, dp = 0.0;
-  for (const auto& c : m) {
-    const double u = (e - c.mean_m) / c.sigma_m;
-    const double x =
-        std::exp(std::log(c.weight / c.sigma_m) - 0.5 * u * u - l_max);
-    p += x;
-    dp += -u / c.sigma_m * x;
-  }
-  *nll = -std::log(p) - l_max;
-  *dnll = -dp / p;
-}
-
 TEST(KComponentMixtureFactorTest, MaxSumIsTheExactNegLogLikelihood) {
   const MixtureState st = FourComponents();
   double offset = 0.0;
@@ -69,7 +41,7 @@ TEST(KComponentMixtureFactorTest, MaxSumIsTheExactNegLogLikelihood) {
     double r[2], dr[2], nll, dnll;
     // The range's own sigma (here 2 m) is not used by free components.
     MaxSumMixtureResidual(st, e, 2.0, r, dr);
-    NegLogP(st.components, e, &nll, &dnll);
+    MixtureNegLogP(st.components, e, &nll, &dnll);
     const double half = 0.5 * (r[0] * r[0] + r[1] * r[1]);
     if (first) offset = half - nll;
     first = false;
@@ -93,7 +65,7 @@ TEST(KComponentMixtureFactorTest, MaxSumIsTheExactNegLogLikelihood) {
 }
 
 TEST(KComponentMixtureFactorTest, MaxMixturePicksTheLargestDensity) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   const MixtureState st = FourComponents();
   std::unique_ptr<ceres::CostFunction> f(
       MaxMixturePseudorangeCost::Create(g, 2.0, &st));
@@ -126,7 +98,7 @@ TEST(KComponentMixtureFactorTest, MaxMixturePicksTheLargestDensity) {
 }
 
 TEST(KComponentMixtureFactorTest, JacobiansMatchCentralDifferences) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   for (const double wo : {0.0, 0.05}) {
     MixtureState st = FourComponents();
     // A LOS sigma of 2.5 m: with 0.8 m the central differences' roundoff
@@ -157,14 +129,8 @@ TEST(KComponentMixtureFactorTest, LosOddsActOnComponentZero) {
   const double rest = (1.0 - w0) / 0.45;
   shifted.components[0].weight = w0;
   for (size_t j = 1; j < 4; ++j) shifted.components[j].weight *= rest;
-  for (const double e : {0.0, 3.0, 20.0}) {
-    double r[2], dr[2], r_ref[2], dr_ref[2];
-    MaxSumMixtureResidual(st, e, 2.0, r, dr, 3.0);
-    MaxSumMixtureResidual(shifted, e, 2.0, r_ref, dr_ref);
-    EXPECT_NEAR(r[0], r_ref[0], 1e-12) << e;
-    EXPECT_NEAR(r[1], r_ref[1], 1e-12) << e;
-    EXPECT_NEAR(dr[1], dr_ref[1], 1e-12) << e;
-  }
+  ExpectSameMaxSumResiduals(st, /*los_odds=*/3.0, shifted, {0.0, 3.0, 20.0},
+                            /*sigma_i_m=*/2.0);
 }
 
 // Two free components with LOS sigma = los_scale sigma_i give the LOS /
@@ -177,14 +143,8 @@ TEST(KComponentMixtureFactorTest, TwoComponentsAreTheLosNlosPair) {
   pair.mixture.nlos_sigma_m = 6.0;
   MixtureState free = pair;
   free.components = {{0.7, 0.0, 3.0}, {0.3, 12.0, 6.0}};
-  for (const double e : {-5.0, 0.0, 6.0, 12.0, 70.0}) {
-    double r[2], dr[2], rf[2], drf[2];
-    MaxSumMixtureResidual(pair, e, 2.0, r, dr);
-    MaxSumMixtureResidual(free, e, 2.0, rf, drf);
-    EXPECT_NEAR(r[0], rf[0], 1e-12) << e;
-    EXPECT_NEAR(r[1], rf[1], 1e-12) << e;
-    EXPECT_NEAR(dr[1], drf[1], 1e-12) << e;
-  }
+  ExpectSameMaxSumResiduals(pair, /*los_odds=*/1.0, free,
+                            {-5.0, 0.0, 6.0, 12.0, 70.0}, /*sigma_i_m=*/2.0);
 }
 
 }  // namespace

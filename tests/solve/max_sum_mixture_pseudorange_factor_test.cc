@@ -19,17 +19,9 @@ namespace {
 using testing_util::Evaluate;
 using testing_util::ExpectJacobiansMatchNumeric;
 using testing_util::ExpectSameAs;
-
-PseudorangeGeometry Geometry() {
-  PseudorangeGeometry g;
-  g.sat_minus_ref_m = Eigen::Vector3d(3e6, -4e6, 2e7);
-  g.ecef_J_local << 0.8, -0.6, 0.0,  //
-      0.36, 0.48, 0.8,               //
-      -0.48, -0.64, 0.6;
-  g.ref_local_shifted_m = Eigen::Vector3d(10.0, -5.0, 40.0);
-  g.range_m = g.sat_minus_ref_m.norm() + 7.0;  // 7 m of clock at l = 0
-  return g;
-}
+using testing_util::ExpectSameMaxSumResiduals;
+using testing_util::MixtureNegLogP;
+using testing_util::TiltedSatelliteGeometry;
 
 MixtureState State(double outlier_weight) {
   MixtureState s;
@@ -44,12 +36,10 @@ MixtureState State(double outlier_weight) {
 
 // The components of State() for a range of sigma sigma_i: weight, mean,
 // sigma.
-struct Component {
-  double w, mu, s;
-};
-std::vector<Component> Components(const MixtureState& st, double sigma_i) {
+std::vector<MixtureComponent> Components(const MixtureState& st,
+                                         double sigma_i) {
   const double wo = st.outlier_weight;
-  std::vector<Component> c = {
+  std::vector<MixtureComponent> c = {
       {(1 - wo) * st.mixture.los_weight, 0.0, st.mixture.los_scale * sigma_i},
       {(1 - wo) * (1 - st.mixture.los_weight), st.mixture.nlos_mean_m,
        st.mixture.nlos_sigma_m}};
@@ -61,39 +51,27 @@ TEST(MaxSumMixtureFactorTest, HalfSquaredNormIsTheExactNegLogLikelihood) {
   const double sigma_i = 2.0;
   for (const double wo : {0.0, 0.05}) {
     const MixtureState st = State(wo);
-    const std::vector<Component> comps = Components(st, sigma_i);
+    const std::vector<MixtureComponent> comps = Components(st, sigma_i);
     double c_min = 1e300;
-    for (const Component& c : comps)
-      c_min = std::min(c_min, -std::log(c.w / c.s));
+    for (const MixtureComponent& c : comps)
+      c_min = std::min(c_min, -std::log(c.weight / c.sigma_m));
     const double constant = std::log(double(comps.size())) - c_min;
     for (const double e :
          {-40.0, -5.0, 0.0, 0.5, 3.0, 6.0, 9.0, 12.0, 20.0, 60.0, 250.0}) {
       double r[2], dr[2];
       MaxSumMixtureResidual(st, e, sigma_i, r, dr);
       EXPECT_GE(r[1], 0.0);
-      // p = sum_j (w_j / s_j) exp(-u_j^2 / 2) and dp/de, both scaled by
-      // exp(-l_max) (log-sum-exp: at 250 m the LOS density underflows).
-      double l_max = -1e300;
-      for (const Component& c : comps) {
-        const double u = (e - c.mu) / c.s;
-        l_max = std::max(l_max, std::log(c.w / c.s) - 0.5 * u * u);
-      }
-      double p = 0.0, dp = 0.0;
-      for (const Component& c : comps) {
-        const double u = (e - c.mu) / c.s;
-        const double x = std::exp(std::log(c.w / c.s) - 0.5 * u * u - l_max);
-        p += x;
-        dp += -u / c.s * x;
-      }
-      const double nll = -std::log(p) - l_max;
+      // -log p and d(-log p)/de = -(dp/de) / p from the density.
+      double nll, dnll;
+      MixtureNegLogP(comps, e, &nll, &dnll);
       EXPECT_NEAR(0.5 * (r[0] * r[0] + r[1] * r[1]), nll + constant,
                   1e-9 * (1.0 + nll))
           << "e " << e << " outlier weight " << wo;
       // The gradient of 0.5 |r|^2 is that of -log p: every component
       // pulls by its responsibility (a max-mixture's only its chosen one).
       if (r[1] > 1e-6) {
-        EXPECT_NEAR(r[0] * dr[0] + r[1] * dr[1], -dp / p,
-                    1e-7 * (1.0 + std::abs(dp / p)))
+        EXPECT_NEAR(r[0] * dr[0] + r[1] * dr[1], dnll,
+                    1e-7 * (1.0 + std::abs(dnll)))
             << "e " << e;
       }
     }
@@ -123,16 +101,10 @@ TEST(MaxSumMixtureFactorTest, LosOddsScaleTheLosWeight) {
   const MixtureState st = State(0.0);
   MixtureState shifted = st;
   shifted.mixture.los_weight = 2.1 / 2.4;
-  for (const double e : {0.0, 6.0, 15.0}) {
-    double r[2], dr[2], r_ref[2], dr_ref[2];
-    MaxSumMixtureResidual(st, e, 2.0, r, dr, 3.0);
-    MaxSumMixtureResidual(shifted, e, 2.0, r_ref, dr_ref);
-    EXPECT_NEAR(r[0], r_ref[0], 1e-12) << e;
-    EXPECT_NEAR(r[1], r_ref[1], 1e-12) << e;
-    EXPECT_NEAR(dr[1], dr_ref[1], 1e-12) << e;
-  }
+  ExpectSameMaxSumResiduals(st, /*los_odds=*/3.0, shifted, {0.0, 6.0, 15.0},
+                            /*sigma_i_m=*/2.0);
   // Through the cost function: odds read at every evaluation.
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   double odds = 1.0;
   std::unique_ptr<ceres::CostFunction> f(
       MaxSumMixturePseudorangeCost::Create(g, 2.0, &st, &odds));
@@ -146,7 +118,7 @@ TEST(MaxSumMixtureFactorTest, LosOddsScaleTheLosWeight) {
 }
 
 TEST(MaxSumMixtureFactorTest, JacobiansMatchCentralDifferences) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   for (const double wo : {0.0, 0.05}) {
     MixtureState st = State(wo);
     std::unique_ptr<ceres::CostFunction> f(
@@ -169,7 +141,7 @@ TEST(MaxSumMixtureFactorTest, JacobiansMatchCentralDifferences) {
 }
 
 TEST(MaxSumMixtureFactorTest, CauchyStageIsTheMaxMixtures) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   MixtureState st = State(0.0);
   st.robust_stage = true;
   std::unique_ptr<ceres::CostFunction> f(

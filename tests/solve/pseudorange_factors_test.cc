@@ -20,18 +20,7 @@ namespace {
 using testing_util::Evaluate;
 using testing_util::ExpectJacobiansMatchNumeric;
 using testing_util::ExpectSameAs;
-
-// A satellite 20,000 km up and to the side, a tilted local frame.
-PseudorangeGeometry Geometry() {
-  PseudorangeGeometry g;
-  g.sat_minus_ref_m = Eigen::Vector3d(3e6, -4e6, 2e7);
-  g.ecef_J_local << 0.8, -0.6, 0.0,  //
-      0.36, 0.48, 0.8,               //
-      -0.48, -0.64, 0.6;
-  g.ref_local_shifted_m = Eigen::Vector3d(10.0, -5.0, 40.0);
-  g.range_m = g.sat_minus_ref_m.norm() + 7.0;  // 7 m of clock at l = 0
-  return g;
-}
+using testing_util::TiltedSatelliteGeometry;
 
 struct ReferencePseudorange {
   PseudorangeGeometry g;
@@ -55,7 +44,7 @@ struct ReferencePseudorange {
 };
 
 TEST(PseudorangeFactorTest, ZeroAtTruthHandComputedAndAutodiff) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   std::unique_ptr<ceres::CostFunction> f(PseudorangeCost::Create(g, 2.0));
   // At l = 0 with the 7 m clock the range is explained: r = 0; 3 m less
   // clock leaves e = 3 m, r = 1.5.
@@ -73,7 +62,7 @@ TEST(PseudorangeFactorTest, ZeroAtTruthHandComputedAndAutodiff) {
 }
 
 TEST(MaxMixturePseudorangeFactorTest, JacobiansInEveryComponentAndStage) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   MixtureState state;  // default mixture
   std::unique_ptr<ceres::CostFunction> f(
       MaxMixturePseudorangeCost::Create(g, 2.0, &state));
@@ -104,7 +93,7 @@ TEST(MaxMixturePseudorangeFactorTest, JacobiansInEveryComponentAndStage) {
 // components takes it (r_0 = e / sigma_out), a line-of-sight one keeps the
 // LOS component, and 0.5 |r|^2 differences are the components' -log ratios.
 TEST(MaxMixturePseudorangeFactorTest, OutlierComponentTakesTheFarRanges) {
-  const PseudorangeGeometry g = Geometry();
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(/*clock_m=*/7.0);
   MixtureState state;
   state.mixture.nlos_mean_m = 5.0;
   state.mixture.nlos_sigma_m = 3.0;
