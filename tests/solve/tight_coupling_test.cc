@@ -129,6 +129,56 @@ double ClockOf(const TightEpochState& st, int system) {
   return NAN;
 }
 
+// The tests' options: the defaults with pseudorange error model `model`;
+// each test sets what else it varies.
+TightOptions OptionsWith(PseudorangeErrorModel model) {
+  TightOptions o;
+  o.error_model = model;
+  return o;
+}
+
+// The global solve on the drive's own graph, Ceres' default options.
+SolverReport SolveGlobal(Scenario* s, const TightOptions& o,
+                         TightReport* report) {
+  return SolveTightGlobal(s->inputs, o, SolverOptions(), &s->graph, report);
+}
+
+// The online tests' run: from 5 m east and 5 m north of the first true
+// position, `start_yaw_rad` off.
+HoppingResult RunOnline(const Scenario& s, const TightOptions& o,
+                        TightReport* report, double start_yaw_rad = 0.05) {
+  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
+                    start_yaw_rad);
+  return RunTightOnline(s.graph, s.inputs, 0, start, o, report);
+}
+
+// Every online pose from `first_epoch` on is within 0.5 m (horizontal) of
+// the truth (the first epochs still pull in from the start's 7 m offset).
+void ExpectOnlineTracks(const Scenario& s, const HoppingResult& h,
+                        int first_epoch) {
+  for (size_t k = first_epoch; k < s.truth_local.size(); ++k) {
+    const double dx = h.online[k].x_m - s.truth_local[k].x();
+    const double dy = h.online[k].y_m - s.truth_local[k].y();
+    EXPECT_LT(std::hypot(dx, dy), 0.5)
+        << "epoch " << k << " dx " << dx << " dy " << dy << " yaw "
+        << h.online[k].yaw_rad;
+  }
+}
+
+// The online poses up to `last_epoch` of `h` (RunOnline(s, o)) do not
+// depend on the data after it: the drive cut after `last_epoch` gives them
+// bit for bit.
+void ExpectNoLookAhead(const Scenario& s, const TightOptions& o,
+                       const HoppingResult& h, int last_epoch) {
+  Scenario cut = s;
+  cut.inputs.epochs.resize(last_epoch + 1);
+  const HoppingResult hc = RunOnline(cut, o, nullptr);
+  for (int k = 0; k <= last_epoch; ++k) {
+    EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
+    EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
+  }
+}
+
 TEST(PseudorangeCostTest, ZeroAtTruthAndHandComputedOffset) {
   Scenario s = MakeScenario(2, -1, 0.0, /*noise_m=*/0.0);
   const PseudorangeEpochInputs& ep = s.inputs.epochs[0];
@@ -255,11 +305,9 @@ TEST(DcsLossTest, ContinuousWithTheRightSlope) {
 
 TEST(TightCouplingTest, RecoversPositionAndClocks) {
   Scenario s = MakeScenario(30, -1, 0.0);
-  TightOptions o;
-  o.error_model = PseudorangeErrorModel::kGaussian;
+  const TightOptions o = OptionsWith(PseudorangeErrorModel::kGaussian);
   TightReport report;
-  const SolverReport r =
-      SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+  const SolverReport r = SolveGlobal(&s, o, &report);
   ASSERT_TRUE(r.usable) << r.message;
   EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3);
   ASSERT_EQ(report.states.size(), 30u);
@@ -276,16 +324,14 @@ TEST(TightCouplingTest, RecoversPositionAndClocks) {
 
 TEST(TightCouplingTest, MixturePicksTheReflectedComponentForPlanted60m) {
   Scenario gauss = MakeScenario(30, 2, 60.0);
-  TightOptions og;
-  og.error_model = PseudorangeErrorModel::kGaussian;
-  SolveTightGlobal(gauss.inputs, og, SolverOptions(), &gauss.graph, nullptr);
+  const TightOptions og = OptionsWith(PseudorangeErrorModel::kGaussian);
+  SolveGlobal(&gauss, og, nullptr);
   const double gauss_error = MaxHorizontalError(gauss, gauss.graph);
 
   Scenario s = MakeScenario(30, 2, 60.0);
   TightOptions o;  // max-mixture, self-tuning
   TightReport report;
-  const SolverReport r =
-      SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+  const SolverReport r = SolveGlobal(&s, o, &report);
   ASSERT_TRUE(r.usable) << r.message;
   const double mixture_error = MaxHorizontalError(s, s.graph);
   EXPECT_GT(gauss_error, 3.0);  // the reflection drags least squares off
@@ -308,10 +354,8 @@ TEST(TightCouplingTest, RobustKernelsBeatLeastSquaresOnTheReflection) {
        {PseudorangeErrorModel::kHuber, PseudorangeErrorModel::kCauchy,
         PseudorangeErrorModel::kDcs}) {
     Scenario s = MakeScenario(30, 2, 60.0);
-    TightOptions o;
-    o.error_model = model;
-    const SolverReport r =
-        SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, nullptr);
+    const TightOptions o = OptionsWith(model);
+    const SolverReport r = SolveGlobal(&s, o, nullptr);
     ASSERT_TRUE(r.usable);
     // Huber still gives a reflection a linear pull; the redescending
     // kernels ignore it.
@@ -325,42 +369,22 @@ TEST(TightCouplingTest, OnlineWindowTracksWithoutLookAhead) {
   Scenario s = MakeScenario(40, 2, 60.0);
   TightOptions o;
   o.window_s = 10.0;
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
   TightReport report;
-  const HoppingResult h =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  const HoppingResult h = RunOnline(s, o, &report);
   EXPECT_EQ(h.updates, 40);
   EXPECT_EQ(h.unusable_iterations, 0);
-  for (int k = 0; k < 40; ++k) {
-    if (k < 5) continue;
-    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
-                         h.online[k].y_m - s.truth_local[k].y()),
-              0.5)
-        << k << " " << h.online[k].yaw_rad << " dx "
-        << h.online[k].x_m - s.truth_local[k].x() << " dy "
-        << h.online[k].y_m - s.truth_local[k].y();
-  }
+  ExpectOnlineTracks(s, h, /*first_epoch=*/5);
   // The online pose at epoch 20 does not depend on data after it.
-  Scenario cut = MakeScenario(40, 2, 60.0);
-  cut.inputs.epochs.resize(21);
-  const HoppingResult hc =
-      RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
-  for (int k = 0; k <= 20; ++k) {
-    EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
-    EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
-  }
+  ExpectNoLookAhead(s, o, h, /*last_epoch=*/20);
 }
 
 // Issue 18: the max-sum-mixture (--pr_error msm) finds the planted 60 m
 // reflection globally as the max-mixture does.
 TEST(TightCouplingTest, MaxSumMixtureGlobalClassifiesThePlanted60m) {
   Scenario s = MakeScenario(30, 2, 60.0);
-  TightOptions o;
-  o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+  const TightOptions o = OptionsWith(PseudorangeErrorModel::kMaxSumMixture);
   TightReport report;
-  const SolverReport r =
-      SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+  const SolverReport r = SolveGlobal(&s, o, &report);
   ASSERT_TRUE(r.usable) << r.message;
   EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3);
   EXPECT_NEAR(report.mixture.nlos_mean_m, 60.0, 1.0);
@@ -374,13 +398,11 @@ TEST(TightCouplingTest, MaxSumMixtureGlobalClassifiesThePlanted60m) {
 TEST(TightCouplingTest, VbiMixtureGlobalClassifiesThePlanted60m) {
   for (const bool incremental : {false, true}) {
     Scenario s = MakeScenario(30, 2, 60.0);
-    TightOptions o;
-    o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+    TightOptions o = OptionsWith(PseudorangeErrorModel::kMaxSumMixture);
     o.mixture_tuning = MixtureTuning::kVbi;
     o.vbi.incremental = incremental;
     TightReport report;
-    const SolverReport r =
-        SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+    const SolverReport r = SolveGlobal(&s, o, &report);
     ASSERT_TRUE(r.usable) << r.message;
     EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3) << incremental;
     ASSERT_FALSE(report.components.empty());
@@ -408,32 +430,16 @@ TEST(TightCouplingTest, MixtureTuningParsesAndVbiOptionsAreChecked) {
 // ... and online (incremental, 10 s window) it tracks without look-ahead.
 TEST(TightCouplingTest, VbiMixtureOnlineTracksWithoutLookAhead) {
   Scenario s = MakeScenario(40, 2, 60.0);
-  TightOptions o;
-  o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+  TightOptions o = OptionsWith(PseudorangeErrorModel::kMaxSumMixture);
   o.mixture_tuning = MixtureTuning::kVbi;
   o.vbi.incremental = true;
   o.window_s = 10.0;
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
   TightReport report;
-  const HoppingResult h =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  const HoppingResult h = RunOnline(s, o, &report);
   EXPECT_EQ(h.updates, 40);
-  for (int k = 5; k < 40; ++k) {
-    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
-                         h.online[k].y_m - s.truth_local[k].y()),
-              0.5)
-        << k;
-  }
+  ExpectOnlineTracks(s, h, /*first_epoch=*/5);
   EXPECT_NEAR(report.nlos_share, 1.0 / 9.0, 1e-9);
-  Scenario cut = MakeScenario(40, 2, 60.0);
-  cut.inputs.epochs.resize(21);
-  const HoppingResult hc =
-      RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
-  for (int k = 0; k <= 20; ++k) {
-    EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
-    EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
-  }
+  ExpectNoLookAhead(s, o, h, /*last_epoch=*/20);
 }
 
 // Issue 18's online options: msm with refit rounds, per-satellite
@@ -442,18 +448,15 @@ TEST(TightCouplingTest, VbiMixtureOnlineTracksWithoutLookAhead) {
 // drive, without look-ahead.
 TEST(TightCouplingTest, OnlineMsmLockCheckAndLaggedOutputTrack) {
   Scenario s = MakeScenario(40, 2, 60.0);
-  TightOptions o;
-  o.error_model = PseudorangeErrorModel::kMaxSumMixture;
+  TightOptions o = OptionsWith(PseudorangeErrorModel::kMaxSumMixture);
   o.online_self_tune_rounds = 2;
   o.output_lag_s = 3.0;
   o.persist_odds = 10.0;  // per-satellite persistence, too
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
   for (const double share : {0.5, 0.95}) {
+    SCOPED_TRACE(::testing::Message() << "share " << share);
     o.lock_los_share_min = share;
     TightReport report;
-    const HoppingResult h =
-        RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+    const HoppingResult h = RunOnline(s, o, &report);
     EXPECT_EQ(h.updates, 40);
     EXPECT_EQ(h.unusable_iterations, 0);
     // The start is in the window for the first 10 updates (the Cauchy
@@ -463,20 +466,8 @@ TEST(TightCouplingTest, OnlineMsmLockCheckAndLaggedOutputTrack) {
     } else {
       EXPECT_EQ(report.lock_losses, 40 - 10);
     }
-    for (int k = 5; k < 40; ++k) {
-      EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
-                           h.online[k].y_m - s.truth_local[k].y()),
-                0.5)
-          << "share " << share << " epoch " << k;
-    }
-    Scenario cut = MakeScenario(40, 2, 60.0);
-    cut.inputs.epochs.resize(21);
-    const HoppingResult hc =
-        RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
-    for (int k = 0; k <= 20; ++k) {
-      EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
-      EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
-    }
+    ExpectOnlineTracks(s, h, /*first_epoch=*/5);
+    ExpectNoLookAhead(s, o, h, /*last_epoch=*/20);
   }
 }
 
@@ -489,13 +480,9 @@ TEST(TightCouplingTest, LaggedOutputIsTheAnchorPlusOdometry) {
   Scenario s = MakeScenario(20, -1, 0.0, 0.0);
   TightOptions o;
   o.output_lag_s = 3.0;
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.0);
-  const HoppingResult lagged =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, nullptr);
+  const HoppingResult lagged = RunOnline(s, o, nullptr, /*start_yaw_rad=*/0.0);
   o.output_lag_s = 0.0;
-  const HoppingResult plain =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, nullptr);
+  const HoppingResult plain = RunOnline(s, o, nullptr, /*start_yaw_rad=*/0.0);
   for (int k = 0; k < 20; ++k)
     EXPECT_EQ(lagged.window_final[k].x_m, plain.window_final[k].x_m) << k;
   for (int k = 4; k < 20; ++k) {
@@ -505,12 +492,6 @@ TEST(TightCouplingTest, LaggedOutputIsTheAnchorPlusOdometry) {
   }
 }
 
-}  // namespace
-}  // namespace pgloc
-
-namespace pgloc {
-namespace {
-
 // The marginalising window (no node held fixed, the leaving states folded
 // into a prior) tracks the reflected-satellite drive as the fixed-anchor one
 // does, and its prior is what keeps it there: no failure to linearise.
@@ -519,25 +500,11 @@ TEST(TightCouplingTest, MarginalizedWindowTracks) {
   TightOptions o;
   o.window_s = 5.0;
   o.marginalize = true;
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
-  const HoppingResult h =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, nullptr);
+  const HoppingResult h = RunOnline(s, o, nullptr);
   EXPECT_EQ(h.marginalization_failures, 0);
   EXPECT_EQ(h.unusable_iterations, 0);
-  for (int k = 5; k < 60; ++k) {
-    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
-                         h.online[k].y_m - s.truth_local[k].y()),
-              0.5)
-        << k;
-  }
+  ExpectOnlineTracks(s, h, /*first_epoch=*/5);
 }
-
-}  // namespace
-}  // namespace pgloc
-
-namespace pgloc {
-namespace {
 
 // The range gate in the online window: the planted +60 m reflection is
 // rejected before it enters (it disagrees with the odometry's prediction),
@@ -549,11 +516,8 @@ TEST(TightCouplingTest, RangeGateRejectsThePlantedReflectionOnline) {
   o.window_s = 10.0;
   o.gate.enabled = true;
   o.gate_settle_s = 5.0;
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
   TightReport report;
-  const HoppingResult h =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  const HoppingResult h = RunOnline(s, o, &report);
   EXPECT_EQ(h.unusable_iterations, 0);
   // Epochs 5..39 are gated: 35 x 9 ranges; satellite 2 fails each time
   // (35), a noisy LOS range at most rarely.
@@ -561,27 +525,9 @@ TEST(TightCouplingTest, RangeGateRejectsThePlantedReflectionOnline) {
   EXPECT_GE(report.gate.rejected, 35);
   EXPECT_LE(report.gate.rejected, 38);
   EXPECT_EQ(report.gate.fallbacks, 0);
-  for (int k = 5; k < 40; ++k) {
-    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
-                         h.online[k].y_m - s.truth_local[k].y()),
-              0.5)
-        << k;
-  }
-  Scenario cut = MakeScenario(40, 2, 60.0);
-  cut.inputs.epochs.resize(21);
-  const HoppingResult hc =
-      RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
-  for (int k = 0; k <= 20; ++k) {
-    EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
-    EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
-  }
+  ExpectOnlineTracks(s, h, /*first_epoch=*/5);
+  ExpectNoLookAhead(s, o, h, /*last_epoch=*/20);
 }
-
-}  // namespace
-}  // namespace pgloc
-
-namespace pgloc {
-namespace {
 
 // The time-differenced gate: a reflection that appears at epoch 20 (+60 m
 // on satellite 2) is a jump in the range change the odometry does not
@@ -594,29 +540,15 @@ TEST(TightCouplingTest, DifferencedGateCatchesAReflectionThatAppears) {
   o.gate.hold_s = 100.0;
   o.gate_settle_s = 5.0;
   o.gate_time_differenced = true;
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
   TightReport report;
-  const HoppingResult h =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+  const HoppingResult h = RunOnline(s, o, &report);
   // Epoch 20's jump is rejected, epochs 21..39 are held; of the 34 x 9
   // gated LOS range changes (noise 0.42 m) a few fail the 3-sigma bound.
   EXPECT_GE(report.gate.rejected, 1);
   EXPECT_LE(report.gate.rejected, 8);
   EXPECT_GE(report.gate.held, 19);
-  for (int k = 5; k < 40; ++k) {
-    EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
-                         h.online[k].y_m - s.truth_local[k].y()),
-              0.5)
-        << k;
-  }
+  ExpectOnlineTracks(s, h, /*first_epoch=*/5);
 }
-
-}  // namespace
-}  // namespace pgloc
-
-namespace pgloc {
-namespace {
 
 // The online window on the one engine holds the global problem's factors:
 // with a window longer than the drive (nothing leaves, nothing is fixed),
@@ -626,15 +558,11 @@ namespace {
 // has.
 TEST(TightCouplingTest, OnlineWindowOverTheWholeDriveIsTheGlobalSolve) {
   Scenario s = MakeScenario(30, -1, 0.0);
-  TightOptions o;
-  o.error_model = PseudorangeErrorModel::kGaussian;
+  TightOptions o = OptionsWith(PseudorangeErrorModel::kGaussian);
   o.window_s = 1000.0;
   o.max_iterations_online = 50;
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
   TightReport online_report, global_report;
-  const HoppingResult h =
-      RunTightOnline(s.graph, s.inputs, 0, start, o, &online_report);
+  const HoppingResult h = RunOnline(s, o, &online_report);
   EXPECT_EQ(h.unusable_iterations, 0);
   PoseGraph g = s.graph;
   SolverOptions so;
@@ -656,12 +584,6 @@ TEST(TightCouplingTest, OnlineWindowOverTheWholeDriveIsTheGlobalSolve) {
             0.5);
 }
 
-}  // namespace
-}  // namespace pgloc
-
-namespace pgloc {
-namespace {
-
 // Issue 18, third attempt: libRSF's clock model (ClockModel::kIsb), one
 // receiver clock per epoch and one constant GLONASS - GPS bias. The
 // scenario's clocks are exactly that (GPS 30 km - 50 m/s t, GLONASS + a
@@ -674,12 +596,10 @@ TEST(TightCouplingTest, IsbClockModelRecoversThePlantedIsbGlobally) {
     for (auto& ep : s.inputs.epochs)
       for (auto& m : ep.ranges)
         if (m.system == kGlonass) m.range_m += isb_m - s.isb_m;
-    TightOptions o;
-    o.error_model = PseudorangeErrorModel::kGaussian;
+    TightOptions o = OptionsWith(PseudorangeErrorModel::kGaussian);
     o.clock_model = ClockModel::kIsb;
     TightReport report;
-    const SolverReport r =
-        SolveTightGlobal(s.inputs, o, SolverOptions(), &s.graph, &report);
+    const SolverReport r = SolveGlobal(&s, o, &report);
     ASSERT_TRUE(r.usable) << r.message;
     EXPECT_LT(MaxHorizontalError(s, s.graph), 0.3) << isb_m;
     EXPECT_EQ(report.isb_reference_system, kGps);
@@ -717,24 +637,17 @@ TEST(TightCouplingTest, IsbClockModelRecoversThePlantedIsbGlobally) {
 // default mixture.
 TEST(TightCouplingTest, IsbClockModelOnlineKeepsTheIsbThroughTheWindow) {
   Scenario s = MakeScenario(60, 2, 60.0);
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    0.05);
   for (bool marginalize : {true, false}) {
+    SCOPED_TRACE(::testing::Message() << "marginalize " << marginalize);
     TightOptions o;
     o.clock_model = ClockModel::kIsb;
     o.window_s = 5.0;
     o.marginalize = marginalize;
     TightReport report;
-    const HoppingResult h =
-        RunTightOnline(s.graph, s.inputs, 0, start, o, &report);
+    const HoppingResult h = RunOnline(s, o, &report);
     EXPECT_EQ(h.marginalization_failures, 0);
     EXPECT_EQ(h.unusable_iterations, 0);
-    for (int k = 5; k < 60; ++k) {
-      EXPECT_LT(std::hypot(h.online[k].x_m - s.truth_local[k].x(),
-                           h.online[k].y_m - s.truth_local[k].y()),
-                0.5)
-          << k << " marginalize " << marginalize;
-    }
+    ExpectOnlineTracks(s, h, /*first_epoch=*/5);
     ASSERT_EQ(report.isb_m.size(), 1u);
     // Copy-and-fix keeps only the window's information on the ISB (5 s of
     // GLONASS ranges, with the prior); the marginalised prior keeps all of
@@ -743,15 +656,7 @@ TEST(TightCouplingTest, IsbClockModelOnlineKeepsTheIsbThroughTheWindow) {
         << "marginalize " << marginalize;
     EXPECT_NEAR(report.states[59].drift_mps, -50.0, 0.2);
     if (!marginalize) continue;
-    // No look-ahead.
-    Scenario cut = MakeScenario(60, 2, 60.0);
-    cut.inputs.epochs.resize(31);
-    const HoppingResult hc =
-        RunTightOnline(cut.graph, cut.inputs, 0, start, o, nullptr);
-    for (int k = 0; k <= 30; ++k) {
-      EXPECT_EQ(hc.online[k].x_m, h.online[k].x_m) << k;
-      EXPECT_EQ(hc.online[k].y_m, h.online[k].y_m) << k;
-    }
+    ExpectNoLookAhead(s, o, h, /*last_epoch=*/30);
   }
 }
 
