@@ -7,19 +7,8 @@
 set -u
 pgloc="$1"
 root="$2"
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/cli_test.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-
-# expect RC PATTERN ARGS...: exit code RC and PATTERN (grep -E) in stdout+stderr.
-expect() {
-  local rc="$1" pattern="$2"
-  shift 2
-  "$pgloc" "$@" >"$tmp/out" 2>&1
-  local got=$?
-  [ "$got" -eq "$rc" ] || fail "pgloc $*: exit $got, expected $rc: $(head -5 "$tmp/out")"
-  grep -qE -- "$pattern" "$tmp/out" || fail "pgloc $*: no '$pattern' in: $(head -20 "$tmp/out")"
-}
+# $tmp, fail and expect RC PATTERN ARGS...
+. "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 
 # Help: exit 0, grouped, only pgloc's flags, shortest defaults, ranges.
 expect 0 "^pgloc run: " run --help

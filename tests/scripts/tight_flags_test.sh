@@ -7,19 +7,8 @@
 # accepted (the run goes on to the data, exit 2 for a folder that is none).
 set -u
 pgloc="$1"
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/tight_flags_test.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-
-# expect RC PATTERN ARGS...: exit code RC and PATTERN (grep -E) in stdout+stderr.
-expect() {
-  local rc="$1" pattern="$2"
-  shift 2
-  "$pgloc" "$@" >"$tmp/out" 2>&1
-  local got=$?
-  [ "$got" -eq "$rc" ] || fail "pgloc $*: exit $got, expected $rc: $(head -5 "$tmp/out")"
-  grep -qE -- "$pattern" "$tmp/out" || fail "pgloc $*: no '$pattern' in: $(head -20 "$tmp/out")"
-}
+# $tmp, fail and expect RC PATTERN ARGS...
+. "$(dirname "${BASH_SOURCE[0]}")/cli_common.sh"
 
 "$pgloc" run --help >"$tmp/help" 2>&1 || fail "run --help: exit $?"
 # flag, default in help, range as help and the error print it, a value
