@@ -145,6 +145,14 @@ DEFINE_bool(pr_mixture_incremental, pgloc::VbiMixtureOptions().incremental,
             "vbi: incremental");
 DEFINE_double(pr_vbi_init_sigma, pgloc::VbiMixtureOptions().init_sigma_m,
               "vbi: start sigma, m");
+// Issue 18, sixth attempt: the cost of the VB fit (gnss/vbi_mixture.h).
+DEFINE_int32(pr_vbi_iterations, pgloc::VbiMixtureOptions().max_iterations,
+             "vbi: VB iterations per fit (cap)");
+DEFINE_double(pr_vbi_min_change,
+              pgloc::VbiMixtureOptions().min_likelihood_change,
+              "vbi: relative likelihood change that ends a fit");
+DEFINE_int32(pr_vbi_max_components, pgloc::VbiMixtureOptions().max_components,
+             "vbi incremental: most components");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -536,6 +544,9 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.vbi.components = FLAGS_pr_mixture_components;
   r.tight.vbi.incremental = FLAGS_pr_mixture_incremental;
   r.tight.vbi.init_sigma_m = FLAGS_pr_vbi_init_sigma;
+  r.tight.vbi.max_iterations = FLAGS_pr_vbi_iterations;
+  r.tight.vbi.min_likelihood_change = FLAGS_pr_vbi_min_change;
+  r.tight.vbi.max_components = FLAGS_pr_vbi_max_components;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -31,6 +31,8 @@
 #include <string>
 #include <vector>
 
+#include "common/range.h"
+
 namespace pgloc {
 
 struct MixtureComponent {
@@ -52,14 +54,30 @@ struct VbiMixtureOptions {
   double dirichlet_concentration = 1.0;  // alpha0 [-], [1e-6, 1e6]
   double normal_info_scaling = 1e-4;     // beta0 [-], [1e-9, 1e6]
   double wishart_dof = 1.0;              // nu0 [-], [1e-3, 1e6]
-  int max_iterations = 100;              // VB iterations per fit [-], >= 1
-  double min_likelihood_change = 1e-5;   // relative, stops the fit [-]
+  // VB iterations per fit [-], [1, 1000]. Incremental: the next fit starts
+  // from where this one stopped, so a cap spreads the fit over updates.
+  int max_iterations = 100;
+  // The fit stops when sum_i sum_k rho_ik changes by less than this,
+  // relative [-], [0, 1].
+  double min_likelihood_change = 1e-5;
   int min_samples = 15;                  // fewer residuals: no fit [-]
   bool incremental = false;              // see the header comment
   int max_components = 10;               // incremental cap [-], [1, 32]
   double min_samples_per_component = 2;  // incremental pruning [-], >= 0
   bool remove_offset = true;
+  // The unoptimised transcription of the iteration (two exps per
+  // responsibility and iteration) instead of the fast kernel (vbi_mixture.cc:
+  // the same sums, one exp per non-negligible responsibility); kept as the
+  // tests' reference, a few times slower.
+  bool reference_kernel = false;
   bool IsValid(std::string* error) const;
+};
+
+// Valid ranges of the options the command line sets (IsValid, docs/flags.md).
+struct VbiMixtureRanges {
+  static constexpr ValueRange max_iterations{1.0, 1000.0, ""};
+  static constexpr ValueRange min_likelihood_change{0.0, 1.0, ""};
+  static constexpr ValueRange max_components{1.0, 32.0, ""};
 };
 
 // The K components of the batch start: mean 0, sigma init_sigma_m 10^j,

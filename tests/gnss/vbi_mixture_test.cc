@@ -162,6 +162,39 @@ TEST(VbiMixtureTest, IncrementalAgreesWithBatchOnStationaryData) {
   EXPECT_LE(inc.mixture().size(), 10u);
 }
 
+// The fast kernel against the reference transcription on a seeded urban-
+// canyon-like sample (LOS 2 m, a reflected group at 25 m, a broad tail at
+// 60 m): the same components to 1e-9 (relative to the sigma for the means)
+// and the same iteration count, batch and over a chain of incremental fits
+// (each fit's birth and pruning decisions depend on the last, so a chain
+// shows any drift). Measured: differences under 1e-12.
+TEST(VbiMixtureTest, FastKernelGivesTheReferenceMixture) {
+  const std::vector<MixtureComponent> truth = {
+      {0.65, 0.0, 2.0}, {0.25, 25.0, 5.0}, {0.10, 60.0, 30.0}};
+  for (const bool incremental : {false, true}) {
+    VbiMixtureOptions o;
+    o.incremental = incremental;
+    VbiMixtureFitter fast(o);
+    o.reference_kernel = true;
+    VbiMixtureFitter reference(o);
+    for (unsigned s = 0; s < (incremental ? 12u : 3u); ++s) {
+      const auto e = Draw(truth, 400, 300 + s);
+      ASSERT_TRUE(fast.Fit(e));
+      ASSERT_TRUE(reference.Fit(e));
+      EXPECT_EQ(fast.last_iterations(), reference.last_iterations());
+      EXPECT_GT(fast.last_iterations(), 1);
+      const auto& a = fast.mixture();
+      const auto& b = reference.mixture();
+      ASSERT_EQ(a.size(), b.size()) << "fit " << s;
+      for (size_t k = 0; k < a.size(); ++k) {
+        EXPECT_NEAR(a[k].weight, b[k].weight, 1e-9) << s << " " << k;
+        EXPECT_NEAR(a[k].mean_m, b[k].mean_m, 1e-9 * b[k].sigma_m) << s;
+        EXPECT_NEAR(a[k].sigma_m, b[k].sigma_m, 1e-9 * b[k].sigma_m) << s;
+      }
+    }
+  }
+}
+
 TEST(VbiMixtureTest, TooFewOrNonFiniteResidualsLeaveTheMixture) {
   VbiMixtureFitter fit(VbiMixtureOptions{});
   const auto before = fit.mixture();
@@ -184,6 +217,18 @@ TEST(VbiMixtureTest, OptionsValidity) {
   o.init_sigma_m = -1.0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("init_sigma_m"), std::string::npos);
+  o = VbiMixtureOptions{};
+  o.max_iterations = 1001;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_iterations must be in [1, 1000]"), std::string::npos);
+  o = VbiMixtureOptions{};
+  o.min_likelihood_change = 1.5;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("min_likelihood_change"), std::string::npos);
+  o = VbiMixtureOptions{};
+  o.max_components = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_components"), std::string::npos);
 }
 
 }  // namespace

@@ -47,5 +47,8 @@ pr_lock_los_share|0|0 .. 1|-|-0.01|1.01|0|1
 pr_lock_check_s|2|0 .. 3600|s|-1|3601|0|3600
 pr_output_lag_s|0|0 .. 3600|s|-0.5|3600.5|0|3600
 pr_persist_odds|1|1 .. 1000000|-|0.99|2000000|1|1e6
+pr_vbi_iterations|100|1 .. 1000|-|0|1001|1|1000
+pr_vbi_min_change|1e-05|0 .. 1|-|-0.1|1.5|0|1
+pr_vbi_max_components|10|1 .. 32|-|0|33|1|32
 EOF
 echo "tight flags: ranges in help and enforced"
