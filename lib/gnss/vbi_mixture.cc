@@ -217,10 +217,10 @@ int IterateReference(const VbiMixtureOptions& o, const Prior& p,
   return iterations;
 }
 
-// exp(x) is below 2^-57 of the column's largest term (exp(0) = 1) for x <
-// -40, so adding it cannot change the column's sum (the sum of <= 32 such
-// terms is under half an ulp of 1): the fast kernel takes it as 0 and skips
-// the exp.
+// exp(x) < 2^-57 for x < -40: against the column's largest term, exp(0) =
+// 1, such a term moves the column's sum (>= 1) by at most an ulp (up to 26
+// of them, not at all: their sum is under half an ulp of 1), so the fast
+// kernel takes it as 0 and skips the exp.
 constexpr double kNegligibleLog = -40.0;
 
 // Normalises one column of K log values, col[k], to probabilities in place

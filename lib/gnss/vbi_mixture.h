@@ -60,15 +60,17 @@ struct VbiMixtureOptions {
   // The fit stops when sum_i sum_k rho_ik changes by less than this,
   // relative [-], [0, 1].
   double min_likelihood_change = 1e-5;
-  int min_samples = 15;                  // fewer residuals: no fit [-]
-  bool incremental = false;              // see the header comment
-  int max_components = 10;               // incremental cap [-], [1, 32]
+  int min_samples = 15;      // fewer residuals: no fit [-]
+  bool incremental = false;  // see the header comment
+  // Incremental: the most components [-], [1, 32]. Each fit adds one; at
+  // the cap the lightest leaves for it (so 2 keeps one old component).
+  int max_components = 10;
   double min_samples_per_component = 2;  // incremental pruning [-], >= 0
   bool remove_offset = true;
   // The unoptimised transcription of the iteration (two exps per
   // responsibility and iteration) instead of the fast kernel (vbi_mixture.cc:
   // the same sums, one exp per non-negligible responsibility); kept as the
-  // tests' reference, a few times slower.
+  // tests' reference, 1.7x slower.
   bool reference_kernel = false;
   bool IsValid(std::string* error) const;
 };

@@ -195,6 +195,41 @@ TEST(VbiMixtureTest, FastKernelGivesTheReferenceMixture) {
   }
 }
 
+// The caps (--pr_vbi_iterations, --pr_vbi_max_components): a capped fit
+// stops at its cap and keeps at most max_components; incremental, the next
+// fit starts where the last stopped, so on stationary data (the same canyon-
+// like sample, window after window) the capped fit reaches the uncapped
+// one's density: the fit is spread over updates, not cut short.
+TEST(VbiMixtureTest, CappedIncrementalFitsReachTheUncappedDensity) {
+  const std::vector<MixtureComponent> truth = {
+      {0.65, 0.0, 2.0}, {0.25, 25.0, 5.0}, {0.10, 60.0, 30.0}};
+  VbiMixtureOptions o;
+  o.incremental = true;
+  VbiMixtureFitter full(o);
+  o.max_iterations = 5;
+  o.max_components = 3;
+  VbiMixtureFitter capped(o);
+  for (unsigned s = 0; s < 30; ++s) {
+    const auto e = Draw(truth, 400, 500 + s);
+    ASSERT_TRUE(full.Fit(e));
+    ASSERT_TRUE(capped.Fit(e));
+    EXPECT_LE(capped.last_iterations(), 5);
+    EXPECT_LE(capped.mixture().size(), 3u);
+  }
+  // The uncapped fit needed more than the cap (else the test shows nothing).
+  EXPECT_GT(full.last_iterations(), 5);
+  const double peak = Density(truth, 0.0);
+  for (double x = -10.0; x <= 80.0; x += 0.5)
+    EXPECT_NEAR(Density(capped.mixture(), x), Density(full.mixture(), x),
+                0.05 * peak)
+        << "x = " << x;
+  // The same LOS component (component 0, mean 0 after the offset removal):
+  // measured 2.37 and 2.37 m (the truth's 2 m widened by the reflected
+  // group's near tail).
+  EXPECT_NEAR(capped.mixture()[0].sigma_m, full.mixture()[0].sigma_m, 0.1);
+  EXPECT_NEAR(full.mixture()[0].sigma_m, 2.0, 0.5);
+}
+
 TEST(VbiMixtureTest, TooFewOrNonFiniteResidualsLeaveTheMixture) {
   VbiMixtureFitter fit(VbiMixtureOptions{});
   const auto before = fit.mixture();
