@@ -169,6 +169,11 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
         isb[std::to_string(sys)] = JsonNumber(b);
       p["isb_m"] = std::move(isb);
     }
+    if (o.tight.fold_rule != FoldRule::kAll) {  // --pr_marginalize_trusted
+      p["fold_ranges"] = {{"rule", FoldRuleName(o.tight.fold_rule)},
+                          {"trusted", r.tight.fold_trusted},
+                          {"untrusted", r.tight.fold_untrusted}};
+    }
     if (!r.tight.components.empty()) {  // --pr_mixture_tuning vbi
       Json c = Json::array();
       for (const MixtureComponent& m : r.tight.components)

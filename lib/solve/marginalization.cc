@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "common/angles.h"
 #include "solve/ceres_problem.h"
 #include "solve/factors/dense_prior_factor.h"
+#include "solve/pose2_manifold.h"
 
 namespace pgloc {
 
@@ -136,6 +138,36 @@ StatusOr<LinearSystem> LinearizeAndEliminate(ceres::Problem* problem,
       jt * Eigen::Map<const Eigen::VectorXd>(
                residuals.data(), static_cast<int>(residuals.size()));
   return SchurComplementSparse(h, g, num_dropped);
+}
+
+StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
+                                 const std::vector<double*>& drop,
+                                 const std::vector<double*>& keep,
+                                 const std::vector<double*>& pose_blocks) {
+  ceres::Problem::Options po = CeresProblemOptions();
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem m(po);
+  // The weighted terms' losses: a ScaledLoss (weight x rho, or weight x s
+  // without a loss) scales the cost, so the Jacobian and residual by
+  // sqrt(weight) after Ceres' corrector.
+  std::vector<std::unique_ptr<ceres::LossFunction>> scaled;
+  for (const FoldTerm& t : terms) {
+    CHECK(t.cost != nullptr);
+    CHECK(t.weight > 0.0 && std::isfinite(t.weight)) << t.weight;
+    ceres::LossFunction* loss = t.loss;
+    if (t.weight != 1.0) {
+      scaled.push_back(std::make_unique<ceres::ScaledLoss>(
+          t.loss, t.weight, ceres::DO_NOT_TAKE_OWNERSHIP));
+      loss = scaled.back().get();
+    }
+    m.AddResidualBlock(t.cost, loss, t.blocks);
+  }
+  for (double* p : drop) CHECK(m.HasParameterBlock(p)) << "untouched drop";
+  for (double* p : keep) CHECK(m.HasParameterBlock(p)) << "untouched keep";
+  for (double* p : pose_blocks)
+    if (m.HasParameterBlock(p)) m.SetManifold(p, new Pose2Manifold);
+  return LinearizeAndEliminate(&m, drop, keep);
 }
 
 void FactorInformation(const LinearSystem& system,

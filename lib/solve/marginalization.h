@@ -70,6 +70,27 @@ StatusOr<LinearSystem> LinearizeAndEliminate(ceres::Problem* problem,
                                              const std::vector<double*>& drop,
                                              const std::vector<double*>& keep);
 
+// One factor of a fold (the tightly-coupled online window's slide): its
+// cost and loss (not owned; the loss may be null) on `blocks`, its cost
+// multiplied by `weight` (> 0), so it adds weight J^T J and weight J^T r.
+// A factor left out of the fold is simply not passed (issue 18, fifth
+// attempt: the ranges the mixture classifies reflected).
+struct FoldTerm {
+  ceres::CostFunction* cost = nullptr;
+  ceres::LossFunction* loss = nullptr;
+  std::vector<double*> blocks;
+  double weight = 1.0;  // [-], > 0
+};
+
+// LinearizeAndEliminate of `terms` at their blocks' current values; the
+// blocks in `pose_blocks` step on Pose2Manifold. A term of weight 1 enters
+// as it is (bit for bit the unweighted fold). Every block of `drop` and
+// `keep` must be touched by a term (CHECKed).
+StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
+                                 const std::vector<double*>& drop,
+                                 const std::vector<double*>& keep,
+                                 const std::vector<double*>& pose_blocks);
+
 // S and r0 of the prior for the system (see the file comment).
 void FactorInformation(const LinearSystem& system,
                        const MarginalizationOptions& options,

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <type_traits>
 #include <unordered_map>
 
 #include "graph/pose_graph.h"
@@ -81,6 +82,41 @@ std::string MixtureTuningName(MixtureTuning tuning) {
   return tuning == MixtureTuning::kVbi ? "vbi" : "em";
 }
 
+StatusOr<FoldRule> ParseFoldRule(const std::string& text) {
+  if (text == "all") return FoldRule::kAll;
+  if (text == "los") return FoldRule::kLos;
+  if (text == "chi2") return FoldRule::kChi2;
+  return InvalidArgumentError("unknown fold rule '" + text +
+                              "' (all|los|chi2)");
+}
+
+std::string FoldRuleName(FoldRule rule) {
+  switch (rule) {
+    case FoldRule::kAll:
+      return "all";
+    case FoldRule::kLos:
+      return "los";
+    case FoldRule::kChi2:
+      return "chi2";
+  }
+  return "?";
+}
+
+bool TrustedForFold(FoldRule rule, double chi2, double error_m,
+                    double los_sigma_m, bool best_is_los) {
+  switch (rule) {
+    case FoldRule::kAll:
+      return true;
+    case FoldRule::kLos:
+      return best_is_los;
+    case FoldRule::kChi2: {
+      const double u = error_m / los_sigma_m;
+      return u * u <= chi2;
+    }
+  }
+  return true;
+}
+
 bool TightOptions::IsValid(std::string* error) const {
   auto bad = [&](const std::string& what) {
     if (error) *error = "pseudorange options: " + what;
@@ -144,7 +180,12 @@ bool TightOptions::IsValid(std::string* error) const {
       !CheckRange("clock_step_sigma_m", clock_step_sigma_m,
                   R::clock_step_sigma_m, &range_error) ||
       !CheckRange("drift_step_sigma_mps", drift_step_sigma_mps,
-                  R::drift_step_sigma_mps, &range_error))
+                  R::drift_step_sigma_mps, &range_error) ||
+      !CheckRange("fold_chi2", fold_chi2, R::fold_chi2, &range_error) ||
+      !CheckRange("fold_untrusted_weight", fold_untrusted_weight,
+                  R::fold_untrusted_weight, &range_error) ||
+      !CheckRange("fold_information_scale", fold_information_scale,
+                  R::fold_information_scale, &range_error))
     return bad(range_error);
   return true;
 }
@@ -162,6 +203,8 @@ double Median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + mid, v.end());
   return v[mid];
 }
+
+class TightWindow;  // the online window (below)
 
 // Parameter blocks of the epoch states and the residual set-up shared by the
 // global and the online back ends. Poses live in a CeresProblemState over
@@ -396,6 +439,10 @@ class TightProblem {
           }
         };
         const PseudorangeGeometry& g = geometry_[k][i];
+        // The online window keeps which range each factor is: its slide
+        // classifies the leaving ones (TightOptions::fold_rule).
+        if constexpr (std::is_same_v<Problem, TightWindow>)
+          problem->SetNextRange(static_cast<long>(k), static_cast<int>(i));
         switch (o_.error_model) {
           case PseudorangeErrorModel::kMaxMixture:
             add(MaxMixturePseudorangeCost::Create(g, m.sigma_m, &mixture_),
@@ -656,6 +703,8 @@ class TightWindow {
   // window's first epoch moves; dense priors are the marginalisation's).
   enum Kind { kPlain, kStart, kPrior };
   void set_kind(Kind kind) { kind_ = kind; }
+  // The next factor added is range i of epoch k (TightProblem::AddEpochs).
+  void SetNextRange(long k, int i) { next_range_ = {k, i}; }
 
   // A pose-graph edge (MakeEdgeFactor: the factor Ceres gets), its fixed
   // nodes fixed states.
@@ -693,6 +742,9 @@ class TightWindow {
     std::vector<std::unique_ptr<ceres::CostFunction>> costs;
     std::vector<std::unique_ptr<ceres::LossFunction>> losses;
     std::vector<std::vector<int>> states;
+    std::vector<Kind> kinds;
+    // (epoch, index) of a range factor, (-1, -1) for the others.
+    std::vector<std::pair<long, int>> ranges;
   };
   Leaving Slide(long k_lo, int v_lo, bool start_factors_too) {
     Leaving out;
@@ -712,6 +764,8 @@ class TightWindow {
       out.costs.push_back(std::move(f.cost));
       out.losses.push_back(std::move(f.loss));
       out.states.push_back(f.states);
+      out.kinds.push_back(f.kind);
+      out.ranges.push_back(f.range);
     }
     live_.resize(kept);
     gn_.RemoveFactors(handles);
@@ -776,6 +830,7 @@ class TightWindow {
     std::unique_ptr<ceres::CostFunction> cost;
     std::unique_ptr<ceres::LossFunction> loss;
     std::vector<int> states;
+    std::pair<long, int> range{-1, -1};  // a range's (epoch, index)
   };
 
   void SetFixed(int s) {
@@ -821,6 +876,8 @@ class TightWindow {
     for (size_t k = 0; k < blocks.size(); ++k)
       f.states.push_back(StateOf(blocks[k], sizes[k]));
     f.handle = gn_.AddFactor(f.cost.get(), f.loss.get(), f.states);
+    f.range = next_range_;
+    next_range_ = {-1, -1};
     live_.push_back(std::move(f));
   }
 
@@ -831,6 +888,7 @@ class TightWindow {
   TightProblem* tp_;
   const std::vector<int>& vehicle_of_;
   Kind kind_ = kPlain;
+  std::pair<long, int> next_range_{-1, -1};
   long k0_ = 0, k1_ = 0;
   std::unordered_map<const double*, int> state_;
   std::vector<double*> host_;
@@ -964,6 +1022,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   long win_k_lo = -1, epochs_taken = -1;  // epochs [.., epochs_taken] in
   int vehicles_taken = start_vehicle;     // edges arriving up to it in
   bool start_priors_on = false;
+  int fold_trusted = 0, fold_untrusted = 0;  // ranges folded (fold_rule)
   // Takes in the odometry edges arriving at vehicles (vehicles_taken, v]
   // from the window (vehicles >= v_lo), their bias nodes with their priors
   // and the walks between bias nodes in the window.
@@ -1007,32 +1066,54 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     if (!options.marginalize || leaving.costs.empty()) return true;
     // The factors that left, on the host's blocks (the window's current
     // estimate): drop the states out of the window, keep the free others.
-    ceres::Problem::Options po = CeresProblemOptions();
-    po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem m(po);
+    // Each leaving range is classified there first (fold_rule): a trusted
+    // one is folded as it is, the others with fold_untrusted_weight (0: left
+    // out, and the states only they touched with them); every factor but
+    // the previous prior with fold_information_scale (a diagnostic).
+    const MixtureState& mix = *tp.mixture();
+    std::vector<FoldTerm> terms;
     std::vector<int> drop, keep;
     for (size_t i = 0; i < leaving.costs.size(); ++i) {
-      std::vector<double*> blocks;
+      double weight = leaving.kinds[i] == TightWindow::kPrior
+                          ? 1.0
+                          : options.fold_information_scale;
+      const auto [k, r] = leaving.ranges[i];
+      if (k >= 0) {
+        bool trusted = true;
+        if (options.fold_rule != FoldRule::kAll) {
+          const double sigma_m = inputs.epochs[k].ranges[r].sigma_m;
+          const double e = tp.Error(k, r);
+          const double los_sigma_m = mix.components.empty()
+                                         ? mix.mixture.los_scale * sigma_m
+                                         : mix.components.front().sigma_m;
+          trusted = TrustedForFold(options.fold_rule, options.fold_chi2, e,
+                                   los_sigma_m, tp.Best(e, sigma_m) == 0);
+        }
+        ++(trusted ? fold_trusted : fold_untrusted);
+        if (!trusted) weight *= options.fold_untrusted_weight;
+      }
+      if (weight == 0.0) continue;
+      FoldTerm t;
+      t.cost = leaving.costs[i].get();
+      t.loss = leaving.losses[i].get();
+      t.weight = weight;
       for (int s : leaving.states[i]) {
-        blocks.push_back(window.Host(s));
+        t.blocks.push_back(window.Host(s));
         if (window.Fixed(s)) continue;
         std::vector<int>& to = window.Out(s, k_lo, v_lo) ? drop : keep;
         if (std::find(to.begin(), to.end(), s) == to.end()) to.push_back(s);
       }
-      m.AddResidualBlock(leaving.costs[i].get(), leaving.losses[i].get(),
-                         blocks);
+      terms.push_back(std::move(t));
     }
     if (keep.empty() || drop.empty()) return true;
-    std::vector<double*> drop_blocks, keep_blocks;
+    std::vector<double*> drop_blocks, keep_blocks, pose_blocks;
     for (int s : drop) drop_blocks.push_back(window.Host(s));
     for (int s : keep) keep_blocks.push_back(window.Host(s));
-    for (int s : drop)
-      if (window.Size(s) == 3) m.SetManifold(window.Host(s), new Pose2Manifold);
-    for (int s : keep)
-      if (window.Size(s) == 3) m.SetManifold(window.Host(s), new Pose2Manifold);
+    for (const std::vector<int>* states : {&drop, &keep})
+      for (int s : *states)
+        if (window.Size(s) == 3) pose_blocks.push_back(window.Host(s));
     const StatusOr<LinearSystem> schur =
-        LinearizeAndEliminate(&m, drop_blocks, keep_blocks);
+        FoldTerms(terms, drop_blocks, keep_blocks, pose_blocks);
     if (!schur.ok()) return false;
     MarginalPrior prior;  // on raw blocks: x0 as stored, no shift
     for (int s : keep) {
@@ -1334,6 +1415,8 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     tp.Report(report);
     report->gate = gate.counts();
     report->lock_losses = lock_losses;
+    report->fold_trusted = fold_trusted;
+    report->fold_untrusted = fold_untrusted;
   }
   out.total_s = Since(t_all);
   return out;

@@ -86,6 +86,23 @@ enum class MixtureTuning {
 StatusOr<MixtureTuning> ParseMixtureTuning(const std::string& text);  // em|vbi
 std::string MixtureTuningName(MixtureTuning tuning);
 
+// Which ranges leaving the online window the slide folds into its prior
+// (TightOptions::fold_rule; issue 18, fifth attempt, "marginalise only what
+// is trusted").
+enum class FoldRule {
+  kAll,   // every one (the fold before the fifth attempt)
+  kLos,   // those the mixture's best component at the estimate calls LOS
+  kChi2,  // those whose squared whitened LOS residual is <= fold_chi2
+};
+StatusOr<FoldRule> ParseFoldRule(const std::string& text);  // all|los|chi2
+std::string FoldRuleName(FoldRule rule);
+// Whether a leaving range is trusted under `rule`: its error e = observed -
+// predicted at the window's estimate [m], its LOS sigma [m], the bound on
+// (e / sigma)^2 [-], and whether the mixture's best component for it is the
+// LOS one.
+bool TrustedForFold(FoldRule rule, double chi2, double error_m,
+                    double los_sigma_m, bool best_is_los);
+
 struct TightOptions {
   PseudorangeErrorModel error_model = PseudorangeErrorModel::kMaxMixture;
   double loss_scale = 3.0;  // Huber / Cauchy scale, sigmas of e [-]
@@ -191,6 +208,21 @@ struct TightOptions {
   // with its LOS : NLOS prior odds multiplied by persist_odds, one classified
   // NLOS divided by it. 1 = off (the mixture's weight for every range).
   double persist_odds = 1.0;  // [-], [1, 1e6]
+  // Online, marginalize (issue 18, fifth attempt): a slide folds the ranges
+  // that leave the window at its current estimate, and a reflected range
+  // the mixture has not yet recognised makes the prior confidently wrong.
+  // So each leaving range is classified first (FoldRule, TrustedForFold):
+  // trusted ones are folded as they are, the others with their cost times
+  // fold_untrusted_weight (0: left out of the fold, their information lost
+  // rather than made wrong). Odometry, clock, drift and height links are
+  // always folded. kAll = the fold of the fourth attempt.
+  FoldRule fold_rule = FoldRule::kAll;
+  double fold_chi2 = 9.0;  // kChi2: bound on (e / sigma)^2 [-], [0.1, 1e4]
+  double fold_untrusted_weight = 0.0;  // [-], [0, 1]
+  // Diagnostic: every factor folded (not the previous prior, which is folded
+  // again) enters with its cost times this, so in the linear limit the
+  // prior's information is scaled by it; 1 = the plain fold.
+  double fold_information_scale = 1.0;  // [-], [1e-3, 1e3]
   bool IsValid(std::string* error) const;
 };
 
@@ -217,6 +249,9 @@ struct TightRanges {
   static constexpr ValueRange drift_step_sigma_mps{1e-6, 1e3, "m/s"};
   static constexpr ValueRange mixture_components{1.0, 10.0, ""};
   static constexpr ValueRange vbi_init_sigma_m{0.01, 1e4, "m"};
+  static constexpr ValueRange fold_chi2{0.1, 1e4, ""};
+  static constexpr ValueRange fold_untrusted_weight{0.0, 1.0, ""};
+  static constexpr ValueRange fold_information_scale{1e-3, 1e3, ""};
 };
 
 // Per-epoch estimates besides the pose.
@@ -246,6 +281,10 @@ struct TightReport {
   std::vector<double> residual_m;
   RangeGateCounts gate;  // online: what the range gate did
   int lock_losses = 0;   // online: re-acquisitions (lock_los_share_min)
+  // Online, marginalize: ranges folded into the prior as trusted, and the
+  // untrusted ones left out or down-weighted (TightOptions::fold_rule).
+  int fold_trusted = 0;
+  int fold_untrusted = 0;
 };
 
 // Global: optimises every free node of `graph` and the epoch states.
