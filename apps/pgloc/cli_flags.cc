@@ -176,6 +176,7 @@ const std::vector<FlagDoc>& Docs() {
       {"pr_marginalize_untrusted_weight", kTight, RUNLIKE,
        T::fold_untrusted_weight},
       {"pr_marginalize_info_scale", kTight, RUNLIKE, T::fold_information_scale},
+      {"pr_marginalize_clock", kTight, RUNLIKE, std::nullopt},
       {"models", kEval, "eval", std::nullopt},
       {"table4", kEval, "eval", std::nullopt},
       {"w", kSweep, "sweep", H::window_m},

@@ -162,6 +162,9 @@ DEFINE_double(pr_marginalize_info_scale,
               pgloc::TightOptions().fold_information_scale,
               "--pr_marginalize: factor on the information folded into the "
               "prior (diagnostic)");
+DEFINE_bool(pr_marginalize_clock, pgloc::TightOptions().fold_keep_clock,
+            "--pr_marginalize: the prior keeps the clock, drift and ISB "
+            "(false: integrated out; diagnostic)");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -562,6 +565,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.fold_chi2 = FLAGS_pr_marginalize_chi2;
   r.tight.fold_untrusted_weight = FLAGS_pr_marginalize_untrusted_weight;
   r.tight.fold_information_scale = FLAGS_pr_marginalize_info_scale;
+  r.tight.fold_keep_clock = FLAGS_pr_marginalize_clock;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

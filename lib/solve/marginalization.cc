@@ -170,6 +170,51 @@ StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
   return LinearizeAndEliminate(&m, drop, keep);
 }
 
+LinearSystem IntegrateOut(const LinearSystem& system,
+                          const std::vector<int>& keep, double relative_floor) {
+  const int n = static_cast<int>(system.information.rows());
+  std::vector<bool> kept(n, false);
+  for (int k : keep) {
+    CHECK(k >= 0 && k < n && !kept[k]) << "bad or repeated keep index " << k;
+    kept[k] = true;
+  }
+  std::vector<int> out;
+  for (int i = 0; i < n; ++i)
+    if (!kept[i]) out.push_back(i);
+  const int nk = static_cast<int>(keep.size());
+  const int no = static_cast<int>(out.size());
+  const Eigen::MatrixXd& h = system.information;
+  Eigen::MatrixXd hkk(nk, nk), hko(nk, no), hoo(no, no);
+  Eigen::VectorXd gk(nk), go(no);
+  for (int a = 0; a < nk; ++a) {
+    gk[a] = system.gradient[keep[a]];
+    for (int b = 0; b < nk; ++b) hkk(a, b) = h(keep[a], keep[b]);
+    for (int b = 0; b < no; ++b) hko(a, b) = h(keep[a], out[b]);
+  }
+  for (int a = 0; a < no; ++a) {
+    go[a] = system.gradient[out[a]];
+    for (int b = 0; b < no; ++b) hoo(a, b) = h(out[a], out[b]);
+  }
+  LinearSystem r;
+  if (no == 0) {
+    r.information = hkk;
+    r.gradient = gk;
+    return r;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(
+      0.5 * (hoo + hoo.transpose()));
+  const Eigen::VectorXd& lambda = es.eigenvalues();
+  const double floor = std::max(relative_floor * lambda.cwiseAbs().maxCoeff(),
+                                std::numeric_limits<double>::min());
+  Eigen::VectorXd inv(no);
+  for (int i = 0; i < no; ++i) inv[i] = lambda[i] > floor ? 1.0 / lambda[i] : 0;
+  const Eigen::MatrixXd pinv =
+      es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  r.information = hkk - hko * pinv * hko.transpose();
+  r.gradient = gk - hko * pinv * go;
+  return r;
+}
+
 void FactorInformation(const LinearSystem& system,
                        const MarginalizationOptions& options,
                        Eigen::MatrixXd* sqrt_information,

@@ -91,6 +91,14 @@ StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
                                  const std::vector<double*>& keep,
                                  const std::vector<double*>& pose_blocks);
 
+// The Schur complement of a dense system onto the indices `keep` with the
+// other block pseudo-inverted (eigenvalues below `relative_floor` times the
+// largest treated as zero), for a block that may be singular: a prior's
+// states integrated out of it (TightOptions::fold_keep_clock).
+LinearSystem IntegrateOut(const LinearSystem& system,
+                          const std::vector<int>& keep,
+                          double relative_floor = 1e-10);
+
 // S and r0 of the prior for the system (see the file comment).
 void FactorInformation(const LinearSystem& system,
                        const MarginalizationOptions& options,

@@ -1115,6 +1115,31 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     const StatusOr<LinearSystem> schur =
         FoldTerms(terms, drop_blocks, keep_blocks, pose_blocks);
     if (!schur.ok()) return false;
+    LinearSystem system = *schur;
+    if (!options.fold_keep_clock) {
+      // The clock, drift and ISB states integrated out of the prior.
+      auto clock_like = [&](int s) {
+        double* h = window.Host(s);
+        if (window.Size(s) != 1) return false;
+        if (tp.IsIsbState(h)) return true;
+        const long e = tp.EpochOfState(h, k_lo, epochs_taken);
+        return e >= 0 && h != tp.Height(e);
+      };
+      std::vector<int> kept_states, kept_index;
+      int at = 0;
+      for (int s : keep) {
+        if (!clock_like(s)) {
+          kept_states.push_back(s);
+          for (int i = 0; i < window.Size(s); ++i) kept_index.push_back(at + i);
+        }
+        at += window.Size(s);
+      }
+      if (kept_states.empty()) return true;
+      system = IntegrateOut(system, kept_index);
+      keep = kept_states;
+      keep_blocks.clear();
+      for (int s : keep) keep_blocks.push_back(window.Host(s));
+    }
     MarginalPrior prior;  // on raw blocks: x0 as stored, no shift
     for (int s : keep) {
       prior.sizes.push_back(window.Size(s));
@@ -1125,7 +1150,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     for (int s : keep)
       for (int i = 0; i < window.Size(s); ++i)
         prior.x0[c++] = window.Host(s)[i];
-    FactorInformation(*schur, MarginalizationOptions(), &prior.sqrt_information,
+    FactorInformation(system, MarginalizationOptions(), &prior.sqrt_information,
                       &prior.offset);
     if (prior.sqrt_information.rows() == 0) return true;
     window.set_kind(TightWindow::kPrior);

@@ -223,6 +223,10 @@ struct TightOptions {
   // again) enters with its cost times this, so in the linear limit the
   // prior's information is scaled by it; 1 = the plain fold.
   double fold_information_scale = 1.0;  // [-], [1e-3, 1e3]
+  // Diagnostic: false integrates the receiver clock, drift and ISB states
+  // out of each new prior, so it carries only poses, heights (and bias
+  // nodes) from the past, as copy-and-fix carries the oldest pose.
+  bool fold_keep_clock = true;
   bool IsValid(std::string* error) const;
 };
 
