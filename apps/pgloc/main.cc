@@ -147,24 +147,18 @@ DEFINE_double(pr_vbi_init_sigma, pgloc::VbiMixtureOptions().init_sigma_m,
               "vbi: start sigma, m");
 // Issue 18, fifth attempt: marginalise only what is trusted
 // (lib/solve/tight_coupling.h, TightOptions::fold_rule).
-DEFINE_string(pr_marginalize_trusted,
-              pgloc::FoldRuleName(pgloc::TightOptions().fold_rule),
-              "--pr_marginalize: leaving ranges folded into the prior: all | "
-              "los (the mixture's LOS ones) | chi2 (whitened LOS residual "
-              "within --pr_marginalize_chi2)");
-DEFINE_double(pr_marginalize_chi2, pgloc::TightOptions().fold_chi2,
-              "--pr_marginalize_trusted chi2: bound on (e / LOS sigma)^2");
-DEFINE_double(pr_marginalize_untrusted_weight,
-              pgloc::TightOptions().fold_untrusted_weight,
-              "--pr_marginalize_trusted: weight of an untrusted range in the "
-              "fold (0: left out)");
-DEFINE_double(pr_marginalize_info_scale,
-              pgloc::TightOptions().fold_information_scale,
-              "--pr_marginalize: factor on the information folded into the "
-              "prior (diagnostic)");
-DEFINE_bool(pr_marginalize_clock, pgloc::TightOptions().fold_keep_clock,
-            "--pr_marginalize: the prior keeps the clock, drift and ISB "
-            "(false: integrated out; diagnostic)");
+DEFINE_string(pr_fold, pgloc::FoldRuleName(pgloc::TightOptions().fold_rule),
+              "ranges folded: all | los | chi2");
+DEFINE_double(pr_fold_chi2, pgloc::TightOptions().fold_chi2,
+              "chi2: (e/LOS sigma)^2 bound");
+DEFINE_double(pr_fold_weight, pgloc::TightOptions().fold_untrusted_weight,
+              "untrusted range weight");
+DEFINE_double(pr_fold_scale, pgloc::TightOptions().fold_information_scale,
+              "prior information factor");
+DEFINE_bool(pr_fold_clock, pgloc::TightOptions().fold_keep_clock,
+            "prior keeps clock/drift/ISB");
+DEFINE_double(pr_fold_prior_chi2, pgloc::TightOptions().fold_prior_chi2,
+              "prior inflation bound");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -556,16 +550,17 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.vbi.components = FLAGS_pr_mixture_components;
   r.tight.vbi.incremental = FLAGS_pr_mixture_incremental;
   r.tight.vbi.init_sigma_m = FLAGS_pr_vbi_init_sigma;
-  auto fold_rule = pgloc::ParseFoldRule(FLAGS_pr_marginalize_trusted);
+  auto fold_rule = pgloc::ParseFoldRule(FLAGS_pr_fold);
   if (!fold_rule.ok()) {
     *error = fold_rule.status();
     return false;
   }
   r.tight.fold_rule = *fold_rule;
-  r.tight.fold_chi2 = FLAGS_pr_marginalize_chi2;
-  r.tight.fold_untrusted_weight = FLAGS_pr_marginalize_untrusted_weight;
-  r.tight.fold_information_scale = FLAGS_pr_marginalize_info_scale;
-  r.tight.fold_keep_clock = FLAGS_pr_marginalize_clock;
+  r.tight.fold_chi2 = FLAGS_pr_fold_chi2;
+  r.tight.fold_untrusted_weight = FLAGS_pr_fold_weight;
+  r.tight.fold_information_scale = FLAGS_pr_fold_scale;
+  r.tight.fold_keep_clock = FLAGS_pr_fold_clock;
+  r.tight.fold_prior_chi2 = FLAGS_pr_fold_prior_chi2;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -227,6 +227,11 @@ struct TightOptions {
   // out of each new prior, so it carries only poses, heights (and bias
   // nodes) from the past, as copy-and-fix carries the oldest pose.
   bool fold_keep_clock = true;
+  // A consistency check of the prior before it is folded again: the
+  // previous prior's squared residual per row q at the window's estimate;
+  // above this bound it is folded with weight bound / q (inflated, as DCS
+  // scales an inconsistent factor). 0 = off [-], [0, 1e6].
+  double fold_prior_chi2 = 0.0;
   bool IsValid(std::string* error) const;
 };
 
@@ -256,6 +261,7 @@ struct TightRanges {
   static constexpr ValueRange fold_chi2{0.1, 1e4, ""};
   static constexpr ValueRange fold_untrusted_weight{0.0, 1.0, ""};
   static constexpr ValueRange fold_information_scale{1e-3, 1e3, ""};
+  static constexpr ValueRange fold_prior_chi2{0.0, 1e6, ""};
 };
 
 // Per-epoch estimates besides the pose.
@@ -289,6 +295,7 @@ struct TightReport {
   // untrusted ones left out or down-weighted (TightOptions::fold_rule).
   int fold_trusted = 0;
   int fold_untrusted = 0;
+  int priors_inflated = 0;  // fold_prior_chi2: priors inflated
 };
 
 // Global: optimises every free node of `graph` and the epoch states.
