@@ -155,8 +155,10 @@ DEFINE_double(pr_fold_weight, pgloc::TightOptions().fold_untrusted_weight,
               "untrusted range weight");
 DEFINE_double(pr_fold_scale, pgloc::TightOptions().fold_information_scale,
               "prior information factor");
-DEFINE_bool(pr_fold_clock, pgloc::TightOptions().fold_keep_clock,
-            "prior keeps clock/drift/ISB");
+DEFINE_string(pr_fold_out, "", "integrate out of the prior: clock,drift,isb");
+DEFINE_double(pr_fold_isb_walk,
+              pgloc::TightOptions().fold_isb_walk_m_per_sqrt_s,
+              "random walk of the prior's ISB");
 DEFINE_double(pr_fold_prior_chi2, pgloc::TightOptions().fold_prior_chi2,
               "prior inflation bound");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
@@ -559,8 +561,20 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.fold_chi2 = FLAGS_pr_fold_chi2;
   r.tight.fold_untrusted_weight = FLAGS_pr_fold_weight;
   r.tight.fold_information_scale = FLAGS_pr_fold_scale;
-  r.tight.fold_keep_clock = FLAGS_pr_fold_clock;
+  for (const std::string& what : SplitCommas(FLAGS_pr_fold_out)) {
+    bool* flag = what == "clock"   ? &r.tight.fold_out_clock
+                 : what == "drift" ? &r.tight.fold_out_drift
+                 : what == "isb"   ? &r.tight.fold_out_isb
+                                   : nullptr;
+    if (flag == nullptr) {
+      *error = pgloc::InvalidArgumentError("--pr_fold_out: unknown state '" +
+                                           what + "' (clock,drift,isb)");
+      return false;
+    }
+    *flag = true;
+  }
   r.tight.fold_prior_chi2 = FLAGS_pr_fold_prior_chi2;
+  r.tight.fold_isb_walk_m_per_sqrt_s = FLAGS_pr_fold_isb_walk;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

@@ -94,7 +94,7 @@ StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
 // The Schur complement of a dense system onto the indices `keep` with the
 // other block pseudo-inverted (eigenvalues below `relative_floor` times the
 // largest treated as zero), for a block that may be singular: a prior's
-// states integrated out of it (TightOptions::fold_keep_clock).
+// states integrated out of it (TightOptions::fold_out_clock).
 LinearSystem IntegrateOut(const LinearSystem& system,
                           const std::vector<int>& keep,
                           double relative_floor = 1e-10);

@@ -187,7 +187,9 @@ bool TightOptions::IsValid(std::string* error) const {
       !CheckRange("fold_information_scale", fold_information_scale,
                   R::fold_information_scale, &range_error) ||
       !CheckRange("fold_prior_chi2", fold_prior_chi2, R::fold_prior_chi2,
-                  &range_error))
+                  &range_error) ||
+      !CheckRange("fold_isb_walk_m_per_sqrt_s", fold_isb_walk_m_per_sqrt_s,
+                  R::fold_isb_walk_m_per_sqrt_s, &range_error))
     return bad(range_error);
   return true;
 }
@@ -1136,19 +1138,22 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
         FoldTerms(terms, drop_blocks, keep_blocks, pose_blocks);
     if (!schur.ok()) return false;
     LinearSystem system = *schur;
-    if (!options.fold_keep_clock) {
-      // The clock, drift and ISB states integrated out of the prior.
-      auto clock_like = [&](int s) {
+    if (options.fold_out_clock || options.fold_out_drift ||
+        options.fold_out_isb) {
+      // The chosen clock, drift and ISB states integrated out of the prior.
+      auto out_of_prior = [&](int s) {
         double* h = window.Host(s);
         if (window.Size(s) != 1) return false;
-        if (tp.IsIsbState(h)) return true;
+        if (tp.IsIsbState(h)) return options.fold_out_isb;
         const long e = tp.EpochOfState(h, k_lo, epochs_taken);
-        return e >= 0 && h != tp.Height(e);
+        if (e < 0 || h == tp.Height(e)) return false;
+        return h == tp.Drift(e) ? options.fold_out_drift
+                                : options.fold_out_clock;
       };
       std::vector<int> kept_states, kept_index;
       int at = 0;
       for (int s : keep) {
-        if (!clock_like(s)) {
+        if (!out_of_prior(s)) {
           kept_states.push_back(s);
           for (int i = 0; i < window.Size(s); ++i) kept_index.push_back(at + i);
         }
@@ -1159,6 +1164,26 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       keep = kept_states;
       keep_blocks.clear();
       for (int s : keep) keep_blocks.push_back(window.Host(s));
+    }
+    if (options.fold_isb_walk_m_per_sqrt_s > 0.0 && win_k_lo >= 0) {
+      // A random walk on each ISB in the prior over the time the window's
+      // start moved: x_isb + n, n ~ N(0, q), in information form (Woodbury,
+      // no inverse of H needed): H' = H - H e e^T H / (1/q + e^T H e),
+      // g' = g - H e (e^T g) / (1/q + e^T H e).
+      const double dt = inputs.epochs[k_lo].t_s - inputs.epochs[win_k_lo].t_s;
+      const double q = options.fold_isb_walk_m_per_sqrt_s *
+                       options.fold_isb_walk_m_per_sqrt_s * std::max(dt, 0.0);
+      int at = 0;
+      for (int s : keep) {
+        if (q > 0.0 && window.Size(s) == 1 && tp.IsIsbState(window.Host(s))) {
+          const Eigen::VectorXd he = system.information.col(at);
+          const double d = 1.0 / q + he[at];
+          const double eg = system.gradient[at];
+          system.information -= he * he.transpose() / d;
+          system.gradient -= he * (eg / d);
+        }
+        at += window.Size(s);
+      }
     }
     MarginalPrior prior;  // on raw blocks: x0 as stored, no shift
     for (int s : keep) {

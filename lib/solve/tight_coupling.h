@@ -223,10 +223,20 @@ struct TightOptions {
   // again) enters with its cost times this, so in the linear limit the
   // prior's information is scaled by it; 1 = the plain fold.
   double fold_information_scale = 1.0;  // [-], [1e-3, 1e3]
-  // Diagnostic: false integrates the receiver clock, drift and ISB states
-  // out of each new prior, so it carries only poses, heights (and bias
-  // nodes) from the past, as copy-and-fix carries the oldest pose.
-  bool fold_keep_clock = true;
+  // Diagnostic: the receiver clock, the drift and / or the ISB states
+  // integrated out of each new prior, so it carries only the rest (poses,
+  // heights, bias nodes) from the past; all three: as copy-and-fix carries
+  // only the oldest pose and height.
+  bool fold_out_clock = false;
+  bool fold_out_drift = false;
+  bool fold_out_isb = false;
+  // A random walk on the inter-system biases of the prior (kIsb): at each
+  // slide, the ISB's part of the prior gets the variance walk^2 x the time
+  // the window's start moved, so what the past ranges say about it fades
+  // (an ISB is constant in the window; a GLONASS inter-frequency bias per
+  // satellite makes one drive-long ISB only approximately constant).
+  // 0 = the constant ISB of the fourth attempt [m / sqrt(s)], [0, 100].
+  double fold_isb_walk_m_per_sqrt_s = 0.0;
   // A consistency check of the prior before it is folded again: the
   // previous prior's squared residual per row q at the window's estimate;
   // above this bound it is folded with weight bound / q (inflated, as DCS
@@ -262,6 +272,8 @@ struct TightRanges {
   static constexpr ValueRange fold_untrusted_weight{0.0, 1.0, ""};
   static constexpr ValueRange fold_information_scale{1e-3, 1e3, ""};
   static constexpr ValueRange fold_prior_chi2{0.0, 1e6, ""};
+  static constexpr ValueRange fold_isb_walk_m_per_sqrt_s{0.0, 100.0,
+                                                         "m/sqrt(s)"};
 };
 
 // Per-epoch estimates besides the pose.
