@@ -215,6 +215,17 @@ LinearSystem IntegrateOut(const LinearSystem& system,
   return r;
 }
 
+void AddRandomWalk(int index, double variance, LinearSystem* system) {
+  CHECK(index >= 0 && index < system->information.rows());
+  CHECK_GE(variance, 0.0);
+  if (variance == 0.0) return;
+  const Eigen::VectorXd he = system->information.col(index);
+  const double d = 1.0 / variance + he[index];
+  const double eg = system->gradient[index];
+  system->information -= he * he.transpose() / d;
+  system->gradient -= he * (eg / d);
+}
+
 void FactorInformation(const LinearSystem& system,
                        const MarginalizationOptions& options,
                        Eigen::MatrixXd* sqrt_information,

@@ -99,6 +99,12 @@ LinearSystem IntegrateOut(const LinearSystem& system,
                           const std::vector<int>& keep,
                           double relative_floor = 1e-10);
 
+// A random walk on state `index` of the Gaussian `system`: x_i + n with
+// n ~ N(0, variance), in information form without inverting H (Woodbury):
+// H' = H - H e e^T H / (1 / variance + e^T H e), g' likewise. Variance 0
+// leaves it unchanged (TightOptions::fold_isb_walk_m_per_sqrt_s).
+void AddRandomWalk(int index, double variance, LinearSystem* system);
+
 // S and r0 of the prior for the system (see the file comment).
 void FactorInformation(const LinearSystem& system,
                        const MarginalizationOptions& options,

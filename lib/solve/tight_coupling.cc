@@ -1167,21 +1167,14 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     }
     if (options.fold_isb_walk_m_per_sqrt_s > 0.0 && win_k_lo >= 0) {
       // A random walk on each ISB in the prior over the time the window's
-      // start moved: x_isb + n, n ~ N(0, q), in information form (Woodbury,
-      // no inverse of H needed): H' = H - H e e^T H / (1/q + e^T H e),
-      // g' = g - H e (e^T g) / (1/q + e^T H e).
+      // start moved (AddRandomWalk: x_isb + n, n ~ N(0, q)).
       const double dt = inputs.epochs[k_lo].t_s - inputs.epochs[win_k_lo].t_s;
       const double q = options.fold_isb_walk_m_per_sqrt_s *
                        options.fold_isb_walk_m_per_sqrt_s * std::max(dt, 0.0);
       int at = 0;
       for (int s : keep) {
-        if (q > 0.0 && window.Size(s) == 1 && tp.IsIsbState(window.Host(s))) {
-          const Eigen::VectorXd he = system.information.col(at);
-          const double d = 1.0 / q + he[at];
-          const double eg = system.gradient[at];
-          system.information -= he * he.transpose() / d;
-          system.gradient -= he * (eg / d);
-        }
+        if (window.Size(s) == 1 && tp.IsIsbState(window.Host(s)))
+          AddRandomWalk(at, q, &system);
         at += window.Size(s);
       }
     }

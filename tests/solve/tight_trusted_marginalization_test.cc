@@ -243,16 +243,38 @@ TEST(TrustedFoldTest, IntegrateOutIsTheSchurComplementAndToleratesSingular) {
   EXPECT_NEAR(r.gradient[0], 0.0, 1e-12);
 }
 
+TEST(TrustedFoldTest, RandomWalkIsTheCovarianceGrown) {
+  // (H^-1 + q e_i e_i^T)^-1 and the same mean: H'^-1 g' = H^-1 g.
+  LinearSystem s;
+  s.information =
+      (Eigen::Matrix3d() << 4, 1, 0.5, 1, 3, 0.2, 0.5, 0.2, 2).finished();
+  s.gradient = Eigen::Vector3d(1, -2, 0.5);
+  LinearSystem w = s;
+  AddRandomWalk(1, 0.7, &w);
+  Eigen::Matrix3d cov = s.information.inverse();
+  cov(1, 1) += 0.7;
+  EXPECT_TRUE(w.information.isApprox(cov.inverse(), 1e-12))
+      << w.information << "\nvs\n"
+      << cov.inverse();
+  EXPECT_TRUE(w.information.ldlt()
+                  .solve(w.gradient)
+                  .isApprox(s.information.ldlt().solve(s.gradient), 1e-12));
+  LinearSystem same = s;
+  AddRandomWalk(1, 0.0, &same);
+  EXPECT_EQ(same.information, s.information);
+}
+
 // A car driving east at 10 m/s, 1 Hz, for `epochs` s in a flat local frame
 // (ECEF = local, ecef_J_local = I), 8 satellites, clock 50 m, range noise
-// 0.3 m; satellite 2 reflected (+60 m) throughout.
+// 0.3 m; satellite 2 reflected (+60 m) throughout; optionally 6 and 7
+// GLONASS with an inter-system bias.
 struct Drive {
   std::vector<Eigen::Vector2d> truth;
   PoseGraph graph;
   PseudorangeInputs inputs;
 };
 
-Drive MakeDrive(int epochs) {
+Drive MakeDrive(int epochs, double glonass_isb_m = 0.0) {
   Drive d;
   GraphInputs in;
   for (int k = 0; k < epochs; ++k) {
@@ -293,11 +315,13 @@ Drive MakeDrive(int epochs) {
       m.sat_ecef_m = rx + 2.2e7 * Eigen::Vector3d(std::cos(el) * std::sin(az),
                                                   std::cos(el) * std::cos(az),
                                                   std::sin(el));
-      m.system = 1;
+      // Satellites 6 and 7 GLONASS (system 4) with an ISB, if one is given.
+      const bool glonass = glonass_isb_m != 0.0 && i >= 6;
+      m.system = glonass ? 4 : 1;
       m.sat_id = i;
       m.sigma_m = 0.5;
       m.range_m = (m.sat_ecef_m - rx).norm() + 50.0 + noise(rng) +
-                  (i == 2 ? 60.0 : 0.0);
+                  (i == 2 ? 60.0 : 0.0) + (glonass ? glonass_isb_m : 0.0);
       ep.ranges.push_back(m);
     }
     d.inputs.epochs.push_back(ep);
@@ -340,6 +364,39 @@ TEST(TrustedFoldTest, OnlineWindowLeavesOutThePlantedSatellite) {
     moved = std::max(moved, std::hypot(los.online[k].x_m - all.online[k].x_m,
                                        los.online[k].y_m - all.online[k].y_m));
   EXPECT_GT(moved, 1e-6);
+}
+
+// The diagnostics on which states the prior carries: with the clock, drift
+// and ISB integrated out of it (copy-and-fix's memory), or a random walk on
+// its ISB, the window still tracks and finds the planted 7 m ISB from its
+// own ranges.
+TEST(TrustedFoldTest, PriorWithoutClockOrWithIsbWalkStillTracks) {
+  const Drive d = MakeDrive(40, 7.0);
+  const Pose2 start(d.truth[0].x() + 5.0, d.truth[0].y() + 5.0, 0.05);
+  for (int variant = 0; variant < 3; ++variant) {
+    TightOptions o;
+    o.window_s = 5.0;
+    if (variant == 1)
+      o.fold_out_clock = o.fold_out_drift = o.fold_out_isb = true;
+    if (variant == 2) o.fold_isb_walk_m_per_sqrt_s = 0.3;
+    TightReport report;
+    const HoppingResult h =
+        RunTightOnline(d.graph, d.inputs, 0, start, o, &report);
+    EXPECT_EQ(h.marginalization_failures, 0) << variant;
+    ASSERT_EQ(report.isb_m.size(), 1u);
+    EXPECT_NEAR(report.isb_m[0].second, 7.0, 0.3) << variant;
+    for (int k = 5; k < 40; ++k) {
+      EXPECT_LT((Eigen::Vector2d(h.online[k].x_m, h.online[k].y_m) - d.truth[k])
+                    .norm(),
+                0.5)
+          << variant << " " << k;
+    }
+  }
+  TightOptions bad;
+  bad.fold_isb_walk_m_per_sqrt_s = -0.1;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("fold_isb_walk_m_per_sqrt_s"), std::string::npos) << why;
 }
 
 }  // namespace
