@@ -176,7 +176,6 @@ const std::vector<FlagDoc>& Docs() {
       {"pr_fold_weight", kTight, RUNLIKE, T::fold_untrusted_weight},
       {"pr_fold_scale", kTight, RUNLIKE, T::fold_information_scale},
       {"pr_fold_out", kTight, RUNLIKE, std::nullopt},
-      {"pr_fold_prior_chi2", kTight, RUNLIKE, T::fold_prior_chi2},
       {"pr_fold_isb_walk", kTight, RUNLIKE, T::fold_isb_walk_m_per_sqrt_s},
       {"models", kEval, "eval", std::nullopt},
       {"table4", kEval, "eval", std::nullopt},

@@ -159,8 +159,6 @@ DEFINE_string(pr_fold_out, "", "integrate out of the prior: clock,drift,isb");
 DEFINE_double(pr_fold_isb_walk,
               pgloc::TightOptions().fold_isb_walk_m_per_sqrt_s,
               "random walk of the prior's ISB");
-DEFINE_double(pr_fold_prior_chi2, pgloc::TightOptions().fold_prior_chi2,
-              "prior inflation bound");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -573,7 +571,6 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
     }
     *flag = true;
   }
-  r.tight.fold_prior_chi2 = FLAGS_pr_fold_prior_chi2;
   r.tight.fold_isb_walk_m_per_sqrt_s = FLAGS_pr_fold_isb_walk;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {

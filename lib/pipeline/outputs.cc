@@ -169,8 +169,6 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
         isb[std::to_string(sys)] = JsonNumber(b);
       p["isb_m"] = std::move(isb);
     }
-    if (o.tight.fold_prior_chi2 > 0.0)  // --pr_fold_prior_chi2
-      p["priors_inflated"] = r.tight.priors_inflated;
     if (o.tight.fold_rule != FoldRule::kAll) {  // --pr_fold
       p["fold_ranges"] = {{"rule", FoldRuleName(o.tight.fold_rule)},
                           {"trusted", r.tight.fold_trusted},

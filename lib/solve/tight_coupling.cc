@@ -186,8 +186,6 @@ bool TightOptions::IsValid(std::string* error) const {
                   R::fold_untrusted_weight, &range_error) ||
       !CheckRange("fold_information_scale", fold_information_scale,
                   R::fold_information_scale, &range_error) ||
-      !CheckRange("fold_prior_chi2", fold_prior_chi2, R::fold_prior_chi2,
-                  &range_error) ||
       !CheckRange("fold_isb_walk_m_per_sqrt_s", fold_isb_walk_m_per_sqrt_s,
                   R::fold_isb_walk_m_per_sqrt_s, &range_error))
     return bad(range_error);
@@ -1027,7 +1025,6 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   int vehicles_taken = start_vehicle;     // edges arriving up to it in
   bool start_priors_on = false;
   int fold_trusted = 0, fold_untrusted = 0;  // ranges folded (fold_rule)
-  int priors_inflated = 0;                   // fold_prior_chi2
   // Takes in the odometry edges arriving at vehicles (vehicles_taken, v]
   // from the window (vehicles >= v_lo), their bias nodes with their priors
   // and the walks between bias nodes in the window.
@@ -1082,23 +1079,6 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       double weight = leaving.kinds[i] == TightWindow::kPrior
                           ? 1.0
                           : options.fold_information_scale;
-      if (leaving.kinds[i] == TightWindow::kPrior &&
-          options.fold_prior_chi2 > 0.0) {
-        // The previous prior's consistency with the window's estimate: its
-        // squared residual per row q; above the bound it is inflated (its
-        // weight bound / q), as DCS scales an inconsistent factor.
-        ceres::CostFunction* cost = leaving.costs[i].get();
-        std::vector<const double*> x;
-        for (int st : leaving.states[i]) x.push_back(window.Host(st));
-        Eigen::VectorXd res(cost->num_residuals());
-        if (cost->Evaluate(x.data(), res.data(), nullptr) && res.size() > 0) {
-          const double q = res.squaredNorm() / res.size();
-          if (q > options.fold_prior_chi2) {
-            weight = options.fold_prior_chi2 / q;
-            ++priors_inflated;
-          }
-        }
-      }
       const auto [k, r] = leaving.ranges[i];
       if (k >= 0) {
         bool trusted = true;
@@ -1480,7 +1460,6 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     report->lock_losses = lock_losses;
     report->fold_trusted = fold_trusted;
     report->fold_untrusted = fold_untrusted;
-    report->priors_inflated = priors_inflated;
   }
   out.total_s = Since(t_all);
   return out;

@@ -237,11 +237,6 @@ struct TightOptions {
   // satellite makes one drive-long ISB only approximately constant).
   // 0 = the constant ISB of the fourth attempt [m / sqrt(s)], [0, 100].
   double fold_isb_walk_m_per_sqrt_s = 0.0;
-  // A consistency check of the prior before it is folded again: the
-  // previous prior's squared residual per row q at the window's estimate;
-  // above this bound it is folded with weight bound / q (inflated, as DCS
-  // scales an inconsistent factor). 0 = off [-], [0, 1e6].
-  double fold_prior_chi2 = 0.0;
   bool IsValid(std::string* error) const;
 };
 
@@ -271,7 +266,6 @@ struct TightRanges {
   static constexpr ValueRange fold_chi2{0.1, 1e4, ""};
   static constexpr ValueRange fold_untrusted_weight{0.0, 1.0, ""};
   static constexpr ValueRange fold_information_scale{1e-3, 1e3, ""};
-  static constexpr ValueRange fold_prior_chi2{0.0, 1e6, ""};
   static constexpr ValueRange fold_isb_walk_m_per_sqrt_s{0.0, 100.0,
                                                          "m/sqrt(s)"};
 };
@@ -307,7 +301,6 @@ struct TightReport {
   // untrusted ones left out or down-weighted (TightOptions::fold_rule).
   int fold_trusted = 0;
   int fold_untrusted = 0;
-  int priors_inflated = 0;  // fold_prior_chi2: priors inflated
 };
 
 // Global: optimises every free node of `graph` and the epoch states.

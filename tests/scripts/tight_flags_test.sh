@@ -50,6 +50,5 @@ pr_persist_odds|1|1 .. 1000000|-|0.99|2000000|1|1e6
 pr_fold_chi2|9|0.1 .. 10000|-|0.09|10001|0.1|10000
 pr_fold_weight|0|0 .. 1|-|-0.01|1.01|0|1
 pr_fold_scale|1|0.001 .. 1000|-|9e-04|1001|0.001|1000
-pr_fold_prior_chi2|0|0 .. 1000000|-|-1|2000000|0|1e6
 EOF
 echo "tight flags: ranges in help and enforced"
