@@ -8,7 +8,9 @@
 // prior built without it is centred on the truth while folding it shifts
 // the prior; and, through RunTightOnline, that the option off leaves the
 // online track unchanged and the option on leaves out the planted
-// satellite's ranges and still tracks.
+// satellite's ranges and still tracks. And the diagnostics on what the prior
+// carries: IntegrateOut, AddRandomWalk (against the grown covariance), and
+// online with the clock states out of the prior or a walk on its ISB.
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
