@@ -6,9 +6,9 @@
 // weight scales a term's information; that on a small epoch the planted
 // reflected range is the one the mixture rule leaves out, and that the
 // prior built without it is centred on the truth while folding it shifts
-// the prior; and, through RunTightOnline, that the option off leaves the
-// online track unchanged and the option on leaves out the planted
-// satellite's ranges and still tracks. And the diagnostics on what the prior
+// the prior; and, through RunTightOnline, that with the option off every
+// leaving range is folded unclassified, and with it on the planted
+// satellite's ranges are left out and the window still tracks. And the diagnostics on what the prior
 // carries: IntegrateOut, AddRandomWalk (against the grown covariance), and
 // online with the clock states out of the prior or a walk on its ISB.
 #include <ceres/ceres.h>
