@@ -153,6 +153,20 @@ DEFINE_double(pr_vbi_min_change,
               "vbi: relative likelihood change that ends a fit");
 DEFINE_int32(pr_vbi_max_components, pgloc::VbiMixtureOptions().max_components,
              "vbi incremental: most components");
+// Issue 18, fifth attempt: marginalise only what is trusted
+// (lib/solve/tight_coupling.h, TightOptions::fold_rule).
+DEFINE_string(pr_fold, pgloc::FoldRuleName(pgloc::TightOptions().fold_rule),
+              "ranges folded: all | los | chi2");
+DEFINE_double(pr_fold_chi2, pgloc::TightOptions().fold_chi2,
+              "chi2: (e/LOS sigma)^2 bound");
+DEFINE_double(pr_fold_weight, pgloc::TightOptions().fold_untrusted_weight,
+              "untrusted range weight");
+DEFINE_double(pr_fold_scale, pgloc::TightOptions().fold_information_scale,
+              "prior information factor");
+DEFINE_string(pr_fold_out, "", "integrate out of the prior: clock,drift,isb");
+DEFINE_double(pr_fold_isb_walk,
+              pgloc::TightOptions().fold_isb_walk_m_per_sqrt_s,
+              "random walk of the prior's ISB");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
             "--gnss pseudorange, hopping: gate the range change since the "
             "last epoch against the odometry's motion");
@@ -547,6 +561,28 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.vbi.max_iterations = FLAGS_pr_vbi_iterations;
   r.tight.vbi.min_likelihood_change = FLAGS_pr_vbi_min_change;
   r.tight.vbi.max_components = FLAGS_pr_vbi_max_components;
+  auto fold_rule = pgloc::ParseFoldRule(FLAGS_pr_fold);
+  if (!fold_rule.ok()) {
+    *error = fold_rule.status();
+    return false;
+  }
+  r.tight.fold_rule = *fold_rule;
+  r.tight.fold_chi2 = FLAGS_pr_fold_chi2;
+  r.tight.fold_untrusted_weight = FLAGS_pr_fold_weight;
+  r.tight.fold_information_scale = FLAGS_pr_fold_scale;
+  for (const std::string& what : SplitCommas(FLAGS_pr_fold_out)) {
+    bool* flag = what == "clock"   ? &r.tight.fold_out_clock
+                 : what == "drift" ? &r.tight.fold_out_drift
+                 : what == "isb"   ? &r.tight.fold_out_isb
+                                   : nullptr;
+    if (flag == nullptr) {
+      *error = pgloc::InvalidArgumentError("--pr_fold_out: unknown state '" +
+                                           what + "' (clock,drift,isb)");
+      return false;
+    }
+    *flag = true;
+  }
+  r.tight.fold_isb_walk_m_per_sqrt_s = FLAGS_pr_fold_isb_walk;
   auto window_start = pgloc::ParseWindowStart(FLAGS_hop_window_start);
   if (!window_start.ok()) {
     *error = window_start.status();

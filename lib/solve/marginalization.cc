@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "common/angles.h"
 #include "solve/ceres_problem.h"
 #include "solve/factors/dense_prior_factor.h"
+#include "solve/pose2_manifold.h"
 
 namespace pgloc {
 
@@ -136,6 +138,92 @@ StatusOr<LinearSystem> LinearizeAndEliminate(ceres::Problem* problem,
       jt * Eigen::Map<const Eigen::VectorXd>(
                residuals.data(), static_cast<int>(residuals.size()));
   return SchurComplementSparse(h, g, num_dropped);
+}
+
+StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
+                                 const std::vector<double*>& drop,
+                                 const std::vector<double*>& keep,
+                                 const std::vector<double*>& pose_blocks) {
+  ceres::Problem::Options po = CeresProblemOptions();
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem m(po);
+  // The weighted terms' losses: a ScaledLoss (weight x rho, or weight x s
+  // without a loss) scales the cost, so the Jacobian and residual by
+  // sqrt(weight) after Ceres' corrector.
+  std::vector<std::unique_ptr<ceres::LossFunction>> scaled;
+  for (const FoldTerm& t : terms) {
+    CHECK(t.cost != nullptr);
+    CHECK(t.weight > 0.0 && std::isfinite(t.weight)) << t.weight;
+    ceres::LossFunction* loss = t.loss;
+    if (t.weight != 1.0) {
+      scaled.push_back(std::make_unique<ceres::ScaledLoss>(
+          t.loss, t.weight, ceres::DO_NOT_TAKE_OWNERSHIP));
+      loss = scaled.back().get();
+    }
+    m.AddResidualBlock(t.cost, loss, t.blocks);
+  }
+  for (double* p : drop) CHECK(m.HasParameterBlock(p)) << "untouched drop";
+  for (double* p : keep) CHECK(m.HasParameterBlock(p)) << "untouched keep";
+  for (double* p : pose_blocks)
+    if (m.HasParameterBlock(p)) m.SetManifold(p, new Pose2Manifold);
+  return LinearizeAndEliminate(&m, drop, keep);
+}
+
+LinearSystem IntegrateOut(const LinearSystem& system,
+                          const std::vector<int>& keep, double relative_floor) {
+  const int n = static_cast<int>(system.information.rows());
+  std::vector<bool> kept(n, false);
+  for (int k : keep) {
+    CHECK(k >= 0 && k < n && !kept[k]) << "bad or repeated keep index " << k;
+    kept[k] = true;
+  }
+  std::vector<int> out;
+  for (int i = 0; i < n; ++i)
+    if (!kept[i]) out.push_back(i);
+  const int nk = static_cast<int>(keep.size());
+  const int no = static_cast<int>(out.size());
+  const Eigen::MatrixXd& h = system.information;
+  Eigen::MatrixXd hkk(nk, nk), hko(nk, no), hoo(no, no);
+  Eigen::VectorXd gk(nk), go(no);
+  for (int a = 0; a < nk; ++a) {
+    gk[a] = system.gradient[keep[a]];
+    for (int b = 0; b < nk; ++b) hkk(a, b) = h(keep[a], keep[b]);
+    for (int b = 0; b < no; ++b) hko(a, b) = h(keep[a], out[b]);
+  }
+  for (int a = 0; a < no; ++a) {
+    go[a] = system.gradient[out[a]];
+    for (int b = 0; b < no; ++b) hoo(a, b) = h(out[a], out[b]);
+  }
+  LinearSystem r;
+  if (no == 0) {
+    r.information = hkk;
+    r.gradient = gk;
+    return r;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(
+      0.5 * (hoo + hoo.transpose()));
+  const Eigen::VectorXd& lambda = es.eigenvalues();
+  const double floor = std::max(relative_floor * lambda.cwiseAbs().maxCoeff(),
+                                std::numeric_limits<double>::min());
+  Eigen::VectorXd inv(no);
+  for (int i = 0; i < no; ++i) inv[i] = lambda[i] > floor ? 1.0 / lambda[i] : 0;
+  const Eigen::MatrixXd pinv =
+      es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  r.information = hkk - hko * pinv * hko.transpose();
+  r.gradient = gk - hko * pinv * go;
+  return r;
+}
+
+void AddRandomWalk(int index, double variance, LinearSystem* system) {
+  CHECK(index >= 0 && index < system->information.rows());
+  CHECK_GE(variance, 0.0);
+  if (variance == 0.0) return;
+  const Eigen::VectorXd he = system->information.col(index);
+  const double d = 1.0 / variance + he[index];
+  const double eg = system->gradient[index];
+  system->information -= he * he.transpose() / d;
+  system->gradient -= he * (eg / d);
 }
 
 void FactorInformation(const LinearSystem& system,

@@ -70,6 +70,41 @@ StatusOr<LinearSystem> LinearizeAndEliminate(ceres::Problem* problem,
                                              const std::vector<double*>& drop,
                                              const std::vector<double*>& keep);
 
+// One factor of a fold (the tightly-coupled online window's slide): its
+// cost and loss (not owned; the loss may be null) on `blocks`, its cost
+// multiplied by `weight` (> 0), so it adds weight J^T J and weight J^T r.
+// A factor left out of the fold is simply not passed (issue 18, fifth
+// attempt: the ranges the mixture classifies reflected).
+struct FoldTerm {
+  ceres::CostFunction* cost = nullptr;
+  ceres::LossFunction* loss = nullptr;
+  std::vector<double*> blocks;
+  double weight = 1.0;  // [-], > 0
+};
+
+// LinearizeAndEliminate of `terms` at their blocks' current values; the
+// blocks in `pose_blocks` step on Pose2Manifold. A term of weight 1 enters
+// as it is (bit for bit the unweighted fold). Every block of `drop` and
+// `keep` must be touched by a term (CHECKed).
+StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
+                                 const std::vector<double*>& drop,
+                                 const std::vector<double*>& keep,
+                                 const std::vector<double*>& pose_blocks);
+
+// The Schur complement of a dense system onto the indices `keep` with the
+// other block pseudo-inverted (eigenvalues below `relative_floor` times the
+// largest treated as zero), for a block that may be singular: a prior's
+// states integrated out of it (TightOptions::fold_out_clock).
+LinearSystem IntegrateOut(const LinearSystem& system,
+                          const std::vector<int>& keep,
+                          double relative_floor = 1e-10);
+
+// A random walk on state `index` of the Gaussian `system`: x_i + n with
+// n ~ N(0, variance), in information form without inverting H (Woodbury):
+// H' = H - H e e^T H / (1 / variance + e^T H e), g' likewise. Variance 0
+// leaves it unchanged (TightOptions::fold_isb_walk_m_per_sqrt_s).
+void AddRandomWalk(int index, double variance, LinearSystem* system);
+
 // S and r0 of the prior for the system (see the file comment).
 void FactorInformation(const LinearSystem& system,
                        const MarginalizationOptions& options,
