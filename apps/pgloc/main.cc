@@ -69,52 +69,52 @@ DEFINE_string(gnss_input, "fixes",
               "coupled: every pseudorange a residual; smartLoc drives); "
               "--gnss pseudorange and --gnss fixes say the same");
 DEFINE_string(pr_error, "mixture",
-              "--gnss pseudorange: range error model gaussian | huber | "
+              "range error model gaussian | huber | "
               "cauchy | dcs | mixture (LOS/NLOS max-mixture) | msm");
 DEFINE_bool(pr_self_tune, pgloc::TightOptions().self_tune,
-            "--gnss pseudorange: refit the mixture by EM on the residuals");
+            "refit the mixture by EM on the residuals");
 DEFINE_double(pr_loss_scale, pgloc::TightOptions().loss_scale,
-              "--gnss pseudorange: Huber/Cauchy scale, sigmas");
+              "Huber/Cauchy scale, sigmas");
 DEFINE_double(pr_dcs_phi, pgloc::TightOptions().dcs_phi,
-              "--gnss pseudorange: DCS phi (squared whitened residual)");
+              "DCS phi (squared whitened residual)");
 DEFINE_double(pr_sigma_scale, pgloc::RunOptions().pseudorange_sigma_scale,
-              "--gnss pseudorange: factor on each range's sigma");
+              "factor on each range's sigma");
 DEFINE_double(pr_clock_walk, pgloc::TightOptions().clock_walk_m_per_sqrt_s,
-              "--gnss pseudorange: receiver clock random walk, m/sqrt(s)");
+              "receiver clock random walk, m/sqrt(s)");
 DEFINE_double(pr_drift_walk, pgloc::TightOptions().drift_walk_mps_per_sqrt_s,
-              "--gnss pseudorange: clock drift random walk, m/s/sqrt(s)");
+              "clock drift random walk, m/s/sqrt(s)");
 DEFINE_double(pr_height_walk, pgloc::TightOptions().height_walk_m_per_sqrt_s,
-              "--gnss pseudorange: height random walk, m/sqrt(s)");
+              "height random walk, m/sqrt(s)");
 DEFINE_bool(pr_fde, pgloc::RunOptions().pseudorange_fde,
-            "--gnss pseudorange: drop the ranges the SPP's fault detection "
+            "drop the ranges the SPP's fault detection "
             "and exclusion excludes at their epoch");
 DEFINE_bool(pr_marginalize, pgloc::TightOptions().marginalize,
-            "--gnss pseudorange, hopping: marginalise the states leaving the "
+            "hopping: marginalise the states leaving the "
             "window into a prior instead of fixing its oldest node");
 DEFINE_bool(pr_yaw_rate_bias, pgloc::TightOptions().yaw_rate_bias,
-            "--gnss pseudorange: yaw-rate bias states (with --estimate_bias)");
+            "yaw-rate bias states (with --estimate_bias)");
 DEFINE_double(pr_window_s, pgloc::TightOptions().window_s,
-              "--gnss pseudorange, hopping: sliding window, s");
+              "hopping: sliding window, s");
 DEFINE_int32(pr_iterations, pgloc::TightOptions().max_iterations_online,
-             "--gnss pseudorange, hopping: LM iterations per update");
+             "hopping: LM iterations per update");
 DEFINE_int32(pr_update_every, pgloc::TightOptions().update_every_epochs,
-             "--gnss pseudorange, hopping: update at every N-th epoch");
+             "hopping: update at every N-th epoch");
 DEFINE_bool(pr_gate, pgloc::RangeGateOptions().enabled,
-            "--gnss pseudorange, hopping: odometry gate on each range before "
+            "hopping: odometry gate on each range before "
             "it enters the window");
 DEFINE_double(pr_gate_chi2, pgloc::RangeGateOptions().chi2,
-              "--gnss pseudorange, hopping: gate bound, chi-square 1 dof");
+              "hopping: gate bound, chi-square 1 dof");
 DEFINE_double(pr_gate_sigma, pgloc::RangeGateOptions().position_sigma_m,
-              "--gnss pseudorange, hopping: gate's sigma of the last "
+              "hopping: gate's sigma of the last "
               "estimate's horizontal position, m");
 DEFINE_double(pr_gate_hold_s, pgloc::RangeGateOptions().hold_s,
-              "--gnss pseudorange, hopping: a gated satellite re-enters "
+              "hopping: a gated satellite re-enters "
               "after this long consistent, s");
 DEFINE_double(pr_outlier_weight, pgloc::TightOptions().outlier_weight,
-              "--gnss pseudorange, hopping, mixture: weight of a fixed broad "
+              "hopping, mixture: weight of a fixed broad "
               "third component (0: two components)");
 DEFINE_double(pr_outlier_sigma, pgloc::TightOptions().outlier_sigma_m,
-              "--gnss pseudorange, hopping, mixture: its sigma, m");
+              "hopping, mixture: its sigma, m");
 DEFINE_int32(pr_online_rounds, pgloc::TightOptions().online_self_tune_rounds,
              "hopping: mixture refits per update");
 DEFINE_double(pr_lock_los_share, pgloc::TightOptions().lock_los_share_min,
@@ -168,10 +168,10 @@ DEFINE_double(pr_fold_isb_walk,
               pgloc::TightOptions().fold_isb_walk_m_per_sqrt_s,
               "random walk of the prior's ISB");
 DEFINE_bool(pr_gate_differenced, pgloc::TightOptions().gate_time_differenced,
-            "--gnss pseudorange, hopping: gate the range change since the "
+            "hopping: gate the range change since the "
             "last epoch against the odometry's motion");
 DEFINE_bool(pr_gate_predict_clock, pgloc::TightOptions().gate_predict_clock,
-            "--gnss pseudorange, hopping: gate with the drift model's clock "
+            "hopping: gate with the drift model's clock "
             "(else each system's median offset)");
 DEFINE_double(ekf_gate_chi2, 9.21,
               "ekf: chi-square gate on fix innovations (2 dof; 9.21 = 99 %, "
