@@ -129,7 +129,7 @@ DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
 // ClockModel).
 DEFINE_string(pr_clock_model,
               pgloc::ClockModelName(pgloc::TightOptions().clock_model),
-              "per_system | isb (one clock, constant ISBs)");
+              "per_system | isb (one clock, constant ISBs) | isb_sat");
 DEFINE_double(pr_isb_sigma_m, pgloc::TightOptions().isb_sigma_m,
               "isb: ISB prior, m");
 DEFINE_double(pr_clock_step_sigma_m, pgloc::TightOptions().clock_step_sigma_m,

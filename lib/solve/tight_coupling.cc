@@ -64,12 +64,21 @@ std::string PseudorangeErrorModelName(PseudorangeErrorModel model) {
 StatusOr<ClockModel> ParseClockModel(const std::string& text) {
   if (text == "per_system") return ClockModel::kPerSystem;
   if (text == "isb") return ClockModel::kIsb;
+  if (text == "isb_sat") return ClockModel::kIsbPerSatellite;
   return InvalidArgumentError("unknown clock model '" + text +
-                              "' (per_system|isb)");
+                              "' (per_system|isb|isb_sat)");
 }
 
 std::string ClockModelName(ClockModel model) {
-  return model == ClockModel::kIsb ? "isb" : "per_system";
+  switch (model) {
+    case ClockModel::kPerSystem:
+      return "per_system";
+    case ClockModel::kIsb:
+      return "isb";
+    case ClockModel::kIsbPerSatellite:
+      return "isb_sat";
+  }
+  return "?";
 }
 
 StatusOr<MixtureTuning> ParseMixtureTuning(const std::string& text) {
@@ -227,7 +236,9 @@ class TightProblem {
     geometry_.resize(n);
     rejected_.resize(n);
     los_odds_.resize(n);
-    isb_mode_ = options.clock_model == ClockModel::kIsb;
+    isb_mode_ = options.clock_model == ClockModel::kIsb ||
+                options.clock_model == ClockModel::kIsbPerSatellite;
+    isb_per_satellite_ = options.clock_model == ClockModel::kIsbPerSatellite;
     if (isb_mode_) {
       // The reference system: GPS if present, else the lowest id; one ISB
       // state for each other system (sized once: stable addresses).
@@ -244,8 +255,13 @@ class TightProblem {
                                 ? kGpsSystem
                                 : systems.front();
       }
-      for (int sys : systems)
-        if (sys != reference_system_) isb_.push_back({sys, 0.0});
+      std::vector<int> keys;
+      for (const auto& ep : inputs.epochs)
+        for (const auto& m : ep.ranges)
+          if (m.system != reference_system_) keys.push_back(IsbKey(m));
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      for (int key : keys) isb_.push_back({key, 0.0});
       isb_initialised_.assign(isb_.size(), false);
     }
     for (size_t k = 0; k < n; ++k) {
@@ -279,11 +295,19 @@ class TightProblem {
     LOG(FATAL) << "no clock state for system " << system;
     return nullptr;
   }
-  // kIsb: the ISB state of `system`; null for the reference system or in
+  // kIsb: the ISB state key of a range: its system, or (kIsbPerSatellite,
+  // GLONASS) 10000 * system + sat_id.
+  int IsbKey(const PseudorangeMeasurement& m) const {
+    return isb_per_satellite_ && m.system == kGlonassSystem
+               ? 10000 * m.system + m.sat_id
+               : m.system;
+  }
+  // kIsb: the ISB state of a range; null for the reference system or in
   // the per-system model.
-  double* Isb(int system) {
+  double* Isb(const PseudorangeMeasurement& m) {
+    const int key = IsbKey(m);
     for (auto& [s, b] : isb_)
-      if (s == system) return &b;
+      if (s == key) return &b;
     return nullptr;
   }
   bool IsIsbState(const double* p) const {
@@ -295,7 +319,7 @@ class TightProblem {
   double Error(size_t k, size_t i, double* gain = nullptr) {
     const PseudorangeMeasurement& m = in_.epochs[k].ranges[i];
     double de_dl[3];
-    const double* isb = Isb(m.system);
+    const double* isb = Isb(m);
     const double clock = *Clock(k, m.system) + (isb ? *isb : 0.0);
     const double e =
         geometry_[k][i].Error(Pose(in_.epochs[k].vehicle), &height_[k], &clock,
@@ -308,14 +332,18 @@ class TightProblem {
   // if k has no range of it.
   std::optional<double> FindClock(size_t k, int system) const {
     if (isb_mode_) {
-      bool has = false;
-      for (const auto& m : in_.epochs[k].ranges)
-        has = has || m.system == system;
-      if (!has || clock_[k].empty()) return std::nullopt;
+      // kIsbPerSatellite: the mean bias of the system's ranges at k.
+      int n = 0;
       double b = 0.0;
-      for (const auto& [s, v] : isb_)
-        if (s == system) b = v;
-      return clock_[k].front().second + b;
+      for (const auto& m : in_.epochs[k].ranges) {
+        if (m.system != system) continue;
+        ++n;
+        const int key = IsbKey(m);
+        for (const auto& [s, v] : isb_)
+          if (s == key) b += v;
+      }
+      if (n == 0 || clock_[k].empty()) return std::nullopt;
+      return clock_[k].front().second + b / n;
     }
     for (const auto& [s, c] : clock_[k])
       if (s == system) return c;
@@ -380,7 +408,7 @@ class TightProblem {
         if (isb_initialised_[j]) continue;
         std::vector<double> v;
         for (size_t i = 0; i < ranges.size(); ++i)
-          if (ranges[i].system == isb_[j].first) v.push_back(Error(k, i));
+          if (IsbKey(ranges[i]) == isb_[j].first) v.push_back(Error(k, i));
         if (v.empty()) continue;
         isb_[j].second = Median(v) - ref_median;
         isb_initialised_[j] = true;
@@ -429,7 +457,7 @@ class TightProblem {
         if (rejected_[k][i]) continue;
         const PseudorangeMeasurement& m = ep.ranges[i];
         double* clock = Clock(k, m.system);
-        double* isb = Isb(m.system);
+        double* isb = Isb(m);
         // On (pose, height, clock), or with kIsb on a non-reference system
         // (pose, height, clock, ISB) through InterSystemBiasCost.
         auto add = [&](ceres::CostFunction* cost, ceres::LossFunction* loss) {
@@ -637,8 +665,10 @@ class TightProblem {
   MixtureState mixture_;
   bool first_rate_pending_ = true;      // the first epoch's drift is unknown
   static constexpr int kGpsSystem = 1;  // PseudorangeMeasurement::system
-  bool isb_mode_ = false;               // ClockModel::kIsb
-  int reference_system_ = -1;           // kIsb: the system without an ISB
+  static constexpr int kGlonassSystem = 4;
+  bool isb_mode_ = false;           // ClockModel::kIsb or kIsbPerSatellite
+  bool isb_per_satellite_ = false;  // ClockModel::kIsbPerSatellite
+  int reference_system_ = -1;       // kIsb: the system without an ISB
   std::vector<std::pair<int, double>> isb_;  // kIsb: (system, ISB [m])
   std::vector<bool> isb_initialised_;
   VbiMixtureFitter vbi_;  // kVbi: the fit (incremental: its state)

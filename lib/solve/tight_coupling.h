@@ -74,9 +74,17 @@ enum class ClockModel {
   // fixed: solve/factors/inter_system_bias_factor.h), and a constant-drift
   // link per epoch step with per-step sigmas (not scaled by dt).
   kIsb,
+  // kIsb, but each GLONASS satellite has its own constant bias state (the
+  // same 50 m prior), not one for the system: GLONASS transmits on one
+  // frequency per satellite (FDMA), and a receiver's code delay differs by
+  // frequency (inter-frequency bias, metres), so one system bias leaves a
+  // per-satellite constant error that the window's prior carries (README,
+  // issue 18 fifth attempt: the carried ISB cost RTKLIB its episodes).
+  // TightReport::isb_m keys such a state 10000 * system + sat_id.
+  kIsbPerSatellite,
 };
 StatusOr<ClockModel> ParseClockModel(
-    const std::string& text);  // per_system|isb
+    const std::string& text);  // per_system|isb|isb_sat
 std::string ClockModelName(ClockModel model);
 // How the mixture models are self-tuned (issue 18, third attempt).
 enum class MixtureTuning {
@@ -290,7 +298,8 @@ struct TightReport {
   std::vector<MixtureComponent> components;
   std::vector<TightEpochState> states;
   // ClockModel::kIsb: (system, inter-system bias [m]) of each non-reference
-  // system present, and the reference system; empty / -1 otherwise.
+  // system present, and the reference system; empty / -1 otherwise
+  // (kIsbPerSatellite: GLONASS keyed 10000 * system + sat_id).
   std::vector<std::pair<int, double>> isb_m;
   int isb_reference_system = -1;
   // Final e = observed - predicted of every range, epoch order [m].

@@ -630,6 +630,44 @@ TEST(TightCouplingTest, IsbClockModelRecoversThePlantedIsbGlobally) {
   }
 }
 
+// ClockModel::kIsbPerSatellite: each GLONASS satellite (6, 7, 8) its own
+// constant bias, as a receiver's inter-frequency biases make them. Planted
+// 7 m +- 4 m, they are recovered one by one and the track stays within
+// 0.3 m; the one system bias of kIsb cannot take them (its average, 7 m,
+// roughly, and a worse track: the test fails if the model ignores the
+// satellite).
+TEST(TightCouplingTest, PerSatelliteIsbRecoversPlantedGlonassBiases) {
+  Scenario s = MakeScenario(30, -1, 0.0);
+  const double planted[9] = {0, 0, 0, 0, 0, 0, 3.0, 7.0, 11.0};
+  for (auto& ep : s.inputs.epochs)
+    for (auto& m : ep.ranges)
+      if (m.system == kGlonass) m.range_m += planted[m.sat_id] - s.isb_m;
+  TightOptions o = OptionsWith(PseudorangeErrorModel::kGaussian);
+  o.clock_model = ClockModel::kIsbPerSatellite;
+  TightReport report;
+  ASSERT_TRUE(SolveGlobal(&s, o, &report).usable);
+  const double per_satellite_error_m = MaxHorizontalError(s, s.graph);
+  EXPECT_LT(per_satellite_error_m, 0.3);
+  EXPECT_EQ(report.isb_reference_system, kGps);
+  ASSERT_EQ(report.isb_m.size(), 3u);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(report.isb_m[j].first, 10000 * kGlonass + 6 + j);
+    EXPECT_NEAR(report.isb_m[j].second, planted[6 + j], 0.15) << j;
+  }
+  // The system clock reported for GLONASS: receiver clock + the mean bias.
+  EXPECT_NEAR(
+      ClockOf(report.states[10], kGlonass) - ClockOf(report.states[10], kGps),
+      7.0, 0.15);
+  Scenario one = MakeScenario(30, -1, 0.0);
+  one.inputs = s.inputs;
+  o.clock_model = ClockModel::kIsb;
+  TightReport system_report;
+  ASSERT_TRUE(SolveGlobal(&one, o, &system_report).usable);
+  ASSERT_EQ(system_report.isb_m.size(), 1u);
+  EXPECT_NEAR(system_report.isb_m[0].second, 7.0, 1.0);
+  EXPECT_GT(MaxHorizontalError(one, one.graph), per_satellite_error_m + 0.2);
+}
+
 // Online, the ISB state stays in the window for the whole drive: with the
 // marginalised prior the information of the epochs that left is kept, so
 // a 5 s window ends with the ISB of the whole drive; the window tracks, and
@@ -665,9 +703,12 @@ TEST(TightCouplingTest, ClockModelParsesAndValidates) {
   EXPECT_EQ(*ParseClockModel("isb"), ClockModel::kIsb);
   EXPECT_EQ(*ParseClockModel("per_system"), ClockModel::kPerSystem);
   EXPECT_EQ(ClockModelName(ClockModel::kIsb), "isb");
+  EXPECT_EQ(*ParseClockModel("isb_sat"), ClockModel::kIsbPerSatellite);
+  EXPECT_EQ(ClockModelName(ClockModel::kIsbPerSatellite), "isb_sat");
   const StatusOr<ClockModel> bad = ParseClockModel("one");
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("per_system|isb"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("per_system|isb|isb_sat"),
+            std::string::npos);
   TightOptions o;
   std::string why;
   EXPECT_TRUE(o.IsValid(&why)) << why;
