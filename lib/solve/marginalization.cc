@@ -39,8 +39,15 @@ Eigen::VectorXd MarginalPrior::Gradient() const {
   return sqrt_information.transpose() * offset;
 }
 
-LinearSystem SchurComplement(const Eigen::MatrixXd& h, const Eigen::VectorXd& g,
-                             const std::vector<int>& keep) {
+namespace {
+// (h, g) split into the kept indices (in `keep`'s order) and the others (in
+// index order): the blocks both eliminations below start from.
+struct Partition {
+  Eigen::MatrixXd hkk, hko, hoo;
+  Eigen::VectorXd gk, go;
+};
+Partition Split(const Eigen::MatrixXd& h, const Eigen::VectorXd& g,
+                const std::vector<int>& keep) {
   const int n = static_cast<int>(h.rows());
   CHECK_EQ(h.cols(), n);
   CHECK_EQ(g.size(), n);
@@ -49,22 +56,39 @@ LinearSystem SchurComplement(const Eigen::MatrixXd& h, const Eigen::VectorXd& g,
     CHECK(k >= 0 && k < n && !kept[k]) << "bad or repeated keep index " << k;
     kept[k] = true;
   }
-  std::vector<int> drop;
+  std::vector<int> out;
   for (int i = 0; i < n; ++i)
-    if (!kept[i]) drop.push_back(i);
+    if (!kept[i]) out.push_back(i);
   const int nk = static_cast<int>(keep.size());
-  const int nd = static_cast<int>(drop.size());
-  Eigen::MatrixXd hkk(nk, nk), hkd(nk, nd), hdd(nd, nd);
-  Eigen::VectorXd gk(nk), gd(nd);
+  const int no = static_cast<int>(out.size());
+  Partition p;
+  p.hkk.resize(nk, nk);
+  p.hko.resize(nk, no);
+  p.hoo.resize(no, no);
+  p.gk.resize(nk);
+  p.go.resize(no);
   for (int a = 0; a < nk; ++a) {
-    gk[a] = g[keep[a]];
-    for (int b = 0; b < nk; ++b) hkk(a, b) = h(keep[a], keep[b]);
-    for (int b = 0; b < nd; ++b) hkd(a, b) = h(keep[a], drop[b]);
+    p.gk[a] = g[keep[a]];
+    for (int b = 0; b < nk; ++b) p.hkk(a, b) = h(keep[a], keep[b]);
+    for (int b = 0; b < no; ++b) p.hko(a, b) = h(keep[a], out[b]);
   }
-  for (int a = 0; a < nd; ++a) {
-    gd[a] = g[drop[a]];
-    for (int b = 0; b < nd; ++b) hdd(a, b) = h(drop[a], drop[b]);
+  for (int a = 0; a < no; ++a) {
+    p.go[a] = g[out[a]];
+    for (int b = 0; b < no; ++b) p.hoo(a, b) = h(out[a], out[b]);
   }
+  return p;
+}
+}  // namespace
+
+LinearSystem SchurComplement(const Eigen::MatrixXd& h, const Eigen::VectorXd& g,
+                             const std::vector<int>& keep) {
+  const Partition p = Split(h, g, keep);
+  const Eigen::MatrixXd& hkk = p.hkk;
+  const Eigen::MatrixXd& hkd = p.hko;
+  const Eigen::MatrixXd& hdd = p.hoo;
+  const Eigen::VectorXd& gk = p.gk;
+  const Eigen::VectorXd& gd = p.go;
+  const int nd = static_cast<int>(hdd.rows());
   LinearSystem out;
   if (nd == 0) {
     out.information = hkk;
@@ -172,29 +196,13 @@ StatusOr<LinearSystem> FoldTerms(const std::vector<FoldTerm>& terms,
 
 LinearSystem IntegrateOut(const LinearSystem& system,
                           const std::vector<int>& keep, double relative_floor) {
-  const int n = static_cast<int>(system.information.rows());
-  std::vector<bool> kept(n, false);
-  for (int k : keep) {
-    CHECK(k >= 0 && k < n && !kept[k]) << "bad or repeated keep index " << k;
-    kept[k] = true;
-  }
-  std::vector<int> out;
-  for (int i = 0; i < n; ++i)
-    if (!kept[i]) out.push_back(i);
-  const int nk = static_cast<int>(keep.size());
-  const int no = static_cast<int>(out.size());
-  const Eigen::MatrixXd& h = system.information;
-  Eigen::MatrixXd hkk(nk, nk), hko(nk, no), hoo(no, no);
-  Eigen::VectorXd gk(nk), go(no);
-  for (int a = 0; a < nk; ++a) {
-    gk[a] = system.gradient[keep[a]];
-    for (int b = 0; b < nk; ++b) hkk(a, b) = h(keep[a], keep[b]);
-    for (int b = 0; b < no; ++b) hko(a, b) = h(keep[a], out[b]);
-  }
-  for (int a = 0; a < no; ++a) {
-    go[a] = system.gradient[out[a]];
-    for (int b = 0; b < no; ++b) hoo(a, b) = h(out[a], out[b]);
-  }
+  const Partition p = Split(system.information, system.gradient, keep);
+  const Eigen::MatrixXd& hkk = p.hkk;
+  const Eigen::MatrixXd& hko = p.hko;
+  const Eigen::MatrixXd& hoo = p.hoo;
+  const Eigen::VectorXd& gk = p.gk;
+  const Eigen::VectorXd& go = p.go;
+  const int no = static_cast<int>(hoo.rows());
   LinearSystem r;
   if (no == 0) {
     r.information = hkk;
