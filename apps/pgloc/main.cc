@@ -121,6 +121,10 @@ DEFINE_double(pr_lock_los_share, pgloc::TightOptions().lock_los_share_min,
               "hopping: re-acquire under this LOS share");
 DEFINE_double(pr_lock_check_s, pgloc::TightOptions().lock_check_s,
               "hopping: span of that LOS share, s");
+DEFINE_double(pr_lost_check_s, pgloc::TightOptions().lost_check_s,
+              "hopping: restart at the fix when lost this long, s");
+DEFINE_double(pr_lost_chi2, pgloc::TightOptions().lost_chi2,
+              "hopping: lost = outside this fix ellipse (chi2 2 dof)");
 DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
               "hopping: output lag (+ odometry), s");
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
@@ -153,6 +157,8 @@ DEFINE_double(pr_vbi_min_change,
               "vbi: relative likelihood change that ends a fit");
 DEFINE_int32(pr_vbi_max_components, pgloc::VbiMixtureOptions().max_components,
              "vbi incremental: most components");
+DEFINE_bool(pr_vbi_in_sigmas, pgloc::TightOptions().vbi_in_sigmas,
+            "vbi: components in units of each range's sigma");
 // Issue 18, fifth attempt: marginalise only what is trusted
 // (lib/solve/tight_coupling.h, TightOptions::fold_rule).
 DEFINE_string(pr_fold, pgloc::FoldRuleName(pgloc::TightOptions().fold_rule),
@@ -538,6 +544,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.online_self_tune_rounds = FLAGS_pr_online_rounds;
   r.tight.lock_los_share_min = FLAGS_pr_lock_los_share;
   r.tight.lock_check_s = FLAGS_pr_lock_check_s;
+  r.tight.lost_check_s = FLAGS_pr_lost_check_s;
+  r.tight.lost_chi2 = FLAGS_pr_lost_chi2;
   r.tight.output_lag_s = FLAGS_pr_output_lag_s;
   r.tight.persist_odds = FLAGS_pr_persist_odds;
   auto clock_model = pgloc::ParseClockModel(FLAGS_pr_clock_model);
@@ -561,6 +569,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.vbi.max_iterations = FLAGS_pr_vbi_iterations;
   r.tight.vbi.min_likelihood_change = FLAGS_pr_vbi_min_change;
   r.tight.vbi.max_components = FLAGS_pr_vbi_max_components;
+  r.tight.vbi_in_sigmas = FLAGS_pr_vbi_in_sigmas;
   auto fold_rule = pgloc::ParseFoldRule(FLAGS_pr_fold);
   if (!fold_rule.ok()) {
     *error = fold_rule.status();
@@ -571,10 +580,12 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.fold_untrusted_weight = FLAGS_pr_fold_weight;
   r.tight.fold_information_scale = FLAGS_pr_fold_scale;
   for (const std::string& what : SplitCommas(FLAGS_pr_fold_out)) {
-    bool* flag = what == "clock"   ? &r.tight.fold_out_clock
-                 : what == "drift" ? &r.tight.fold_out_drift
-                 : what == "isb"   ? &r.tight.fold_out_isb
-                                   : nullptr;
+    bool* flag = what == "clock"    ? &r.tight.fold_out_clock
+                 : what == "drift"  ? &r.tight.fold_out_drift
+                 : what == "isb"    ? &r.tight.fold_out_isb
+                 : what == "pose"   ? &r.tight.fold_out_pose
+                 : what == "height" ? &r.tight.fold_out_height
+                                    : nullptr;
     if (flag == nullptr) {
       *error = pgloc::InvalidArgumentError("--pr_fold_out: unknown state '" +
                                            what + "' (clock,drift,isb)");

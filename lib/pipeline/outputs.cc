@@ -169,17 +169,26 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
         isb[std::to_string(sys)] = JsonNumber(b);
       p["isb_m"] = std::move(isb);
     }
+    if (o.mode == BackEnd::kHopping) {
+      // Online: restarts at a fix after the window was lost (--pr_lost_check_s)
+      // and LOS-share re-acquisitions (--pr_lock_los_share).
+      p["restarts"] = r.tight.restarts;
+      p["lock_losses"] = r.tight.lock_losses;
+    }
     if (o.tight.fold_rule != FoldRule::kAll) {  // --pr_fold
       p["fold_ranges"] = {{"rule", FoldRuleName(o.tight.fold_rule)},
                           {"trusted", r.tight.fold_trusted},
                           {"untrusted", r.tight.fold_untrusted}};
     }
     if (!r.tight.components.empty()) {  // --pr_mixture_tuning vbi
+      // --pr_vbi_in_sigmas: mean and sigma in units of each range's sigma.
+      const bool in_sigmas = o.tight.vbi_in_sigmas;
       Json c = Json::array();
       for (const MixtureComponent& m : r.tight.components)
-        c.push_back({{"weight", JsonNumber(m.weight)},
-                     {"mean_m", JsonNumber(m.mean_m)},
-                     {"sigma_m", JsonNumber(m.sigma_m)}});
+        c.push_back(
+            {{"weight", JsonNumber(m.weight)},
+             {in_sigmas ? "mean_sigmas" : "mean_m", JsonNumber(m.mean_m)},
+             {in_sigmas ? "sigma_sigmas" : "sigma_m", JsonNumber(m.sigma_m)}});
       p["components"] = std::move(c);
     }
     w["pseudorange"] = std::move(p);

@@ -181,6 +181,9 @@ bool TightOptions::IsValid(std::string* error) const {
                   R::lock_los_share_min, &range_error) ||
       !CheckRange("lock_check_s", lock_check_s, R::lock_check_s,
                   &range_error) ||
+      !CheckRange("lost_check_s", lost_check_s, R::lost_check_s,
+                  &range_error) ||
+      !CheckRange("lost_chi2", lost_chi2, R::lost_chi2, &range_error) ||
       !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
                   &range_error) ||
       !CheckRange("persist_odds", persist_odds, R::persist_odds,
@@ -227,6 +230,7 @@ class TightProblem {
       : graph_(graph), in_(inputs), o_(options), vbi_(options.vbi) {
     mixture_.mixture = options.mixture;
     mixture_.robust_scale = options.loss_scale;
+    mixture_.components_in_sigmas = options.vbi_in_sigmas;
     if (UseVbi()) mixture_.components = vbi_.mixture();
     InitCeresBlocks(graph, &poses_);
     const size_t n = inputs.epochs.size();
@@ -362,7 +366,8 @@ class TightProblem {
   int Best(double e, double sigma_i) const {
     return mixture_.components.empty()
                ? BestComponent(mixture_.mixture, e, sigma_i)
-               : BestComponent(mixture_.components, e);
+               : BestComponent(mixture_.components,
+                               mixture_.components_in_sigmas ? e / sigma_i : e);
   }
   bool Rejected(size_t k, size_t i) const { return rejected_[k][i]; }
 
@@ -558,6 +563,8 @@ class TightProblem {
     // The mixture models what the window holds: the gated ranges are out.
     Residuals(k0, k1, &e, &sigma, true);
     if (UseVbi()) {
+      if (mixture_.components_in_sigmas)
+        for (size_t i = 0; i < e.size(); ++i) e[i] /= sigma[i];
       if (vbi_.Fit(e)) mixture_.components = vbi_.mixture();
       return;
     }
@@ -991,9 +998,12 @@ SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
 }
 
 HoppingResult RunTightOnline(const PoseGraph& graph,
-                             const PseudorangeInputs& inputs, int start_vehicle,
-                             const Pose2& start_pose,
-                             const TightOptions& options, TightReport* report) {
+                             const PseudorangeInputs& inputs,
+                             const int first_vehicle, const Pose2& start_pose,
+                             const TightOptions& options, TightReport* report,
+                             const std::vector<ReferenceFix>& fixes) {
+  // The start moves to a fix when the window restarts (lost_check_s).
+  int start_vehicle = first_vehicle;
   CHECK(options.IsValid(nullptr));
   const auto t_all = std::chrono::steady_clock::now();
   const int nv = static_cast<int>(graph.vehicle_nodes.size());
@@ -1045,9 +1055,18 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
 
   long first_epoch = -1, last_epoch = -1;
   double last_update_t_s = -1e300;
-  const double start_prior[3] = {start_pose.x_m - st->shift.x(),
-                                 start_pose.y_m - st->shift.y(),
-                                 start_pose.yaw_rad};
+  double start_prior[3] = {start_pose.x_m - st->shift.x(),
+                           start_pose.y_m - st->shift.y(), start_pose.yaw_rad};
+  // lost_check_s: the fix of each vehicle, the first fix since which every
+  // fix has disagreed (-1: the last agreed), restarts, and a restart's
+  // slide, which folds nothing.
+  std::vector<int> fix_at(nv, -1);
+  for (size_t i = 0; i < fixes.size(); ++i)
+    if (fixes[i].vehicle >= 0 && fixes[i].vehicle < nv)
+      fix_at[fixes[i].vehicle] = static_cast<int>(i);
+  double lost_since_s = -1.0;
+  int restarts = 0;
+  bool restart_slide = false;
   // The window on the one engine; what it holds runs from (win_k_lo,
   // win_v_lo) to the last epoch and vehicle taken in.
   TightWindow window(graph, &tp, vehicle_of);
@@ -1095,6 +1114,12 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     TightWindow::Leaving leaving =
         window.Slide(k_lo, v_lo, /*start_factors_too=*/v_lo == start_vehicle);
     start_priors_on = false;  // removed (or out of the window)
+    if (restart_slide) {
+      // A restart: nothing of the lost window is kept.
+      window.DropPriors();
+      restart_slide = false;
+      return true;
+    }
     if (!options.marginalize || leaving.costs.empty()) return true;
     // The factors that left, on the host's blocks (the window's current
     // estimate): drop the states out of the window, keep the free others.
@@ -1115,9 +1140,11 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
         if (options.fold_rule != FoldRule::kAll) {
           const double sigma_m = inputs.epochs[k].ranges[r].sigma_m;
           const double e = tp.Error(k, r);
-          const double los_sigma_m = mix.components.empty()
-                                         ? mix.mixture.los_scale * sigma_m
-                                         : mix.components.front().sigma_m;
+          const double los_sigma_m =
+              mix.components.empty()
+                  ? mix.mixture.los_scale * sigma_m
+                  : mix.components.front().sigma_m *
+                        (mix.components_in_sigmas ? sigma_m : 1.0);
           trusted = TrustedForFold(options.fold_rule, options.fold_chi2, e,
                                    los_sigma_m, tp.Best(e, sigma_m) == 0);
         }
@@ -1149,14 +1176,17 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     if (!schur.ok()) return false;
     LinearSystem system = *schur;
     if (options.fold_out_clock || options.fold_out_drift ||
-        options.fold_out_isb) {
+        options.fold_out_isb || options.fold_out_pose ||
+        options.fold_out_height) {
       // The chosen clock, drift and ISB states integrated out of the prior.
       auto out_of_prior = [&](int s) {
         double* h = window.Host(s);
+        if (window.Size(s) == 3) return options.fold_out_pose;
         if (window.Size(s) != 1) return false;
         if (tp.IsIsbState(h)) return options.fold_out_isb;
         const long e = tp.EpochOfState(h, k_lo, epochs_taken);
-        if (e < 0 || h == tp.Height(e)) return false;
+        if (e < 0) return false;
+        if (h == tp.Height(e)) return options.fold_out_height;
         return h == tp.Drift(e) ? options.fold_out_drift
                                 : options.fold_out_clock;
       };
@@ -1462,6 +1492,37 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
           for (int r = 0; r < rounds; ++r) mixture_round();
         }
       }
+      if (options.lost_check_s > 0.0 && fix_at[v] >= 0) {
+        // Lost (TightOptions::lost_check_s): every fix for lost_check_s
+        // outside its lost_chi2 ellipse around the window's newest pose.
+        const ReferenceFix& f = fixes[fix_at[v]];
+        const Pose2 p = get_pose(v);
+        const Eigen::Vector2d d =
+            (Eigen::Vector2d(p.x_m, p.y_m) - f.utm_m).cwiseQuotient(f.sigma_m);
+        const double t = inputs.epochs[k].t_s;
+        VLOG(2) << "tight online t " << t << " fix q " << d.squaredNorm()
+                << " sigma " << f.sigma_m.transpose();
+        if (d.squaredNorm() <= options.lost_chi2) {
+          lost_since_s = -1.0;
+        } else if (lost_since_s < 0.0) {
+          lost_since_s = t;
+        } else if (t - lost_since_s >= options.lost_check_s) {
+          // Restart at the fix, with the window's heading, as at the start:
+          // from the next update the window begins at this epoch.
+          VLOG(1) << "tight online t " << t << ": lost " << (t - lost_since_s)
+                  << " s, restart at the fix";
+          ++restarts;
+          lost_since_s = -1.0;
+          start_vehicle = v;
+          start_prior[0] = f.utm_m.x() - st->shift.x();
+          start_prior[1] = f.utm_m.y() - st->shift.y();
+          start_prior[2] = p.yaw_rad;
+          set_pose(v, Pose2(f.utm_m.x(), f.utm_m.y(), p.yaw_rad));
+          first_epoch = k;
+          restart_slide = true;
+          tp.mixture()->mixture = options.mixture;
+        }
+      }
       ++out.updates;
       odometry_var_m2 = 0.0;
       if (!usable) ++out.unusable_iterations;
@@ -1488,6 +1549,7 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
     tp.Report(report);
     report->gate = gate.counts();
     report->lock_losses = lock_losses;
+    report->restarts = restarts;
     report->fold_trusted = fold_trusted;
     report->fold_untrusted = fold_untrusted;
   }

@@ -124,6 +124,10 @@ struct TightOptions {
   // stage and the range gate keep `mixture`'s LOS sigma.
   MixtureTuning mixture_tuning = MixtureTuning::kEm;
   VbiMixtureOptions vbi;
+  // kVbi: fit the components to e / sigma_i and scale them by each range's
+  // sigma (MixtureState::components_in_sigmas), keeping the C/N0 weighting
+  // that the EM mixture's LOS sigma has; false: libRSF's, in metres.
+  bool vbi_in_sigmas = false;
   int self_tune_rounds = 3;  // global: refit-and-solve rounds [-]
   // Receiver clock model (a temperature-compensated crystal, typical of
   // automotive receivers): white frequency noise on each system's clock and
@@ -204,6 +208,20 @@ struct TightOptions {
   // again from the update's solution (re-acquisition). 0 = off.
   double lock_los_share_min = 0.0;  // [-], [0, 1]
   double lock_check_s = 2.0;        // [s], [0, 3600]
+  // Online: restart when lost (the window's lock-in). The window can settle
+  // tens of metres off (started on a reflected fix, or pulled by a reflected
+  // group) and stay there: its marginalised prior holds the wrong place, and
+  // the self-tuned mixture explains the good ranges as reflected. The check
+  // is against the receiver's own memoryless fixes (the robust SPP, with
+  // their sigma): if, at every fix for lost_check_s, the window's newest
+  // pose lies outside the fix's lost_chi2 ellipse (2 dof), the window is
+  // restarted at that fix, as at the start (prior dropped, mixture back at
+  // its start, Cauchy stage, the heading kept with the start heading
+  // prior). lost_check_s is longer than a reflection episode (10-20 s, the
+  // issue's and the simulator's), so an episode that pulls the fixes does
+  // not restart a window that holds. 0 = off.
+  double lost_check_s = 20.0;  // [s], [0, 3600]
+  double lost_chi2 = 13.8;    // [-], [1, 1e4]: chi-square 2 dof, 1e-3
   // Online: the pose saved after an update is the window's estimate of the
   // latest node at least output_lag_s old, carried to the newest node by the
   // raw odometry (causal: both are known at t). The newest ranges then
@@ -238,6 +256,8 @@ struct TightOptions {
   bool fold_out_clock = false;
   bool fold_out_drift = false;
   bool fold_out_isb = false;
+  bool fold_out_pose = false;
+  bool fold_out_height = false;
   // A random walk on the inter-system biases of the prior (kIsb): at each
   // slide, the ISB's part of the prior gets the variance walk^2 x the time
   // the window's start moved, so what the past ranges say about it fades
@@ -264,6 +284,8 @@ struct TightRanges {
   static constexpr ValueRange online_self_tune_rounds{1.0, 20.0, ""};
   static constexpr ValueRange lock_los_share_min{0.0, 1.0, ""};
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
+  static constexpr ValueRange lost_check_s{0.0, 3600.0, "s"};
+  static constexpr ValueRange lost_chi2{1.0, 1e4, ""};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
   static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};
@@ -306,6 +328,7 @@ struct TightReport {
   std::vector<double> residual_m;
   RangeGateCounts gate;  // online: what the range gate did
   int lock_losses = 0;   // online: re-acquisitions (lock_los_share_min)
+  int restarts = 0;      // online: restarts at a fix (lost_check_s)
   // Online, marginalize: ranges folded into the prior as trusted, and the
   // untrusted ones left out or down-weighted (TightOptions::fold_rule).
   int fold_trusted = 0;
@@ -318,14 +341,25 @@ SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
                               const SolverOptions& solver, PoseGraph* graph,
                               TightReport* report);
 
+// A receiver fix the online window checks itself against
+// (TightOptions::lost_check_s): its vehicle node, position in the drive's
+// UTM zone and 1-sigma east / north errors.
+struct ReferenceFix {
+  int vehicle = -1;
+  Eigen::Vector2d utm_m = Eigen::Vector2d::Zero();    // [m]
+  Eigen::Vector2d sigma_m = Eigen::Vector2d::Ones();  // [m], > 0
+};
+
 // Online sliding window from vehicle `start_vehicle`, started at
 // `start_pose` (position free, heading prior). Fills the HoppingResult's
 // online / window_final / in_graph, update timings (iteration_s), updates
-// and iterations.
+// and iterations. `fixes` (time ordered; may be empty) are what
+// lost_check_s checks the window against.
 HoppingResult RunTightOnline(const PoseGraph& graph,
                              const PseudorangeInputs& inputs, int start_vehicle,
                              const Pose2& start_pose,
-                             const TightOptions& options, TightReport* report);
+                             const TightOptions& options, TightReport* report,
+                             const std::vector<ReferenceFix>& fixes = {});
 
 }  // namespace pgloc
 

@@ -147,5 +147,33 @@ TEST(KComponentMixtureFactorTest, TwoComponentsAreTheLosNlosPair) {
                             {-5.0, 0.0, 6.0, 12.0, 70.0}, /*sigma_i_m=*/2.0);
 }
 
+// Components in units of the range's sigma (TightOptions::vbi_in_sigmas):
+// for a range of sigma 2.5 m they are the metre components 2.5 times as
+// wide and as far out (GetMixtureComponents, which both factors read).
+TEST(KComponentMixtureFactorTest, ComponentsInSigmasScaleWithTheRange) {
+  MixtureState in_sigmas = FourComponents();
+  in_sigmas.components_in_sigmas = true;
+  const double sigma_i_m = 2.5;
+  MixtureState metres = FourComponents();
+  for (MixtureComponent& c : metres.components) {
+    c.mean_m *= sigma_i_m;
+    c.sigma_m *= sigma_i_m;
+  }
+  ExpectSameMaxSumResiduals(metres, /*los_odds=*/1.0, in_sigmas,
+                            {-20.0, 0.0, 2.0, 9.0, 55.0, 300.0}, sigma_i_m);
+  // The scaling is not the identity: at sigma_i 1 m the two differ.
+  double a[2], b[2], da[2], db[2];
+  MaxSumMixtureResidual(metres, 9.0, 1.0, a, da);
+  MaxSumMixtureResidual(in_sigmas, 9.0, 1.0, b, db);
+  EXPECT_GT(std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]), 0.1);
+  // Component 2 (22 sigmas out, 6 wide) of a 2.5 m range: 55 m, 15 m.
+  MixtureComponentSet set;
+  GetMixtureComponents(in_sigmas, sigma_i_m, nullptr, &set);
+  ASSERT_EQ(set.n, 4);
+  EXPECT_DOUBLE_EQ(set.mean[2], 55.0);
+  EXPECT_DOUBLE_EQ(set.sigma[2], 15.0);
+  EXPECT_DOUBLE_EQ(set.weight[2], 0.15);
+}
+
 }  // namespace
 }  // namespace pgloc

@@ -57,6 +57,12 @@ struct MixtureState {
   // LOS one; they replace `mixture`'s LOS / NLOS pair (the Cauchy stage
   // still reads `mixture`).
   std::vector<MixtureComponent> components;
+  // `components` in units of the range's sigma (fitted on e / sigma_i): a
+  // range's component j is N(mean_j sigma_i, (sigma_j sigma_i)^2), so the
+  // C/N0 weighting of the LOS sigma survives the variational fit
+  // (TightOptions::vbi_in_sigmas). false: in metres, the same for every
+  // range, as libRSF's.
+  bool components_in_sigmas = false;
 };
 
 // The components a mixture factor evaluates for a range of sigma sigma_i:
@@ -96,10 +102,12 @@ inline void GetMixtureComponents(const MixtureState& state, double sigma_i_m,
                          : *los_odds * w0 / (*los_odds * w0 + 1.0 - w0);
     const double rest = w0 < 1.0 ? (1.0 - w) / (1.0 - w0) : 0.0;
     const int k_max = kMaxMixtureComponents - 1;
+    const double s = state.components_in_sigmas ? sigma_i_m : 1.0;
     for (int j = 0; j < static_cast<int>(state.components.size()) && j < k_max;
          ++j) {
       const MixtureComponent& c = state.components[j];
-      add(c.mean_m, c.sigma_m, (1.0 - wo) * (j == 0 ? w : c.weight * rest));
+      add(c.mean_m * s, c.sigma_m * s,
+          (1.0 - wo) * (j == 0 ? w : c.weight * rest));
     }
   }
   if (wo > 0.0) add(0.0, state.outlier_sigma_m, wo);
