@@ -169,7 +169,8 @@ DEFINE_double(pr_fold_weight, pgloc::TightOptions().fold_untrusted_weight,
               "untrusted range weight");
 DEFINE_double(pr_fold_scale, pgloc::TightOptions().fold_information_scale,
               "prior information factor");
-DEFINE_string(pr_fold_out, "", "integrate out of the prior: clock,drift,isb");
+DEFINE_string(pr_fold_out, "",
+              "integrate out of the prior: clock,drift,isb,pose,height");
 DEFINE_double(pr_fold_isb_walk,
               pgloc::TightOptions().fold_isb_walk_m_per_sqrt_s,
               "random walk of the prior's ISB");
@@ -587,8 +588,9 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
                  : what == "height" ? &r.tight.fold_out_height
                                     : nullptr;
     if (flag == nullptr) {
-      *error = pgloc::InvalidArgumentError("--pr_fold_out: unknown state '" +
-                                           what + "' (clock,drift,isb)");
+      *error =
+          pgloc::InvalidArgumentError("--pr_fold_out: unknown state '" + what +
+                                      "' (clock,drift,isb,pose,height)");
       return false;
     }
     *flag = true;

@@ -256,6 +256,8 @@ struct TightOptions {
   bool fold_out_clock = false;
   bool fold_out_drift = false;
   bool fold_out_isb = false;
+  // The poses and / or heights too (issue 18, eighth attempt: a prior that
+  // keeps only the ISB's memory).
   bool fold_out_pose = false;
   bool fold_out_height = false;
   // A random walk on the inter-system biases of the prior (kIsb): at each
