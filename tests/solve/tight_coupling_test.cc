@@ -4,11 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
-#include "common/angles.h"
-#include "geo/ecef.h"
-#include "geo/utm.h"
 #include "solve/factors/clock_drift_factor.h"
 #include "solve/factors/dcs_loss.h"
 #include "solve/factors/max_mixture_pseudorange_factor.h"
@@ -16,101 +12,31 @@
 #include "solve/factors/pseudorange_factor.h"
 #include "solve/factors/scalar_difference_factor.h"
 #include "solve/factors/scalar_prior_factor.h"
+#include "tight_scenario.h"
 
 namespace pgloc {
 namespace {
 
-constexpr int kGps = 1, kGlonass = 4;
+using testing_util::ExpectOnlineTracks;
+using testing_util::kGlonass;
+using testing_util::kGps;
+using testing_util::RunOnline;
+using Scenario = testing_util::TightScenario;
 
-// A car driving east at 10 m/s for `epochs` s near Berlin, 6 GPS and 3
+// The drive of tight_scenario.h's defaults: near Berlin, 6 GPS and 3
 // GLONASS satellites, known clocks (GPS 30 km - 50 m/s * t, GLONASS + 7 m),
-// range noise 0.3 m; optionally satellite `biased_sat` reflected (+bias_m).
-struct Scenario {
-  UtmProjector utm{StandardZone(52.51, 13.38)};
-  std::vector<Eigen::Vector3d> truth_local;  // (east, north, height)
-  PoseGraph graph;
-  PseudorangeInputs inputs;
-  std::vector<double> gps_clock_m;
-  double isb_m = 7.0;
-  int biased_sat = -1;
-};
-
-Eigen::Vector3d LocalToEcef(const UtmProjector& utm, const Eigen::Vector3d& l) {
-  double lat, lon;
-  utm.Reverse(l.head<2>(), &lat, &lon);
-  return GeodeticToEcef(lat, lon, l.z());
-}
-
+// range noise `noise_m`; optionally satellite `biased_sat` reflected
+// (+bias_m).
 Scenario MakeScenario(int epochs, int biased_sat, double bias_m,
                       double noise_m = 0.3) {
-  Scenario s;
-  s.biased_sat = biased_sat;
-  Eigen::Vector2d start = Eigen::Vector2d::Zero();
-  EXPECT_TRUE(s.utm.Forward(52.51, 13.38, &start));
-  GraphInputs in;
-  for (int k = 0; k < epochs; ++k) {
-    const Eigen::Vector3d truth(start.x() + 10.0 * k, start.y(), 60.0);
-    s.truth_local.push_back(truth);
-    in.vehicle_t_s.push_back(k);
-    in.vehicle_distance_m.push_back(10.0 * k);
-    // Initial guess 4 m east, 3 m south, 0.02 rad off.
-    in.vehicle_initial.push_back(Pose2(truth.x() + 4.0, truth.y() - 3.0, 0.02));
-    if (k > 0) {
-      Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-      info(0, 0) = info(1, 1) = 1.0 / (0.05 * 0.05);
-      info(2, 2) = 1.0 / (0.001 * 0.001);
-      in.odometry.push_back(
-          {k - 1, k, Pose2(10.0, 0.0, 0.0), info, 1.0, false});
-    }
+  testing_util::TightScenarioOptions o;
+  o.epochs = epochs;
+  o.noise_m = noise_m;
+  if (biased_sat >= 0) {
+    o.sat_bias_m.assign(o.satellites, 0.0);
+    o.sat_bias_m[biased_sat] = bias_m;
   }
-  GraphOptions go;
-  go.model = GraphModel::kG1;
-  go.estimate_yaw_rate_bias = false;
-  s.graph = BuildPoseGraph(in, go);
-
-  std::mt19937 rng(11);
-  std::normal_distribution<double> noise(0.0, noise_m);
-  const double az_deg[9] = {10, 60, 110, 170, 220, 280, 330, 40, 200};
-  const double el_deg[9] = {70, 35, 50, 25, 45, 30, 60, 20, 75};
-  for (int k = 0; k < epochs; ++k) {
-    PseudorangeEpochInputs ep;
-    ep.t_s = k;
-    ep.vehicle = k;
-    const Pose2& guess = in.vehicle_initial[k];
-    ep.height_guess_m = 68.0;
-    ep.ref_local_m = Eigen::Vector3d(guess.x_m, guess.y_m, ep.height_guess_m);
-    ep.ref_ecef_m = LocalToEcef(s.utm, ep.ref_local_m);
-    for (int c = 0; c < 3; ++c) {
-      Eigen::Vector3d lo = ep.ref_local_m, hi = ep.ref_local_m;
-      lo(c) -= 1.0;
-      hi(c) += 1.0;
-      ep.ecef_J_local.col(c) =
-          0.5 * (LocalToEcef(s.utm, hi) - LocalToEcef(s.utm, lo));
-    }
-    const Eigen::Vector3d rx = LocalToEcef(s.utm, s.truth_local[k]);
-    double lat, lon;
-    s.utm.Reverse(s.truth_local[k].head<2>(), &lat, &lon);
-    const Eigen::Matrix3d ecef_R_enu =
-        EnuFromEcefRotation(lat, lon).transpose();
-    const double gps_clock = 30000.0 - 50.0 * k;
-    s.gps_clock_m.push_back(gps_clock);
-    for (int i = 0; i < 9; ++i) {
-      const double az = DegToRad(az_deg[i]), el = DegToRad(el_deg[i]);
-      const Eigen::Vector3d enu(std::cos(el) * std::sin(az),
-                                std::cos(el) * std::cos(az), std::sin(el));
-      PseudorangeMeasurement m;
-      m.sat_ecef_m = rx + 2.2e7 * (ecef_R_enu * enu);
-      m.system = i < 6 ? kGps : kGlonass;
-      m.sat_id = i;
-      m.sigma_m = 0.5;
-      const double clock = gps_clock + (m.system == kGlonass ? s.isb_m : 0.0);
-      m.range_m = (m.sat_ecef_m - rx).norm() + clock + noise(rng) +
-                  (i == biased_sat ? bias_m : 0.0);
-      ep.ranges.push_back(m);
-    }
-    s.inputs.epochs.push_back(ep);
-  }
-  return s;
+  return testing_util::MakeTightScenario(o);
 }
 
 double MaxHorizontalError(const Scenario& s, const PoseGraph& g) {
@@ -141,28 +67,6 @@ TightOptions OptionsWith(PseudorangeErrorModel model) {
 SolverReport SolveGlobal(Scenario* s, const TightOptions& o,
                          TightReport* report) {
   return SolveTightGlobal(s->inputs, o, SolverOptions(), &s->graph, report);
-}
-
-// The online tests' run: from 5 m east and 5 m north of the first true
-// position, `start_yaw_rad` off.
-HoppingResult RunOnline(const Scenario& s, const TightOptions& o,
-                        TightReport* report, double start_yaw_rad = 0.05) {
-  const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
-                    start_yaw_rad);
-  return RunTightOnline(s.graph, s.inputs, 0, start, o, report);
-}
-
-// Every online pose from `first_epoch` on is within 0.5 m (horizontal) of
-// the truth (the first epochs still pull in from the start's 7 m offset).
-void ExpectOnlineTracks(const Scenario& s, const HoppingResult& h,
-                        int first_epoch) {
-  for (size_t k = first_epoch; k < s.truth_local.size(); ++k) {
-    const double dx = h.online[k].x_m - s.truth_local[k].x();
-    const double dy = h.online[k].y_m - s.truth_local[k].y();
-    EXPECT_LT(std::hypot(dx, dy), 0.5)
-        << "epoch " << k << " dx " << dx << " dy " << dy << " yaw "
-        << h.online[k].yaw_rad;
-  }
 }
 
 // The online poses up to `last_epoch` of `h` (RunOnline(s, o)) do not

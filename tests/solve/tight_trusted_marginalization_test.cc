@@ -8,28 +8,30 @@
 // prior built without it is centred on the truth while folding it shifts
 // the prior; and, through RunTightOnline, that with the option off every
 // leaving range is folded unclassified, and with it on the planted
-// satellite's ranges are left out and the window still tracks. And the diagnostics on what the prior
-// carries: IntegrateOut, AddRandomWalk (against the grown covariance), and
-// online with the clock states out of the prior or a walk on its ISB.
+// satellite's ranges are left out and the window still tracks. And the
+// diagnostics on what the prior carries: IntegrateOut, AddRandomWalk (against
+// the grown covariance), and online with the clock states out of the prior or a
+// walk on its ISB.
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <random>
 
-#include "common/angles.h"
 #include "gnss/nlos_mixture.h"
-#include "graph/pose_graph.h"
 #include "solve/factors/max_mixture_pseudorange_factor.h"
 #include "solve/factors/relative_pose_factor.h"
 #include "solve/factors/scalar_difference_factor.h"
 #include "solve/marginalization.h"
 #include "solve/pose2_manifold.h"
 #include "solve/tight_coupling.h"
+#include "tight_scenario.h"
 
 namespace pgloc {
 namespace {
+
+using testing_util::ExpectOnlineTracks;
+using testing_util::RunOnline;
 
 TEST(TrustedFoldTest, RulesAndOptions) {
   // kAll trusts everything, kLos follows the mixture, kChi2 bounds
@@ -84,14 +86,10 @@ Epoch MakeEpoch(int planted) {
   ep.mixture.mixture.los_weight = 0.9;
   ep.mixture.mixture.nlos_mean_m = 5.0;
   ep.mixture.mixture.nlos_sigma_m = 5.0;
-  const double az_deg[8] = {10, 60, 110, 170, 220, 280, 330, 40};
-  const double el_deg[8] = {70, 35, 50, 25, 45, 30, 60, 20};
   for (int i = 0; i < 8; ++i) {
-    const double az = DegToRad(az_deg[i]), el = DegToRad(el_deg[i]);
     PseudorangeGeometry g;
     g.sat_minus_ref_m =
-        2.2e7 * Eigen::Vector3d(std::cos(el) * std::sin(az),
-                                std::cos(el) * std::cos(az), std::sin(el));
+        testing_util::kSatelliteDistanceM * testing_util::SkyDirectionEnu(i);
     g.ecef_J_local = Eigen::Matrix3d::Identity();
     g.ref_local_shifted_m = Eigen::Vector3d::Zero();
     g.range_m = g.sat_minus_ref_m.norm() + ep.clock0 + (i == planted ? 40 : 0);
@@ -266,100 +264,45 @@ TEST(TrustedFoldTest, RandomWalkIsTheCovarianceGrown) {
   EXPECT_EQ(same.information, s.information);
 }
 
-// A car driving east at 10 m/s, 1 Hz, for `epochs` s in a flat local frame
-// (ECEF = local, ecef_J_local = I), 8 satellites, clock 50 m, range noise
-// 0.3 m; satellite 2 reflected (+60 m) throughout; optionally 6 and 7
-// GLONASS with an inter-system bias.
-struct Drive {
-  std::vector<Eigen::Vector2d> truth;
-  PoseGraph graph;
-  PseudorangeInputs inputs;
-};
-
-Drive MakeDrive(int epochs, double glonass_isb_m = 0.0) {
-  Drive d;
-  GraphInputs in;
-  for (int k = 0; k < epochs; ++k) {
-    d.truth.emplace_back(500.0 + 10.0 * k, 200.0);
-    in.vehicle_t_s.push_back(k);
-    in.vehicle_distance_m.push_back(10.0 * k);
-    in.vehicle_initial.push_back(
-        Pose2(d.truth[k].x() + 4.0, d.truth[k].y() - 3.0, 0.02));
-    if (k > 0) {
-      Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-      info(0, 0) = info(1, 1) = 1.0 / (0.05 * 0.05);
-      info(2, 2) = 1.0 / (0.001 * 0.001);
-      in.odometry.push_back(
-          {k - 1, k, Pose2(10.0, 0.0, 0.0), info, 1.0, false});
-    }
-  }
-  GraphOptions go;
-  go.model = GraphModel::kG1;
-  go.estimate_yaw_rate_bias = false;
-  d.graph = BuildPoseGraph(in, go);
-  std::mt19937 rng(5);
-  std::normal_distribution<double> noise(0.0, 0.3);
-  const double az_deg[8] = {10, 60, 110, 170, 220, 280, 330, 40};
-  const double el_deg[8] = {70, 35, 50, 25, 45, 30, 60, 20};
-  for (int k = 0; k < epochs; ++k) {
-    PseudorangeEpochInputs ep;
-    ep.t_s = k;
-    ep.vehicle = k;
-    ep.height_guess_m = 8.0;
-    const Pose2& guess = in.vehicle_initial[k];
-    ep.ref_local_m = Eigen::Vector3d(guess.x_m, guess.y_m, ep.height_guess_m);
-    ep.ref_ecef_m = ep.ref_local_m;
-    ep.ecef_J_local = Eigen::Matrix3d::Identity();
-    const Eigen::Vector3d rx(d.truth[k].x(), d.truth[k].y(), 0.0);
-    for (int i = 0; i < 8; ++i) {
-      const double az = DegToRad(az_deg[i]), el = DegToRad(el_deg[i]);
-      PseudorangeMeasurement m;
-      m.sat_ecef_m = rx + 2.2e7 * Eigen::Vector3d(std::cos(el) * std::sin(az),
-                                                  std::cos(el) * std::cos(az),
-                                                  std::sin(el));
-      // Satellites 6 and 7 GLONASS (system 4) with an ISB, if one is given.
-      const bool glonass = glonass_isb_m != 0.0 && i >= 6;
-      m.system = glonass ? 4 : 1;
-      m.sat_id = i;
-      m.sigma_m = 0.5;
-      m.range_m = (m.sat_ecef_m - rx).norm() + 50.0 + noise(rng) +
-                  (i == 2 ? 60.0 : 0.0) + (glonass ? glonass_isb_m : 0.0);
-      ep.ranges.push_back(m);
-    }
-    d.inputs.epochs.push_back(ep);
-  }
-  return d;
+// A flat drive (tight_scenario.h: ECEF = local, ecef_J_local = I, truth
+// height 0) of `epochs` s from (500, 200) m: 8 satellites, a constant clock
+// of 50 m, range noise 0.3 m (seed 5); satellite 2 reflected (+60 m)
+// throughout; optionally 6 and 7 GLONASS with an inter-system bias.
+testing_util::TightScenario MakeDrive(int epochs, double glonass_isb_m = 0.0) {
+  testing_util::TightScenarioOptions o;
+  o.epochs = epochs;
+  o.geodetic = false;
+  o.height_m = 0.0;
+  o.satellites = 8;
+  o.first_glonass = glonass_isb_m != 0.0 ? 6 : o.satellites;
+  o.clock_m = 50.0;
+  o.clock_drift_mps = 0.0;
+  o.isb_m = glonass_isb_m;
+  o.seed = 5;
+  o.sat_bias_m = {0.0, 0.0, 60.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  return testing_util::MakeTightScenario(o);
 }
 
 TEST(TrustedFoldTest, OnlineWindowLeavesOutThePlantedSatellite) {
-  const Drive d = MakeDrive(40);
+  const testing_util::TightScenario d = MakeDrive(40);
   TightOptions o;
   o.window_s = 5.0;
   ASSERT_TRUE(o.marginalize);
-  const Pose2 start(d.truth[0].x() + 5.0, d.truth[0].y() + 5.0, 0.05);
   TightReport all_report, los_report;
-  const HoppingResult all =
-      RunTightOnline(d.graph, d.inputs, 0, start, o, &all_report);
+  const HoppingResult all = RunOnline(d, o, &all_report);
   // Off (kAll): every leaving range folded, none classified.
   EXPECT_EQ(all_report.fold_untrusted, 0);
   // Epochs 0..34 leave the 5 s window by the last update (35..39 stay).
   EXPECT_EQ(all_report.fold_trusted, 35 * 8);
   o.fold_rule = FoldRule::kLos;
-  const HoppingResult los =
-      RunTightOnline(d.graph, d.inputs, 0, start, o, &los_report);
+  const HoppingResult los = RunOnline(d, o, &los_report);
   EXPECT_EQ(los.marginalization_failures, 0);
   EXPECT_EQ(los.unusable_iterations, 0);
   EXPECT_EQ(los_report.fold_trusted + los_report.fold_untrusted, 35 * 8);
   // Satellite 2's 35 leaving ranges are left out, a noisy LOS range rarely.
   EXPECT_GE(los_report.fold_untrusted, 35);
   EXPECT_LE(los_report.fold_untrusted, 38);
-  for (int k = 5; k < 40; ++k) {
-    EXPECT_LT(
-        (Eigen::Vector2d(los.online[k].x_m, los.online[k].y_m) - d.truth[k])
-            .norm(),
-        0.5)
-        << k;
-  }
+  ExpectOnlineTracks(d, los, /*first_epoch=*/5);
   // And it is a different prior: the tracks differ once it acts.
   double moved = 0.0;
   for (int k = 0; k < 40; ++k)
@@ -373,26 +316,20 @@ TEST(TrustedFoldTest, OnlineWindowLeavesOutThePlantedSatellite) {
 // its ISB, the window still tracks and finds the planted 7 m ISB from its
 // own ranges.
 TEST(TrustedFoldTest, PriorWithoutClockOrWithIsbWalkStillTracks) {
-  const Drive d = MakeDrive(40, 7.0);
-  const Pose2 start(d.truth[0].x() + 5.0, d.truth[0].y() + 5.0, 0.05);
+  const testing_util::TightScenario d = MakeDrive(40, 7.0);
   for (int variant = 0; variant < 3; ++variant) {
+    SCOPED_TRACE(::testing::Message() << "variant " << variant);
     TightOptions o;
     o.window_s = 5.0;
     if (variant == 1)
       o.fold_out_clock = o.fold_out_drift = o.fold_out_isb = true;
     if (variant == 2) o.fold_isb_walk_m_per_sqrt_s = 0.3;
     TightReport report;
-    const HoppingResult h =
-        RunTightOnline(d.graph, d.inputs, 0, start, o, &report);
+    const HoppingResult h = RunOnline(d, o, &report);
     EXPECT_EQ(h.marginalization_failures, 0) << variant;
     ASSERT_EQ(report.isb_m.size(), 1u);
     EXPECT_NEAR(report.isb_m[0].second, 7.0, 0.3) << variant;
-    for (int k = 5; k < 40; ++k) {
-      EXPECT_LT((Eigen::Vector2d(h.online[k].x_m, h.online[k].y_m) - d.truth[k])
-                    .norm(),
-                0.5)
-          << variant << " " << k;
-    }
+    ExpectOnlineTracks(d, h, /*first_epoch=*/5);
   }
   TightOptions bad;
   bad.fold_isb_walk_m_per_sqrt_s = -0.1;
