@@ -17,6 +17,7 @@
 namespace pgloc {
 namespace {
 
+using testing_util::ExpectInvalid;
 using testing_util::ExpectOnlineTracks;
 using testing_util::kGlonass;
 using testing_util::kGps;
@@ -326,9 +327,7 @@ TEST(TightCouplingTest, MixtureTuningParsesAndVbiOptionsAreChecked) {
   EXPECT_NE(bad.status().message().find("em|vbi"), std::string::npos);
   TightOptions o;
   o.vbi.components = 11;
-  std::string why;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("components"), std::string::npos) << why;
+  ExpectInvalid(o, "components");
 }
 
 // ... and online (incremental, 10 s window) it tracks without look-ahead.
@@ -617,16 +616,13 @@ TEST(TightCouplingTest, ClockModelParsesAndValidates) {
   std::string why;
   EXPECT_TRUE(o.IsValid(&why)) << why;
   o.isb_sigma_m = 0.0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("isb_sigma_m"), std::string::npos) << why;
+  ExpectInvalid(o, "isb_sigma_m");
   o = TightOptions();
   o.clock_step_sigma_m = -1.0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("clock_step_sigma_m"), std::string::npos) << why;
+  ExpectInvalid(o, "clock_step_sigma_m");
   o = TightOptions();
   o.drift_step_sigma_mps = 1e9;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("drift_step_sigma_mps"), std::string::npos) << why;
+  ExpectInvalid(o, "drift_step_sigma_mps");
 }
 
 }  // namespace

@@ -7,7 +7,8 @@
 // satellites of a fixed sky plus the receiver clock, Gaussian noise and a
 // bias per satellite. Each test file sets what its drive differs in
 // (TightScenarioOptions); the defaults are tight_coupling_test's drive.
-// And the online run and tracking check both files use.
+// And what else both files use: the online run, its tracking check and the
+// check that an option out of its range is rejected by name.
 #ifndef PGLOC_TESTS_SOLVE_TIGHT_SCENARIO_H_
 #define PGLOC_TESTS_SOLVE_TIGHT_SCENARIO_H_
 
@@ -16,6 +17,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "common/angles.h"
@@ -200,6 +202,14 @@ inline void ExpectOnlineTracks(const TightScenario& s, const HoppingResult& h,
         << "epoch " << k << " dx " << dx << " dy " << dy << " yaw "
         << h.online[k].yaw_rad;
   }
+}
+
+// `o` is rejected, and IsValid's message names `field` (the option the
+// test set out of its range).
+inline void ExpectInvalid(const TightOptions& o, const std::string& field) {
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why)) << field;
+  EXPECT_NE(why.find(field), std::string::npos) << why;
 }
 
 }  // namespace testing_util

@@ -30,6 +30,7 @@
 namespace pgloc {
 namespace {
 
+using testing_util::ExpectInvalid;
 using testing_util::ExpectOnlineTracks;
 using testing_util::RunOnline;
 
@@ -56,16 +57,13 @@ TEST(TrustedFoldTest, RulesAndOptions) {
   std::string why;
   EXPECT_TRUE(o.IsValid(&why)) << why;
   o.fold_untrusted_weight = 1.5;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("fold_untrusted_weight"), std::string::npos) << why;
+  ExpectInvalid(o, "fold_untrusted_weight");
   o = TightOptions();
   o.fold_chi2 = 0.0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("fold_chi2"), std::string::npos) << why;
+  ExpectInvalid(o, "fold_chi2");
   o = TightOptions();
   o.fold_information_scale = 0.0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("fold_information_scale"), std::string::npos) << why;
+  ExpectInvalid(o, "fold_information_scale");
 }
 
 // One epoch leaving the window: pose0, height0, clock0 dropped; pose1,
@@ -333,9 +331,7 @@ TEST(TrustedFoldTest, PriorWithoutClockOrWithIsbWalkStillTracks) {
   }
   TightOptions bad;
   bad.fold_isb_walk_m_per_sqrt_s = -0.1;
-  std::string why;
-  EXPECT_FALSE(bad.IsValid(&why));
-  EXPECT_NE(why.find("fold_isb_walk_m_per_sqrt_s"), std::string::npos) << why;
+  ExpectInvalid(bad, "fold_isb_walk_m_per_sqrt_s");
 }
 
 }  // namespace
