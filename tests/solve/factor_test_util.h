@@ -1,4 +1,5 @@
-// Checks shared by the factor tests (tests/solve/*_factor_test.cc): a cost
+// Checks shared by the factor tests (tests/solve/*_factor_test.cc, and
+// tight_coupling_test's checks of the pseudorange costs): a cost
 // function's residuals and Jacobians against a reference cost function (an
 // autodiff functor the test writes from the header comment's math) and
 // against central differences; and what the pseudorange factor tests
@@ -126,10 +127,13 @@ inline void ExpectSameAs(const ceres::CostFunction& cost,
   }
 }
 
-// Jacobians against central differences with step h.
+// Jacobians against central differences with step h, to `tol`; with
+// `relative_tol`, to tol * max(1, |difference quotient|) (for costs whose
+// Jacobian entries may be large).
 inline void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
                                         std::vector<std::vector<double>> params,
-                                        double tol, double h = 1e-6) {
+                                        double tol, double h = 1e-6,
+                                        bool relative_tol = false) {
   const Evaluation a = Evaluate(cost, params);
   const int m = cost.num_residuals();
   for (size_t k = 0; k < params.size(); ++k) {
@@ -142,8 +146,10 @@ inline void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
       const Evaluation minus = Evaluate(cost, params, false);
       params[k][c] = saved;
       for (int r = 0; r < m; ++r) {
-        EXPECT_NEAR(a.jacobians[k][r * n + c],
-                    (plus.residuals[r] - minus.residuals[r]) / (2 * h), tol)
+        const double numeric =
+            (plus.residuals[r] - minus.residuals[r]) / (2 * h);
+        EXPECT_NEAR(a.jacobians[k][r * n + c], numeric,
+                    relative_tol ? tol * std::max(1.0, std::abs(numeric)) : tol)
             << "block " << k << " row " << r << " col " << c;
       }
     }

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
+#include "factor_test_util.h"
 #include "solve/factors/clock_drift_factor.h"
 #include "solve/factors/dcs_loss.h"
 #include "solve/factors/max_mixture_pseudorange_factor.h"
@@ -101,36 +103,12 @@ TEST(PseudorangeCostTest, ZeroAtTruthAndHandComputedOffset) {
   }
 }
 
-// Autodiff Jacobians against central differences of the residual itself.
+// Autodiff Jacobians against central differences of the residual itself:
+// step 1e-2, to 1e-6 relative to max(1, |difference quotient|).
 void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
                                  std::vector<std::vector<double>> params) {
-  const int nr = cost.num_residuals();
-  std::vector<double*> ptrs;
-  for (auto& p : params) ptrs.push_back(p.data());
-  std::vector<std::vector<double>> jac(params.size());
-  std::vector<double*> jptrs;
-  for (size_t b = 0; b < params.size(); ++b) {
-    jac[b].resize(nr * params[b].size());
-    jptrs.push_back(jac[b].data());
-  }
-  std::vector<double> r(nr), rp(nr), rm(nr);
-  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r.data(), jptrs.data()));
-  for (size_t b = 0; b < params.size(); ++b) {
-    for (size_t c = 0; c < params[b].size(); ++c) {
-      const double h = 1e-2, keep = params[b][c];
-      params[b][c] = keep + h;
-      cost.Evaluate(ptrs.data(), rp.data(), nullptr);
-      params[b][c] = keep - h;
-      cost.Evaluate(ptrs.data(), rm.data(), nullptr);
-      params[b][c] = keep;
-      for (int i = 0; i < nr; ++i) {
-        const double numeric = (rp[i] - rm[i]) / (2 * h);
-        EXPECT_NEAR(jac[b][i * params[b].size() + c], numeric,
-                    1e-6 * std::max(1.0, std::abs(numeric)))
-            << "block " << b << " column " << c << " residual " << i;
-      }
-    }
-  }
+  testing_util::ExpectJacobiansMatchNumeric(cost, std::move(params), 1e-6, 1e-2,
+                                            /*relative_tol=*/true);
 }
 
 TEST(PseudorangeCostTest, JacobiansMatchNumericDifferentiation) {
