@@ -76,14 +76,15 @@ struct TightScenarioOptions {
 };
 
 struct TightScenario {
-  UtmProjector utm{StandardZone(52.51, 13.38)};
-  std::vector<Eigen::Vector3d> truth_local;  // [m] (east, north, height)
+  UtmProjector utm{StandardZone(52.51, 13.38)};  // the geodetic drive's frame
+  std::vector<Eigen::Vector3d> truth_local;      // [m] (east, north, height)
   PoseGraph graph;
   PseudorangeInputs inputs;
   std::vector<double> gps_clock_m;  // [m] the true GPS clock per epoch
   double isb_m = 7.0;               // [m] the options' isb_m
 };
 
+// The point (east, north, height) [m] of `utm`'s zone in ECEF [m].
 inline Eigen::Vector3d LocalToEcef(const UtmProjector& utm,
                                    const Eigen::Vector3d& local_m) {
   double lat, lon;
