@@ -165,6 +165,7 @@ const std::vector<FlagDoc>& Docs() {
       {"pr_persist_odds", kTight, RUNLIKE, T::persist_odds},
       {"pr_clock_model", kTight, RUNLIKE, std::nullopt},
       {"pr_isb_sigma_m", kTight, RUNLIKE, T::isb_sigma_m},
+      {"pr_isb_sat_tie_sigma_m", kTight, RUNLIKE, T::isb_sat_tie_sigma_m},
       {"pr_clock_step_sigma_m", kTight, RUNLIKE, T::clock_step_sigma_m},
       {"pr_drift_step_sigma_mps", kTight, RUNLIKE, T::drift_step_sigma_mps},
       {"pr_mixture_tuning", kTight, RUNLIKE, std::nullopt},

@@ -132,6 +132,9 @@ DEFINE_string(pr_clock_model,
               "per_system | isb (one clock, constant ISBs) | isb_sat");
 DEFINE_double(pr_isb_sigma_m, pgloc::TightOptions().isb_sigma_m,
               "isb: ISB prior, m");
+DEFINE_double(pr_isb_sat_tie_sigma_m, pgloc::TightOptions().isb_sat_tie_sigma_m,
+              "isb_sat: GLONASS satellite offsets from one system bias, "
+              "prior sigma, m (0 = independent biases)");
 DEFINE_double(pr_clock_step_sigma_m, pgloc::TightOptions().clock_step_sigma_m,
               "isb: clock step, m");
 DEFINE_double(pr_drift_step_sigma_mps,
@@ -547,6 +550,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   }
   r.tight.clock_model = *clock_model;
   r.tight.isb_sigma_m = FLAGS_pr_isb_sigma_m;
+  r.tight.isb_sat_tie_sigma_m = FLAGS_pr_isb_sat_tie_sigma_m;
   r.tight.clock_step_sigma_m = FLAGS_pr_clock_step_sigma_m;
   r.tight.drift_step_sigma_mps = FLAGS_pr_drift_step_sigma_mps;
   auto mixture_tuning = pgloc::ParseMixtureTuning(FLAGS_pr_mixture_tuning);

@@ -186,6 +186,8 @@ bool TightOptions::IsValid(std::string* error) const {
       !CheckRange("persist_odds", persist_odds, R::persist_odds,
                   &range_error) ||
       !CheckRange("isb_sigma_m", isb_sigma_m, R::isb_sigma_m, &range_error) ||
+      !CheckRange("isb_sat_tie_sigma_m", isb_sat_tie_sigma_m,
+                  R::isb_sat_tie_sigma_m, &range_error) ||
       !CheckRange("clock_step_sigma_m", clock_step_sigma_m,
                   R::clock_step_sigma_m, &range_error) ||
       !CheckRange("drift_step_sigma_mps", drift_step_sigma_mps,
@@ -198,10 +200,50 @@ bool TightOptions::IsValid(std::string* error) const {
       !CheckRange("fold_isb_walk_m_per_sqrt_s", fold_isb_walk_m_per_sqrt_s,
                   R::fold_isb_walk_m_per_sqrt_s, &range_error))
     return bad(range_error);
+  if (isb_sat_tie_sigma_m > 0.0 && clock_model != ClockModel::kIsbPerSatellite)
+    return bad("isb_sat_tie_sigma_m > 0 needs clock_model isb_sat");
   return true;
 }
 
 namespace {
+
+// ClockModel::kIsbPerSatellite with TightOptions::isb_sat_tie_sigma_m: a
+// GLONASS range on the receiver clock c, the system bias b and its
+// satellite's offset o_s, r(pose, h, c, b, o_s) = f(pose, h, c + b + o_s)
+// for a (pose, height, clock) pseudorange cost f (as InterSystemBiasCost,
+// with one more bias; the clock column used three times). Owns f.
+class TiedSatelliteBiasCost : public ceres::CostFunction {
+ public:
+  explicit TiedSatelliteBiasCost(ceres::CostFunction* inner) : inner_(inner) {
+    const std::vector<int32_t>& sizes = inner_->parameter_block_sizes();
+    CHECK(sizes.size() == 3 && sizes[0] == 3 && sizes[1] == 1 && sizes[2] == 1)
+        << "TiedSatelliteBiasCost wraps a (pose, height, clock) cost";
+    set_num_residuals(inner_->num_residuals());
+    *mutable_parameter_block_sizes() = {3, 1, 1, 1, 1};
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double clock = parameters[2][0] + parameters[3][0] + parameters[4][0];
+    const double* inner_parameters[3] = {parameters[0], parameters[1], &clock};
+    if (jacobians == nullptr)
+      return inner_->Evaluate(inner_parameters, residuals, nullptr);
+    const int m = num_residuals();
+    double clock_column[8];
+    CHECK_LE(m, 8);
+    double* inner_jacobians[3] = {jacobians[0], jacobians[1], clock_column};
+    if (!inner_->Evaluate(inner_parameters, residuals, inner_jacobians))
+      return false;
+    for (int b = 2; b < 5; ++b) {
+      if (jacobians[b] == nullptr) continue;
+      for (int r = 0; r < m; ++r) jacobians[b][r] = clock_column[r];
+    }
+    return true;
+  }
+
+ private:
+  std::unique_ptr<ceres::CostFunction> inner_;
+};
 
 double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
@@ -239,6 +281,7 @@ class TightProblem {
     isb_mode_ = options.clock_model == ClockModel::kIsb ||
                 options.clock_model == ClockModel::kIsbPerSatellite;
     isb_per_satellite_ = options.clock_model == ClockModel::kIsbPerSatellite;
+    isb_tied_ = isb_per_satellite_ && options.isb_sat_tie_sigma_m > 0.0;
     if (isb_mode_) {
       // The reference system: GPS if present, else the lowest id; one ISB
       // state for each other system (sized once: stable addresses).
@@ -258,7 +301,11 @@ class TightProblem {
       std::vector<int> keys;
       for (const auto& ep : inputs.epochs)
         for (const auto& m : ep.ranges)
-          if (m.system != reference_system_) keys.push_back(IsbKey(m));
+          if (m.system != reference_system_) {
+            keys.push_back(IsbKey(m));
+            // isb_sat_tie_sigma_m: the system bias b as well.
+            if (isb_tied_) keys.push_back(m.system);
+          }
       std::sort(keys.begin(), keys.end());
       keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
       for (int key : keys) isb_.push_back({key, 0.0});
@@ -310,6 +357,20 @@ class TightProblem {
       if (s == key) return &b;
     return nullptr;
   }
+  // isb_sat_tie_sigma_m: the system bias b a GLONASS range adds to its
+  // satellite's offset (Isb(m)); null otherwise.
+  double* IsbSystem(const PseudorangeMeasurement& m) {
+    if (!isb_tied_ || IsbKey(m) == m.system) return nullptr;
+    for (auto& [s, b] : isb_)
+      if (s == m.system) return &b;
+    return nullptr;
+  }
+  // What a range adds to the receiver clock: its ISB (and system bias).
+  double RangeBias(const PseudorangeMeasurement& m) {
+    const double* isb = Isb(m);
+    const double* sys = IsbSystem(m);
+    return (isb ? *isb : 0.0) + (sys ? *sys : 0.0);
+  }
   bool IsIsbState(const double* p) const {
     return !isb_.empty() && p >= &isb_.front().second &&
            p <= &isb_.back().second;
@@ -319,8 +380,7 @@ class TightProblem {
   double Error(size_t k, size_t i, double* gain = nullptr) {
     const PseudorangeMeasurement& m = in_.epochs[k].ranges[i];
     double de_dl[3];
-    const double* isb = Isb(m);
-    const double clock = *Clock(k, m.system) + (isb ? *isb : 0.0);
+    const double clock = *Clock(k, m.system) + RangeBias(m);
     const double e =
         geometry_[k][i].Error(Pose(in_.epochs[k].vehicle), &height_[k], &clock,
                               gain ? de_dl : nullptr);
@@ -341,6 +401,9 @@ class TightProblem {
         const int key = IsbKey(m);
         for (const auto& [s, v] : isb_)
           if (s == key) b += v;
+        if (isb_tied_ && key != m.system)
+          for (const auto& [s, v] : isb_)
+            if (s == m.system) b += v;
       }
       if (n == 0 || clock_[k].empty()) return std::nullopt;
       return clock_[k].front().second + b / n;
@@ -406,11 +469,19 @@ class TightProblem {
       const double ref_median = Median(ref);
       for (size_t j = 0; j < isb_.size(); ++j) {
         if (isb_initialised_[j]) continue;
+        const int key = isb_[j].first;
+        // isb_sat_tie_sigma_m: b from all the system's ranges (keys sort
+        // it before its satellites), each offset o_s at its prior's mean, 0.
+        const bool system_key = isb_tied_ && key < 10000;
         std::vector<double> v;
         for (size_t i = 0; i < ranges.size(); ++i)
-          if (IsbKey(ranges[i]) == isb_[j].first) v.push_back(Error(k, i));
+          if (system_key ? ranges[i].system == key : IsbKey(ranges[i]) == key)
+            v.push_back(Error(k, i));
         if (v.empty()) continue;
-        isb_[j].second = Median(v) - ref_median;
+        // (Error includes the state's current value: 0 until set here.)
+        isb_[j].second = isb_tied_ && !system_key
+                             ? 0.0
+                             : isb_[j].second + Median(v) - ref_median;
         isb_initialised_[j] = true;
       }
     }
@@ -458,11 +529,17 @@ class TightProblem {
         const PseudorangeMeasurement& m = ep.ranges[i];
         double* clock = Clock(k, m.system);
         double* isb = Isb(m);
+        double* isb_system = IsbSystem(m);
         // On (pose, height, clock), or with kIsb on a non-reference system
-        // (pose, height, clock, ISB) through InterSystemBiasCost.
+        // (pose, height, clock, ISB) through InterSystemBiasCost, or with
+        // isb_sat_tie_sigma_m (pose, height, clock, b, o_s).
         auto add = [&](ceres::CostFunction* cost, ceres::LossFunction* loss) {
           if (isb == nullptr) {
             problem->AddResidualBlock(cost, loss, pose, &height_[k], clock);
+          } else if (isb_system != nullptr) {
+            problem->AddResidualBlock(new TiedSatelliteBiasCost(cost), loss,
+                                      pose, &height_[k], clock, isb_system,
+                                      isb);
           } else {
             problem->AddResidualBlock(InterSystemBiasCost::Create(cost), loss,
                                       pose, &height_[k], clock, isb);
@@ -516,12 +593,22 @@ class TightProblem {
 
   // kIsb: the zero-mean prior on every ISB state (once per problem: the
   // states are constant over the drive and never leave the window).
+  // isb_sat_tie_sigma_m: on each system bias b, and the tie's prior on
+  // each satellite's offset o_s.
   template <typename Problem>
   void AddIsbPriors(Problem* problem) {
-    for (auto& [s, b] : isb_)
-      problem->AddResidualBlock(
-          ScalarPriorCost::Create(0.0, 1.0 / (o_.isb_sigma_m * o_.isb_sigma_m)),
-          nullptr, &b);
+    const double tie = o_.isb_sat_tie_sigma_m;
+    for (auto& [s, b] : isb_) {
+      if (!isb_tied_ || s < 10000) {
+        problem->AddResidualBlock(
+            ScalarPriorCost::Create(0.0,
+                                    1.0 / (o_.isb_sigma_m * o_.isb_sigma_m)),
+            nullptr, &b);
+        continue;
+      }
+      problem->AddResidualBlock(ScalarPriorCost::Create(0.0, 1.0 / (tie * tie)),
+                                nullptr, &b);
+    }
   }
 
   double* Height(size_t k) { return &height_[k]; }
@@ -606,6 +693,14 @@ class TightProblem {
       }
     }
     report->isb_m = isb_;
+    if (isb_tied_) {
+      // Each satellite's bias b_s = b + o_s.
+      for (auto& [s, b] : report->isb_m) {
+        if (s < 10000) continue;
+        for (const auto& [s2, b2] : isb_)
+          if (s2 == s / 10000) b += b2;
+      }
+    }
     report->isb_reference_system = isb_mode_ ? reference_system_ : -1;
   }
 
@@ -668,6 +763,7 @@ class TightProblem {
   static constexpr int kGlonassSystem = 4;
   bool isb_mode_ = false;           // ClockModel::kIsb or kIsbPerSatellite
   bool isb_per_satellite_ = false;  // ClockModel::kIsbPerSatellite
+  bool isb_tied_ = false;           // ... with isb_sat_tie_sigma_m > 0
   int reference_system_ = -1;       // kIsb: the system without an ISB
   std::vector<std::pair<int, double>> isb_;  // kIsb: (system, ISB [m])
   std::vector<bool> isb_initialised_;

@@ -147,7 +147,18 @@ struct TightOptions {
   // (smartLoc's estimate -4 / -8 m, the simulator's up to +-30 m), and a
   // tight zero prior pulls a short copy-and-fix window's ISB towards 0
   // (sim canyon-01 online RMSE 10.73 m with 0.5 m, 3.21 m with 50 m).
-  double isb_sigma_m = 50.0;           // zero-mean ISB prior [m], [1e-3, 1e4]
+  double isb_sigma_m = 50.0;  // zero-mean ISB prior [m], [1e-3, 1e4]
+  // kIsbPerSatellite, hierarchical (issue 18, eighth attempt): > 0 gives
+  // GLONASS one system bias b (the isb_sigma_m prior) and each satellite s
+  // an offset from it, b_s = b + o_s, with a zero-mean prior of this sigma
+  // on o_s: 0 = off (independent b_s, each with the isb_sigma_m prior);
+  // small = kIsb. The offsets are separate states (not b_s tied to b by a
+  // stiff prior on b_s - b): with such a tie the window's damped
+  // Gauss-Newton, whose damping is lambda x diag(H), barely moves b and
+  // all b_s together (their diagonal is ~1/sigma^2, the curvature of that
+  // common move only the ranges'), so within --pr_iterations the bias
+  // stays near its start (README). [m], [0, 1e3]
+  double isb_sat_tie_sigma_m = 0.0;
   double clock_step_sigma_m = 0.1;     // c_k+1 - c_k - d_k dt [m], [1e-6, 1e4]
   double drift_step_sigma_mps = 0.01;  // d_k+1 - d_k [m/s], [1e-6, 1e3]
   // Online: window length, LM iterations per update, and an update at every
@@ -267,6 +278,7 @@ struct TightRanges {
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
   static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};
+  static constexpr ValueRange isb_sat_tie_sigma_m{0.0, 1e3, "m"};
   static constexpr ValueRange clock_step_sigma_m{1e-6, 1e4, "m"};
   static constexpr ValueRange drift_step_sigma_mps{1e-6, 1e3, "m/s"};
   static constexpr ValueRange mixture_components{1.0, 10.0, ""};
@@ -299,7 +311,9 @@ struct TightReport {
   std::vector<TightEpochState> states;
   // ClockModel::kIsb: (system, inter-system bias [m]) of each non-reference
   // system present, and the reference system; empty / -1 otherwise
-  // (kIsbPerSatellite: GLONASS keyed 10000 * system + sat_id).
+  // (kIsbPerSatellite: GLONASS keyed 10000 * system + sat_id; with
+  // isb_sat_tie_sigma_m also the system's b under its own key, and each
+  // satellite's b_s = b + o_s).
   std::vector<std::pair<int, double>> isb_m;
   int isb_reference_system = -1;
   // Final e = observed - predicted of every range, epoch order [m].
