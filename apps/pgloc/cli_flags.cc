@@ -201,7 +201,9 @@ const std::vector<FlagDoc>& Docs() {
       {"tolerance_rel", kRegress, "regress", ValueRange{0.0, 1.0, ""}},
       {"tolerance_abs_m", kRegress, "regress", ValueRange{0.0, 1000.0, "m"}},
       {"suite", kSimulate, "simulate", std::nullopt},
-      {"seed", kSimulate, "simulate regress render bench", std::nullopt},
+      {"seed", kSimulate, "simulate regress render bench compare",
+       std::nullopt},
+      {"sim_canyon", kSimulate, "compare", Int(0, 1000)},
       {"km", kSimulate, "simulate bench", ValueRange{0.01, 10000.0, "km"}},
       {"bench", kSimulate, "bench", std::nullopt},
       {"vo_threads", kVo, "vo", Int(1, 2)},
@@ -273,7 +275,7 @@ const std::vector<CommandInfo>& CommandInfos() {
        "stereo VO -> DIR/vo.csv (pgloc stereo/, EuRoC, KITTI raw)"},
       {"bench", "bench [--km 1,10,100] [--bench all|global|hopping|vo]",
        "timing on simulated drives"},
-      {"compare", "compare --out DIR D1 [D2 ...]",
+      {"compare", "compare --out DIR D1 [D2 ...] [--sim_canyon N]",
        "online variants, the EKF and the global optimum"},
   };
   return infos;

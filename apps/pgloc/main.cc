@@ -348,7 +348,9 @@ DEFINE_string(car, "harsh",
               "simulate: the car's odometry: harsh (uncompensated MEMS "
               "yaw-rate bias) | paper (stand-in of the paper's car, 1.1 % "
               "drift)");
-DEFINE_uint64(seed, 1, "simulate, regress: suite seed");
+DEFINE_uint64(seed, 1, "simulate, regress, compare: suite seed");
+DEFINE_int32(sim_canyon, 0,
+             "compare: also this many simulated canyon drives (issue 18)");
 DEFINE_string(w, "500,1000,1500,2000,2500", "sweep: window sizes w, m");
 DEFINE_string(b, "5,10,20,25,40,50,66,100,111,125,142,166,200,250,333,500",
               "sweep: batch sizes b, m");
@@ -702,7 +704,8 @@ constexpr char kUsage[] =
     "  vo        --data DRIVE --out DIR   (stereo VO -> DIR/vo.csv; pgloc "
     "stereo/, EuRoC, KITTI raw)\n"
     "  bench     [--km 1,10,100] [--bench all|global|hopping|vo]\n"
-    "  compare   --out DIR D1 [D2 ...]   (online variants, EKF, global "
+    "  compare   --out DIR D1 [D2 ...] [--sim_canyon N]   (online variants, "
+    "EKF, global "
     "optimum)\n"
     "Run 'pgloc <command> --help' for all flags; "
     "--flagfile=configs/paper.flags "
@@ -941,6 +944,8 @@ int main(int argc, char** argv) {
     bo.seed = FLAGS_seed;
     result = pgloc::BenchCommand(bo, options.run, std::cout);
   } else if (command == "compare") {
+    options.sim_canyon_drives = FLAGS_sim_canyon;
+    options.sim_seed = FLAGS_seed;
     result = pgloc::CompareCommand(options, std::cout);
   } else if (command == "merge") {
     result = pgloc::MergeCommand(options.data, options.out_dir, std::cout);

@@ -36,6 +36,11 @@ struct CommandOptions {
   // (ShardRange); `pgloc merge` joins the shards' tables. 1 <= K <= N.
   int shard_index = 1;
   int shard_count = 1;
+  // compare: this many simulated canyon drives as well (sim/gnss_ranges.h,
+  // issue 18's simulator; drive i from SuiteDriveSeed(sim_seed, 300 + i),
+  // apart from the regression gate's), [0, 1000].
+  int sim_canyon_drives = 0;
+  uint64_t sim_seed = 1;
 };
 
 // Outcome of a command, for the app's exit code.

@@ -6,6 +6,8 @@
 #include "commands/regress_command.h"
 #include "io/text/atomic_file.h"
 #include "io/text/format_util.h"
+#include "sim/gnss_ranges.h"
+#include "sim/simulator.h"
 
 namespace pgloc {
 namespace {
@@ -77,10 +79,52 @@ EstimatorResult FromRun(const DriveResult& r, const std::string& method,
 
 }  // namespace
 
+std::vector<EstimatorSummary> SummariseEstimators(
+    const std::vector<EstimatorResult>& rows) {
+  std::vector<EstimatorSummary> out;
+  std::vector<std::vector<double>> rmse;
+  for (const EstimatorResult& r : rows) {
+    // The drive's raw GNSS row.
+    const EstimatorResult* raw = nullptr;
+    for (const EstimatorResult& g : rows)
+      if (g.drive == r.drive && g.method == "raw GNSS") raw = &g;
+    size_t i = 0;
+    while (i < out.size() && out[i].method != r.method) ++i;
+    if (i == out.size()) {
+      out.push_back({});
+      out.back().method = r.method;
+      rmse.emplace_back();
+    }
+    EstimatorSummary& s = out[i];
+    ++s.drives;
+    s.mean_rmse_m += r.metrics.rmse_m;
+    s.mean_prec_m += r.metrics.prec_m;
+    s.worst_max_m = std::max(s.worst_max_m, r.metrics.max_m);
+    if (raw != nullptr && r.metrics.rmse_m > raw->metrics.rmse_m)
+      ++s.worse_than_raw;
+    rmse[i].push_back(r.metrics.rmse_m);
+  }
+  for (size_t i = 0; i < out.size(); ++i) {
+    out[i].mean_rmse_m /= out[i].drives;
+    out[i].mean_prec_m /= out[i].drives;
+    std::vector<double>& v = rmse[i];
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    out[i].median_rmse_m =
+        n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+  return out;
+}
+
 CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
   CommandResult out;
-  if (o.data.empty() || o.out_dir.empty()) {
-    out.status = InvalidArgumentError("compare needs drives and --out DIR");
+  if ((o.data.empty() && o.sim_canyon_drives <= 0) || o.out_dir.empty()) {
+    out.status = InvalidArgumentError(
+        "compare needs drives (or --sim_canyon N) and --out DIR");
+    return out;
+  }
+  if (o.sim_canyon_drives < 0 || o.sim_canyon_drives > 1000) {
+    out.status = InvalidArgumentError("--sim_canyon must be in [0, 1000]");
     return out;
   }
   // Locked, staged and replaced as a whole, as a run folder (commands.h).
@@ -92,8 +136,23 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
   out.status = CheckOutDir(o.out_dir, o.overwrite);
   if (!out.status.ok()) return out;
   std::vector<EstimatorResult> rows;
-  for (const auto& path : o.data) {
-    auto drive = LoadDrive(path, o.load);
+  const size_t n_drives =
+      o.data.size() + static_cast<size_t>(o.sim_canyon_drives);
+  for (size_t d = 0; d < n_drives; ++d) {
+    auto drive = [&]() -> StatusOr<Drive> {
+      if (d < o.data.size()) return LoadDrive(o.data[d], o.load);
+      // Issue 18's canyon drives, other seeds than the gate's.
+      const size_t i = d - o.data.size();
+      DriveProfile profile = CanyonDriveProfile();
+      char name[32];
+      std::snprintf(name, sizeof name, "canyon-sim-%02zu", i + 1);
+      profile.name = name;
+      auto sim =
+          SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
+                              SuiteDriveSeed(o.sim_seed, 300 + i), nullptr);
+      if (!sim.ok()) return sim.status();
+      return std::move(sim->drive);
+    }();
     if (!drive.ok()) {
       out.status = drive.status();
       return out;
@@ -193,10 +252,35 @@ CommandResult CompareCommand(const CommandOptions& o, std::ostream& log) {
   md +=
       "\nOnline estimators output, at every GNSS epoch, the pose known at that "
       "moment; the global optimum uses all data (for reference). Metres.\n";
+  std::string summary_csv =
+      "estimator,drives,mean_rmse_m,median_rmse_m,mean_prec_m,worst_max_m,"
+      "worse_than_raw\n";
+  if (n_drives > 1) {
+    // Over the drives: what a fleet would see, and how often fusion made a
+    // drive worse than the receiver alone.
+    md +=
+        "\n| estimator | drives | mean RMSE | median RMSE | mean Prec | worst "
+        "Max | RMSE worse than raw GNSS |\n"
+        "|---|---:|---:|---:|---:|---:|---:|\n";
+    for (const EstimatorSummary& e : SummariseEstimators(rows)) {
+      md += "| " + e.method + " | " + std::to_string(e.drives) + " | " +
+            F(e.mean_rmse_m) + " | " + F(e.median_rmse_m) + " | " +
+            F(e.mean_prec_m) + " | " + F(e.worst_max_m) + " | " +
+            (e.method == "raw GNSS" ? std::string("")
+                                    : std::to_string(e.worse_than_raw)) +
+            " |\n";
+      summary_csv += CsvField(e.method) + "," + std::to_string(e.drives) + "," +
+                     F(e.mean_rmse_m, 4) + "," + F(e.median_rmse_m, 4) + "," +
+                     F(e.mean_prec_m, 4) + "," + F(e.worst_max_m, 4) + "," +
+                     std::to_string(e.worse_than_raw) + "\n";
+    }
+  }
   const std::string& stage = (*folder)->write_dir();
   out.status = WriteFileAtomic(stage + "/compare.md", md);
   if (out.status.ok())
     out.status = WriteFileAtomic(stage + "/compare.csv", csv);
+  if (out.status.ok() && n_drives > 1)
+    out.status = WriteFileAtomic(stage + "/compare_summary.csv", summary_csv);
   if (out.status.ok()) out.status = (*folder)->Commit();
   log << md;
   return out;

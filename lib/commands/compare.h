@@ -22,6 +22,20 @@ struct EstimatorResult {
   double realtime_factor = 0.0;  // driving time / compute time
 };
 
+// One estimator over the drives of a compare: RMSE mean and median, Prec
+// mean, the worst Max, and on how many drives its RMSE is above the raw
+// GNSS's of the same drive (fusion made the drive worse). In first-seen
+// order of `rows`.
+struct EstimatorSummary {
+  std::string method;
+  int drives = 0;
+  double mean_rmse_m = 0.0, median_rmse_m = 0.0, mean_prec_m = 0.0;
+  double worst_max_m = 0.0;
+  int worse_than_raw = 0;
+};
+std::vector<EstimatorSummary> SummariseEstimators(
+    const std::vector<EstimatorResult>& rows);
+
 // The EKF back end (pipeline/ekf_back_end.h; with ekf.gate_chi2 > 0, a
 // chi-square gate) scored like the pose graph: at the fix epochs inside the
 // CAN coverage, each before the filter's start by the fix itself.
