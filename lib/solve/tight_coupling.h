@@ -230,9 +230,13 @@ struct TightOptions {
   // its start, Cauchy stage, the heading kept with the start heading
   // prior). lost_check_s is longer than a reflection episode (10-20 s, the
   // issue's and the simulator's), so an episode that pulls the fixes does
-  // not restart a window that holds. 0 = off.
+  // not restart a window that holds; lost_chi2 is the 99 % bound of the
+  // loose window's fix gate and the EKF's gate. Measured (README, issue 18
+  // eighth attempt): on 40 simulated canyon drives it restarts 2-3 and
+  // takes the online mean RMSE from 18.2 to 13.8 m, no drive worse; on
+  // smartLoc and the gate it never fires. 0 = off.
   double lost_check_s = 20.0;  // [s], [0, 3600]
-  double lost_chi2 = 13.8;    // [-], [1, 1e4]: chi-square 2 dof, 1e-3
+  double lost_chi2 = 9.21;     // [-], [1, 1e4]: chi-square 2 dof, 99 %
   // Online: the pose saved after an update is the window's estimate of the
   // latest node at least output_lag_s old, carried to the newest node by the
   // raw odometry (causal: both are known at t). The newest ranges then

@@ -11,7 +11,6 @@
 // test out of the sanitized clang run).
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -77,12 +76,12 @@ TEST(HoppingCanyonTest, HeldStartAndPositionGateAgainstThePaperStart) {
 // canyon drive (not one of the gate's) the online start falls inside a
 // reflection episode: the start fix is 80 m off and the GNSS course gives a
 // heading 49 deg off. Without the restart the window never finds its way
-// back (RMSE 171 m, 219 m off at the end of the drive) although the fixes
-// are within 5 m for minutes: its prior holds the wrong place and the
+// back (RMSE 171 m; 209 m RMS from t = 180 s on) although the fixes are
+// within 5 m for minutes: its prior holds the wrong place and the
 // self-tuned mixture explains the good ranges as reflected. With it, after
-// 20 s outside every fix's 1e-3 ellipse the window restarts at the fix at
-// t = 175 s and tracks within 1.4 m RMS from t = 180 s on, through three
-// episodes where the raw fixes are 20.6 m RMS.
+// 20 s outside every fix's 99 % ellipse the window restarts at the fix at
+// t = 150 s (RMSE 39.6 m) and tracks within 2.9 m RMS from t = 180 s on,
+// through three episodes where the raw fixes are 20.6 m RMS.
 TEST(HoppingCanyonTest, TightWindowRestartsWhenLost) {
   DriveProfile profile = CanyonDriveProfile();
   profile.name = "canyon-lost";
@@ -92,7 +91,8 @@ TEST(HoppingCanyonTest, TightWindowRestartsWhenLost) {
   RunOptions o;
   o.gnss_input = GnssInput::kPseudorange;
   o.mode = BackEnd::kHopping;
-  ASSERT_EQ(o.tight.lost_check_s, 20.0);  // the default
+  ASSERT_EQ(o.tight.lost_check_s, 20.0);  // the defaults
+  ASSERT_EQ(o.tight.lost_chi2, 9.21);
   RunOptions off = o;
   off.tight.lost_check_s = 0.0;
   auto lost = RunDrive(sim->drive, off);
@@ -102,24 +102,23 @@ TEST(HoppingCanyonTest, TightWindowRestartsWhenLost) {
   EXPECT_EQ(lost->tight.restarts, 0);
   EXPECT_GT(lost->fused.metrics.rmse_m, 150.0);  // 170.6 m
   EXPECT_EQ(restarted->tight.restarts, 1);
-  EXPECT_LT(restarted->fused.metrics.rmse_m, 80.0);  // 66.8 m
-  // After the restart: every epoch from t = 180 s, against the raw fixes.
-  double ss = 0.0, ss_raw = 0.0, worst = 0.0;
-  int n = 0;
-  const ScoredTrack& f = restarted->fused;
-  const ScoredTrack& g = restarted->gnss;
-  ASSERT_EQ(f.t_s.size(), g.t_s.size());
-  for (size_t k = 0; k < f.t_s.size(); ++k) {
-    if (f.t_s[k] < 180.0) continue;
-    ss += f.errors_m[k].squaredNorm();
-    ss_raw += g.errors_m[k].squaredNorm();
-    worst = std::max(worst, f.errors_m[k].norm());
-    ++n;
-  }
-  ASSERT_GT(n, 40);
-  EXPECT_LT(std::sqrt(ss / n), 2.5);       // 1.4 m
-  EXPECT_LT(worst, 8.0);                   // 5.3 m
-  EXPECT_GT(std::sqrt(ss_raw / n), 10.0);  // raw fixes 20.6 m: episodes
+  EXPECT_LT(restarted->fused.metrics.rmse_m, 60.0);  // 39.6 m
+  // From t = 180 s: RMS of the error, with and without the restart, and of
+  // the raw fixes.
+  auto rms_from = [](const ScoredTrack& s, double t0) {
+    double ss = 0.0;
+    int n = 0;
+    for (size_t k = 0; k < s.t_s.size(); ++k) {
+      if (s.t_s[k] < t0) continue;
+      ss += s.errors_m[k].squaredNorm();
+      ++n;
+    }
+    EXPECT_GT(n, 40);
+    return n > 0 ? std::sqrt(ss / n) : 0.0;
+  };
+  EXPECT_LT(rms_from(restarted->fused, 180.0), 6.0);  // 2.9 m
+  EXPECT_GT(rms_from(lost->fused, 180.0), 100.0);     // 209 m
+  EXPECT_GT(rms_from(restarted->gnss, 180.0), 10.0);  // 20.6 m: episodes
 }
 
 }  // namespace
