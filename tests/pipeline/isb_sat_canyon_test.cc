@@ -10,7 +10,10 @@
 // others' biases also take up their reflections): their estimated biases
 // follow b + a + u_s . d(t), with d the solution's own horizontal error at
 // each epoch and a fitted vertical offset close to its height error.
-// The figures are the g++ build's, as the gate's.
+// The figures are the g++ build's, as the gate's: the 33 m offset is one
+// basin of the global solve, and under clang's last-bit differences the
+// same solve finds the other one (RMSE 1.4 m), so scripts/test leaves this
+// test out of the sanitized clang run.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
