@@ -210,44 +210,6 @@ bool TightOptions::IsValid(std::string* error) const {
 
 namespace {
 
-// ClockModel::kIsbPerSatellite with TightOptions::isb_sat_tie_sigma_m: a
-// GLONASS range on the receiver clock c, the system bias b and its
-// satellite's offset o_s, r(pose, h, c, b, o_s) = f(pose, h, c + b + o_s)
-// for a (pose, height, clock) pseudorange cost f (as InterSystemBiasCost,
-// with one more bias; the clock column used three times). Owns f.
-class TiedSatelliteBiasCost : public ceres::CostFunction {
- public:
-  explicit TiedSatelliteBiasCost(ceres::CostFunction* inner) : inner_(inner) {
-    const std::vector<int32_t>& sizes = inner_->parameter_block_sizes();
-    CHECK(sizes.size() == 3 && sizes[0] == 3 && sizes[1] == 1 && sizes[2] == 1)
-        << "TiedSatelliteBiasCost wraps a (pose, height, clock) cost";
-    set_num_residuals(inner_->num_residuals());
-    *mutable_parameter_block_sizes() = {3, 1, 1, 1, 1};
-  }
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const double clock = parameters[2][0] + parameters[3][0] + parameters[4][0];
-    const double* inner_parameters[3] = {parameters[0], parameters[1], &clock};
-    if (jacobians == nullptr)
-      return inner_->Evaluate(inner_parameters, residuals, nullptr);
-    const int m = num_residuals();
-    double clock_column[8];
-    CHECK_LE(m, 8);
-    double* inner_jacobians[3] = {jacobians[0], jacobians[1], clock_column};
-    if (!inner_->Evaluate(inner_parameters, residuals, inner_jacobians))
-      return false;
-    for (int b = 2; b < 5; ++b) {
-      if (jacobians[b] == nullptr) continue;
-      for (int r = 0; r < m; ++r) jacobians[b][r] = clock_column[r];
-    }
-    return true;
-  }
-
- private:
-  std::unique_ptr<ceres::CostFunction> inner_;
-};
-
 double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
       .count();
@@ -542,9 +504,9 @@ class TightProblem {
           if (isb == nullptr) {
             problem->AddResidualBlock(cost, loss, pose, &height_[k], clock);
           } else if (isb_system != nullptr) {
-            problem->AddResidualBlock(new TiedSatelliteBiasCost(cost), loss,
-                                      pose, &height_[k], clock, isb_system,
-                                      isb);
+            problem->AddResidualBlock(InterSystemBiasCost::Create(cost, 2),
+                                      loss, pose, &height_[k], clock,
+                                      isb_system, isb);
           } else {
             problem->AddResidualBlock(InterSystemBiasCost::Create(cost), loss,
                                       pose, &height_[k], clock, isb);

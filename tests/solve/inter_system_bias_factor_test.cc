@@ -89,5 +89,39 @@ TEST(InterSystemBiasFactorTest, JacobiansMatchNumericDifferentiation) {
   EXPECT_DOUBLE_EQ(j_isb, -0.5);
 }
 
+// Two bias blocks (isb_sat with a tie: the system bias b and the
+// satellite's offset o_s): the inner cost at c + b + o_s, the clock column
+// in all three blocks, and the Jacobians against central differences.
+TEST(InterSystemBiasFactorTest, TwoBiasBlocksAddToTheClock) {
+  const PseudorangeGeometry g = TiltedSatelliteGeometry(kClockM + kIsbM);
+  std::unique_ptr<ceres::CostFunction> f(
+      InterSystemBiasCost::Create(PseudorangeCost::Create(g, 2.0), 2));
+  ASSERT_EQ(f->parameter_block_sizes(), (std::vector<int32_t>{3, 1, 1, 1, 1}));
+  // b + o_s = -12.5 m at the truth, split any way.
+  EXPECT_NEAR(
+      Evaluate(*f, {{10.0, -5.0, 0.3}, {40.0}, {kClockM}, {-10.0}, {-2.5}})
+          .residuals[0],
+      0.0, 1e-6);
+  // Without the offset the range is 2.5 m shorter than predicted.
+  EXPECT_NEAR(
+      Evaluate(*f, {{10.0, -5.0, 0.3}, {40.0}, {kClockM}, {-10.0}, {0.0}})
+          .residuals[0],
+      -1.25, 1e-6);
+  std::unique_ptr<ceres::CostFunction> one(
+      InterSystemBiasCost::Create(PseudorangeCost::Create(g, 2.0)));
+  const auto a =
+      Evaluate(*f, {{13.0, -1.0, 2.0}, {35.0}, {29990.0}, {4.0}, {-1.5}});
+  const auto b = Evaluate(*one, {{13.0, -1.0, 2.0}, {35.0}, {29990.0}, {2.5}});
+  EXPECT_NEAR(a.residuals[0], b.residuals[0], 1e-9);
+  for (int k = 2; k < 5; ++k) EXPECT_DOUBLE_EQ(a.jacobians[k][0], -0.5) << k;
+  MixtureState state;
+  std::unique_ptr<ceres::CostFunction> msm(InterSystemBiasCost::Create(
+      MaxSumMixturePseudorangeCost::Create(g, 2.0, &state), 2));
+  const std::vector<std::vector<double>> p = {
+      {13.0, -1.0, 2.0}, {35.0}, {29990.0}, {-3.0}, {1.0}};
+  ExpectJacobiansMatchNumeric(*f, p, 1e-4, 1e-3);
+  ExpectJacobiansMatchNumeric(*msm, p, 1e-4, 1e-4);
+}
+
 }  // namespace
 }  // namespace pgloc
