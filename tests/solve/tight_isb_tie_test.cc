@@ -21,11 +21,17 @@
 #include "solve/factors/scalar_prior_factor.h"
 #include "solve/gauss_newton.h"
 #include "solve/tight_coupling.h"
+#include "tight_scenario.h"
 
 namespace pgloc {
 namespace {
 
-constexpr int kGps = 1, kGlonass = 4;
+using testing_util::kGlonass;
+using testing_util::kGps;
+using testing_util::kSkySatellites;
+using testing_util::MakeTightScenario;
+using testing_util::TightScenario;
+using testing_util::TightScenarioOptions;
 
 // ---- The damping on a toy: three biases seen by their ranges ----
 
@@ -100,84 +106,15 @@ TEST(TightIsbTieTest, StiffTieFreezesTheCommonMoveUnderTheWindowsDamping) {
 
 // A car driving east at 10 m/s near Berlin, 6 GPS and 3 GLONASS
 // satellites (ids 6, 7, 8), GPS clock 30 km - 50 m/s t, each GLONASS range
-// + glonass_bias_m[sat], noise 0.3 m (tight_coupling_test.cc's scenario).
-struct Scenario {
-  UtmProjector utm{StandardZone(52.51, 13.38)};
-  std::vector<Eigen::Vector3d> truth_local;
-  PoseGraph graph;
-  PseudorangeInputs inputs;
-};
-
-Eigen::Vector3d LocalToEcef(const UtmProjector& utm, const Eigen::Vector3d& l) {
-  double lat, lon;
-  utm.Reverse(l.head<2>(), &lat, &lon);
-  return GeodeticToEcef(lat, lon, l.z());
-}
-
-Scenario MakeScenario(int epochs, const double glonass_bias_m[3]) {
-  Scenario s;
-  Eigen::Vector2d start = Eigen::Vector2d::Zero();
-  EXPECT_TRUE(s.utm.Forward(52.51, 13.38, &start));
-  GraphInputs in;
-  for (int k = 0; k < epochs; ++k) {
-    const Eigen::Vector3d truth(start.x() + 10.0 * k, start.y(), 60.0);
-    s.truth_local.push_back(truth);
-    in.vehicle_t_s.push_back(k);
-    in.vehicle_distance_m.push_back(10.0 * k);
-    in.vehicle_initial.push_back(Pose2(truth.x() + 4.0, truth.y() - 3.0, 0.02));
-    if (k > 0) {
-      Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-      info(0, 0) = info(1, 1) = 1.0 / (0.05 * 0.05);
-      info(2, 2) = 1.0 / (0.001 * 0.001);
-      in.odometry.push_back(
-          {k - 1, k, Pose2(10.0, 0.0, 0.0), info, 1.0, false});
-    }
-  }
-  GraphOptions go;
-  go.model = GraphModel::kG1;
-  go.estimate_yaw_rate_bias = false;
-  s.graph = BuildPoseGraph(in, go);
-  std::mt19937 rng(11);
-  std::normal_distribution<double> noise(0.0, 0.3);
-  const double az_deg[9] = {10, 60, 110, 170, 220, 280, 330, 40, 200};
-  const double el_deg[9] = {70, 35, 50, 25, 45, 30, 60, 20, 75};
-  for (int k = 0; k < epochs; ++k) {
-    PseudorangeEpochInputs ep;
-    ep.t_s = k;
-    ep.vehicle = k;
-    const Pose2& guess = in.vehicle_initial[k];
-    ep.height_guess_m = 68.0;
-    ep.ref_local_m = Eigen::Vector3d(guess.x_m, guess.y_m, ep.height_guess_m);
-    ep.ref_ecef_m = LocalToEcef(s.utm, ep.ref_local_m);
-    for (int c = 0; c < 3; ++c) {
-      Eigen::Vector3d lo = ep.ref_local_m, hi = ep.ref_local_m;
-      lo(c) -= 1.0;
-      hi(c) += 1.0;
-      ep.ecef_J_local.col(c) =
-          0.5 * (LocalToEcef(s.utm, hi) - LocalToEcef(s.utm, lo));
-    }
-    const Eigen::Vector3d rx = LocalToEcef(s.utm, s.truth_local[k]);
-    double lat, lon;
-    s.utm.Reverse(s.truth_local[k].head<2>(), &lat, &lon);
-    const Eigen::Matrix3d ecef_R_enu =
-        EnuFromEcefRotation(lat, lon).transpose();
-    const double gps_clock = 30000.0 - 50.0 * k;
-    for (int i = 0; i < 9; ++i) {
-      const double az = DegToRad(az_deg[i]), el = DegToRad(el_deg[i]);
-      const Eigen::Vector3d enu(std::cos(el) * std::sin(az),
-                                std::cos(el) * std::cos(az), std::sin(el));
-      PseudorangeMeasurement m;
-      m.sat_ecef_m = rx + 2.2e7 * (ecef_R_enu * enu);
-      m.system = i < 6 ? kGps : kGlonass;
-      m.sat_id = i;
-      m.sigma_m = 0.5;
-      m.range_m = (m.sat_ecef_m - rx).norm() + gps_clock + noise(rng) +
-                  (m.system == kGlonass ? glonass_bias_m[i - 6] : 0.0);
-      ep.ranges.push_back(m);
-    }
-    s.inputs.epochs.push_back(ep);
-  }
-  return s;
+// + glonass_bias_m[sat], noise 0.3 m (tight_scenario.h's drive, with no
+// system ISB and the three satellite biases).
+TightScenario MakeScenario(int epochs, const double glonass_bias_m[3]) {
+  TightScenarioOptions o;
+  o.epochs = epochs;
+  o.isb_m = 0.0;
+  o.sat_bias_m.assign(kSkySatellites, 0.0);
+  for (int j = 0; j < 3; ++j) o.sat_bias_m[6 + j] = glonass_bias_m[j];
+  return MakeTightScenario(o);
 }
 
 double Bias(const TightReport& r, int key) {
@@ -199,7 +136,7 @@ TightOptions Tied(double sigma_m) {
 // the track gives a little), with isb's track.
 TEST(TightIsbTieTest, GlobalTieSpansIndependentToOneSystemBias) {
   const double planted[3] = {3.0, 7.0, 11.0};
-  auto solve = [&](const TightOptions& options, Scenario* s,
+  auto solve = [&](const TightOptions& options, TightScenario* s,
                    TightReport* report) {
     TightOptions o = options;
     o.error_model = PseudorangeErrorModel::kGaussian;
@@ -207,7 +144,7 @@ TEST(TightIsbTieTest, GlobalTieSpansIndependentToOneSystemBias) {
         SolveTightGlobal(s->inputs, o, SolverOptions(), &s->graph, report)
             .usable);
   };
-  Scenario loose = MakeScenario(30, planted);
+  TightScenario loose = MakeScenario(30, planted);
   TightReport loose_report;
   solve(Tied(100.0), &loose, &loose_report);
   // The system's b and each satellite's b + o_s.
@@ -217,7 +154,8 @@ TEST(TightIsbTieTest, GlobalTieSpansIndependentToOneSystemBias) {
     EXPECT_NEAR(Bias(loose_report, 10000 * kGlonass + 6 + j), planted[j], 0.15)
         << j;
 
-  Scenario tight = MakeScenario(30, planted), one = MakeScenario(30, planted);
+  TightScenario tight = MakeScenario(30, planted),
+                one = MakeScenario(30, planted);
   TightReport tight_report, isb_report;
   solve(Tied(0.001), &tight, &tight_report);
   TightOptions isb;
@@ -244,7 +182,7 @@ TEST(TightIsbTieTest, GlobalTieSpansIndependentToOneSystemBias) {
 // 2.57 -> 4.41 m.)
 TEST(TightIsbTieTest, OnlineTightTieIsTheSystemBias) {
   const double planted[3] = {7.0, 7.0, 7.0};
-  const Scenario s = MakeScenario(40, planted);
+  const TightScenario s = MakeScenario(40, planted);
   // From 5 m east and north of the truth: the start values of the biases
   // (medians at the start pose) are off, and the window must move them.
   const Pose2 start(s.truth_local[0].x() + 5.0, s.truth_local[0].y() + 5.0,
