@@ -100,6 +100,12 @@ add_test(NAME scripts_cli_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/cli_test.sh
                  $<TARGET_FILE:pgloc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_cli_test PROPERTIES TIMEOUT 60)
+# scripts/tight-sensitivity (issue 18's ninth attempt): its table and
+# messages from a stand-in pgloc.
+add_test(NAME scripts_tight_sensitivity_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tight_sensitivity_test.sh
+                 ${PROJECT_SOURCE_DIR}/scripts/tight-sensitivity)
+set_tests_properties(scripts_tight_sensitivity_test PROPERTIES TIMEOUT 60)
 # The ranges of the five flags issue 18's second attempt added (help, exit 1).
 add_test(NAME scripts_tight_flags_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tight_flags_test.sh
