@@ -106,6 +106,12 @@ add_test(NAME scripts_tight_sensitivity_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tight_sensitivity_test.sh
                  ${PROJECT_SOURCE_DIR}/scripts/tight-sensitivity)
 set_tests_properties(scripts_tight_sensitivity_test PROPERTIES TIMEOUT 60)
+# scripts/odometry-error (issue 18's ninth attempt): a fixture's known
+# distance error and the drift model's sigmas by hand, bad input.
+add_test(NAME scripts_odometry_error_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/odometry_error_test.sh
+                 ${PROJECT_SOURCE_DIR}/scripts/odometry-error)
+set_tests_properties(scripts_odometry_error_test PROPERTIES TIMEOUT 60)
 # The ranges of the five flags issue 18's second attempt added (help, exit 1).
 add_test(NAME scripts_tight_flags_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tight_flags_test.sh
