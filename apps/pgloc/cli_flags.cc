@@ -136,6 +136,8 @@ const std::vector<FlagDoc>& Docs() {
        H::fix_gate_max_rejections},
       {"hop_fix_gate_warmup_fixes", kHopping, RUNLIKE,
        H::fix_gate_warmup_fixes},
+      {"hop_lost_check_s", kHopping, RUNLIKE, H::lost_check_s},
+      {"hop_lost_chi2", kHopping, RUNLIKE, H::lost_chi2},
       {"pr_error", kTight, RUNLIKE, std::nullopt},
       {"pr_self_tune", kTight, RUNLIKE, std::nullopt},
       {"pr_loss_scale", kTight, RUNLIKE, T::loss_scale},

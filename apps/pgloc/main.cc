@@ -228,6 +228,10 @@ DEFINE_int32(hop_fix_gate_warmup_fixes,
              pgloc::HoppingOptions().fix_gate_warmup_fixes,
              "hopping: fixes that enter the position gate ungated after the "
              "start");
+DEFINE_double(hop_lost_check_s, pgloc::HoppingOptions().lost_check_s,
+              "hopping: restart at the fix when lost this long, s");
+DEFINE_double(hop_lost_chi2, pgloc::HoppingOptions().lost_chi2,
+              "hopping: lost = outside this fix ellipse (chi2 2 dof)");
 DEFINE_string(solver, "gn",
               "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(
@@ -513,6 +517,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.hopping.fix_gate_drift_fraction = FLAGS_hop_fix_gate_drift_fraction;
   r.hopping.fix_gate_max_rejections = FLAGS_hop_fix_gate_max_rejections;
   r.hopping.fix_gate_warmup_fixes = FLAGS_hop_fix_gate_warmup_fixes;
+  r.hopping.lost_check_s = FLAGS_hop_lost_check_s;
+  r.hopping.lost_chi2 = FLAGS_hop_lost_chi2;
   r.ekf.gate_chi2 = FLAGS_ekf_gate_chi2;
   auto gnss_input = pgloc::ParseGnssInput(
       FLAGS_gnss == "pseudorange" || FLAGS_gnss == "fixes" ? FLAGS_gnss

@@ -23,6 +23,7 @@ RunOptions PaperRunOptions() {
   o.hopping.fix_start_node = true;
   o.hopping.fix_start_position = true;
   o.hopping.fix_gate_chi2 = 0.0;
+  o.hopping.lost_check_s = 0.0;  // no restart when lost (issue 18)
   return o;
 }
 

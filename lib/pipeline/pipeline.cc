@@ -582,6 +582,14 @@ Status CheckCanOverlap(const std::string& can_what,
       "placed (do both files use the same clock?)");
 }
 
+bool ReferenceFixOf(const FixRecord& f, ReferenceFix* r) {
+  if (f.vehicle < 0 || !(f.epx_m > 0.0) || !(f.epy_m > 0.0)) return false;
+  r->vehicle = f.vehicle;
+  r->utm_m = f.utm_m;
+  r->sigma_m = Eigen::Vector2d(f.epx_m, f.epy_m) / 2.0;  // 95 % -> 1 sigma
+  return true;
+}
+
 GraphOptions EffectiveGraphOptions(const RunOptions& o) {
   GraphOptions g = o.graph;
   if (o.gnss_input == GnssInput::kPseudorange && !o.tight.yaw_rate_bias)
@@ -604,25 +612,19 @@ void RunHopping(const PoseGraph& graph, const OnlineStart& online_start,
     ReportHopping(nullptr, o, result);
     return;
   }
-  // The fixes the tight window checks itself against (lost_check_s): every
+  // The fixes either window checks itself against (lost_check_s): every
   // fix with odometry, as the receiver gave it (not the fix gate's choice).
   std::vector<ReferenceFix> fixes;
-  if (pseudoranges) {
-    for (const FixRecord& f : result->fixes) {
-      if (f.vehicle < 0 || !(f.epx_m > 0.0) || !(f.epy_m > 0.0)) continue;
-      ReferenceFix r;
-      r.vehicle = f.vehicle;
-      r.utm_m = f.utm_m;
-      r.sigma_m = Eigen::Vector2d(f.epx_m, f.epy_m) / 2.0;  // 95 % -> 1 sigma
-      fixes.push_back(r);
-    }
+  for (const FixRecord& f : result->fixes) {
+    ReferenceFix r;
+    if (ReferenceFixOf(f, &r)) fixes.push_back(r);
   }
   result->hopping =
       pseudoranges
           ? RunTightOnline(graph, *pseudoranges, online_start.vehicle(),
                            online_start.pose(), o.tight, &result->tight, fixes)
           : RunHoppingWindow(graph, online_start.vehicle(), online_start.pose(),
-                             o.hopping, o.solver);
+                             o.hopping, o.solver, fixes);
   const HoppingResult& h = result->hopping;
   for (size_t v = 0; v < n; ++v) {
     result->pose_valid[v] = h.in_graph[v];

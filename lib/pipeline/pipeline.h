@@ -201,6 +201,12 @@ struct RunOptions : FrontEndOptions {
 // TightOptions::yaw_rate_bias (off by default: issue 18's fourth attempt).
 GraphOptions EffectiveGraphOptions(const RunOptions& o);
 
+// The fix an online window checks itself against when lost
+// (HoppingOptions / TightOptions::lost_check_s): every fix with odometry,
+// as the receiver gave it (not the gate's choice), sigma = epx / 2, epy / 2
+// (95 % -> 1 sigma). False for a fix without a vehicle or epx / epy.
+bool ReferenceFixOf(const FixRecord& fix, ReferenceFix* reference);
+
 // Valid ranges of RunOptions' own fields (IsValid, the command line, --help).
 struct RunRanges {
   static constexpr ValueRange default_epx_m{0.01, 1000.0, "m"};

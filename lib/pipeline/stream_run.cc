@@ -362,6 +362,8 @@ class StreamRun : public FrontEndSink {
       ++result_->rejected;
     }
     fixes_file_.Write(FixCsvRow(f));
+    ReferenceFix reference;  // HoppingOptions::lost_check_s, as the batch run
+    if (ReferenceFixOf(f, &reference)) window_.AddReferenceFix(reference);
     if (f.vehicle >= 0 && !first_covered_) first_covered_ = true;
     if (f.gate.accepted) {
       pending_gnss_.push_back(

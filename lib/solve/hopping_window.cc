@@ -12,6 +12,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "common/angles.h"
 #include "solve/gauss_newton.h"
 #include "solve/marginalization.h"
 
@@ -51,7 +52,9 @@ bool HoppingOptions::IsValid(std::string* error) const {
       !CheckRange("fix_gate_max_rejections", fix_gate_max_rejections,
                   R::fix_gate_max_rejections, error) ||
       !CheckRange("fix_gate_warmup_fixes", fix_gate_warmup_fixes,
-                  R::fix_gate_warmup_fixes, error)) {
+                  R::fix_gate_warmup_fixes, error) ||
+      !CheckRange("lost_check_s", lost_check_s, R::lost_check_s, error) ||
+      !CheckRange("lost_chi2", lost_chi2, R::lost_chi2, error)) {
     return false;
   }
   if (kept_m >= window_m)
@@ -80,9 +83,53 @@ TimingStats Summarise(std::vector<double> s) {
   return t;
 }
 
+bool FitTrackToFixes(const std::vector<Eigen::Vector2d>& track_m,
+                     const std::vector<Eigen::Vector2d>& fixes_m,
+                     const std::vector<double>& weights, double min_spread_m,
+                     double* rotation_rad, Eigen::Vector2d* translation_m) {
+  const size_t n = track_m.size();
+  if (n < 2 || fixes_m.size() != n || weights.size() != n) return false;
+  double w_sum = 0.0;
+  Eigen::Vector2d p_mean = Eigen::Vector2d::Zero();
+  Eigen::Vector2d f_mean = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    if (!(weights[i] > 0.0) || !std::isfinite(weights[i])) return false;
+    w_sum += weights[i];
+    p_mean += weights[i] * track_m[i];
+    f_mean += weights[i] * fixes_m[i];
+  }
+  p_mean /= w_sum;
+  f_mean /= w_sum;
+  // About the centroids the translation drops out; the rotation maximises
+  // sum w (R p')^T f' = cos(a) * dot + sin(a) * cross.
+  double dot = 0.0, cross = 0.0, spread2 = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = track_m[i] - p_mean;
+    const Eigen::Vector2d f = fixes_m[i] - f_mean;
+    dot += weights[i] * p.dot(f);
+    cross += weights[i] * (p.x() * f.y() - p.y() * f.x());
+    spread2 += weights[i] * p.squaredNorm();
+  }
+  if (!(spread2 / w_sum >= min_spread_m * min_spread_m)) return false;
+  const double a = std::atan2(cross, dot);
+  const double c = std::cos(a), sn = std::sin(a);
+  *rotation_rad = a;
+  *translation_m = f_mean - Eigen::Vector2d(c * p_mean.x() - sn * p_mean.y(),
+                                            sn * p_mean.x() + c * p_mean.y());
+  return true;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// lost_check_s: the restart's heading is fitted only to a dead-reckoned
+// track that extends at least this far (weighted RMS distance from its
+// centroid, m; a straight track of ~35 m): with fixes of sigma s, n of
+// them, the fitted rotation's error is about s / (spread sqrt(n)), 0.1 rad
+// for 10 m fixes, 20 of them. Shorter (a car standing through the lost
+// period), the restart keeps the window's heading, as the tight window's.
+constexpr double kLostFitMinSpreadM = 10.0;
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -179,9 +226,24 @@ struct HoppingWindowStream::Impl {
     ++first_vehicle_;
   }
 
+  void AddReferenceFix(const ReferenceFix& f) {
+    // A vehicle already handed over (or before the first held) is past.
+    if (f.vehicle <= handed_ || f.vehicle < first_vehicle_) return;
+    reference_fixes_[f.vehicle] = f;
+  }
+
+  void Skip(int v) {
+    handed_ = v;
+    reference_fixes_.erase(v);
+    DropVehicle(v);
+  }
+
   void Start(int v, const Pose2& pose) {
     const auto t0 = Clock::now();
     started_ = true;
+    handed_ = v;
+    reference_fixes_.erase(v);  // the start is at a fix
+    dead_reckoned_ = Pose2();
     Rec(VehicleNode(v)).estimate = pose;
     NewWindow({v}, o_.fix_start_node);
     if (o_.fix_start_node && !o_.fix_start_position) HoldStartHeading(v, pose);
@@ -194,6 +256,8 @@ struct HoppingWindowStream::Impl {
   }
 
   void Arrive(int v) {
+    handed_ = v;
+    AdvanceDeadReckoning(v);
     const double d = Distance(v);
     if (d - window_start_distance_ > o_.window_m ||
         static_cast<int>(window_vehicles_.size()) >= o_.max_window_nodes) {
@@ -245,7 +309,101 @@ struct HoppingWindowStream::Impl {
       fixes_since_update_ = 0;
       Iterate();
     }
+    CheckLost(v);
     Record(v);
+  }
+
+  // The raw dead-reckoned pose (odometry only, no bias correction: the
+  // bias estimates may be what went wrong) carried to vehicle v, in a frame
+  // of its own that starts at the start node; lost_check_s fits it to the
+  // fixes.
+  void AdvanceDeadReckoning(int v) {
+    if (v - 1 < first_vehicle_) return;
+    const int from = VehicleNode(v - 1), to = VehicleNode(v);
+    for (const Edge& e : Vehicle(v).arrivals) {
+      if (e.kind == EdgeKind::kOdometry && e.from == from && e.to == to) {
+        dead_reckoned_ = dead_reckoned_ * e.from_T_to;
+        return;
+      }
+    }
+  }
+
+  void ClearLost() {
+    lost_since_s_ = -1.0;
+    lost_track_.clear();
+    lost_fixes_.clear();
+    lost_weights_.clear();
+  }
+
+  // lost_check_s: vehicle v's reference fix against the window's newest
+  // pose (v's, after its update); a restart once every fix for
+  // lost_check_s lay outside its lost_chi2 ellipse.
+  void CheckLost(int v) {
+    const auto it = reference_fixes_.find(v);
+    if (it == reference_fixes_.end()) return;
+    const ReferenceFix f = it->second;
+    reference_fixes_.erase(it);
+    if (o_.lost_check_s <= 0.0) return;
+    const Pose2& p = win_.nodes[local_[VehicleNode(v)]].world_T_node;
+    const Eigen::Vector2d q =
+        (Eigen::Vector2d(p.x_m, p.y_m) - f.utm_m).cwiseQuotient(f.sigma_m);
+    const double t = Rec(VehicleNode(v)).node.t_s;
+    if (q.squaredNorm() <= o_.lost_chi2) {
+      ClearLost();
+      return;
+    }
+    if (lost_since_s_ < 0.0) lost_since_s_ = t;
+    lost_track_.push_back(dead_reckoned_.Translation());
+    lost_fixes_.push_back(f.utm_m);
+    lost_weights_.push_back(2.0 / f.sigma_m.squaredNorm());
+    if (t - lost_since_s_ >= o_.lost_check_s) Restart(v, f, p.yaw_rad, t);
+  }
+
+  // Starts the window afresh at vehicle v, at its fix: every vehicle before
+  // it leaves (its window-final pose reported), v is the new start node,
+  // held as at the start, with the heading fitted to the lost period.
+  void Restart(int v, const ReferenceFix& f, double window_yaw_rad,
+               double t_s) {
+    const auto t0 = Clock::now();
+    double yaw = window_yaw_rad;
+    double rotation = 0.0;
+    Eigen::Vector2d translation;
+    if (FitTrackToFixes(lost_track_, lost_fixes_, lost_weights_,
+                        kLostFitMinSpreadM, &rotation, &translation)) {
+      yaw = WrapAngle(dead_reckoned_.yaw_rad + rotation);
+      ++out_->restart_headings_fitted;
+    }
+    VLOG(1) << "hopping t " << t_s << ": lost " << (t_s - lost_since_s_)
+            << " s (" << lost_track_.size() << " fixes), restart at the fix,"
+            << " heading " << window_yaw_rad << " -> " << yaw << " rad";
+    ++out_->restarts;
+    ClearLost();
+    kept_.clear();
+    kept_.push_back(v);
+    Retire(/*finish=*/false);
+    // What carried the lock-in goes: the bias states back at their prior's
+    // mean (0), the G2 GNSS nodes at their vehicle's new estimate.
+    last_bias_ = 0.0;
+    for (auto& [id, r] : nodes_) {
+      if (r.node.kind == NodeKind::kBias ||
+          (r.node.kind == NodeKind::kGnss && !r.node.fixed)) {
+        r.has_estimate = false;
+        r.bias_estimate = 0.0;
+      }
+    }
+    const Pose2 start(f.utm_m.x(), f.utm_m.y(), yaw);
+    Rec(VehicleNode(v)).estimate = start;
+    priors_.clear();
+    NewWindow({v}, o_.fix_start_node);
+    if (o_.fix_start_node && !o_.fix_start_position) HoldStartHeading(v, start);
+    window_start_distance_ = Distance(v);
+    last_fix_distance_ = window_start_distance_;
+    gate_warmup_left_ = o_.fix_gate_warmup_fixes;
+    gated_in_a_row_ = 0;
+    next_batch_ = 1;
+    fixes_since_update_ = 0;
+    out_->window_info.back().start_distance_m = window_start_distance_;
+    out_->recreation_s.push_back(Since(t0));
   }
 
   void Finish() {
@@ -574,6 +732,16 @@ struct HoppingWindowStream::Impl {
   double last_fix_distance_ = 0.0;
   int gated_in_a_row_ = 0;
   int gate_warmup_left_ = 0;  // fixes still to enter ungated
+  // lost_check_s: the reference fixes of vehicles not yet handed over, the
+  // last vehicle handed over, the raw dead reckoning at it, and, since the
+  // first of the fixes that have all disagreed (-1: the last agreed), the
+  // dead-reckoned positions, fixes and weights (1 / sigma^2) of the fixes.
+  std::unordered_map<int, ReferenceFix> reference_fixes_;
+  int handed_ = -1;
+  Pose2 dead_reckoned_;
+  double lost_since_s_ = -1.0;
+  std::vector<Eigen::Vector2d> lost_track_, lost_fixes_;
+  std::vector<double> lost_weights_;
 };
 
 HoppingWindowStream::HoppingWindowStream(const HoppingOptions& options,
@@ -588,7 +756,10 @@ void HoppingWindowStream::AddNode(int id, const Node& node) {
   impl_->AddNode(id, node);
 }
 void HoppingWindowStream::AddEdge(const Edge& edge) { impl_->AddEdge(edge); }
-void HoppingWindowStream::Skip(int vehicle) { impl_->DropVehicle(vehicle); }
+void HoppingWindowStream::AddReferenceFix(const ReferenceFix& fix) {
+  impl_->AddReferenceFix(fix);
+}
+void HoppingWindowStream::Skip(int vehicle) { impl_->Skip(vehicle); }
 void HoppingWindowStream::Start(int vehicle, const Pose2& pose) {
   const auto t0 = Clock::now();
   impl_->Start(vehicle, pose);
@@ -621,7 +792,8 @@ int HoppingWindowStream::held_vehicles() const {
 HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
                                const Pose2& start_pose,
                                const HoppingOptions& options,
-                               const SolverOptions& solver) {
+                               const SolverOptions& solver,
+                               const std::vector<ReferenceFix>& fixes) {
   HoppingResult out;
   const auto t0 = Clock::now();
   const int nv = static_cast<int>(graph.vehicle_nodes.size());
@@ -658,6 +830,10 @@ HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
     if (n.kind == NodeKind::kGnss && n.vehicle >= 0)
       owned_nodes[n.vehicle].push_back(static_cast<int>(id));
   }
+  std::vector<std::vector<int>> fixes_of(nv);  // in the given order
+  for (size_t i = 0; i < fixes.size(); ++i)
+    if (fixes[i].vehicle >= 0 && fixes[i].vehicle < nv)
+      fixes_of[fixes[i].vehicle].push_back(static_cast<int>(i));
   std::vector<bool> added(graph.nodes.size(), false);
   auto add_node = [&](int id) {
     if (id < 0 || added[id]) return;
@@ -680,6 +856,7 @@ HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
   for (int v = 0; v < nv; ++v) {
     add_node(graph.vehicle_nodes[v]);
     for (int id : owned_nodes[v]) add_node(id);
+    for (int i : fixes_of[v]) h.AddReferenceFix(fixes[i]);
     for (int e : arrivals[v]) {
       const Edge& edge = graph.edges[e];
       add_node(edge.from);

@@ -14,6 +14,7 @@
 #ifndef PGLOC_SOLVE_HOPPING_WINDOW_H_
 #define PGLOC_SOLVE_HOPPING_WINDOW_H_
 
+#include <Eigen/Core>
 #include <functional>
 #include <memory>
 #include <string>
@@ -117,6 +118,25 @@ struct HoppingOptions {
   // ppc-nagoya (RMSE 3.73 -> 3.95 m) and would let the rest of a long
   // reflected group in.
   int fix_gate_warmup_fixes = 5;
+  // Restart when lost (issue 18; the tightly-coupled window's rule,
+  // TightOptions::lost_check_s, with the same meaning and defaults). The
+  // window can settle far off and stay there: started on a reflected fix
+  // with its heading 50 deg off, the yaw-rate bias states bend the heading
+  // further, and the fix gate above then rejects the good fixes, judged
+  // against the lost prediction (lock-in). The check is against the
+  // receiver's own memoryless fixes (every fix with odometry, with its
+  // sigma, not the gate's choice; RunHoppingWindow's `fixes`): if, at
+  // every such fix for lost_check_s, the window's newest pose lies outside
+  // the fix's lost_chi2 ellipse (2 dof), the window restarts at that fix
+  // as at the start (no node before it constrains the new window; the
+  // start's hold), with a new heading fitted to the lost period (the
+  // weighted rotation + translation that aligns the raw dead-reckoned track
+  // with its fixes, FitTrackToFixes), the yaw-rate bias estimates back at
+  // 0 and the fix gate back at its warm-up. lost_check_s is longer than a
+  // reflection episode (10-20 s), so an episode that pulls the fixes does
+  // not restart a window that holds. 0 = off.
+  double lost_check_s = 20.0;  // [s], [0, 3600]
+  double lost_chi2 = 9.21;     // [-], [1, 1e4]: chi-square 2 dof, 99 %
   bool IsValid(std::string* error) const;
 };
 
@@ -135,7 +155,31 @@ struct HoppingRanges {
   static constexpr ValueRange fix_gate_drift_fraction{0.0, 1.0, ""};
   static constexpr ValueRange fix_gate_max_rejections{1.0, 100000.0, ""};
   static constexpr ValueRange fix_gate_warmup_fixes{0.0, 100000.0, ""};
+  static constexpr ValueRange lost_check_s{0.0, 3600.0, "s"};
+  static constexpr ValueRange lost_chi2{1.0, 1e4, ""};
 };
+
+// A receiver fix an online window checks itself against (restart when
+// lost: HoppingOptions::lost_check_s, TightOptions::lost_check_s): its
+// vehicle node, position in the drive's UTM zone and 1-sigma east / north
+// errors.
+struct ReferenceFix {
+  int vehicle = -1;
+  Eigen::Vector2d utm_m = Eigen::Vector2d::Zero();    // [m]
+  Eigen::Vector2d sigma_m = Eigen::Vector2d::Ones();  // [m], > 0
+};
+
+// The rigid motion (rotation, then translation) that best carries the
+// dead-reckoned positions `track_m` onto the fixes `fixes_m`, weighted by
+// `weights` (> 0; 1 / sigma^2): the closed-form weighted least-squares fit
+// (the weighted Procrustes problem in 2D). False, with nothing written,
+// when the sizes differ, there are fewer than 2 points, or the weighted RMS
+// distance of the track from its centroid is below min_spread_m (the
+// rotation is then not determined: a car standing still).
+bool FitTrackToFixes(const std::vector<Eigen::Vector2d>& track_m,
+                     const std::vector<Eigen::Vector2d>& fixes_m,
+                     const std::vector<double>& weights, double min_spread_m,
+                     double* rotation_rad, Eigen::Vector2d* translation_m);
 
 struct TimingStats {
   int count = 0;
@@ -169,6 +213,11 @@ struct HoppingResult {
   // fixes taken after fix_gate_max_rejections in a row.
   int fixes_gated = 0;
   int fixes_forced = 0;
+  // lost_check_s: restarts at a fix after the window was lost, and how
+  // many of them took the fitted heading (the others, with too short a
+  // track to fit, kept the window's).
+  int restarts = 0;
+  int restart_headings_fitted = 0;
   std::vector<double> iteration_s;   // compute time of each update
   std::vector<double> recreation_s;  // compute time of each window creation
   double total_s = 0.0;
@@ -210,6 +259,9 @@ class HoppingWindowStream {
   // before any edge that refers to it.
   void AddNode(int id, const Node& node);
   void AddEdge(const Edge& edge);
+  // A receiver fix of vehicle fix.vehicle (lost_check_s), before that
+  // vehicle is handed over; a later one of the same vehicle replaces it.
+  void AddReferenceFix(const ReferenceFix& fix);
   // Vehicles in order, each once: Skip*, Start, Arrive*, then Finish.
   void Skip(int vehicle);
   void Start(int vehicle, const Pose2& pose);
@@ -233,10 +285,13 @@ class HoppingWindowStream {
 // `start_vehicle`, whose node is fixed at `start_pose`. New nodes are
 // initialised by chaining their odometry edge from the previous node's
 // current estimate. `solver.method` should be Gauss-Newton (the paper).
+// `fixes` (any order; may be empty, then the window never restarts) are
+// what lost_check_s checks the window against.
 HoppingResult RunHoppingWindow(const PoseGraph& graph, int start_vehicle,
                                const Pose2& start_pose,
                                const HoppingOptions& options,
-                               const SolverOptions& solver);
+                               const SolverOptions& solver,
+                               const std::vector<ReferenceFix>& fixes = {});
 
 }  // namespace pgloc
 

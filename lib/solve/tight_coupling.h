@@ -361,14 +361,8 @@ SolverReport SolveTightGlobal(const PseudorangeInputs& inputs,
                               const SolverOptions& solver, PoseGraph* graph,
                               TightReport* report);
 
-// A receiver fix the online window checks itself against
-// (TightOptions::lost_check_s): its vehicle node, position in the drive's
-// UTM zone and 1-sigma east / north errors.
-struct ReferenceFix {
-  int vehicle = -1;
-  Eigen::Vector2d utm_m = Eigen::Vector2d::Zero();    // [m]
-  Eigen::Vector2d sigma_m = Eigen::Vector2d::Ones();  // [m], > 0
-};
+// ReferenceFix (solve/hopping_window.h): a receiver fix the online window
+// checks itself against (TightOptions::lost_check_s).
 
 // Online sliding window from vehicle `start_vehicle`, started at
 // `start_pose` (position free, heading prior). Fills the HoppingResult's
