@@ -121,5 +121,53 @@ TEST(HoppingCanyonTest, TightWindowRestartsWhenLost) {
   EXPECT_GT(rms_from(restarted->gnss, 180.0), 10.0);  // 20.6 m: episodes
 }
 
+// The loosely-coupled window on the same drive (canyon-sim-12 of `pgloc
+// compare --sim_canyon 40 --seed 7`, the worst of the 40 for it): it
+// starts on a reflected fix with its heading far off, the bias states bend
+// it further and the fix gate then rejects the good fixes (lock-in).
+TEST(HoppingCanyonTest, LooseWindowRestartsWhenLost) {
+  DriveProfile profile = CanyonDriveProfile();
+  profile.name = "canyon-lost";
+  auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
+                                 SuiteDriveSeed(7, 311), nullptr);
+  ASSERT_TRUE(sim.ok()) << sim.status().message();
+  RunOptions o;
+  o.mode = BackEnd::kHopping;
+  ASSERT_EQ(o.hopping.lost_check_s, 20.0);  // the defaults
+  ASSERT_EQ(o.hopping.lost_chi2, 9.21);
+  RunOptions off = o;
+  off.hopping.lost_check_s = 0.0;
+  auto lost = RunDrive(sim->drive, off);
+  auto restarted = RunDrive(sim->drive, o);
+  ASSERT_TRUE(lost.ok()) << lost.status().message();
+  ASSERT_TRUE(restarted.ok()) << restarted.status().message();
+  EXPECT_EQ(lost->hopping.restarts, 0);
+  EXPECT_GT(lost->fused.metrics.rmse_m, 90.0);  // 103.5 m
+  EXPECT_GT(lost->fused.metrics.max_m, 250.0);  // 278.5 m
+  EXPECT_EQ(restarted->hopping.restarts, 1);    // at t = 168 s
+  EXPECT_EQ(restarted->hopping.restart_headings_fitted, 1);
+  EXPECT_LT(restarted->fused.metrics.rmse_m, 55.0);  // 48.7 m
+  EXPECT_LT(restarted->fused.metrics.max_m, 200.0);  // 189.3 m, before it
+  // From the restart (t = 168 s) to the next reflection episode (238 s):
+  // RMS of the error with and without the restart, and of the raw fixes.
+  auto rms_between = [](const ScoredTrack& s, double t0, double t1) {
+    double ss = 0.0;
+    int n = 0;
+    for (size_t k = 0; k < s.t_s.size(); ++k) {
+      if (s.t_s[k] < t0 || s.t_s[k] >= t1) continue;
+      ss += s.errors_m[k].squaredNorm();
+      ++n;
+    }
+    EXPECT_GT(n, 40);
+    return n > 0 ? std::sqrt(ss / n) : 0.0;
+  };
+  EXPECT_LT(rms_between(restarted->fused, 170.0, 238.0), 5.0);  // 2.5 m
+  EXPECT_GT(rms_between(lost->fused, 170.0, 238.0), 12.0);      // 16.8 m
+  EXPECT_GT(rms_between(restarted->gnss, 170.0, 238.0), 8.0);   // 10.4 m
+  // To the end, through one more episode: 16.0 against 118.8 m (raw 19.8).
+  EXPECT_LT(rms_between(restarted->fused, 170.0, 1e9), 25.0);
+  EXPECT_GT(rms_between(lost->fused, 170.0, 1e9), 90.0);
+}
+
 }  // namespace
 }  // namespace pgloc

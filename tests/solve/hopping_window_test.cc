@@ -229,6 +229,148 @@ TEST(HoppingWindowTest, FixGateWarmupLetsTheFirstFixesIn) {
   EXPECT_NE(why.find("fix_gate_warmup_fixes"), std::string::npos) << why;
 }
 
+// The restart's heading (HoppingOptions::lost_check_s): the weighted
+// rigid fit of a dead-reckoned track to its fixes.
+TEST(HoppingWindowTest, FitTrackToFixesRecoversARotatedTrack) {
+  // An L-shaped track, 10 m legs; its fixes are the track turned by +30 deg
+  // about the origin and moved by (100, -50): x' = c x - s y + 100,
+  // y' = s x + c y - 50 with c = cos 30 deg = 0.8660, s = 0.5.
+  const std::vector<Eigen::Vector2d> track = {
+      {0.0, 0.0}, {10.0, 0.0}, {20.0, 0.0}, {20.0, 10.0}, {20.0, 20.0}};
+  const double c = std::sqrt(3.0) / 2.0, sn = 0.5;
+  std::vector<Eigen::Vector2d> fixes;
+  for (const Eigen::Vector2d& p : track)
+    fixes.emplace_back(c * p.x() - sn * p.y() + 100.0,
+                       sn * p.x() + c * p.y() - 50.0);
+  // (20, 20) -> (17.32 - 10 + 100, 10 + 17.32 - 50) = (107.32, -22.68).
+  EXPECT_NEAR(fixes.back().x(), 107.3205, 1e-4);
+  EXPECT_NEAR(fixes.back().y(), -22.6795, 1e-4);
+  const std::vector<double> ones(track.size(), 1.0);
+  double rotation = 0.0;
+  Eigen::Vector2d translation;
+  ASSERT_TRUE(
+      FitTrackToFixes(track, fixes, ones, 5.0, &rotation, &translation));
+  EXPECT_NEAR(rotation, M_PI / 6.0, 1e-12);
+  EXPECT_NEAR(translation.x(), 100.0, 1e-9);
+  EXPECT_NEAR(translation.y(), -50.0, 1e-9);
+
+  // The weights are the fixes' 1 / sigma^2: a fix pulled 40 m sideways
+  // (the last) with weight 1 turns the fit; the same fix with weight 1e-6
+  // (sigma 1000 m) barely does (equal weights: -0.817 rad off, by hand from
+  // the closed form about the centroids, (14, 6) for the track).
+  std::vector<Eigen::Vector2d> pulled = fixes;
+  pulled.back() += Eigen::Vector2d(40.0, 0.0);
+  ASSERT_TRUE(
+      FitTrackToFixes(track, pulled, ones, 5.0, &rotation, &translation));
+  EXPECT_NEAR(rotation - M_PI / 6.0, -0.817, 0.001);
+  std::vector<double> w = ones;
+  w.back() = 1e-6;
+  ASSERT_TRUE(FitTrackToFixes(track, pulled, w, 5.0, &rotation, &translation));
+  EXPECT_NEAR(rotation, M_PI / 6.0, 1e-4);
+  // Weight 2 on a point is the point twice.
+  std::vector<double> w2 = ones;
+  w2[1] = 2.0;
+  std::vector<Eigen::Vector2d> t3 = track, f3 = pulled;
+  t3.push_back(track[1]);
+  f3.push_back(pulled[1]);
+  double r2 = 0.0, r3 = 0.0;
+  Eigen::Vector2d tr2, tr3;
+  ASSERT_TRUE(FitTrackToFixes(track, pulled, w2, 5.0, &r2, &tr2));
+  ASSERT_TRUE(
+      FitTrackToFixes(t3, f3, std::vector<double>(6, 1.0), 5.0, &r3, &tr3));
+  EXPECT_NEAR(r2, r3, 1e-12);
+  EXPECT_NEAR((tr2 - tr3).norm(), 0.0, 1e-9);
+
+  // Not determined: a track that does not extend (a car standing), one
+  // point, mismatched sizes, a weight that is not positive.
+  rotation = 7.0;
+  const std::vector<Eigen::Vector2d> standing = {{0.0, 0.0}, {0.5, 0.0}};
+  EXPECT_FALSE(FitTrackToFixes(standing, {fixes[0], fixes[1]}, {1.0, 1.0}, 5.0,
+                               &rotation, &translation));
+  EXPECT_FALSE(FitTrackToFixes({track[0]}, {fixes[0]}, {1.0}, 0.0, &rotation,
+                               &translation));
+  EXPECT_FALSE(
+      FitTrackToFixes(track, fixes, {1.0}, 5.0, &rotation, &translation));
+  w.back() = 0.0;
+  EXPECT_FALSE(FitTrackToFixes(track, fixes, w, 5.0, &rotation, &translation));
+  EXPECT_EQ(rotation, 7.0);  // nothing written
+  // The track's spread (weighted RMS distance from its centroid) decides:
+  // the L's is sqrt(mean |p - (14, 6)|^2) = sqrt(640 / 5) = 11.31 m.
+  EXPECT_TRUE(
+      FitTrackToFixes(track, fixes, ones, 11.3, &rotation, &translation));
+  EXPECT_FALSE(
+      FitTrackToFixes(track, fixes, ones, 11.4, &rotation, &translation));
+}
+
+// A window lost for good: the start heading 0.6 rad off (a course from
+// reflected fixes), held by the start's prior, on the straight east drive
+// with exact odometry and fixes on the truth. The position gate then
+// rejects the fixes (a prediction 6 m more off every 10 m) and the forced
+// ones cannot turn the held heading. With the receiver's fixes as
+// reference fixes, the window restarts at a fix after lost_check_s, with
+// the heading fitted to the lost period's track: exact here.
+TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
+  GraphInputs in = EastDrive(201, 2.0, [](int) { return 0.0; });
+  // Stiff odometry (1 mm, 1 mrad per edge): the window cannot bend the
+  // track towards the fixes, as a car's CAN odometry over a few minutes.
+  for (GraphInputs::Odometry& e : in.odometry)
+    e.information = Eigen::Matrix3d::Identity() * 1e6;
+  GraphOptions go;
+  go.estimate_yaw_rate_bias = false;
+  const PoseGraph g = BuildPoseGraph(in, go);
+  std::vector<ReferenceFix> fixes;
+  for (const GraphInputs::Gnss& f : in.gnss) {
+    ReferenceFix r;
+    r.vehicle = f.vehicle;
+    r.utm_m = f.utm_m;
+    r.sigma_m = Eigen::Vector2d(1.0, 1.0);  // epx 2 m (95 %)
+    fixes.push_back(r);
+  }
+  const Pose2 bad_start(0.0, 0.0, 0.6);
+  HoppingOptions o;
+  o.fix_gate_max_rejections = 100000;  // no forced fixes: lock-in for good
+  ASSERT_EQ(o.lost_check_s, 20.0);
+  const HoppingResult off =
+      RunHoppingWindow(g, 0, bad_start, o, SolverOptions());  // no fixes
+  const HoppingResult on =
+      RunHoppingWindow(g, 0, bad_start, o, SolverOptions(), fixes);
+  EXPECT_EQ(off.restarts, 0);
+  EXPECT_GT(std::abs(off.online[200].y_m), 50.0);
+  ASSERT_GE(on.restarts, 1);
+  EXPECT_EQ(on.restarts, 1);
+  EXPECT_EQ(on.restart_headings_fitted, 1);
+  // The start's window, the restart's, and one hop 1500 m after it.
+  ASSERT_EQ(on.windows, 3);
+  // The restart's node starts at its fix with the fitted heading, so from
+  // it on the online poses are on the truth. The fixes disagree from the
+  // first after the warm-up (node 6: the prediction 34 m off), so the
+  // restart comes lost_check_s = 20 nodes later.
+  const int restart_at = on.window_info[1].first_vehicle;
+  EXPECT_EQ(on.window_info[1].seeded_vehicles, 1);
+  EXPECT_GE(restart_at, 20);
+  EXPECT_LE(restart_at, 30);
+  EXPECT_GT(on.online[restart_at - 1].y_m, 50.0);
+  for (int i = restart_at; i <= 200; ++i) {
+    ASSERT_NEAR(on.online[i].x_m, 10.0 * i, 1e-6) << i;
+    ASSERT_NEAR(on.online[i].y_m, 0.0, 1e-6) << i;
+    ASSERT_NEAR(on.online[i].yaw_rad, 0.0, 1e-9) << i;
+  }
+  // Off: never restarted, reference fixes or not.
+  o.lost_check_s = 0.0;
+  const HoppingResult disabled =
+      RunHoppingWindow(g, 0, bad_start, o, SolverOptions(), fixes);
+  EXPECT_EQ(disabled.restarts, 0);
+  EXPECT_EQ(disabled.online[200].y_m, off.online[200].y_m);
+  o.lost_check_s = -1.0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("lost_check_s"), std::string::npos) << why;
+  o.lost_check_s = 20.0;
+  o.lost_chi2 = 0.5;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("lost_chi2"), std::string::npos) << why;
+}
+
 TEST(HoppingWindowTest, NodesBeforeTheStartAreNotInTheGraph) {
   const PoseGraph g = StraightDrive(GraphModel::kG2, 500.0);
   const HoppingResult r = RunHoppingWindow(g, 5, Pose2(50.0, 0.0, 0.0),
