@@ -309,23 +309,34 @@ TEST(HoppingWindowTest, FitTrackToFixesRecoversARotatedTrack) {
 // ones cannot turn the held heading. With the receiver's fixes as
 // reference fixes, the window restarts at a fix after lost_check_s, with
 // the heading fitted to the lost period's track: exact here.
-TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
+GraphInputs StiffEastDrive() {
   GraphInputs in = EastDrive(201, 2.0, [](int) { return 0.0; });
   // Stiff odometry (1 mm, 1 mrad per edge): the window cannot bend the
   // track towards the fixes, as a car's CAN odometry over a few minutes.
   for (GraphInputs::Odometry& e : in.odometry)
     e.information = Eigen::Matrix3d::Identity() * 1e6;
-  GraphOptions go;
-  go.estimate_yaw_rate_bias = false;
-  const PoseGraph g = BuildPoseGraph(in, go);
+  return in;
+}
+
+// Every fix of `in` as a reference fix, sigma 1 m (epx 2 m, 95 %).
+std::vector<ReferenceFix> ReferenceFixes(const GraphInputs& in) {
   std::vector<ReferenceFix> fixes;
   for (const GraphInputs::Gnss& f : in.gnss) {
     ReferenceFix r;
     r.vehicle = f.vehicle;
     r.utm_m = f.utm_m;
-    r.sigma_m = Eigen::Vector2d(1.0, 1.0);  // epx 2 m (95 %)
+    r.sigma_m = Eigen::Vector2d(1.0, 1.0);
     fixes.push_back(r);
   }
+  return fixes;
+}
+
+TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
+  const GraphInputs in = StiffEastDrive();
+  GraphOptions go;
+  go.estimate_yaw_rate_bias = false;
+  const PoseGraph g = BuildPoseGraph(in, go);
+  const std::vector<ReferenceFix> fixes = ReferenceFixes(in);
   const Pose2 bad_start(0.0, 0.0, 0.6);
   HoppingOptions o;
   o.fix_gate_max_rejections = 100000;  // no forced fixes: lock-in for good
@@ -342,13 +353,12 @@ TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
   // The start's window, the restart's, and one hop 1500 m after it.
   ASSERT_EQ(on.windows, 3);
   // The restart's node starts at its fix with the fitted heading, so from
-  // it on the online poses are on the truth. The fixes disagree from the
-  // first after the warm-up (node 6: the prediction 34 m off), so the
-  // restart comes lost_check_s = 20 nodes later.
+  // it on the online poses are on the truth. The window's pose disagrees
+  // with the fixes from node 2 on (its ellipse: 3 m), so the restart comes
+  // lost_check_s = 20 nodes (1 s each) later.
   const int restart_at = on.window_info[1].first_vehicle;
   EXPECT_EQ(on.window_info[1].seeded_vehicles, 1);
-  EXPECT_GE(restart_at, 20);
-  EXPECT_LE(restart_at, 30);
+  EXPECT_EQ(restart_at, 22);
   EXPECT_GT(on.online[restart_at - 1].y_m, 50.0);
   for (int i = restart_at; i <= 200; ++i) {
     ASSERT_NEAR(on.online[i].x_m, 10.0 * i, 1e-6) << i;
@@ -575,7 +585,8 @@ struct StreamedReplay {
 
 StreamedReplay ReplayStreamed(const GraphInputs& in, const GraphOptions& go,
                               int start, const Pose2& start_pose,
-                              const HoppingOptions& o) {
+                              const HoppingOptions& o,
+                              const std::vector<ReferenceFix>& fixes = {}) {
   const int n = static_cast<int>(in.vehicle_initial.size());
   StreamedReplay r;
   r.online.assign(n, Pose2());
@@ -612,6 +623,8 @@ StreamedReplay ReplayStreamed(const GraphInputs& in, const GraphOptions& go,
   auto add_gnss_of = [&](int v) {
     while (next_gnss < in.gnss.size() && in.gnss[next_gnss].vehicle == v)
       b.AddGnss(in.gnss[next_gnss++]);
+    for (const ReferenceFix& f : fixes)
+      if (f.vehicle == v) h.AddReferenceFix(f);
   };
   for (int v = 0; v < n; ++v) {
     b.AddVehicle(in.vehicle_t_s[v], in.vehicle_distance_m[v],
@@ -680,6 +693,36 @@ TEST(HoppingWindowStreamTest, StreamedFeedIsBitIdenticalToRunHoppingWindow) {
       EXPECT_LT(s.max_held_vehicles, 200);
       EXPECT_LT(s.max_held_nodes, 2 * 200 + 20);
     }
+  }
+}
+
+// The restart when lost (lost_check_s) streamed: the reference fixes fed
+// with their vehicle's fixes give the batch run's restart, bit for bit.
+TEST(HoppingWindowStreamTest, StreamedRestartIsBitIdentical) {
+  for (bool bias : {false, true}) {
+    SCOPED_TRACE(bias ? "bias states" : "no bias states");
+    const GraphInputs in = StiffEastDrive();
+    GraphOptions go = BiasEvery20s(GraphModel::kG2);
+    go.estimate_yaw_rate_bias = bias;
+    const std::vector<ReferenceFix> fixes = ReferenceFixes(in);
+    HoppingOptions o;
+    o.fix_gate_max_rejections = 100000;
+    const Pose2 bad_start(0.0, 0.0, 0.6);
+    const PoseGraph g = BuildPoseGraph(in, go);
+    const HoppingResult batch =
+        RunHoppingWindow(g, 0, bad_start, o, SolverOptions(), fixes);
+    const StreamedReplay s = ReplayStreamed(in, go, 0, bad_start, o, fixes);
+    EXPECT_EQ(batch.restarts, 1);
+    EXPECT_EQ(s.stats.restarts, 1);
+    EXPECT_EQ(batch.restart_headings_fitted, s.stats.restart_headings_fitted);
+    EXPECT_EQ(batch.windows, s.stats.windows);
+    EXPECT_EQ(batch.updates, s.stats.updates);
+    for (size_t v = 0; v < in.vehicle_initial.size(); ++v) {
+      ExpectBitIdentical(batch.online[v], s.online[v], static_cast<int>(v));
+      ExpectBitIdentical(batch.window_final[v], s.window_final[v],
+                         static_cast<int>(v));
+    }
+    EXPECT_NEAR(batch.online[200].y_m, 0.0, 0.5);
   }
 }
 
