@@ -131,10 +131,8 @@ std::string MetricsJson(const DriveResult& r, const RunOptions& o,
     h["fix_gate_chi2"] = JsonNumber(o.hopping.fix_gate_chi2);
     h["fixes_gated"] = r.hopping.fixes_gated;
     h["fixes_forced"] = r.hopping.fixes_forced;
-    // Restarts at a fix after the window was lost (--hop_lost_check_s),
-    // and how many took the heading fitted to the lost period.
+    // Restarts at a fix after the window was lost (--hop_lost_check_s).
     h["restarts"] = r.hopping.restarts;
-    h["restart_headings_fitted"] = r.hopping.restart_headings_fitted;
     h["total_s"] = JsonNumber(r.hopping.total_s);
     for (const auto& [name, t] :
          {std::pair<const char*, TimingStats>{"iteration", it},

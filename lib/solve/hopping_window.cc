@@ -123,12 +123,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// lost_check_s: the restart's heading is fitted only to a dead-reckoned
-// track that extends at least this far (weighted RMS distance from its
-// centroid, m; a straight track of ~35 m): with fixes of sigma s, n of
-// them, the fitted rotation's error is about s / (spread sqrt(n)), 0.1 rad
-// for 10 m fixes, 20 of them. Shorter (a car standing through the lost
-// period), the restart keeps the window's heading, as the tight window's.
+// lost_check_s: a restart needs the lost period's dead-reckoned track to
+// extend at least this far (weighted RMS distance from its centroid, m; a
+// straight track of ~35 m), so that its heading can be fitted: with n
+// fixes of sigma s the fitted rotation's error is about
+// s / (spread sqrt(n)), 0.1 rad for 20 fixes of 10 m. Until then the
+// window stays lost and waits: a car standing has one multipath error in
+// all its fixes, not lost_check_s of evidence (on ppc-nagoya, restarting
+// at a standstill put the window on a 12 m fix: Max 12.50 -> 15.32 m).
 constexpr double kLostFitMinSpreadM = 10.0;
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -356,23 +358,23 @@ struct HoppingWindowStream::Impl {
     lost_track_.push_back(dead_reckoned_.Translation());
     lost_fixes_.push_back(f.utm_m);
     lost_weights_.push_back(2.0 / f.sigma_m.squaredNorm());
-    if (t - lost_since_s_ >= o_.lost_check_s) Restart(v, f, p.yaw_rad, t);
-  }
-
-  // Starts the window afresh at vehicle v, at its fix: every vehicle before
-  // it leaves (its window-final pose reported), v is the new start node,
-  // held as at the start, with the heading fitted to the lost period.
-  void Restart(int v, const ReferenceFix& f, double window_yaw_rad,
-               double t_s) {
-    const auto t0 = Clock::now();
-    double yaw = window_yaw_rad;
+    if (t - lost_since_s_ < o_.lost_check_s) return;
     double rotation = 0.0;
     Eigen::Vector2d translation;
-    if (FitTrackToFixes(lost_track_, lost_fixes_, lost_weights_,
-                        kLostFitMinSpreadM, &rotation, &translation)) {
-      yaw = WrapAngle(dead_reckoned_.yaw_rad + rotation);
-      ++out_->restart_headings_fitted;
+    if (!FitTrackToFixes(lost_track_, lost_fixes_, lost_weights_,
+                         kLostFitMinSpreadM, &rotation, &translation)) {
+      return;  // still lost; the track is too short to give a heading
     }
+    Restart(v, f, WrapAngle(dead_reckoned_.yaw_rad + rotation), p.yaw_rad, t);
+  }
+
+  // Starts the window afresh at vehicle v, at its fix, with heading `yaw`
+  // (fitted to the lost period): every vehicle before it leaves (its
+  // window-final pose reported), v is the new start node, held as at the
+  // start.
+  void Restart(int v, const ReferenceFix& f, double yaw, double window_yaw_rad,
+               double t_s) {
+    const auto t0 = Clock::now();
     VLOG(1) << "hopping t " << t_s << ": lost " << (t_s - lost_since_s_)
             << " s (" << lost_track_.size() << " fixes), restart at the fix,"
             << " heading " << window_yaw_rad << " -> " << yaw << " rad";

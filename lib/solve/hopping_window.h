@@ -131,10 +131,11 @@ struct HoppingOptions {
   // as at the start (no node before it constrains the new window; the
   // start's hold), with a new heading fitted to the lost period (the
   // weighted rotation + translation that aligns the raw dead-reckoned track
-  // with its fixes, FitTrackToFixes), the yaw-rate bias estimates back at
-  // 0 and the fix gate back at its warm-up. lost_check_s is longer than a
-  // reflection episode (10-20 s), so an episode that pulls the fixes does
-  // not restart a window that holds. 0 = off.
+  // with its fixes, FitTrackToFixes; the restart waits until that track
+  // extends ~35 m, so not at a standstill), the yaw-rate bias estimates
+  // back at 0 and the fix gate back at its warm-up. lost_check_s is longer
+  // than a reflection episode (10-20 s), so an episode that pulls the fixes
+  // does not restart a window that holds. 0 = off.
   double lost_check_s = 20.0;  // [s], [0, 3600]
   double lost_chi2 = 9.21;     // [-], [1, 1e4]: chi-square 2 dof, 99 %
   bool IsValid(std::string* error) const;
@@ -213,11 +214,8 @@ struct HoppingResult {
   // fixes taken after fix_gate_max_rejections in a row.
   int fixes_gated = 0;
   int fixes_forced = 0;
-  // lost_check_s: restarts at a fix after the window was lost, and how
-  // many of them took the fitted heading (the others, with too short a
-  // track to fit, kept the window's).
+  // lost_check_s: restarts at a fix after the window was lost.
   int restarts = 0;
-  int restart_headings_fitted = 0;
   std::vector<double> iteration_s;   // compute time of each update
   std::vector<double> recreation_s;  // compute time of each window creation
   double total_s = 0.0;

@@ -145,7 +145,6 @@ TEST(HoppingCanyonTest, LooseWindowRestartsWhenLost) {
   EXPECT_GT(lost->fused.metrics.rmse_m, 90.0);  // 103.5 m
   EXPECT_GT(lost->fused.metrics.max_m, 250.0);  // 278.5 m
   EXPECT_EQ(restarted->hopping.restarts, 1);    // at t = 168 s
-  EXPECT_EQ(restarted->hopping.restart_headings_fitted, 1);
   EXPECT_LT(restarted->fused.metrics.rmse_m, 55.0);  // 48.7 m
   EXPECT_LT(restarted->fused.metrics.max_m, 200.0);  // 189.3 m, before it
   // From the restart (t = 168 s) to the next reflection episode (238 s):

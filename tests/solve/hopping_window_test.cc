@@ -349,7 +349,6 @@ TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
   EXPECT_GT(std::abs(off.online[200].y_m), 50.0);
   ASSERT_GE(on.restarts, 1);
   EXPECT_EQ(on.restarts, 1);
-  EXPECT_EQ(on.restart_headings_fitted, 1);
   // The start's window, the restart's, and one hop 1500 m after it.
   ASSERT_EQ(on.windows, 3);
   // The restart's node starts at its fix with the fitted heading, so from
@@ -379,6 +378,51 @@ TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
   o.lost_chi2 = 0.5;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("lost_chi2"), std::string::npos) << why;
+}
+
+// No restart at a standstill: a car standing 60 s with every fix 10 m
+// north (one multipath error, sigma 1 m), its window held at the truth by
+// the fixed start; then it drives east with fixes on the truth. The
+// window's pose is outside the fixes' ellipses for 60 s, but the lost
+// period's track does not extend, so its heading cannot be fitted and the
+// window waits; once moving, the fixes agree again.
+TEST(HoppingWindowTest, NoRestartAtAStandstill) {
+  GraphInputs in;
+  std::vector<ReferenceFix> fixes;
+  for (int i = 0; i < 160; ++i) {
+    const double x = i < 60 ? 0.0 : 10.0 * (i - 59);
+    in.vehicle_t_s.push_back(i);
+    in.vehicle_distance_m.push_back(x);
+    in.vehicle_initial.push_back(Pose2(x, 0.0, 0.0));
+    if (i > 0) {
+      in.odometry.push_back({i - 1, i, Pose2(i < 60 ? 0.0 : 10.0, 0.0, 0.0),
+                             Eigen::Matrix3d::Identity() * 1e6});
+    }
+    const Eigen::Vector2d fix(x, i < 60 ? 10.0 : 0.0);
+    in.gnss.push_back({i, fix, GnssInformation(2.0, 2.0)});
+    ReferenceFix r;
+    r.vehicle = i;
+    r.utm_m = fix;
+    r.sigma_m = Eigen::Vector2d(1.0, 1.0);
+    fixes.push_back(r);
+  }
+  GraphOptions go;
+  go.estimate_yaw_rate_bias = false;
+  const PoseGraph g = BuildPoseGraph(in, go);
+  HoppingOptions o;
+  o.fix_start_position = true;  // the start fixed at the truth
+  o.fix_gate_warmup_fixes = 0;
+  o.fix_gate_max_rejections = 100000;
+  ASSERT_EQ(o.lost_check_s, 20.0);
+  const HoppingResult r =
+      RunHoppingWindow(g, 0, Pose2(), o, SolverOptions(), fixes);
+  EXPECT_EQ(r.restarts, 0);
+  EXPECT_EQ(r.windows, 1);
+  EXPECT_GE(r.fixes_gated, 59);  // the standing fixes
+  for (int i = 0; i < 160; i += 10) {
+    EXPECT_NEAR(r.online[i].x_m, in.vehicle_initial[i].x_m, 1e-6) << i;
+    EXPECT_NEAR(r.online[i].y_m, 0.0, 1e-6) << i;
+  }
 }
 
 TEST(HoppingWindowTest, NodesBeforeTheStartAreNotInTheGraph) {
@@ -714,7 +758,6 @@ TEST(HoppingWindowStreamTest, StreamedRestartIsBitIdentical) {
     const StreamedReplay s = ReplayStreamed(in, go, 0, bad_start, o, fixes);
     EXPECT_EQ(batch.restarts, 1);
     EXPECT_EQ(s.stats.restarts, 1);
-    EXPECT_EQ(batch.restart_headings_fitted, s.stats.restart_headings_fitted);
     EXPECT_EQ(batch.windows, s.stats.windows);
     EXPECT_EQ(batch.updates, s.stats.updates);
     for (size_t v = 0; v < in.vehicle_initial.size(); ++v) {
