@@ -122,9 +122,9 @@ DEFINE_double(pr_lock_los_share, pgloc::TightOptions().lock_los_share_min,
 DEFINE_double(pr_lock_check_s, pgloc::TightOptions().lock_check_s,
               "hopping: span of that LOS share, s");
 DEFINE_double(pr_lost_check_s, pgloc::TightOptions().lost_check_s,
-              "hopping: restart at the fix when lost this long, s");
+              "hopping: restart if lost this long");
 DEFINE_double(pr_lost_chi2, pgloc::TightOptions().lost_chi2,
-              "hopping: lost = outside this fix ellipse (chi2 2 dof)");
+              "hopping: lost = outside fix chi2");
 DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
               "hopping: output lag (+ odometry), s");
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
@@ -197,9 +197,7 @@ DEFINE_int32(hop_fix_batch, pgloc::HoppingOptions().fix_batch,
              "hopping: also update at every k-th accepted fix (0 = paper: "
              "distance only)");
 DEFINE_string(hop_window_start, "copy",
-              "hopping: how a new window starts: copy (the paper: copy the "
-              "last l metres, fix the first node) | marginalize (prior from "
-              "the old window, nothing fixed)");
+              "hopping: window start copy (paper) | marginalize");
 DEFINE_int32(
     hop_iterations, pgloc::HoppingOptions().max_iterations_per_update,
     "hopping: Gauss-Newton iterations per update, at most (1 = paper)");
@@ -229,9 +227,9 @@ DEFINE_int32(hop_fix_gate_warmup_fixes,
              "hopping: fixes that enter the position gate ungated after the "
              "start");
 DEFINE_double(hop_lost_check_s, pgloc::HoppingOptions().lost_check_s,
-              "hopping: restart at the fix when lost this long, s");
+              "hopping: restart if lost this long");
 DEFINE_double(hop_lost_chi2, pgloc::HoppingOptions().lost_chi2,
-              "hopping: lost = outside this fix ellipse (chi2 2 dof)");
+              "hopping: lost = outside fix chi2");
 DEFINE_string(solver, "gn",
               "gn (Gauss-Newton, the paper) | lm (Levenberg-Marquardt)");
 DEFINE_string(
