@@ -132,6 +132,9 @@ using Clock = std::chrono::steady_clock;
 // all its fixes, not lost_check_s of evidence (on ppc-nagoya, restarting
 // at a standstill put the window on a 12 m fix: Max 12.50 -> 15.32 m).
 constexpr double kLostFitMinSpreadM = 10.0;
+// ... and at most this much of it, s: the raw dead reckoning drifts
+// (frontend/front_end.h's kCourseWindowS, the GNSS course's span).
+constexpr double kLostFitSpanS = 120.0;
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -332,6 +335,7 @@ struct HoppingWindowStream::Impl {
 
   void ClearLost() {
     lost_since_s_ = -1.0;
+    lost_t_s_.clear();
     lost_track_.clear();
     lost_fixes_.clear();
     lost_weights_.clear();
@@ -350,14 +354,27 @@ struct HoppingWindowStream::Impl {
     const Eigen::Vector2d q =
         (Eigen::Vector2d(p.x_m, p.y_m) - f.utm_m).cwiseQuotient(f.sigma_m);
     const double t = Rec(VehicleNode(v)).node.t_s;
+    VLOG(2) << "hopping t " << t << " fix q " << q.squaredNorm() << " sigma "
+            << f.sigma_m.transpose();
     if (q.squaredNorm() <= o_.lost_chi2) {
       ClearLost();
       return;
     }
     if (lost_since_s_ < 0.0) lost_since_s_ = t;
+    lost_t_s_.push_back(t);
     lost_track_.push_back(dead_reckoned_.Translation());
     lost_fixes_.push_back(f.utm_m);
     lost_weights_.push_back(2.0 / f.sigma_m.squaredNorm());
+    // The fit uses the newest kLostFitSpanS of the lost period (a car that
+    // stands lost for long holds no more).
+    size_t old = 0;
+    while (old < lost_t_s_.size() && t - lost_t_s_[old] > kLostFitSpanS) ++old;
+    if (old > 0) {
+      lost_t_s_.erase(lost_t_s_.begin(), lost_t_s_.begin() + old);
+      lost_track_.erase(lost_track_.begin(), lost_track_.begin() + old);
+      lost_fixes_.erase(lost_fixes_.begin(), lost_fixes_.begin() + old);
+      lost_weights_.erase(lost_weights_.begin(), lost_weights_.begin() + old);
+    }
     if (t - lost_since_s_ < o_.lost_check_s) return;
     double rotation = 0.0;
     Eigen::Vector2d translation;
@@ -737,11 +754,13 @@ struct HoppingWindowStream::Impl {
   // lost_check_s: the reference fixes of vehicles not yet handed over, the
   // last vehicle handed over, the raw dead reckoning at it, and, since the
   // first of the fixes that have all disagreed (-1: the last agreed), the
-  // dead-reckoned positions, fixes and weights (1 / sigma^2) of the fixes.
+  // times, dead-reckoned positions, fixes and weights (1 / sigma^2) of the
+  // fixes (the newest kLostFitSpanS).
   std::unordered_map<int, ReferenceFix> reference_fixes_;
   int handed_ = -1;
   Pose2 dead_reckoned_;
   double lost_since_s_ = -1.0;
+  std::vector<double> lost_t_s_;
   std::vector<Eigen::Vector2d> lost_track_, lost_fixes_;
   std::vector<double> lost_weights_;
 };

@@ -135,7 +135,13 @@ struct HoppingOptions {
   // extends ~35 m, so not at a standstill), the yaw-rate bias estimates
   // back at 0 and the fix gate back at its warm-up. lost_check_s is longer
   // than a reflection episode (10-20 s), so an episode that pulls the fixes
-  // does not restart a window that holds. 0 = off.
+  // does not restart a window that holds; lost_chi2 is the fix gate's and
+  // the EKF's 99 % bound. Measured (`pgloc compare --sim_canyon 40 --seed
+  // 7`): 4 of the 40 drives restart, the online mean RMSE goes from 20.35
+  // to 18.09 m and the worst Max from 278.5 to 189.3 m, no drive worse
+  // (keeping the lost heading instead of fitting one: 18.37 m); smartLoc
+  // (both variants), ppc-nagoya and the regression gate never restart.
+  // 0 = off.
   double lost_check_s = 20.0;  // [s], [0, 3600]
   double lost_chi2 = 9.21;     // [-], [1, 1e4]: chi-square 2 dof, 99 %
   bool IsValid(std::string* error) const;

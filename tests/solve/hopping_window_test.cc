@@ -386,9 +386,10 @@ TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
 // window's pose is outside the fixes' ellipses for 60 s, but the lost
 // period's track does not extend, so its heading cannot be fitted and the
 // window waits; once moving, the fixes agree again.
-TEST(HoppingWindowTest, NoRestartAtAStandstill) {
+// Standing 60 s, then 100 s east at 10 m/s; the fixes 10 m north while
+// standing, and after it too if `north_after`.
+GraphInputs StandThenDrive(bool north_after, std::vector<ReferenceFix>* fixes) {
   GraphInputs in;
-  std::vector<ReferenceFix> fixes;
   for (int i = 0; i < 160; ++i) {
     const double x = i < 60 ? 0.0 : 10.0 * (i - 59);
     in.vehicle_t_s.push_back(i);
@@ -398,14 +399,20 @@ TEST(HoppingWindowTest, NoRestartAtAStandstill) {
       in.odometry.push_back({i - 1, i, Pose2(i < 60 ? 0.0 : 10.0, 0.0, 0.0),
                              Eigen::Matrix3d::Identity() * 1e6});
     }
-    const Eigen::Vector2d fix(x, i < 60 ? 10.0 : 0.0);
+    const Eigen::Vector2d fix(x, i < 60 || north_after ? 10.0 : 0.0);
     in.gnss.push_back({i, fix, GnssInformation(2.0, 2.0)});
     ReferenceFix r;
     r.vehicle = i;
     r.utm_m = fix;
     r.sigma_m = Eigen::Vector2d(1.0, 1.0);
-    fixes.push_back(r);
+    fixes->push_back(r);
   }
+  return in;
+}
+
+TEST(HoppingWindowTest, NoRestartAtAStandstill) {
+  std::vector<ReferenceFix> fixes;
+  const GraphInputs in = StandThenDrive(false, &fixes);
   GraphOptions go;
   go.estimate_yaw_rate_bias = false;
   const PoseGraph g = BuildPoseGraph(in, go);
@@ -423,6 +430,21 @@ TEST(HoppingWindowTest, NoRestartAtAStandstill) {
     EXPECT_NEAR(r.online[i].x_m, in.vehicle_initial[i].x_m, 1e-6) << i;
     EXPECT_NEAR(r.online[i].y_m, 0.0, 1e-6) << i;
   }
+  // The fixes still 10 m north once it drives: the window is lost, and
+  // restarts as soon as the lost period's track extends (the newest 120 s:
+  // 60 standing fixes and the driven ones; weighted RMS spread >= 10 m at
+  // the 6th node driven, node 65), at its fix, heading east (fitted).
+  std::vector<ReferenceFix> north;
+  const PoseGraph g2 = BuildPoseGraph(StandThenDrive(true, &north), go);
+  const HoppingResult r2 =
+      RunHoppingWindow(g2, 0, Pose2(), o, SolverOptions(), north);
+  EXPECT_EQ(r2.restarts, 1);
+  ASSERT_EQ(r2.windows, 2);
+  const int at = r2.window_info[1].first_vehicle;
+  EXPECT_EQ(at, 65);
+  EXPECT_NEAR(r2.online[at].y_m, 10.0, 1e-9);
+  EXPECT_NEAR(r2.online[at].yaw_rad, 0.0, 1e-9);
+  EXPECT_NEAR(r2.online[159].y_m, 10.0, 1e-3);
 }
 
 TEST(HoppingWindowTest, NodesBeforeTheStartAreNotInTheGraph) {
