@@ -232,8 +232,10 @@ struct HoppingWindowStream::Impl {
   }
 
   void AddReferenceFix(const ReferenceFix& f) {
-    // A vehicle already handed over (or before the first held) is past.
+    // A vehicle already handed over (or before the first held) is past; a
+    // fix without a positive sigma gives no ellipse.
     if (f.vehicle <= handed_ || f.vehicle < first_vehicle_) return;
+    if (!(f.sigma_m.x() > 0.0) || !(f.sigma_m.y() > 0.0)) return;
     reference_fixes_[f.vehicle] = f;
   }
 

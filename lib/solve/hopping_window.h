@@ -265,6 +265,7 @@ class HoppingWindowStream {
   void AddEdge(const Edge& edge);
   // A receiver fix of vehicle fix.vehicle (lost_check_s), before that
   // vehicle is handed over; a later one of the same vehicle replaces it.
+  // Ignored for a vehicle already handed over or a sigma that is not > 0.
   void AddReferenceFix(const ReferenceFix& fix);
   // Vehicles in order, each once: Skip*, Start, Arrive*, then Finish.
   void Skip(int vehicle);

@@ -364,6 +364,12 @@ TEST(HoppingWindowTest, RestartsWhenLostWithAFittedHeading) {
     ASSERT_NEAR(on.online[i].y_m, 0.0, 1e-6) << i;
     ASSERT_NEAR(on.online[i].yaw_rad, 0.0, 1e-9) << i;
   }
+  // Reference fixes without a positive sigma are no evidence: ignored.
+  std::vector<ReferenceFix> no_sigma = fixes;
+  for (ReferenceFix& f : no_sigma) f.sigma_m = Eigen::Vector2d(0.0, 1.0);
+  EXPECT_EQ(
+      RunHoppingWindow(g, 0, bad_start, o, SolverOptions(), no_sigma).restarts,
+      0);
   // Off: never restarted, reference fixes or not.
   o.lost_check_s = 0.0;
   const HoppingResult disabled =
