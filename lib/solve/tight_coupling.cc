@@ -184,6 +184,8 @@ bool TightOptions::IsValid(std::string* error) const {
       !CheckRange("lost_check_s", lost_check_s, R::lost_check_s,
                   &range_error) ||
       !CheckRange("lost_chi2", lost_chi2, R::lost_chi2, &range_error) ||
+      !CheckRange("online_nlos_sigma_min_m", online_nlos_sigma_min_m,
+                  R::online_nlos_sigma_min_m, &range_error) ||
       !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
                   &range_error) ||
       !CheckRange("persist_odds", persist_odds, R::persist_odds,
@@ -1072,7 +1074,12 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   out.in_graph.assign(nv, false);
   out.windows = 1;
 
-  TightProblem tp(graph, inputs, options);
+  // The window's refit with its own NLOS sigma floor
+  // (TightOptions::online_nlos_sigma_min_m).
+  TightOptions window_options = options;
+  window_options.fit.min_nlos_sigma_m =
+      std::max(options.fit.min_nlos_sigma_m, options.online_nlos_sigma_min_m);
+  TightProblem tp(graph, inputs, window_options);
   tp.mixture()->outlier_weight = options.outlier_weight;
   tp.mixture()->outlier_sigma_m = options.outlier_sigma_m;
   CeresProblemState* st = tp.poses();

@@ -237,6 +237,18 @@ struct TightOptions {
   // smartLoc and the gate it never fires. 0 = off.
   double lost_check_s = 20.0;  // [s], [0, 3600]
   double lost_chi2 = 9.21;     // [-], [1, 1e4]: chi-square 2 dof, 99 %
+  // Online, EM mixture: floor on the NLOS component's sigma in the
+  // window's refit (0: fit.min_nlos_sigma_m, 2 m). A 10 s window refits the
+  // NLOS component on a handful of ranges, and with the 2 m floor it
+  // collapses onto whatever offset the window's own error gives them: on a
+  // simulated canyon drive 45 m off, the good ranges' residuals (+6..+18 m)
+  // were called NLOS with mean 3 -> 15 m, sigma 2 m, a confident biased
+  // constraint that holds the window off for 80 s (README, issue 18 ninth
+  // attempt). Reflection biases are broad (the simulator's 10-60 m), so a
+  // broad NLOS component cannot take up a common offset. Measured: the 40
+  // canyon drives' median online RMSE 12.85 -> 8.4 m, but smartLoc plain
+  // 6.36 -> 8.4 m: off. [m], [0, 1e3]
+  double online_nlos_sigma_min_m = 0.0;
   // Online: the pose saved after an update is the window's estimate of the
   // latest node at least output_lag_s old, carried to the newest node by the
   // raw odometry (causal: both are known at t). The newest ranges then
@@ -303,6 +315,7 @@ struct TightRanges {
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange lost_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange lost_chi2{1.0, 1e4, ""};
+  static constexpr ValueRange online_nlos_sigma_min_m{0.0, 1e3, "m"};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
   static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};
