@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <memory>
 #include <optional>
+#include <tuple>
 #include <type_traits>
 #include <unordered_map>
 
@@ -184,6 +186,8 @@ bool TightOptions::IsValid(std::string* error) const {
       !CheckRange("lost_check_s", lost_check_s, R::lost_check_s,
                   &range_error) ||
       !CheckRange("lost_chi2", lost_chi2, R::lost_chi2, &range_error) ||
+      !CheckRange("mixture_memory_s", mixture_memory_s, R::mixture_memory_s,
+                  &range_error) ||
       !CheckRange("online_nlos_sigma_min_m", online_nlos_sigma_min_m,
                   R::online_nlos_sigma_min_m, &range_error) ||
       !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
@@ -608,11 +612,25 @@ class TightProblem {
     }
   }
 
+  // The errors and sigmas of ranges that left the online window, as they
+  // were when they left (TightOptions::mixture_memory_s), refitted with the
+  // window's own.
+  void SetRefitMemory(const std::vector<double>* error_m,
+                      const std::vector<double>* sigma_m) {
+    memory_error_m_ = error_m;
+    memory_sigma_m_ = sigma_m;
+  }
+
   void Refit(size_t k0, size_t k1) {
     if (!o_.self_tune || !IsMixtureModel(o_.error_model)) return;
     std::vector<double> e, sigma;
     // The mixture models what the window holds: the gated ranges are out.
     Residuals(k0, k1, &e, &sigma, true);
+    if (memory_error_m_ != nullptr) {
+      e.insert(e.end(), memory_error_m_->begin(), memory_error_m_->end());
+      sigma.insert(sigma.end(), memory_sigma_m_->begin(),
+                   memory_sigma_m_->end());
+    }
     if (UseVbi()) {
       if (mixture_.components_in_sigmas)
         for (size_t i = 0; i < e.size(); ++i) e[i] /= sigma[i];
@@ -745,6 +763,8 @@ class TightProblem {
   std::vector<std::vector<PseudorangeGeometry>> geometry_;
   std::vector<std::vector<bool>> rejected_;
   std::vector<std::vector<double>> los_odds_;  // msm's per-range prior odds
+  const std::vector<double>* memory_error_m_ = nullptr;  // SetRefitMemory
+  const std::vector<double>* memory_sigma_m_ = nullptr;
 };
 
 ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
@@ -1132,6 +1152,12 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   double lost_since_s = -1.0;
   int restarts = 0;
   bool restart_slide = false;
+  // mixture_memory_s: (time, error, sigma) of the ranges that left the
+  // window, newest last, and the refit's view of them.
+  std::deque<std::tuple<double, double, double>> memory;
+  std::vector<double> memory_error_m, memory_sigma_m;
+  if (options.mixture_memory_s > 0.0)
+    tp.SetRefitMemory(&memory_error_m, &memory_sigma_m);
   // The window on the one engine; what it holds runs from (win_k_lo,
   // win_v_lo) to the last epoch and vehicle taken in.
   TightWindow window(graph, &tp, vehicle_of);
@@ -1183,7 +1209,27 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       // A restart: nothing of the lost window is kept.
       window.DropPriors();
       restart_slide = false;
+      memory.clear();
+      memory_error_m.clear();
+      memory_sigma_m.clear();
       return true;
+    }
+    if (options.mixture_memory_s > 0.0) {
+      // The leaving ranges' errors at the window's estimate, into the
+      // refit's memory; those older than mixture_memory_s out of it.
+      for (const auto& [k, r] : leaving.ranges)
+        if (k >= 0)
+          memory.emplace_back(inputs.epochs[k].t_s, tp.Error(k, r),
+                              inputs.epochs[k].ranges[r].sigma_m);
+      const double t_lo = inputs.epochs[k_lo].t_s - options.mixture_memory_s;
+      while (!memory.empty() && std::get<0>(memory.front()) < t_lo)
+        memory.pop_front();
+      memory_error_m.clear();
+      memory_sigma_m.clear();
+      for (const auto& [t, e, sigma] : memory) {
+        memory_error_m.push_back(e);
+        memory_sigma_m.push_back(sigma);
+      }
     }
     if (!options.marginalize || leaving.costs.empty()) return true;
     // The factors that left, on the host's blocks (the window's current

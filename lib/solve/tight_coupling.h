@@ -246,9 +246,19 @@ struct TightOptions {
   // constraint that holds the window off for 80 s (README, issue 18 ninth
   // attempt). Reflection biases are broad (the simulator's 10-60 m), so a
   // broad NLOS component cannot take up a common offset. Measured: the 40
-  // canyon drives' median online RMSE 12.85 -> 8.4 m, but smartLoc plain
-  // 6.36 -> 8.4 m: off. [m], [0, 1e3]
+  // canyon drives' online mean / median RMSE 13.78 / 12.85 -> 12.31 / 8.42
+  // m (5 m), but smartLoc plain 6.36 -> 8.40 m, RTKLIB 5.49 -> 6.08 m: off.
+  // [m], [0, 1e3]
   double online_nlos_sigma_min_m = 0.0;
+  // Online, mixtures: the window's refit (EM or VB) also takes the ranges
+  // that left the window in the last mixture_memory_s seconds, with their
+  // errors as they left (the window's estimate then), so the mixture is
+  // fitted on more than 10 s of ranges and is slower to lock onto what the
+  // window's own error makes of a handful of them. Measured (README, issue
+  // 18 ninth attempt), 30 s: the 40 canyon drives' online mean / median RMSE
+  // 13.78 / 12.85 -> 12.85 / 12.11 m, smartLoc RTKLIB 5.49 -> 4.67 m but
+  // plain 6.36 -> 7.35 m: off. 0 = the window only. [s], [0, 3600]
+  double mixture_memory_s = 0.0;
   // Online: the pose saved after an update is the window's estimate of the
   // latest node at least output_lag_s old, carried to the newest node by the
   // raw odometry (causal: both are known at t). The newest ranges then
@@ -316,6 +326,7 @@ struct TightRanges {
   static constexpr ValueRange lost_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange lost_chi2{1.0, 1e4, ""};
   static constexpr ValueRange online_nlos_sigma_min_m{0.0, 1e3, "m"};
+  static constexpr ValueRange mixture_memory_s{0.0, 3600.0, "s"};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
   static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};

@@ -53,6 +53,31 @@ TEST(TightNlosFloorCanyonTest, BroadNlosComponentHoldsThroughTheEpisode) {
   EXPECT_EQ(g->fused.metrics.rmse_m, gf->fused.metrics.rmse_m);
 }
 
+// The mixture memory (TightOptions::mixture_memory_s) on the same drive:
+// refitted on the last 30 s of ranges that left the window as well, the
+// mixture does not collapse onto the window's 10 s, and the window holds
+// through the episode (RMSE 22.2 -> 2.35 m).
+TEST(TightNlosFloorCanyonTest, MixtureMemoryHoldsThroughTheEpisode) {
+  DriveProfile profile = CanyonDriveProfile();
+  profile.name = "canyon-sim-11";
+  auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
+                                 SuiteDriveSeed(7, 310), nullptr);
+  ASSERT_TRUE(sim.ok()) << sim.status().message();
+  RunOptions o;
+  o.gnss_input = GnssInput::kPseudorange;
+  o.mode = BackEnd::kHopping;
+  ASSERT_EQ(o.tight.mixture_memory_s, 0.0);  // off by default
+  RunOptions memory = o;
+  memory.tight.mixture_memory_s = 30.0;
+  auto plain = RunDrive(sim->drive, o);
+  auto with_memory = RunDrive(sim->drive, memory);
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  ASSERT_TRUE(with_memory.ok()) << with_memory.status().message();
+  EXPECT_GT(plain->fused.metrics.rmse_m, 15.0);       // 22.2 m
+  EXPECT_LT(with_memory->fused.metrics.rmse_m, 5.0);  // 2.35 m
+  EXPECT_LT(with_memory->fused.metrics.max_m, 20.0);
+}
+
 TEST(TightNlosFloorCanyonTest, FloorIsRangeChecked) {
   TightOptions t;
   std::string error;
@@ -61,6 +86,13 @@ TEST(TightNlosFloorCanyonTest, FloorIsRangeChecked) {
   EXPECT_FALSE(t.IsValid(&error));
   EXPECT_NE(error.find("online_nlos_sigma_min_m"), std::string::npos) << error;
   t.online_nlos_sigma_min_m = 5.0;
+  EXPECT_TRUE(t.IsValid(&error)) << error;
+  t.mixture_memory_s = -1.0;
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_NE(error.find("mixture_memory_s"), std::string::npos) << error;
+  t.mixture_memory_s = 4000.0;
+  EXPECT_FALSE(t.IsValid(&error));
+  t.mixture_memory_s = 30.0;
   EXPECT_TRUE(t.IsValid(&error)) << error;
 }
 
