@@ -129,6 +129,8 @@ DEFINE_double(pr_nlos_floor_m, pgloc::TightOptions().online_nlos_sigma_min_m,
               "hopping: refit NLOS sigma floor");
 DEFINE_double(pr_mixture_memory_s, pgloc::TightOptions().mixture_memory_s,
               "hopping: refit on ranges left since");
+DEFINE_double(pr_nlos_prior_n, pgloc::TightOptions().online_nlos_prior_ranges,
+              "hopping: NLOS prior, ranges (MAP-EM)");
 DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
               "hopping: output lag (+ odometry), s");
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
@@ -562,6 +564,7 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.lost_chi2 = FLAGS_pr_lost_chi2;
   r.tight.online_nlos_sigma_min_m = FLAGS_pr_nlos_floor_m;
   r.tight.mixture_memory_s = FLAGS_pr_mixture_memory_s;
+  r.tight.online_nlos_prior_ranges = FLAGS_pr_nlos_prior_n;
   r.tight.output_lag_s = FLAGS_pr_output_lag_s;
   r.tight.persist_odds = FLAGS_pr_persist_odds;
   auto clock_model = pgloc::ParseClockModel(FLAGS_pr_clock_model);

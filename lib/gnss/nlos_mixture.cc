@@ -66,14 +66,18 @@ bool FitNlosMixture(const std::vector<double>& error_m,
       m.los_scale = std::clamp(std::sqrt(sum_lu2 / sum_l), o.min_los_scale,
                                o.max_los_scale);
     }
-    if (sum_g > 1e-9) {
-      m.nlos_mean_m = std::max(0.0, sum_ge / sum_g);
-      double sum_gd2 = 0.0;
+    // nlos_prior_ranges: n0 pseudo-ranges at the prior's mean and sigma.
+    const double n0 = o.nlos_prior_ranges;
+    if (sum_g + n0 > 1e-9) {
+      m.nlos_mean_m =
+          std::max(0.0, (sum_ge + n0 * o.nlos_prior_mean_m) / (sum_g + n0));
+      double sum_gd2 = n0 * o.nlos_prior_sigma_m * o.nlos_prior_sigma_m;
       for (size_t i = 0; i < n; ++i) {
         const double d = error_m[i] - m.nlos_mean_m;
         sum_gd2 += g[i] * d * d;
       }
-      m.nlos_sigma_m = std::max(o.min_nlos_sigma_m, std::sqrt(sum_gd2 / sum_g));
+      m.nlos_sigma_m =
+          std::max(o.min_nlos_sigma_m, std::sqrt(sum_gd2 / (sum_g + n0)));
     }
   }
   *mixture = m;

@@ -43,11 +43,18 @@ struct NlosFitOptions {
   double min_nlos_sigma_m = 2.0;  // floor on sigma_nlos [m]
   double min_weight = 0.02;       // bounds on w_los: [min, 1 - min] [-]
   int min_ranges = 30;            // fewer residuals: keep the model [-]
+  // MAP-EM: a conjugate prior on the NLOS component worth this many ranges
+  // at (nlos_prior_mean_m, nlos_prior_sigma_m); it rules where few ranges
+  // are NLOS and fades where many are. 0 = maximum likelihood. [-], >= 0
+  double nlos_prior_ranges = 0.0;
+  double nlos_prior_mean_m = 20.0;   // [m], >= 0
+  double nlos_prior_sigma_m = 30.0;  // [m], > 0
 };
 
 // EM on residuals e_i with sigmas sigma_i, starting from *mixture and
 // updating it in place: responsibilities, then w, s (weighted RMS of the
-// normalised LOS residuals), mu_nlos (clamped at >= 0) and sigma_nlos.
+// normalised LOS residuals), mu_nlos (clamped at >= 0) and sigma_nlos
+// (with nlos_prior_ranges, their MAP estimates).
 // Returns false (mixture unchanged) with too few residuals.
 bool FitNlosMixture(const std::vector<double>& error_m,
                     const std::vector<double>& sigma_m,

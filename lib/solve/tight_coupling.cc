@@ -188,6 +188,8 @@ bool TightOptions::IsValid(std::string* error) const {
       !CheckRange("lost_chi2", lost_chi2, R::lost_chi2, &range_error) ||
       !CheckRange("mixture_memory_s", mixture_memory_s, R::mixture_memory_s,
                   &range_error) ||
+      !CheckRange("online_nlos_prior_ranges", online_nlos_prior_ranges,
+                  R::online_nlos_prior_ranges, &range_error) ||
       !CheckRange("online_nlos_sigma_min_m", online_nlos_sigma_min_m,
                   R::online_nlos_sigma_min_m, &range_error) ||
       !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
@@ -1099,6 +1101,11 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   TightOptions window_options = options;
   window_options.fit.min_nlos_sigma_m =
       std::max(options.fit.min_nlos_sigma_m, options.online_nlos_sigma_min_m);
+  // ... and its MAP prior on the NLOS component, at the start mixture's
+  // (TightOptions::online_nlos_prior_ranges).
+  window_options.fit.nlos_prior_ranges = options.online_nlos_prior_ranges;
+  window_options.fit.nlos_prior_mean_m = options.mixture.nlos_mean_m;
+  window_options.fit.nlos_prior_sigma_m = options.mixture.nlos_sigma_m;
   TightProblem tp(graph, inputs, window_options);
   tp.mixture()->outlier_weight = options.outlier_weight;
   tp.mixture()->outlier_sigma_m = options.outlier_sigma_m;

@@ -259,6 +259,17 @@ struct TightOptions {
   // 13.78 / 12.85 -> 12.85 / 12.11 m, smartLoc RTKLIB 5.49 -> 4.67 m but
   // plain 6.36 -> 7.35 m: off. 0 = the window only. [s], [0, 3600]
   double mixture_memory_s = 0.0;
+  // Online, EM mixture: the window's refit is MAP-EM with a conjugate
+  // prior on the NLOS component worth this many ranges at the start
+  // mixture's NLOS mean and sigma (`mixture`, to which a restart returns;
+  // NlosFitOptions::nlos_prior_ranges). The ML fit on a 10 s window
+  // collapses the NLOS component onto LOS noise when few ranges are
+  // reflected (measured on the 40 canyon drives: sigma at the 2 m floor in
+  // 82 % of updates, 28 % of LOS ranges called NLOS, 43 % of reflected ones
+  // found; the global fit has mean 31, sigma 11 m); the prior holds it
+  // broad then and fades when a group of reflected ranges gives it
+  // members. 0 = ML (the fit before). [-], [0, 1e3]
+  double online_nlos_prior_ranges = 0.0;
   // Online: the pose saved after an update is the window's estimate of the
   // latest node at least output_lag_s old, carried to the newest node by the
   // raw odometry (causal: both are known at t). The newest ranges then
@@ -327,6 +338,7 @@ struct TightRanges {
   static constexpr ValueRange lost_chi2{1.0, 1e4, ""};
   static constexpr ValueRange online_nlos_sigma_min_m{0.0, 1e3, "m"};
   static constexpr ValueRange mixture_memory_s{0.0, 3600.0, "s"};
+  static constexpr ValueRange online_nlos_prior_ranges{0.0, 1e3, ""};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
   static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};

@@ -1,5 +1,6 @@
-// Issue 18: the tight online window's NLOS sigma floor
-// (TightOptions::online_nlos_sigma_min_m) on a simulated canyon drive
+// Issue 18: the tight online window's mixture refit, three ways to keep its
+// NLOS component from collapsing (TightOptions::online_nlos_sigma_min_m,
+// mixture_memory_s, online_nlos_prior_ranges), on a simulated canyon drive
 // nobody tuned on (canyon-sim-11 of `pgloc compare --sim_canyon 40 --seed
 // 7`). After a stretch with few satellites the window's 10 s EM refit has
 // its NLOS component collapsed onto the LOS one (mean 0, sigma at the 2 m
@@ -22,7 +23,7 @@
 namespace pgloc {
 namespace {
 
-TEST(TightNlosFloorCanyonTest, BroadNlosComponentHoldsThroughTheEpisode) {
+TEST(TightMixtureCanyonTest, BroadNlosComponentHoldsThroughTheEpisode) {
   DriveProfile profile = CanyonDriveProfile();
   profile.name = "canyon-sim-11";
   auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
@@ -57,7 +58,7 @@ TEST(TightNlosFloorCanyonTest, BroadNlosComponentHoldsThroughTheEpisode) {
 // refitted on the last 30 s of ranges that left the window as well, the
 // mixture does not collapse onto the window's 10 s, and the window holds
 // through the episode (RMSE 22.2 -> 2.35 m).
-TEST(TightNlosFloorCanyonTest, MixtureMemoryHoldsThroughTheEpisode) {
+TEST(TightMixtureCanyonTest, MixtureMemoryHoldsThroughTheEpisode) {
   DriveProfile profile = CanyonDriveProfile();
   profile.name = "canyon-sim-11";
   auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
@@ -78,7 +79,34 @@ TEST(TightNlosFloorCanyonTest, MixtureMemoryHoldsThroughTheEpisode) {
   EXPECT_LT(with_memory->fused.metrics.max_m, 20.0);
 }
 
-TEST(TightNlosFloorCanyonTest, FloorIsRangeChecked) {
+// The MAP-EM prior on the NLOS component
+// (TightOptions::online_nlos_prior_ranges) on the same drive: one range's
+// worth at the start mixture's NLOS (20 / 30 m) keeps the component broad
+// while few ranges are reflected (RMSE 22.2 -> 2.35 m).
+TEST(TightMixtureCanyonTest, NlosPriorHoldsThroughTheEpisode) {
+  DriveProfile profile = CanyonDriveProfile();
+  profile.name = "canyon-sim-11";
+  auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
+                                 SuiteDriveSeed(7, 310), nullptr);
+  ASSERT_TRUE(sim.ok()) << sim.status().message();
+  RunOptions o;
+  o.gnss_input = GnssInput::kPseudorange;
+  o.mode = BackEnd::kHopping;
+  ASSERT_EQ(o.tight.online_nlos_prior_ranges, 0.0);  // off by default
+  RunOptions map = o;
+  map.tight.online_nlos_prior_ranges = 1.0;
+  auto plain = RunDrive(sim->drive, o);
+  auto with_prior = RunDrive(sim->drive, map);
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  ASSERT_TRUE(with_prior.ok()) << with_prior.status().message();
+  EXPECT_GT(plain->fused.metrics.rmse_m, 15.0);      // 22.2 m
+  EXPECT_LT(with_prior->fused.metrics.rmse_m, 5.0);  // 2.35 m
+  EXPECT_LT(with_prior->fused.metrics.max_m, 20.0);
+  // The window's last fit keeps a broad NLOS component.
+  EXPECT_GT(with_prior->tight.mixture.nlos_sigma_m, 4.0);
+}
+
+TEST(TightMixtureCanyonTest, NewOptionsAreRangeChecked) {
   TightOptions t;
   std::string error;
   EXPECT_TRUE(t.IsValid(&error)) << error;
@@ -93,6 +121,11 @@ TEST(TightNlosFloorCanyonTest, FloorIsRangeChecked) {
   t.mixture_memory_s = 4000.0;
   EXPECT_FALSE(t.IsValid(&error));
   t.mixture_memory_s = 30.0;
+  EXPECT_TRUE(t.IsValid(&error)) << error;
+  t.online_nlos_prior_ranges = -0.5;
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_NE(error.find("online_nlos_prior_ranges"), std::string::npos) << error;
+  t.online_nlos_prior_ranges = 1.0;
   EXPECT_TRUE(t.IsValid(&error)) << error;
 }
 
