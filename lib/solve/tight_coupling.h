@@ -268,7 +268,12 @@ struct TightOptions {
   // 82 % of updates, 28 % of LOS ranges called NLOS, 43 % of reflected ones
   // found; the global fit has mean 31, sigma 11 m); the prior holds it
   // broad then and fades when a group of reflected ranges gives it
-  // members. 0 = ML (the fit before). [-], [0, 1e3]
+  // members: with 1, 93 % of the reflected ranges found and 5 % of the LOS
+  // ones called NLOS while the window is within 10 m. Measured, 1 (0.5):
+  // canyon online mean / median RMSE 13.78 / 12.85 -> 12.41 / 8.65 m
+  // (12.44 / 8.73), smartLoc plain 6.36 -> 6.12 (6.06), RTKLIB 5.49 -> 5.61
+  // (5.53), but the gate's canyon-02 online 4.67 -> 5.65 (5.41): off.
+  // 0 = ML (the fit before). [-], [0, 1e3]
   double online_nlos_prior_ranges = 0.0;
   // Online: the pose saved after an update is the window's estimate of the
   // latest node at least output_lag_s old, carried to the newest node by the
