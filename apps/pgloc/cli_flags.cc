@@ -165,7 +165,6 @@ const std::vector<FlagDoc>& Docs() {
       {"pr_lock_check_s", kTight, RUNLIKE, T::lock_check_s},
       {"pr_lost_check_s", kTight, RUNLIKE, T::lost_check_s},
       {"pr_lost_chi2", kTight, RUNLIKE, T::lost_chi2},
-      {"pr_nlos_floor_m", kTight, RUNLIKE, T::online_nlos_sigma_min_m},
       {"pr_mixture_memory_s", kTight, RUNLIKE, T::mixture_memory_s},
       {"pr_nlos_prior_n", kTight, RUNLIKE, T::online_nlos_prior_ranges},
       {"pr_output_lag_s", kTight, RUNLIKE, T::output_lag_s},

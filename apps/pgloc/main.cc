@@ -125,8 +125,6 @@ DEFINE_double(pr_lost_check_s, pgloc::TightOptions().lost_check_s,
               "hopping: restart if lost this long");
 DEFINE_double(pr_lost_chi2, pgloc::TightOptions().lost_chi2,
               "hopping: lost = outside fix chi2");
-DEFINE_double(pr_nlos_floor_m, pgloc::TightOptions().online_nlos_sigma_min_m,
-              "hopping: refit NLOS sigma floor");
 DEFINE_double(pr_mixture_memory_s, pgloc::TightOptions().mixture_memory_s,
               "hopping: refit on ranges left since");
 DEFINE_double(pr_nlos_prior_n, pgloc::TightOptions().online_nlos_prior_ranges,
@@ -562,7 +560,6 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.lock_check_s = FLAGS_pr_lock_check_s;
   r.tight.lost_check_s = FLAGS_pr_lost_check_s;
   r.tight.lost_chi2 = FLAGS_pr_lost_chi2;
-  r.tight.online_nlos_sigma_min_m = FLAGS_pr_nlos_floor_m;
   r.tight.mixture_memory_s = FLAGS_pr_mixture_memory_s;
   r.tight.online_nlos_prior_ranges = FLAGS_pr_nlos_prior_n;
   r.tight.output_lag_s = FLAGS_pr_output_lag_s;

@@ -190,8 +190,6 @@ bool TightOptions::IsValid(std::string* error) const {
                   &range_error) ||
       !CheckRange("online_nlos_prior_ranges", online_nlos_prior_ranges,
                   R::online_nlos_prior_ranges, &range_error) ||
-      !CheckRange("online_nlos_sigma_min_m", online_nlos_sigma_min_m,
-                  R::online_nlos_sigma_min_m, &range_error) ||
       !CheckRange("output_lag_s", output_lag_s, R::output_lag_s,
                   &range_error) ||
       !CheckRange("persist_odds", persist_odds, R::persist_odds,
@@ -1096,13 +1094,9 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   out.in_graph.assign(nv, false);
   out.windows = 1;
 
-  // The window's refit with its own NLOS sigma floor
-  // (TightOptions::online_nlos_sigma_min_m).
+  // The window's refit with its MAP prior on the NLOS component, at the
+  // start mixture's (TightOptions::online_nlos_prior_ranges).
   TightOptions window_options = options;
-  window_options.fit.min_nlos_sigma_m =
-      std::max(options.fit.min_nlos_sigma_m, options.online_nlos_sigma_min_m);
-  // ... and its MAP prior on the NLOS component, at the start mixture's
-  // (TightOptions::online_nlos_prior_ranges).
   window_options.fit.nlos_prior_ranges = options.online_nlos_prior_ranges;
   window_options.fit.nlos_prior_mean_m = options.mixture.nlos_mean_m;
   window_options.fit.nlos_prior_sigma_m = options.mixture.nlos_sigma_m;

@@ -237,19 +237,6 @@ struct TightOptions {
   // smartLoc and the gate it never fires. 0 = off.
   double lost_check_s = 20.0;  // [s], [0, 3600]
   double lost_chi2 = 9.21;     // [-], [1, 1e4]: chi-square 2 dof, 99 %
-  // Online, EM mixture: floor on the NLOS component's sigma in the
-  // window's refit (0: fit.min_nlos_sigma_m, 2 m). A 10 s window refits the
-  // NLOS component on a handful of ranges, and with the 2 m floor it
-  // collapses onto whatever offset the window's own error gives them: on a
-  // simulated canyon drive 45 m off, the good ranges' residuals (+6..+18 m)
-  // were called NLOS with mean 3 -> 15 m, sigma 2 m, a confident biased
-  // constraint that holds the window off for 80 s (README, issue 18 ninth
-  // attempt). Reflection biases are broad (the simulator's 10-60 m), so a
-  // broad NLOS component cannot take up a common offset. Measured: the 40
-  // canyon drives' online mean / median RMSE 13.78 / 12.85 -> 12.31 / 8.42
-  // m (5 m), but smartLoc plain 6.36 -> 8.40 m, RTKLIB 5.49 -> 6.08 m: off.
-  // [m], [0, 1e3]
-  double online_nlos_sigma_min_m = 0.0;
   // Online, mixtures: the window's refit (EM or VB) also takes the ranges
   // that left the window in the last mixture_memory_s seconds, with their
   // errors as they left (the window's estimate then), so the mixture is
@@ -341,7 +328,6 @@ struct TightRanges {
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange lost_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange lost_chi2{1.0, 1e4, ""};
-  static constexpr ValueRange online_nlos_sigma_min_m{0.0, 1e3, "m"};
   static constexpr ValueRange mixture_memory_s{0.0, 3600.0, "s"};
   static constexpr ValueRange online_nlos_prior_ranges{0.0, 1e3, ""};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
