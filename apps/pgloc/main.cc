@@ -125,6 +125,10 @@ DEFINE_double(pr_lost_check_s, pgloc::TightOptions().lost_check_s,
               "hopping: restart if lost this long");
 DEFINE_double(pr_lost_chi2, pgloc::TightOptions().lost_chi2,
               "hopping: lost = outside fix chi2");
+DEFINE_double(pr_mixture_memory_s, pgloc::TightOptions().mixture_memory_s,
+              "hopping: refit on ranges left since");
+DEFINE_double(pr_nlos_prior_n, pgloc::TightOptions().online_nlos_prior_ranges,
+              "hopping: NLOS prior, ranges (MAP-EM)");
 DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,
               "hopping: output lag (+ odometry), s");
 DEFINE_double(pr_persist_odds, pgloc::TightOptions().persist_odds,
@@ -556,6 +560,8 @@ bool FillOptions(int argc, char** argv, pgloc::CommandOptions* o,
   r.tight.lock_check_s = FLAGS_pr_lock_check_s;
   r.tight.lost_check_s = FLAGS_pr_lost_check_s;
   r.tight.lost_chi2 = FLAGS_pr_lost_chi2;
+  r.tight.mixture_memory_s = FLAGS_pr_mixture_memory_s;
+  r.tight.online_nlos_prior_ranges = FLAGS_pr_nlos_prior_n;
   r.tight.output_lag_s = FLAGS_pr_output_lag_s;
   r.tight.persist_odds = FLAGS_pr_persist_odds;
   auto clock_model = pgloc::ParseClockModel(FLAGS_pr_clock_model);

@@ -237,6 +237,31 @@ struct TightOptions {
   // smartLoc and the gate it never fires. 0 = off.
   double lost_check_s = 20.0;  // [s], [0, 3600]
   double lost_chi2 = 9.21;     // [-], [1, 1e4]: chi-square 2 dof, 99 %
+  // Online, mixtures: the window's refit (EM or VB) also takes the ranges
+  // that left the window in the last mixture_memory_s seconds, with their
+  // errors as they left (the window's estimate then), so the mixture is
+  // fitted on more than 10 s of ranges and is slower to lock onto what the
+  // window's own error makes of a handful of them. Measured (README, issue
+  // 18 ninth attempt), 30 s: the 40 canyon drives' online mean / median RMSE
+  // 13.78 / 12.85 -> 12.85 / 12.11 m, smartLoc RTKLIB 5.49 -> 4.67 m but
+  // plain 6.36 -> 7.35 m: off. 0 = the window only. [s], [0, 3600]
+  double mixture_memory_s = 0.0;
+  // Online, EM mixture: the window's refit is MAP-EM with a conjugate
+  // prior on the NLOS component worth this many ranges at the start
+  // mixture's NLOS mean and sigma (`mixture`, to which a restart returns;
+  // NlosFitOptions::nlos_prior_ranges). The ML fit on a 10 s window
+  // collapses the NLOS component onto LOS noise when few ranges are
+  // reflected (measured on the 40 canyon drives: sigma at the 2 m floor in
+  // 82 % of updates, 28 % of LOS ranges called NLOS, 43 % of reflected ones
+  // found; the global fit has mean 31, sigma 11 m); the prior holds it
+  // broad then and fades when a group of reflected ranges gives it
+  // members: with 1, 93 % of the reflected ranges found and 5 % of the LOS
+  // ones called NLOS while the window is within 10 m. Measured, 1 (0.5):
+  // canyon online mean / median RMSE 13.78 / 12.85 -> 12.41 / 8.65 m
+  // (12.44 / 8.73), smartLoc plain 6.36 -> 6.12 (6.06), RTKLIB 5.49 -> 5.61
+  // (5.53), but the gate's canyon-02 online 4.67 -> 5.65 (5.41): off.
+  // 0 = ML (the fit before). [-], [0, 1e3]
+  double online_nlos_prior_ranges = 0.0;
   // Online: the pose saved after an update is the window's estimate of the
   // latest node at least output_lag_s old, carried to the newest node by the
   // raw odometry (causal: both are known at t). The newest ranges then
@@ -303,6 +328,8 @@ struct TightRanges {
   static constexpr ValueRange lock_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange lost_check_s{0.0, 3600.0, "s"};
   static constexpr ValueRange lost_chi2{1.0, 1e4, ""};
+  static constexpr ValueRange mixture_memory_s{0.0, 3600.0, "s"};
+  static constexpr ValueRange online_nlos_prior_ranges{0.0, 1e3, ""};
   static constexpr ValueRange output_lag_s{0.0, 3600.0, "s"};
   static constexpr ValueRange persist_odds{1.0, 1e6, ""};
   static constexpr ValueRange isb_sigma_m{1e-3, 1e4, "m"};
