@@ -31,6 +31,28 @@ StatusOr<DriveResult> RunCanyon(int index, const RunOptions& options) {
   return RunDrive(sim->drive, options);
 }
 
+// canyon-sim-12 of `pgloc compare --sim_canyon 40 --seed 7`: both online
+// windows get lost on it (the tests below).
+StatusOr<SimulatedDrive> LostCanyonDrive() {
+  DriveProfile profile = CanyonDriveProfile();
+  profile.name = "canyon-lost";
+  return SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
+                             SuiteDriveSeed(7, 311), nullptr);
+}
+
+// RMS of a scored track's error over [t0_s, t1_s); at least 40 epochs.
+double RmsBetween(const ScoredTrack& s, double t0_s, double t1_s) {
+  double ss = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < s.t_s.size(); ++k) {
+    if (s.t_s[k] < t0_s || s.t_s[k] >= t1_s) continue;
+    ss += s.errors_m[k].squaredNorm();
+    ++n;
+  }
+  EXPECT_GT(n, 40);
+  return n > 0 ? std::sqrt(ss / n) : 0.0;
+}
+
 TEST(HoppingCanyonTest, HeldStartAndPositionGateAgainstThePaperStart) {
   RunOptions defaults;
   defaults.mode = BackEnd::kHopping;
@@ -83,10 +105,7 @@ TEST(HoppingCanyonTest, HeldStartAndPositionGateAgainstThePaperStart) {
 // t = 150 s (RMSE 39.6 m) and tracks within 2.9 m RMS from t = 180 s on,
 // through three episodes where the raw fixes are 20.6 m RMS.
 TEST(HoppingCanyonTest, TightWindowRestartsWhenLost) {
-  DriveProfile profile = CanyonDriveProfile();
-  profile.name = "canyon-lost";
-  auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
-                                 SuiteDriveSeed(7, 311), nullptr);
+  auto sim = LostCanyonDrive();
   ASSERT_TRUE(sim.ok()) << sim.status().message();
   RunOptions o;
   o.gnss_input = GnssInput::kPseudorange;
@@ -105,20 +124,9 @@ TEST(HoppingCanyonTest, TightWindowRestartsWhenLost) {
   EXPECT_LT(restarted->fused.metrics.rmse_m, 60.0);  // 39.6 m
   // From t = 180 s: RMS of the error, with and without the restart, and of
   // the raw fixes.
-  auto rms_from = [](const ScoredTrack& s, double t0) {
-    double ss = 0.0;
-    int n = 0;
-    for (size_t k = 0; k < s.t_s.size(); ++k) {
-      if (s.t_s[k] < t0) continue;
-      ss += s.errors_m[k].squaredNorm();
-      ++n;
-    }
-    EXPECT_GT(n, 40);
-    return n > 0 ? std::sqrt(ss / n) : 0.0;
-  };
-  EXPECT_LT(rms_from(restarted->fused, 180.0), 6.0);  // 2.9 m
-  EXPECT_GT(rms_from(lost->fused, 180.0), 100.0);     // 209 m
-  EXPECT_GT(rms_from(restarted->gnss, 180.0), 10.0);  // 20.6 m: episodes
+  EXPECT_LT(RmsBetween(restarted->fused, 180.0, 1e9), 6.0);  // 2.9 m
+  EXPECT_GT(RmsBetween(lost->fused, 180.0, 1e9), 100.0);     // 209 m
+  EXPECT_GT(RmsBetween(restarted->gnss, 180.0, 1e9), 10.0);  // 20.6 m
 }
 
 // The loosely-coupled window on the same drive (canyon-sim-12 of `pgloc
@@ -126,10 +134,7 @@ TEST(HoppingCanyonTest, TightWindowRestartsWhenLost) {
 // starts on a reflected fix with its heading far off, the bias states bend
 // it further and the fix gate then rejects the good fixes (lock-in).
 TEST(HoppingCanyonTest, LooseWindowRestartsWhenLost) {
-  DriveProfile profile = CanyonDriveProfile();
-  profile.name = "canyon-lost";
-  auto sim = SimulateCanyonDrive(profile, SimOptions(), SimRangeOptions(),
-                                 SuiteDriveSeed(7, 311), nullptr);
+  auto sim = LostCanyonDrive();
   ASSERT_TRUE(sim.ok()) << sim.status().message();
   RunOptions o;
   o.mode = BackEnd::kHopping;
@@ -142,30 +147,19 @@ TEST(HoppingCanyonTest, LooseWindowRestartsWhenLost) {
   ASSERT_TRUE(lost.ok()) << lost.status().message();
   ASSERT_TRUE(restarted.ok()) << restarted.status().message();
   EXPECT_EQ(lost->hopping.restarts, 0);
-  EXPECT_GT(lost->fused.metrics.rmse_m, 90.0);  // 103.5 m
-  EXPECT_GT(lost->fused.metrics.max_m, 250.0);  // 278.5 m
-  EXPECT_EQ(restarted->hopping.restarts, 1);    // at t = 168 s
+  EXPECT_GT(lost->fused.metrics.rmse_m, 90.0);       // 103.5 m
+  EXPECT_GT(lost->fused.metrics.max_m, 250.0);       // 278.5 m
+  EXPECT_EQ(restarted->hopping.restarts, 1);         // at t = 168 s
   EXPECT_LT(restarted->fused.metrics.rmse_m, 55.0);  // 48.7 m
   EXPECT_LT(restarted->fused.metrics.max_m, 200.0);  // 189.3 m, before it
   // From the restart (t = 168 s) to the next reflection episode (238 s):
   // RMS of the error with and without the restart, and of the raw fixes.
-  auto rms_between = [](const ScoredTrack& s, double t0, double t1) {
-    double ss = 0.0;
-    int n = 0;
-    for (size_t k = 0; k < s.t_s.size(); ++k) {
-      if (s.t_s[k] < t0 || s.t_s[k] >= t1) continue;
-      ss += s.errors_m[k].squaredNorm();
-      ++n;
-    }
-    EXPECT_GT(n, 40);
-    return n > 0 ? std::sqrt(ss / n) : 0.0;
-  };
-  EXPECT_LT(rms_between(restarted->fused, 170.0, 238.0), 5.0);  // 2.5 m
-  EXPECT_GT(rms_between(lost->fused, 170.0, 238.0), 12.0);      // 16.8 m
-  EXPECT_GT(rms_between(restarted->gnss, 170.0, 238.0), 8.0);   // 10.4 m
+  EXPECT_LT(RmsBetween(restarted->fused, 170.0, 238.0), 5.0);  // 2.5 m
+  EXPECT_GT(RmsBetween(lost->fused, 170.0, 238.0), 12.0);      // 16.8 m
+  EXPECT_GT(RmsBetween(restarted->gnss, 170.0, 238.0), 8.0);   // 10.4 m
   // To the end, through one more episode: 16.0 against 118.8 m (raw 19.8).
-  EXPECT_LT(rms_between(restarted->fused, 170.0, 1e9), 25.0);
-  EXPECT_GT(rms_between(lost->fused, 170.0, 1e9), 90.0);
+  EXPECT_LT(RmsBetween(restarted->fused, 170.0, 1e9), 25.0);
+  EXPECT_GT(RmsBetween(lost->fused, 170.0, 1e9), 90.0);
 }
 
 }  // namespace
