@@ -126,7 +126,7 @@ DEFINE_double(pr_lost_check_s, pgloc::TightOptions().lost_check_s,
 DEFINE_double(pr_lost_chi2, pgloc::TightOptions().lost_chi2,
               "hopping: lost = outside fix chi2");
 DEFINE_double(pr_mixture_memory_s, pgloc::TightOptions().mixture_memory_s,
-              "hopping: refit on ranges left since");
+              "hopping: mixture refit memory, s");
 DEFINE_double(pr_nlos_prior_n, pgloc::TightOptions().online_nlos_prior_ranges,
               "hopping: NLOS prior, ranges (MAP-EM)");
 DEFINE_double(pr_output_lag_s, pgloc::TightOptions().output_lag_s,

@@ -9,7 +9,6 @@
 #include <deque>
 #include <memory>
 #include <optional>
-#include <tuple>
 #include <type_traits>
 #include <unordered_map>
 
@@ -215,6 +214,14 @@ bool TightOptions::IsValid(std::string* error) const {
 }
 
 namespace {
+
+// TightOptions::mixture_memory_s: a range that left the online window, its
+// time, and its error and sigma as it left.
+struct LeftRange {
+  double t_s = 0.0;
+  double error_m = 0.0;
+  double sigma_m = 0.0;
+};
 
 double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
@@ -615,21 +622,18 @@ class TightProblem {
   // The errors and sigmas of ranges that left the online window, as they
   // were when they left (TightOptions::mixture_memory_s), refitted with the
   // window's own.
-  void SetRefitMemory(const std::vector<double>* error_m,
-                      const std::vector<double>* sigma_m) {
-    memory_error_m_ = error_m;
-    memory_sigma_m_ = sigma_m;
-  }
+  void SetRefitMemory(const std::deque<LeftRange>* memory) { memory_ = memory; }
 
   void Refit(size_t k0, size_t k1) {
     if (!o_.self_tune || !IsMixtureModel(o_.error_model)) return;
     std::vector<double> e, sigma;
     // The mixture models what the window holds: the gated ranges are out.
     Residuals(k0, k1, &e, &sigma, true);
-    if (memory_error_m_ != nullptr) {
-      e.insert(e.end(), memory_error_m_->begin(), memory_error_m_->end());
-      sigma.insert(sigma.end(), memory_sigma_m_->begin(),
-                   memory_sigma_m_->end());
+    if (memory_ != nullptr) {
+      for (const LeftRange& r : *memory_) {
+        e.push_back(r.error_m);
+        sigma.push_back(r.sigma_m);
+      }
     }
     if (UseVbi()) {
       if (mixture_.components_in_sigmas)
@@ -762,9 +766,8 @@ class TightProblem {
   std::vector<std::vector<std::pair<int, double>>> clock_;
   std::vector<std::vector<PseudorangeGeometry>> geometry_;
   std::vector<std::vector<bool>> rejected_;
-  std::vector<std::vector<double>> los_odds_;  // msm's per-range prior odds
-  const std::vector<double>* memory_error_m_ = nullptr;  // SetRefitMemory
-  const std::vector<double>* memory_sigma_m_ = nullptr;
+  std::vector<std::vector<double>> los_odds_;      // msm's per-range prior odds
+  const std::deque<LeftRange>* memory_ = nullptr;  // SetRefitMemory
 };
 
 ceres::Solver::Options LmOptions(int max_iterations, const SolverOptions& s) {
@@ -1153,12 +1156,9 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
   double lost_since_s = -1.0;
   int restarts = 0;
   bool restart_slide = false;
-  // mixture_memory_s: (time, error, sigma) of the ranges that left the
-  // window, newest last, and the refit's view of them.
-  std::deque<std::tuple<double, double, double>> memory;
-  std::vector<double> memory_error_m, memory_sigma_m;
-  if (options.mixture_memory_s > 0.0)
-    tp.SetRefitMemory(&memory_error_m, &memory_sigma_m);
+  // mixture_memory_s: the ranges that left the window, newest last.
+  std::deque<LeftRange> memory;
+  if (options.mixture_memory_s > 0.0) tp.SetRefitMemory(&memory);
   // The window on the one engine; what it holds runs from (win_k_lo,
   // win_v_lo) to the last epoch and vehicle taken in.
   TightWindow window(graph, &tp, vehicle_of);
@@ -1211,8 +1211,6 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       window.DropPriors();
       restart_slide = false;
       memory.clear();
-      memory_error_m.clear();
-      memory_sigma_m.clear();
       return true;
     }
     if (options.mixture_memory_s > 0.0) {
@@ -1220,17 +1218,10 @@ HoppingResult RunTightOnline(const PoseGraph& graph,
       // refit's memory; those older than mixture_memory_s out of it.
       for (const auto& [k, r] : leaving.ranges)
         if (k >= 0)
-          memory.emplace_back(inputs.epochs[k].t_s, tp.Error(k, r),
-                              inputs.epochs[k].ranges[r].sigma_m);
+          memory.push_back({inputs.epochs[k].t_s, tp.Error(k, r),
+                            inputs.epochs[k].ranges[r].sigma_m});
       const double t_lo = inputs.epochs[k_lo].t_s - options.mixture_memory_s;
-      while (!memory.empty() && std::get<0>(memory.front()) < t_lo)
-        memory.pop_front();
-      memory_error_m.clear();
-      memory_sigma_m.clear();
-      for (const auto& [t, e, sigma] : memory) {
-        memory_error_m.push_back(e);
-        memory_sigma_m.push_back(sigma);
-      }
+      while (!memory.empty() && memory.front().t_s < t_lo) memory.pop_front();
     }
     if (!options.marginalize || leaving.costs.empty()) return true;
     // The factors that left, on the host's blocks (the window's current
